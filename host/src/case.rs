@@ -1,0 +1,297 @@
+//! Case files: TOML, strongly typed, every key checked before anything runs.
+
+use serde::Deserialize;
+use std::fmt;
+use std::path::Path;
+
+/// A bad input: what is wrong and where. Exit code 2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError {
+    /// Where: `file:line` or `file` or `--set`.
+    pub location: String,
+    /// What is wrong and what would be valid.
+    pub message: String,
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.location.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "{}: {}", self.location, self.message)
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// `[case]`
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSection {
+    /// `bar1d` (later `specimen2d`).
+    pub kind: String,
+    /// `tsph` (later `tg`, `newmark`).
+    #[serde(default = "default_method")]
+    pub method: String,
+    /// Name used in outputs; default: the file stem.
+    pub name: Option<String>,
+    /// `f64` (default) or `f32`.
+    #[serde(default = "default_precision")]
+    pub precision: String,
+}
+
+fn default_method() -> String {
+    "tsph".into()
+}
+fn default_precision() -> String {
+    "f64".into()
+}
+
+/// `[geometry]`
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// Bar length [m].
+    pub length: Option<f64>,
+    /// Real particles of the bar.
+    pub particles: Option<i64>,
+}
+
+/// `[material]`
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSection {
+    /// kg/m^3
+    pub density: f64,
+    /// Pa
+    pub young: f64,
+    /// Poisson's ratio (2D only).
+    #[serde(default)]
+    pub poisson: Option<f64>,
+    /// `elastic` or `perzyna`.
+    pub model: String,
+    /// Pa
+    pub yield_stress: Option<f64>,
+    /// Pa (negative: softening)
+    pub hardening: Option<f64>,
+    /// 1/s
+    pub fluidity: Option<f64>,
+    /// N
+    pub exponent: Option<f64>,
+    /// Pa, floor of the softened yield stress (0: softening to zero is an error).
+    pub residual_yield: Option<f64>,
+}
+
+/// `[loading]`
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Loading {
+    /// m/s, imposed while t <= duration.
+    pub velocity: f64,
+    /// s
+    pub duration: f64,
+}
+
+/// `[time]`
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// s
+    pub dt: f64,
+    /// s
+    pub end: f64,
+    /// Accept a time step above the stability limit.
+    #[serde(default)]
+    pub allow_unstable: bool,
+}
+
+/// `[kernel]`
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct KernelSection {
+    /// h0/dx.
+    #[serde(default = "default_h")]
+    pub h_over_dx: f64,
+    /// `linear` (default) or `shepard` (eq. 28 as printed).
+    #[serde(default = "default_interp")]
+    pub interpolation: String,
+    /// `difference` (default) or `printed` (eq. 29 as printed).
+    #[serde(default = "default_grad")]
+    pub gradient: String,
+}
+
+fn default_h() -> f64 {
+    0.6
+}
+fn default_interp() -> String {
+    "linear".into()
+}
+fn default_grad() -> String {
+    "difference".into()
+}
+
+impl Default for KernelSection {
+    fn default() -> Self {
+        KernelSection {
+            h_over_dx: default_h(),
+            interpolation: default_interp(),
+            gradient: default_grad(),
+        }
+    }
+}
+
+/// `[[probe]]`
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSection {
+    /// Column name in `history.csv`. `sigma_L` and `v_mid` are predefined for the bar.
+    pub name: String,
+    /// `sxx`/`sigma`, `vx`/`v`, `evp`, ...; needed unless the name is predefined.
+    pub field: Option<String>,
+    /// Reference position [m]; needed unless the name is predefined.
+    pub x: Option<f64>,
+}
+
+/// A whole case file.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// `[case]`
+    pub case: CaseSection,
+    /// `[geometry]`
+    pub geometry: Geometry,
+    /// `[material]`
+    pub material: MaterialSection,
+    /// `[loading]`
+    pub loading: Loading,
+    /// `[time]`
+    pub time: Time,
+    /// `[kernel]`
+    #[serde(default)]
+    pub kernel: KernelSection,
+    /// `[[probe]]`
+    #[serde(default)]
+    pub probe: Vec<ProbeSection>,
+}
+
+/// Applies one `--set section.key=value` to a parsed document. The value is parsed as a TOML
+/// value; a bare word that is not valid TOML is taken as a string.
+pub fn apply_override(doc: &mut toml::Table, spec: &str) -> Result<(), InputError> {
+    let err = |m: String| InputError {
+        location: format!("--set {spec}"),
+        message: m,
+    };
+    let (key, raw) = spec
+        .split_once('=')
+        .ok_or_else(|| err("expected section.key=value".into()))?;
+    let key = key.trim();
+    let raw = raw.trim();
+    let path: Vec<&str> = key.split('.').collect();
+    if path.len() != 2 || path.iter().any(|p| p.is_empty()) {
+        return Err(err(format!(
+            "key `{key}` must be `section.key` (for example `time.dt`)"
+        )));
+    }
+    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
+        Err(_) => toml::Value::String(raw.into()),
+    };
+    let section = doc
+        .entry(path[0].to_string())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(table) = section.as_table_mut() else {
+        return Err(err(format!(
+            "`{}` is not a table in this case file (arrays of tables such as [[probe]] cannot be set)",
+            path[0]
+        )));
+    };
+    table.insert(path[1].to_string(), value);
+    Ok(())
+}
+
+/// 1-based line of `key` inside `[section]` of `text`, if it can be found.
+pub fn locate(text: &str, section: &str, key: &str) -> Option<usize> {
+    let mut current = String::new();
+    for (n, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if let Some(rest) = l.strip_prefix('[') {
+            current = rest.trim_start_matches('[').trim_end_matches(']').trim().to_string();
+            continue;
+        }
+        if current == section {
+            if let Some((k, _)) = l.split_once('=') {
+                if k.trim() == key {
+                    return Some(n + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// A case read from a file, with the text kept for error locations.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The case.
+    pub case: Case,
+    /// File name, for messages.
+    pub file: String,
+    /// File text.
+    pub text: String,
+    /// Overrides applied.
+    pub overrides: Vec<String>,
+}
+
+impl Loaded {
+    /// An error at `section.key`, located in the file when the key is written there.
+    pub fn error_at(&self, section: &str, key: &str, message: String) -> InputError {
+        let from_set = self
+            .overrides
+            .iter()
+            .any(|o| o.split('=').next().map(str::trim) == Some(&format!("{section}.{key}")));
+        let location = if from_set {
+            format!("--set {section}.{key}")
+        } else {
+            match locate(&self.text, section, key) {
+                Some(line) => format!("{}:{line}", self.file),
+                None => self.file.clone(),
+            }
+        };
+        InputError {
+            location,
+            message: format!("`{section}.{key}` {message}"),
+        }
+    }
+}
+
+/// Reads and parses a case file, applying `--set` overrides.
+pub fn load(path: &Path, overrides: &[String]) -> Result<Loaded, InputError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| InputError {
+        location: file.clone(),
+        message: format!("cannot read the case file: {e}"),
+    })?;
+    let syntax = |e: toml::de::Error| InputError {
+        location: file.clone(),
+        message: e.to_string().trim_end().to_string(),
+    };
+    // Parse the file as written first, so that errors carry its line numbers.
+    let mut doc: toml::Table = toml::from_str(&text).map_err(syntax)?;
+    let mut case: Case = toml::from_str(&text).map_err(syntax)?;
+    if !overrides.is_empty() {
+        for o in overrides {
+            apply_override(&mut doc, o)?;
+        }
+        case = Case::deserialize(doc).map_err(|e| InputError {
+            location: format!("--set {}", overrides.join(" --set ")),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+    }
+    Ok(Loaded {
+        case,
+        file,
+        text,
+        overrides: overrides.to_vec(),
+    })
+}

@@ -1,0 +1,8 @@
+//! The std side of tsph: case files, runs, outputs. The physics lives in the `tsph` core.
+
+pub mod analytic;
+pub mod case;
+pub mod metrics;
+pub mod output;
+pub mod run;
+pub mod svg;

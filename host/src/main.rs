@@ -1,0 +1,83 @@
+//! `tsph`: run Taylor-SPH cases from TOML case files.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use tsph_host::case;
+use tsph_host::run::{self, RunError};
+
+#[derive(Parser)]
+#[command(
+    name = "tsph",
+    version,
+    about = "Taylor-SPH for shock waves in elasto-viscoplastic solids",
+    long_about = "Taylor-SPH (Mabssout & Herreros 2011): two-step Taylor time integration with a \
+corrected Lagrangian SPH on two particle sets, for stress-velocity elastodynamics with Perzyna \
+viscoplasticity.\n\nUnits are SI throughout (m, s, kg, Pa); stress is tension positive.\n\n\
+Exit codes: 0 success, 1 numerical failure or an output that could not be written (outputs up \
+to the last good step are kept), 2 bad input (the message names the file, key and line)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one case file and write history.csv, summary.json and one SVG plot per probe.
+    #[command(long_about = "Run one case file.\n\nWrites into DIR:\n  history.csv   header \
+`t,<probe>,...`; t in s, then one column per probe in SI units (Pa, m/s)\n  summary.json  \
+case, method, steps, dt, n_real, n_virtual, wall_seconds, max_speed, checksum (FNV-1a 64 of \
+the probe samples), errors (L1 error of each probe with an analytical solution) and more\n  \
+<probe>.svg   the probe against time, with the analytical solution where there is one\n\n\
+Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Override a case-file key, e.g. `--set time.dt=2.5e-5` or `--set material.model=elastic`.
+        /// The value is parsed as TOML; a bare word that is not valid TOML is a string.
+        /// Repeatable. A key that does not exist is an error, as in the file.
+        #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run { case, out, set } => {
+            let result = case::load(&case, &set)
+                .map_err(RunError::Input)
+                .and_then(|l| run::prepare(&l).map_err(RunError::Input))
+                .and_then(|s| run::run_bar(&s, &out));
+            match result {
+                Ok(o) => {
+                    let s = &o.summary;
+                    println!(
+                        "{}: {} steps of {:e} s, {} real + {} virtual particles, {:.3} s",
+                        s.case, s.steps, s.dt, s.n_real, s.n_virtual, s.wall_seconds
+                    );
+                    for (probe, m) in &s.metrics {
+                        println!(
+                            "  {probe}: L1 {:.4}, plateau {:.4}, overshoot {:.4}, undershoot {:.4} (vs {})",
+                            m.metrics.l1, m.metrics.plateau, m.metrics.overshoot, m.metrics.undershoot, m.reference
+                        );
+                    }
+                    println!("  checksum {}  -> {}", s.checksum, out.display());
+                    ExitCode::SUCCESS
+                }
+                Err(RunError::Input(e)) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,225 @@
+//! Boundary conditions on real particles: prescribed velocity or stress components on the faces of
+//! the lattice, with time functions (section 4).
+//!
+//! A condition overwrites one component on every real particle of one face, after every update of
+//! the real particles (at `t^{n+1}`) and on their own values at `t^{n+1/2}` used by the difference
+//! gradient (design notes, item 2). Conditions apply in the order they were added, so where two
+//! set the same component on a shared edge or corner, the last one wins.
+
+use crate::error::{finite, Error, Result};
+use crate::lattice::{Face, Lattice};
+use crate::state::Fields;
+use crate::Real;
+
+/// Most conditions one problem may hold.
+pub const MAX_CONDITIONS: usize = 24;
+
+/// A prescribed value as a function of time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeFunction<T> {
+    /// The same value at every time.
+    Constant(T),
+    /// `value` for `t < duration`, then 0: a step pulse, as the loading of section 4.
+    ///
+    /// At the instant of a jump the value after it is taken (right-continuous), at the start
+    /// (`t = 0` gives `value`) as at the end (`t = duration` gives 0). The continuous problem does
+    /// not care about one instant, but the scheme samples the boundary at `t^n` and `t^{n+1/2}`:
+    /// with this convention both jumps are generated alike and a pulse of `duration = k dt` lasts
+    /// exactly `k` steps. (Taking the paper's `t <= tf` literally switches the velocity off between
+    /// `t^n` and `t^{n+1/2}` of one step, which measured a 17 % stress undershoot after the pulse
+    /// on the paper's bar, against 5.7 % at the front.) The comparison is made with a relative
+    /// tolerance of 1e-9, so that `t = n dt` computed in floating point falls on the side of the
+    /// jump it is meant to.
+    Pulse {
+        /// Value during the pulse.
+        value: T,
+        /// End of the pulse [s].
+        duration: T,
+    },
+}
+
+impl<T: Real> TimeFunction<T> {
+    /// Value at time `t` [s].
+    #[inline]
+    pub fn at(&self, t: T) -> T {
+        match *self {
+            TimeFunction::Constant(v) => v,
+            TimeFunction::Pulse { value, duration } => {
+                if t < duration * T::of(1.0 - 1e-9) {
+                    value
+                } else {
+                    T::ZERO
+                }
+            }
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match *self {
+            TimeFunction::Constant(v) => finite("boundary value", v).map(|_| ()),
+            TimeFunction::Pulse { value, duration } => {
+                finite("loading.velocity", value)?;
+                crate::error::non_negative("loading.duration", duration).map(|_| ())
+            }
+        }
+    }
+}
+
+/// The component a condition prescribes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Component {
+    /// Velocity along axis `k` [m/s].
+    Velocity(u8),
+    /// Stress component `k` in the layout `xx, yy, zz, xy, yz, zx` [Pa], tension positive.
+    Stress(u8),
+}
+
+/// Index in the stress layout of the component `sigma_ab`.
+pub const fn stress_index(a: usize, b: usize) -> usize {
+    match (a, b) {
+        (0, 0) => 0,
+        (1, 1) => 1,
+        (2, 2) => 2,
+        (0, 1) | (1, 0) => 3,
+        (1, 2) | (2, 1) => 4,
+        _ => 5,
+    }
+}
+
+/// One prescribed component on one face.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Condition<T> {
+    /// The face whose real particles are constrained.
+    pub face: Face,
+    /// The prescribed component.
+    pub component: Component,
+    /// Its value in time.
+    pub value: TimeFunction<T>,
+}
+
+/// The boundary conditions of a problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Boundary<T> {
+    conditions: heapless::Vec<Condition<T>, MAX_CONDITIONS>,
+}
+
+impl<T: Real> Default for Boundary<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real> Boundary<T> {
+    /// No conditions: every face is traction free in the weak sense of the scheme (nothing is
+    /// prescribed).
+    pub const fn new() -> Self {
+        Boundary {
+            conditions: heapless::Vec::new(),
+        }
+    }
+
+    /// Adds one condition.
+    pub fn push(&mut self, c: Condition<T>) -> Result<&mut Self> {
+        c.value.validate()?;
+        self.conditions.push(c).map_err(|_| Error::Capacity {
+            what: "boundary conditions",
+            needed: MAX_CONDITIONS + 1,
+            capacity: MAX_CONDITIONS,
+        })?;
+        Ok(self)
+    }
+
+    /// Prescribes velocity component `axis` on `face`.
+    pub fn velocity(&mut self, face: Face, axis: u8, value: TimeFunction<T>) -> Result<&mut Self> {
+        self.push(Condition {
+            face,
+            component: Component::Velocity(axis),
+            value,
+        })
+    }
+
+    /// Prescribes stress component `index` (layout `xx, yy, zz, xy, yz, zx`) on `face`.
+    pub fn stress(&mut self, face: Face, index: u8, value: TimeFunction<T>) -> Result<&mut Self> {
+        self.push(Condition {
+            face,
+            component: Component::Stress(index),
+            value,
+        })
+    }
+
+    /// Fixed face: every velocity component is zero (`d` = dimension).
+    pub fn fixed(&mut self, face: Face, d: usize) -> Result<&mut Self> {
+        for a in 0..d {
+            self.velocity(face, a as u8, TimeFunction::Constant(T::ZERO))?;
+        }
+        Ok(self)
+    }
+
+    /// Symmetry plane: normal velocity and shear stresses on the face are zero.
+    pub fn symmetry(&mut self, face: Face, d: usize) -> Result<&mut Self> {
+        let a = face.axis as usize;
+        self.velocity(face, face.axis, TimeFunction::Constant(T::ZERO))?;
+        for b in (0..d).filter(|&b| b != a) {
+            self.stress(face, stress_index(a, b) as u8, TimeFunction::Constant(T::ZERO))?;
+        }
+        Ok(self)
+    }
+
+    /// Traction-free face: normal and shear stresses on the face are zero.
+    pub fn traction_free(&mut self, face: Face, d: usize) -> Result<&mut Self> {
+        let a = face.axis as usize;
+        for b in 0..d {
+            self.stress(face, stress_index(a, b) as u8, TimeFunction::Constant(T::ZERO))?;
+        }
+        Ok(self)
+    }
+
+    /// The conditions, in the order they apply.
+    pub fn conditions(&self) -> &[Condition<T>] {
+        &self.conditions
+    }
+
+    /// Checks the conditions against a lattice of dimension `D`.
+    pub fn validate<const D: usize>(&self) -> Result<()> {
+        for c in self.conditions.iter() {
+            if c.face.axis as usize >= D {
+                return Err(Error::Invalid {
+                    what: "boundary face on an axis the lattice does not have",
+                });
+            }
+            let ok = match c.component {
+                Component::Velocity(k) => (k as usize) < D,
+                Component::Stress(k) => (k as usize) < crate::state::stress_count(D),
+            };
+            if !ok {
+                return Err(Error::Invalid {
+                    what: "boundary component the dimension does not have",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Overwrites the prescribed components at time `t` in `fields` (indexed like the real
+    /// particles of `lat`).
+    pub fn apply<const D: usize>(&self, lat: &Lattice<T, D>, t: T, fields: &mut [Fields<T>]) {
+        for c in self.conditions.iter() {
+            let value = c.value.at(t);
+            for k in 0..lat.face_len(c.face) {
+                let Some(i) = lat.face_particle(c.face, k) else {
+                    continue;
+                };
+                let Some(f) = fields.get_mut(i) else {
+                    continue;
+                };
+                let slot = match c.component {
+                    Component::Velocity(a) => f.v.get_mut(a as usize),
+                    Component::Stress(s) => f.s.get_mut(s as usize),
+                };
+                if let Some(x) = slot {
+                    *x = value;
+                }
+            }
+        }
+    }
+}

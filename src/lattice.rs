@@ -1,0 +1,326 @@
+//! Real and virtual particle sets on a structured lattice (Fig. 1 and Fig. 2), their Voronoi
+//! volumes, and the neighbour search.
+//!
+//! Real particles sit on the nodes of a regular grid with `n[k]` nodes along axis `k`, spacing
+//! `dx[k]`, the first node at the origin. Virtual particles sit at the cell centroids (mid-points in
+//! 1D). Volumes follow Fig. 2: a real particle owns the part of the body closer to it than to any
+//! other real particle (`dx` per axis, halved on a face), a virtual particle its whole cell.
+//!
+//! The neighbour search is a cell-grid search whose cells are the lattice cells themselves: the
+//! candidates of a ball are the lattice indices inside the ball's bounding box, found by index
+//! arithmetic in O(1) per target, so building all neighbour lists is O(N). It runs once, on the
+//! reference configuration (Lagrangian kernel).
+
+use crate::error::{positive, Error, Result, Set};
+use crate::Real;
+
+/// A face of the lattice's bounding box: `axis` and whether it is the low (`x = 0`) or high side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Face {
+    /// 0 = x, 1 = y, 2 = z.
+    pub axis: u8,
+    /// `false`: the face at coordinate 0; `true`: the face at the far end.
+    pub high: bool,
+}
+
+impl Face {
+    /// The face at coordinate 0 of `axis`.
+    pub const fn low(axis: u8) -> Self {
+        Face { axis, high: false }
+    }
+    /// The face at the far end of `axis`.
+    pub const fn high(axis: u8) -> Self {
+        Face { axis, high: true }
+    }
+}
+
+/// A structured lattice of real particles with the virtual particles at its cell centroids.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lattice<T: Real, const D: usize> {
+    n: [usize; D],
+    dx: [T; D],
+}
+
+impl<T: Real, const D: usize> Lattice<T, D> {
+    /// A lattice of `n[k] >= 2` real particles along axis `k` covering `[0, extent[k]]`.
+    pub fn new(n: [usize; D], extent: [T; D]) -> Result<Self> {
+        if D == 0 || D > 3 {
+            return Err(Error::Invalid {
+                what: "dimension must be 1, 2 or 3",
+            });
+        }
+        let mut dx = [T::ZERO; D];
+        for k in 0..D {
+            if n[k] < 2 {
+                return Err(Error::OutOfRange {
+                    name: "particles",
+                    requirement: "at least 2 along every axis",
+                });
+            }
+            positive("extent", extent[k])?;
+            dx[k] = extent[k] / T::of((n[k] - 1) as f64);
+        }
+        let mut total: usize = 1;
+        for &nk in &n {
+            total = total.checked_mul(nk).ok_or(Error::OutOfRange {
+                name: "particles",
+                requirement: "a count that fits in memory",
+            })?;
+        }
+        if total > u32::MAX as usize {
+            return Err(Error::OutOfRange {
+                name: "particles",
+                requirement: "fewer than 2^32 in total",
+            });
+        }
+        Ok(Lattice { n, dx })
+    }
+
+    /// Real particles per axis.
+    pub fn counts(&self) -> [usize; D] {
+        self.n
+    }
+
+    /// Particle spacing per axis [m].
+    pub fn spacing(&self) -> [T; D] {
+        self.dx
+    }
+
+    /// Smallest spacing over the axes [m].
+    pub fn min_spacing(&self) -> T {
+        let mut m = self.dx[0];
+        for &d in &self.dx {
+            m = m.r_min(d);
+        }
+        m
+    }
+
+    fn dims(&self, set: Set) -> [usize; D] {
+        let mut d = self.n;
+        if set == Set::Virtual {
+            for x in d.iter_mut() {
+                *x -= 1;
+            }
+        }
+        d
+    }
+
+    /// Number of particles in a set: `prod n[k]` real, `prod (n[k] - 1)` virtual.
+    pub fn len(&self, set: Set) -> usize {
+        self.dims(set).iter().product()
+    }
+
+    /// Multi-index of particle `i` of `set` (x fastest).
+    pub fn multi_index(&self, set: Set, i: usize) -> [usize; D] {
+        let d = self.dims(set);
+        let mut m = [0usize; D];
+        let mut r = i;
+        for k in 0..D {
+            m[k] = r % d[k];
+            r /= d[k];
+        }
+        m
+    }
+
+    /// Linear index of a multi-index of `set` (x fastest); no bounds check.
+    pub fn linear_index(&self, set: Set, m: &[usize; D]) -> usize {
+        let d = self.dims(set);
+        let mut i = 0;
+        for k in (0..D).rev() {
+            i = i * d[k] + m[k];
+        }
+        i
+    }
+
+    /// Reference position of particle `i` of `set` [m].
+    pub fn position(&self, set: Set, i: usize) -> [T; D] {
+        let m = self.multi_index(set, i);
+        let off = if set == Set::Virtual {
+            T::of(0.5)
+        } else {
+            T::ZERO
+        };
+        let mut x = [T::ZERO; D];
+        for k in 0..D {
+            x[k] = (T::of(m[k] as f64) + off) * self.dx[k];
+        }
+        x
+    }
+
+    /// Voronoi volume of particle `i` of `set` (Fig. 2) [m^D]: `prod dx[k]`, halved per axis on
+    /// which a real particle lies on a face.
+    pub fn volume(&self, set: Set, i: usize) -> T {
+        let m = self.multi_index(set, i);
+        let mut v = T::ONE;
+        for k in 0..D {
+            let edge = set == Set::Real && (m[k] == 0 || m[k] + 1 == self.n[k]);
+            v *= if edge {
+                T::of(0.5) * self.dx[k]
+            } else {
+                self.dx[k]
+            };
+        }
+        v
+    }
+
+    /// Number of real particles on a face.
+    pub fn face_len(&self, face: Face) -> usize {
+        let a = face.axis as usize;
+        if a >= D {
+            return 0;
+        }
+        self.len(Set::Real) / self.n[a]
+    }
+
+    /// Index of the `k`-th real particle on `face` (x fastest over the other axes), if any.
+    pub fn face_particle(&self, face: Face, k: usize) -> Option<usize> {
+        let a = face.axis as usize;
+        if a >= D || k >= self.face_len(face) {
+            return None;
+        }
+        let mut m = [0usize; D];
+        let mut r = k;
+        for ax in 0..D {
+            if ax == a {
+                m[ax] = if face.high { self.n[ax] - 1 } else { 0 };
+            } else {
+                m[ax] = r % self.n[ax];
+                r /= self.n[ax];
+            }
+        }
+        Some(self.linear_index(Set::Real, &m))
+    }
+
+    /// `true` if real particle `i` lies on `face`.
+    pub fn on_face(&self, i: usize, face: Face) -> bool {
+        let a = face.axis as usize;
+        if a >= D {
+            return false;
+        }
+        let m = self.multi_index(Set::Real, i);
+        if face.high {
+            m[a] + 1 == self.n[a]
+        } else {
+            m[a] == 0
+        }
+    }
+
+    /// Calls `f(j, x_j)` for every particle `j` of `set` with `|x_j - p| < radius`, in increasing
+    /// index order (a fixed order: sums over neighbours are reproducible).
+    pub fn for_each_within<F>(&self, set: Set, p: &[T; D], radius: T, mut f: F) -> Result<()>
+    where
+        F: FnMut(usize, &[T; D]) -> Result<()>,
+    {
+        let d = self.dims(set);
+        let off = if set == Set::Virtual { 0.5 } else { 0.0 };
+        let mut lo = [0usize; D];
+        let mut hi = [0usize; D];
+        for k in 0..D {
+            let a = ((p[k] - radius) / self.dx[k]).f64() - off;
+            let b = ((p[k] + radius) / self.dx[k]).f64() - off;
+            if !(a.is_finite() && b.is_finite()) {
+                return Err(Error::Invalid {
+                    what: "non-finite search point",
+                });
+            }
+            let last = d[k] as f64 - 1.0;
+            if b < 0.0 || a > last {
+                return Ok(());
+            }
+            lo[k] = libm::ceil(a.max(0.0)) as usize;
+            hi[k] = libm::floor(b.min(last)) as usize;
+            if lo[k] > hi[k] {
+                return Ok(());
+            }
+        }
+        let r2 = radius * radius;
+        let mut m = lo;
+        loop {
+            let j = self.linear_index(set, &m);
+            let xj = self.position(set, j);
+            let mut s = T::ZERO;
+            for k in 0..D {
+                let e = xj[k] - p[k];
+                s += e * e;
+            }
+            if s < r2 {
+                f(j, &xj)?;
+            }
+            // Odometer over the box, x fastest.
+            let mut k = 0;
+            loop {
+                if k == D {
+                    return Ok(());
+                }
+                if m[k] < hi[k] {
+                    m[k] += 1;
+                    break;
+                }
+                m[k] = lo[k];
+                k += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Expected: the Voronoi volumes of each set tile the body exactly (their sum is its volume).
+    #[test]
+    fn volumes_tile_the_body() {
+        let l = Lattice::<f64, 2>::new([5, 7], [0.5, 1.0]).unwrap();
+        for set in [Set::Real, Set::Virtual] {
+            let s: f64 = (0..l.len(set)).map(|i| l.volume(set, i)).sum();
+            assert!((s - 0.5).abs() < 1e-14, "{set}: {s}");
+        }
+        assert_eq!(l.len(Set::Real), 35);
+        assert_eq!(l.len(Set::Virtual), 24);
+        // A corner owns a quarter cell, an edge particle half a cell (Fig. 2).
+        let c = l.spacing()[0] * l.spacing()[1];
+        assert!((l.volume(Set::Real, 0) - c / 4.0).abs() < 1e-15);
+        assert!((l.volume(Set::Real, 1) - c / 2.0).abs() < 1e-15);
+        assert!((l.volume(Set::Real, 6) - c).abs() < 1e-15);
+    }
+
+    /// Expected: the O(N) box search finds exactly the particles a brute-force O(N^2) scan finds.
+    #[test]
+    fn search_matches_brute_force() {
+        let l = Lattice::<f64, 2>::new([9, 6], [1.0, 0.5]).unwrap();
+        for set in [Set::Real, Set::Virtual] {
+            for t in 0..l.len(Set::Real) {
+                let p = l.position(Set::Real, t);
+                let r = 1.37 * l.spacing()[0];
+                let mut found = heapless::Vec::<usize, 64>::new();
+                l.for_each_within(set, &p, r, |j, _| {
+                    found.push(j).map_err(|_| Error::Invalid { what: "test" })
+                })
+                .unwrap();
+                let brute: heapless::Vec<usize, 64> = (0..l.len(set))
+                    .filter(|&j| {
+                        let q = l.position(set, j);
+                        (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) < r * r
+                    })
+                    .collect();
+                assert_eq!(found, brute);
+            }
+        }
+    }
+
+    #[test]
+    fn faces() {
+        let l = Lattice::<f64, 2>::new([4, 3], [1.0, 1.0]).unwrap();
+        let top: heapless::Vec<usize, 8> = (0..l.face_len(Face::high(1)))
+            .filter_map(|k| l.face_particle(Face::high(1), k))
+            .collect();
+        assert_eq!(&top[..], &[8, 9, 10, 11]);
+        let right: heapless::Vec<usize, 8> = (0..l.face_len(Face::high(0)))
+            .filter_map(|k| l.face_particle(Face::high(0), k))
+            .collect();
+        assert_eq!(&right[..], &[3, 7, 11]);
+        assert!(l.on_face(11, Face::high(0)) && l.on_face(11, Face::high(1)));
+        assert!(Lattice::<f64, 1>::new([1], [1.0]).is_err());
+        assert!(Lattice::<f64, 1>::new([3], [-1.0]).is_err());
+    }
+}

@@ -1,0 +1,353 @@
+//! Elasticity and Perzyna viscoplasticity (eq. 2-7), with von Mises `F` and linear
+//! hardening/softening of the yield stress.
+//!
+//! **Sign convention:** stress is Cauchy stress, tension positive (a compressive wave has
+//! `sigma < 0`). Velocities are along the coordinate axes.
+//!
+//! **Stress layout** (`[T; 6]`): `xx, yy, zz, xy, yz, zx`. In 1D only `xx` is used (a bar in
+//! uniaxial stress: `d sigma/dt = E dv/dx`, eq. after 15). In 2D (plane strain) `xx, yy, zz, xy`:
+//! `sigma_zz` is tracked, a departure from the paper's three-component vector (eq. 9), so that the
+//! von Mises invariant of eq. 5 sees the out-of-plane deviator and the viscoplastic flow keeps
+//! `eps_zz = 0` in total.
+//!
+//! **Perzyna** (eq. 3-7): `d eps_vp/dt = gamma <phi(F)> m`, `phi = ((F - F0)/F0)^N`, `m = dF/dsigma`.
+//! For von Mises `F = sqrt(3/2 s:s)` and `m = 3/2 s/F`, so the stress source of eq. 12 is
+//! `-D^e d eps_vp/dt = -3 G gamma phi s / F` (deviatoric flow) and the equivalent viscoplastic
+//! strain grows at `d evp/dt = gamma phi`. In 1D `F = |sigma|`, `m = sign(sigma)` and the source is
+//! `-E gamma phi sign(sigma)`. `F0 = sigma0 + H evp` (eq. 6).
+//!
+//! **Softening to zero** (design notes, item 6): `F0` never drops below `residual_yield`. If that
+//! is zero and `F0` reaches zero, `phi` is undefined and the update returns an error naming the
+//! particle: never a NaN.
+
+use crate::error::{finite, non_negative, positive, Error, Result};
+use crate::Real;
+
+/// Constitutive model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model<T> {
+    /// Linear elasticity: no source term.
+    Elastic,
+    /// Perzyna elasto-viscoplasticity with von Mises yield surface.
+    Perzyna(Perzyna<T>),
+}
+
+/// Perzyna parameters (eq. 3-6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Perzyna<T> {
+    /// Initial yield stress `sigma0` [Pa], > 0.
+    pub yield_stress: T,
+    /// Hardening (> 0) or softening (< 0) modulus `H` [Pa].
+    pub hardening: T,
+    /// Fluidity `gamma` [1/s], >= 0.
+    pub fluidity: T,
+    /// Exponent `N` of `phi` [-], >= 0.
+    pub exponent: T,
+    /// Floor of the softened yield stress [Pa], in `[0, yield_stress)`. Zero: softening to zero is
+    /// an error.
+    pub residual_yield: T,
+}
+
+/// Material: density, elastic constants and the constitutive model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material<T> {
+    /// Density `rho` [kg/m^3].
+    pub density: T,
+    /// Young's modulus `E` [Pa].
+    pub young: T,
+    /// Poisson's ratio `nu` [-] (not used in 1D).
+    pub poisson: T,
+    /// Constitutive model.
+    pub model: Model<T>,
+}
+
+/// Viscoplastic source at one particle: stress rate (layout of the module docs) and `d evp/dt`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Source<T> {
+    /// `-D^e d eps_vp/dt` [Pa/s].
+    pub stress: [T; 6],
+    /// `d evp/dt = gamma <phi>` [1/s].
+    pub evp: T,
+}
+
+/// Reason a source could not be evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Exhausted;
+
+impl<T: Real> Material<T> {
+    /// Checks every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        positive("density", self.density)?;
+        positive("young", self.young)?;
+        finite("poisson", self.poisson)?;
+        if !(self.poisson > T::of(-1.0) && self.poisson < T::of(0.5)) {
+            return Err(Error::OutOfRange {
+                name: "poisson",
+                requirement: "in (-1, 0.5)",
+            });
+        }
+        if let Model::Perzyna(p) = &self.model {
+            positive("yield_stress", p.yield_stress)?;
+            finite("hardening", p.hardening)?;
+            non_negative("fluidity", p.fluidity)?;
+            non_negative("exponent", p.exponent)?;
+            non_negative("residual_yield", p.residual_yield)?;
+            if p.residual_yield >= p.yield_stress {
+                return Err(Error::OutOfRange {
+                    name: "residual_yield",
+                    requirement: "below yield_stress",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Shear modulus `G = E / (2 (1 + nu))` [Pa].
+    pub fn shear_modulus(&self) -> T {
+        self.young / (T::of(2.0) * (T::ONE + self.poisson))
+    }
+
+    /// Lame's first parameter `lambda = E nu / ((1 + nu)(1 - 2 nu))` [Pa].
+    pub fn lame(&self) -> T {
+        self.young * self.poisson / ((T::ONE + self.poisson) * (T::ONE - T::of(2.0) * self.poisson))
+    }
+
+    /// Stiffness of the longitudinal wave in dimension `d`: `E` (1D bar, uniaxial stress), else
+    /// `lambda + 2 G` (plane strain / 3D).
+    pub fn p_modulus(&self, d: usize) -> T {
+        if d == 1 {
+            self.young
+        } else {
+            self.lame() + T::of(2.0) * self.shear_modulus()
+        }
+    }
+
+    /// Fastest wave speed [m/s]: `sqrt(p_modulus / rho)` (the eigenvalues of eq. 15).
+    pub fn wave_speed(&self, d: usize) -> T {
+        (self.p_modulus(d) / self.density).r_sqrt()
+    }
+
+    /// Elastic stress rate `D^e : sym(grad v)` for the velocity gradient `l[a][b] = dv_a/dx_b`.
+    #[inline]
+    pub fn elastic_rate<const D: usize>(&self, l: &[[T; D]; D]) -> [T; 6] {
+        let mut r = [T::ZERO; 6];
+        if D == 1 {
+            r[0] = self.young * l[0][0];
+            return r;
+        }
+        let g = self.shear_modulus();
+        let lam = self.lame();
+        let mut e = [[T::ZERO; 3]; 3];
+        for a in 0..D {
+            for b in 0..D {
+                e[a][b] = T::of(0.5) * (l[a][b] + l[b][a]);
+            }
+        }
+        let tr = e[0][0] + e[1][1] + e[2][2];
+        let two_g = T::of(2.0) * g;
+        r[0] = lam * tr + two_g * e[0][0];
+        r[1] = lam * tr + two_g * e[1][1];
+        r[2] = lam * tr + two_g * e[2][2];
+        r[3] = two_g * e[0][1];
+        if D == 3 {
+            r[4] = two_g * e[1][2];
+            r[5] = two_g * e[2][0];
+        }
+        r
+    }
+
+    /// Current yield stress `F0 = max(sigma0 + H evp, residual)` (eq. 6).
+    pub fn yield_stress(&self, evp: T) -> Option<T> {
+        match &self.model {
+            Model::Elastic => None,
+            Model::Perzyna(p) => Some((p.yield_stress + p.hardening * evp).r_max(p.residual_yield)),
+        }
+    }
+
+    /// Von Mises effective stress (eq. 5) of a stress in dimension `d` (`|sigma|` in 1D).
+    pub fn effective_stress(d: usize, s: &[T; 6]) -> T {
+        if d == 1 {
+            return s[0].r_abs();
+        }
+        let (dev, _) = deviator(s);
+        let j = dev[0] * dev[0]
+            + dev[1] * dev[1]
+            + dev[2] * dev[2]
+            + T::of(2.0) * (dev[3] * dev[3] + dev[4] * dev[4] + dev[5] * dev[5]);
+        (T::of(1.5) * j).r_sqrt()
+    }
+
+    /// Perzyna source (eq. 3-7) at a particle with stress `s` and equivalent viscoplastic strain
+    /// `evp`, in dimension `d`.
+    pub(crate) fn source(&self, d: usize, s: &[T; 6], evp: T) -> core::result::Result<Source<T>, Exhausted> {
+        let mut out = Source::default();
+        let Model::Perzyna(p) = &self.model else {
+            return Ok(out);
+        };
+        let f0 = (p.yield_stress + p.hardening * evp).r_max(p.residual_yield);
+        if !(f0 > T::ZERO) {
+            return Err(Exhausted);
+        }
+        let f = Self::effective_stress(d, s);
+        if !(f > f0) {
+            return Ok(out);
+        }
+        let x = (f - f0) / f0;
+        // <phi> for F > F0; N = 0 gives 1 (the Heaviside case of eq. 38).
+        let phi = if p.exponent == T::ZERO {
+            T::ONE
+        } else {
+            x.r_pow(p.exponent)
+        };
+        let rate = p.fluidity * phi;
+        out.evp = rate;
+        if d == 1 {
+            let sign = if s[0] < T::ZERO { -T::ONE } else { T::ONE };
+            out.stress[0] = -self.young * rate * sign;
+        } else {
+            let (dev, _) = deviator(s);
+            let k = -T::of(3.0) * self.shear_modulus() * rate / f;
+            for c in 0..6 {
+                out.stress[c] = k * dev[c];
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Deviator `s - p I` (layout xx, yy, zz, xy, yz, zx) and mean stress `p`.
+pub fn deviator<T: Real>(s: &[T; 6]) -> ([T; 6], T) {
+    let p = (s[0] + s[1] + s[2]) / T::of(3.0);
+    let mut d = *s;
+    d[0] -= p;
+    d[1] -= p;
+    d[2] -= p;
+    (d, p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn perzyna(n: f64) -> Material<f64> {
+        Material {
+            density: 2000.0,
+            young: 8e7,
+            poisson: 0.3,
+            model: Model::Perzyna(Perzyna {
+                yield_stress: 4e5,
+                hardening: -8e6,
+                fluidity: 2.0,
+                exponent: n,
+                residual_yield: 0.0,
+            }),
+        }
+    }
+
+    /// Hand-computed: 1D, sigma = -6e5 (compression), evp = 0.01 so F0 = 4e5 - 8e6*0.01 = 3.2e5;
+    /// x = (6e5 - 3.2e5)/3.2e5 = 0.875; N = 2: phi = 0.765625; rate = 2 * phi = 1.53125 1/s;
+    /// source = -E * rate * sign = +1.225e8 Pa/s (relaxes the compression).
+    #[test]
+    fn perzyna_1d_by_hand() {
+        let m = perzyna(2.0);
+        let mut s = [0.0; 6];
+        s[0] = -6e5;
+        let src = m.source(1, &s, 0.01).unwrap();
+        assert!((src.evp - 1.53125).abs() < 1e-12);
+        assert!((src.stress[0] - 1.225e8).abs() < 1e-4);
+        // Below the yield surface: nothing.
+        s[0] = -3.0e5;
+        assert_eq!(m.source(1, &s, 0.01).unwrap(), Source::default());
+        // N = 0: phi = 1 above the surface, 0 at or below it (Macaulay brackets).
+        let m0 = perzyna(0.0);
+        s[0] = 4.0e5 + 1.0;
+        assert_eq!(m0.source(1, &s, 0.0).unwrap().evp, 2.0);
+        s[0] = 4.0e5;
+        assert_eq!(m0.source(1, &s, 0.0).unwrap().evp, 0.0);
+    }
+
+    /// Hand-computed 2D case: pure shear sxy = 3e5 (others 0): s:s = 2*9e10, F = sqrt(3)*3e5 =
+    /// 519615.24; F0 = 4e5; N = 1: phi = 0.2990381; rate = 0.5980762; G = 8e7/2.6;
+    /// source_xy = -3 G rate sxy / F = -3 * 3.0769231e7 * 0.5980762 * 3e5 / 519615.24.
+    #[test]
+    fn perzyna_2d_by_hand() {
+        let m = perzyna(1.0);
+        let mut s = [0.0; 6];
+        s[3] = 3e5;
+        let f = Material::effective_stress(2, &s);
+        assert!((f - 3f64.sqrt() * 3e5).abs() < 1e-6);
+        let src = m.source(2, &s, 0.0).unwrap();
+        let phi = (3f64.sqrt() * 3e5 - 4e5) / 4e5;
+        assert!((src.evp - 2.0 * phi).abs() < 1e-12);
+        let g = 8e7 / 2.6;
+        let expect = -3.0 * g * 2.0 * phi * 3e5 / (3f64.sqrt() * 3e5);
+        assert!((src.stress[3] - expect).abs() < 1e-6 * expect.abs());
+        assert_eq!(src.stress[0], 0.0);
+        // A hydrostatic stress never yields (von Mises is pressure-insensitive).
+        let hyd = [-1e7, -1e7, -1e7, 0.0, 0.0, 0.0];
+        assert_eq!(m.source(2, &hyd, 0.0).unwrap().evp, 0.0);
+    }
+
+    /// The flow is deviatoric: the trace of the stress source is zero, and the equivalent rate of
+    /// the tensor (sqrt(2/3 e:e)) equals gamma phi.
+    #[test]
+    fn flow_is_deviatoric_and_consistent() {
+        let m = perzyna(1.0);
+        let s = [-9e5, -2e5, -3e5, 1.5e5, 0.0, 0.0];
+        let src = m.source(2, &s, 0.0).unwrap();
+        let tr = src.stress[0] + src.stress[1] + src.stress[2];
+        assert!(tr.abs() < 1e-6 * src.stress[0].abs());
+        let g = m.shear_modulus();
+        let e: [f64; 6] = core::array::from_fn(|c| -src.stress[c] / (2.0 * g));
+        let ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + 2.0 * e[3] * e[3];
+        assert!(((2.0 / 3.0 * ee).sqrt() - src.evp).abs() < 1e-12 * src.evp);
+    }
+
+    /// Softening to zero: with no residual strength it is an error, with one it is clamped.
+    #[test]
+    fn softening_to_zero() {
+        let m = perzyna(1.0);
+        let s = [-1e5, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(m.source(1, &s, 0.03), Ok(Source { stress: [0.0; 6], evp: 0.0 }));
+        assert_eq!(m.source(1, &s, 0.05 + 1.0), Err(Exhausted));
+        let mut r = m;
+        if let Model::Perzyna(p) = &mut r.model {
+            p.residual_yield = 8e4;
+        }
+        let src = r.source(1, &s, 1.0).unwrap();
+        assert!((src.evp - 2.0 * 0.25).abs() < 1e-12);
+        assert_eq!(r.yield_stress(1.0), Some(8e4));
+    }
+
+    #[test]
+    fn validation_names_the_parameter() {
+        let mut m = perzyna(1.0);
+        m.young = -1.0;
+        assert_eq!(
+            m.validate(),
+            Err(Error::OutOfRange { name: "young", requirement: "positive" })
+        );
+        let mut m = perzyna(1.0);
+        m.poisson = 0.5;
+        assert!(matches!(m.validate(), Err(Error::OutOfRange { name: "poisson", .. })));
+        let mut m = perzyna(-1.0);
+        m.density = 1.0;
+        assert!(matches!(m.validate(), Err(Error::OutOfRange { name: "exponent", .. })));
+    }
+
+    /// Plane-strain elastic rate for uniaxial strain rate: sxx' = (lambda + 2G) e, syy' = szz' =
+    /// lambda e (textbook isotropic elasticity).
+    #[test]
+    fn elastic_rate_plane_strain() {
+        let m = perzyna(1.0);
+        let r = m.elastic_rate(&[[1e-3, 0.0], [0.0, 0.0]]);
+        let (lam, g) = (m.lame(), m.shear_modulus());
+        assert!((r[0] - (lam + 2.0 * g) * 1e-3).abs() < 1e-6);
+        assert!((r[1] - lam * 1e-3).abs() < 1e-6);
+        assert!((r[2] - lam * 1e-3).abs() < 1e-6);
+        let s = m.elastic_rate(&[[0.0, 2e-3], [0.0, 0.0]]);
+        assert!((s[3] - g * 2e-3).abs() < 1e-6);
+        let u = m.elastic_rate(&[[5e-3]]);
+        assert_eq!(u[0], 8e7 * 5e-3);
+    }
+}

@@ -1,0 +1,555 @@
+//! Corrected SPH operators precomputed as weights: interpolation (eq. 28) and gradient (eq. 29-30).
+//!
+//! With a Lagrangian kernel (section 3.2.1) neighbours and weights never change, so each operator
+//! is built once, as a compressed row list: for every target particle, its source neighbours and
+//! one weight each. A step is then a sparse gather over fixed weights.
+//!
+//! Two departures from the printed equations, both measured (design notes, section 2) and both
+//! selectable so the printed forms can still be run:
+//!
+//! * **Gradient, difference form.** Printed eq. 29 is `grad f_i = C_i sum_j f_j grad W_ij V_j`; it
+//!   reproduces linear fields only where `sum_j grad W_ij V_j = 0`, i.e. not at boundary particles.
+//!   The paper defines `f_ij = f_i - f_j` right after eq. 29; the form used by default,
+//!   `grad f_i = C_i sum_j (f_j - f_i) grad W_ij V_j` with `C_i` of eq. 30, is exact for linear
+//!   fields at every particle. It is stored as the neighbour weights `g_ij = C_i grad W_ij V_j`
+//!   plus one "own" weight `-sum_j g_ij` applied to the target's own value.
+//! * **Interpolation, linear correction.** Eq. 28 (Shepard) reproduces constants only; next to a
+//!   bar end it weights the two neighbours 1 : 1/2 (the end particle owns half a cell), which gave a
+//!   17 % overshoot at the wall. The default adds the linear correction of a reproducing kernel
+//!   (linear moving least squares with the same kernel weights `W_ij V_j`), exact for linear fields.
+//!   In the interior of a regular lattice the two coincide.
+//!
+//! **Deficient supports.** The support `2h` is chosen per target: it starts at `2 h0` and grows by
+//! a factor 1.25 until the target's correction matrix (eq. 30, or the moment matrix of the linear
+//! interpolation) is well conditioned (reciprocal condition number in the 1-norm at least
+//! [`RCOND_MIN`]), up to [`MAX_GROWTH`] times `h0`. This handles the 1D end particle (one virtual
+//! neighbour cannot fit a line) and the 2D corner particle (one virtual neighbour: `C_i` singular)
+//! deliberately, and only where needed. Beyond the limit the build fails with
+//! [`Error::IllConditioned`].
+
+use crate::error::{Error, Result, Set};
+use crate::kernel;
+use crate::lattice::Lattice;
+use crate::Real;
+use nalgebra::{Matrix3, Matrix4};
+
+/// Smallest accepted reciprocal condition number (1-norm) of a correction matrix.
+pub const RCOND_MIN: f64 = 1e-3;
+/// Largest smoothing length a deficient particle may grow to, in units of `h0`.
+pub const MAX_GROWTH: f64 = 4.0;
+/// Growth factor of the smoothing length per attempt.
+pub const GROWTH_STEP: f64 = 1.25;
+/// Most neighbours one target may have while its weights are computed.
+pub const MAX_LOCAL: usize = 128;
+
+/// Which form of eq. 28 to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Eq. 28 as printed: `f_i = sum_j f_j W_ij V_j / sum_j W_ij V_j` (zeroth-order complete).
+    Shepard,
+    /// Eq. 28 with a linear correction (reproducing kernel): first-order complete. Default.
+    Linear,
+}
+
+/// Which form of eq. 29 to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gradient {
+    /// Eq. 29 as printed: `C_i sum_j f_j grad W_ij V_j`; not first-order complete at boundaries.
+    Printed,
+    /// `C_i sum_j (f_j - f_i) grad W_ij V_j`: first-order complete everywhere. Default.
+    Difference,
+}
+
+/// A compressed row list of weights: for target `i`, entries `end[i-1]..end[i]`.
+///
+/// `W` is the weight type: a scalar for interpolation, a `D`-vector for gradients. Capacities are
+/// const generics: `N` targets, `E` entries in all. Size: `4 N + (4 + size_of::<W>()) E` bytes plus
+/// two words.
+#[derive(Debug, Clone)]
+pub struct Stencil<W: Copy, const N: usize, const E: usize> {
+    targets: usize,
+    entries: usize,
+    end: [u32; N],
+    index: [u32; E],
+    weight: [W; E],
+}
+
+impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
+    /// An empty stencil; `zero` fills the weight array.
+    pub const fn new(zero: W) -> Self {
+        Stencil {
+            targets: 0,
+            entries: 0,
+            end: [0; N],
+            index: [0; E],
+            weight: [zero; E],
+        }
+    }
+
+    /// Number of targets.
+    pub fn targets(&self) -> usize {
+        self.targets
+    }
+
+    /// Number of entries (neighbour pairs) in all.
+    pub fn entries(&self) -> usize {
+        self.entries
+    }
+
+    fn clear(&mut self) {
+        self.targets = 0;
+        self.entries = 0;
+    }
+
+    fn push(&mut self, j: usize, w: W) -> Result<()> {
+        let e = self.entries;
+        match (self.index.get_mut(e), self.weight.get_mut(e)) {
+            (Some(ix), Some(wx)) => {
+                *ix = j as u32;
+                *wx = w;
+                self.entries = e + 1;
+                Ok(())
+            }
+            _ => Err(Error::Capacity {
+                what: "operator entries (neighbour pairs)",
+                needed: e + 1,
+                capacity: E,
+            }),
+        }
+    }
+
+    fn close_row(&mut self) -> Result<()> {
+        let t = self.targets;
+        let slot = self.end.get_mut(t).ok_or(Error::Capacity {
+            what: "operator targets",
+            needed: t + 1,
+            capacity: N,
+        })?;
+        *slot = self.entries as u32;
+        self.targets = t + 1;
+        Ok(())
+    }
+
+    /// Neighbour indices and weights of target `i` (empty if `i` is out of range).
+    #[inline]
+    pub fn row(&self, i: usize) -> (&[u32], &[W]) {
+        let a = if i == 0 {
+            0
+        } else {
+            self.end.get(i - 1).copied().unwrap_or(0) as usize
+        };
+        let b = self.end.get(i).copied().unwrap_or(0) as usize;
+        match (self.index.get(a..b), self.weight.get(a..b)) {
+            (Some(ix), Some(w)) => (ix, w),
+            _ => (&[], &[]),
+        }
+    }
+
+    /// Largest number of neighbours of one target.
+    pub fn max_row(&self) -> usize {
+        (0..self.targets)
+            .map(|i| self.row(i).0.len())
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// Scratch list of one target's neighbours: index, offset `x_j - x_i`, volume `V_j`.
+type Local<T, const D: usize> = heapless::Vec<(u32, [T; D], T), MAX_LOCAL>;
+
+fn gather<T: Real, const D: usize>(
+    lat: &Lattice<T, D>,
+    src: Set,
+    p: &[T; D],
+    h: T,
+    out: &mut Local<T, D>,
+) -> Result<()> {
+    out.clear();
+    let radius = T::of(kernel::KAPPA) * h;
+    lat.for_each_within(src, p, radius, |j, xj| {
+        let mut d = [T::ZERO; D];
+        for k in 0..D {
+            d[k] = xj[k] - p[k];
+        }
+        out.push((j as u32, d, lat.volume(src, j)))
+            .map_err(|_| Error::Capacity {
+                what: "neighbours of one particle",
+                needed: MAX_LOCAL + 1,
+                capacity: MAX_LOCAL,
+            })
+    })
+}
+
+fn norm1_4<T: Real>(m: &Matrix4<T>) -> T {
+    let mut best = T::ZERO;
+    for c in 0..4 {
+        let mut s = T::ZERO;
+        for r in 0..4 {
+            s += m[(r, c)].r_abs();
+        }
+        best = best.r_max(s);
+    }
+    best
+}
+
+fn norm1_3<T: Real>(m: &Matrix3<T>) -> T {
+    let mut best = T::ZERO;
+    for c in 0..3 {
+        let mut s = T::ZERO;
+        for r in 0..3 {
+            s += m[(r, c)].r_abs();
+        }
+        best = best.r_max(s);
+    }
+    best
+}
+
+fn well_conditioned<T: Real>(n: T, ninv: T) -> bool {
+    let prod = n * ninv;
+    prod.r_finite() && prod > T::ZERO && T::ONE / prod >= T::of(RCOND_MIN)
+}
+
+/// Interpolation weights at point `p` from the particles of set `src` (eq. 28, in the chosen
+/// form), written to `out` as `(source index, weight)`. Returns the smoothing length used.
+pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
+    lat: &Lattice<T, D>,
+    src: Set,
+    p: &[T; D],
+    h0: T,
+    form: Interpolation,
+    out: &mut heapless::Vec<(u32, T), M>,
+) -> Result<T> {
+    let mut local = Local::<T, D>::new();
+    let mut h = h0;
+    loop {
+        gather(lat, src, p, h, &mut local)?;
+        out.clear();
+        let ok = match form {
+            Interpolation::Shepard => shepard(&local, h, out)?,
+            Interpolation::Linear => linear(&local, h, out)?,
+        };
+        if ok {
+            return Ok(h);
+        }
+        h *= T::of(GROWTH_STEP);
+        if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
+            return Err(Error::IllConditioned {
+                set: src,
+                particle: usize::MAX,
+            });
+        }
+    }
+}
+
+fn push_out<T: Real, const M: usize>(out: &mut heapless::Vec<(u32, T), M>, e: (u32, T)) -> Result<()> {
+    out.push(e).map_err(|_| Error::Capacity {
+        what: "neighbours of one particle",
+        needed: M + 1,
+        capacity: M,
+    })
+}
+
+fn shepard<T: Real, const D: usize, const M: usize>(
+    local: &Local<T, D>,
+    h: T,
+    out: &mut heapless::Vec<(u32, T), M>,
+) -> Result<bool> {
+    let mut sum = T::ZERO;
+    for (_, d, v) in local.iter() {
+        sum += kernel::value(d, h) * *v;
+    }
+    if !(sum > T::ZERO) {
+        return Ok(false);
+    }
+    for (j, d, v) in local.iter() {
+        push_out(out, (*j, kernel::value(d, h) * *v / sum))?;
+    }
+    Ok(true)
+}
+
+fn linear<T: Real, const D: usize, const M: usize>(
+    local: &Local<T, D>,
+    h: T,
+    out: &mut heapless::Vec<(u32, T), M>,
+) -> Result<bool> {
+    if local.len() < D + 1 {
+        return Ok(false);
+    }
+    // Moment matrix A = sum_j w_j p_j p_j^T, p_j = [1, (x_j - x_i)/h], padded to 4x4 with 1 on
+    // the unused diagonal entries.
+    let mut a = Matrix4::<T>::zeros();
+    for k in (D + 1)..4 {
+        a[(k, k)] = T::ONE;
+    }
+    for (_, d, v) in local.iter() {
+        let w = kernel::value(d, h) * *v;
+        let pj = basis(d, h);
+        for r in 0..=D {
+            for c in 0..=D {
+                a[(r, c)] += w * pj[r] * pj[c];
+            }
+        }
+    }
+    let Some(inv) = a.try_inverse() else {
+        return Ok(false);
+    };
+    if !well_conditioned(norm1_4(&a), norm1_4(&inv)) {
+        return Ok(false);
+    }
+    for (j, d, v) in local.iter() {
+        let w = kernel::value(d, h) * *v;
+        let pj = basis(d, h);
+        let mut phi = T::ZERO;
+        for c in 0..=D {
+            phi += inv[(0, c)] * pj[c];
+        }
+        push_out(out, (*j, w * phi))?;
+    }
+    Ok(true)
+}
+
+fn basis<T: Real, const D: usize>(d: &[T; D], h: T) -> [T; 4] {
+    let mut p = [T::ZERO; 4];
+    p[0] = T::ONE;
+    for k in 0..D {
+        p[k + 1] = d[k] / h;
+    }
+    p
+}
+
+/// Gradient weights at point `p` from set `src` (eq. 29-30): `out` gets `(j, g_ij)`, the return
+/// value is the own weight `-sum_j g_ij` for the difference form (zero for the printed form).
+pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
+    lat: &Lattice<T, D>,
+    src: Set,
+    p: &[T; D],
+    h0: T,
+    form: Gradient,
+    out: &mut heapless::Vec<(u32, [T; D]), M>,
+) -> Result<[T; D]> {
+    let mut local = Local::<T, D>::new();
+    let mut h = h0;
+    loop {
+        gather(lat, src, p, h, &mut local)?;
+        out.clear();
+        if let Some(own) = gradient_at(&local, h, form, out)? {
+            return Ok(own);
+        }
+        h *= T::of(GROWTH_STEP);
+        if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
+            return Err(Error::IllConditioned {
+                set: src,
+                particle: usize::MAX,
+            });
+        }
+    }
+}
+
+fn gradient_at<T: Real, const D: usize, const M: usize>(
+    local: &Local<T, D>,
+    h: T,
+    form: Gradient,
+    out: &mut heapless::Vec<(u32, [T; D]), M>,
+) -> Result<Option<[T; D]>> {
+    if local.len() < D {
+        return Ok(None);
+    }
+    // Eq. 30: M = sum_j grad_i W_ij V_j (x) (x_j - x_i), padded to 3x3; C = M^-1.
+    // (The printed X_ij = x_i - x_j with grad W w.r.t. x_j gives the same matrix.)
+    let mut m = Matrix3::<T>::zeros();
+    for k in D..3 {
+        m[(k, k)] = T::ONE;
+    }
+    for (_, d, v) in local.iter() {
+        let neg = neg(d);
+        let g = kernel::gradient(&neg, h);
+        for r in 0..D {
+            for c in 0..D {
+                m[(r, c)] += g[r] * *v * d[c];
+            }
+        }
+    }
+    let Some(cinv) = m.try_inverse() else {
+        return Ok(None);
+    };
+    if !well_conditioned(norm1_3(&m), norm1_3(&cinv)) {
+        return Ok(None);
+    }
+    let mut own = [T::ZERO; D];
+    for (j, d, v) in local.iter() {
+        let g = kernel::gradient(&neg(d), h);
+        let mut gw = [T::ZERO; D];
+        for r in 0..D {
+            for c in 0..D {
+                gw[r] += cinv[(r, c)] * g[c] * *v;
+            }
+            own[r] -= gw[r];
+        }
+        out.push((*j, gw)).map_err(|_| Error::Capacity {
+            what: "neighbours of one particle",
+            needed: M + 1,
+            capacity: M,
+        })?;
+    }
+    Ok(Some(match form {
+        Gradient::Difference => own,
+        Gradient::Printed => [T::ZERO; D],
+    }))
+}
+
+fn neg<T: Real, const D: usize>(d: &[T; D]) -> [T; D] {
+    let mut n = *d;
+    for x in n.iter_mut() {
+        *x = -*x;
+    }
+    n
+}
+
+/// Precomputed interpolation from set `src` to the particles of set `dst`.
+#[derive(Debug, Clone)]
+pub struct InterpolationOp<T: Real, const N: usize, const E: usize> {
+    /// Neighbours and weights.
+    pub stencil: Stencil<T, N, E>,
+}
+
+impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
+    /// Empty operator.
+    pub const fn new() -> Self {
+        InterpolationOp {
+            stencil: Stencil::new(T::ZERO),
+        }
+    }
+
+    /// Builds the weights for every particle of `dst` from the particles of `src`.
+    pub fn build<const D: usize>(
+        &mut self,
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Interpolation,
+    ) -> Result<()> {
+        self.stencil.clear();
+        let n = lat.len(dst);
+        if n > N {
+            return Err(Error::Capacity {
+                what: "particles (operator targets)",
+                needed: n,
+                capacity: N,
+            });
+        }
+        let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
+        for i in 0..n {
+            let p = lat.position(dst, i);
+            interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+            for &(j, wj) in w.iter() {
+                self.stencil.push(j as usize, wj)?;
+            }
+            self.stencil.close_row()?;
+        }
+        Ok(())
+    }
+
+    /// `sum_j w_ij f(j)` for target `i`.
+    #[inline]
+    pub fn apply(&self, i: usize, mut f: impl FnMut(usize) -> T) -> T {
+        let (ix, w) = self.stencil.row(i);
+        let mut s = T::ZERO;
+        for (&j, &wj) in ix.iter().zip(w.iter()) {
+            s += wj * f(j as usize);
+        }
+        s
+    }
+}
+
+impl<T: Real, const N: usize, const E: usize> Default for InterpolationOp<T, N, E> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Precomputed gradient from set `src` to the particles of set `dst`:
+/// `grad f_i = sum_j g_ij f_j + own_i f_i`.
+#[derive(Debug, Clone)]
+pub struct GradientOp<T: Real, const D: usize, const N: usize, const E: usize> {
+    /// Neighbours and weight vectors `g_ij`.
+    pub stencil: Stencil<[T; D], N, E>,
+    /// Own weight `-sum_j g_ij` per target (zero for the printed form).
+    pub own: [[T; D]; N],
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N, E> {
+    /// Empty operator.
+    pub const fn new() -> Self {
+        GradientOp {
+            stencil: Stencil::new([T::ZERO; D]),
+            own: [[T::ZERO; D]; N],
+        }
+    }
+
+    /// Builds the weights for every particle of `dst` from the particles of `src`.
+    pub fn build(
+        &mut self,
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Gradient,
+    ) -> Result<()> {
+        self.stencil.clear();
+        let n = lat.len(dst);
+        if n > N {
+            return Err(Error::Capacity {
+                what: "particles (operator targets)",
+                needed: n,
+                capacity: N,
+            });
+        }
+        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
+        for i in 0..n {
+            let p = lat.position(dst, i);
+            let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+            if let Some(o) = self.own.get_mut(i) {
+                *o = own;
+            }
+            for &(j, g) in w.iter() {
+                self.stencil.push(j as usize, g)?;
+            }
+            self.stencil.close_row()?;
+        }
+        Ok(())
+    }
+
+    /// Gradient at target `i` of the field `f`, given the target's own value `fi`.
+    #[inline]
+    pub fn apply(&self, i: usize, fi: T, mut f: impl FnMut(usize) -> T) -> [T; D] {
+        let (ix, w) = self.stencil.row(i);
+        let mut g = [T::ZERO; D];
+        if let Some(o) = self.own.get(i) {
+            for k in 0..D {
+                g[k] = o[k] * fi;
+            }
+        }
+        for (&j, wj) in ix.iter().zip(w.iter()) {
+            let fj = f(j as usize);
+            for k in 0..D {
+                g[k] += wj[k] * fj;
+            }
+        }
+        g
+    }
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> Default for GradientOp<T, D, N, E> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Attaches the target particle to an `IllConditioned` error.
+fn at(e: Error, set: Set, particle: usize) -> Error {
+    match e {
+        Error::IllConditioned { .. } => Error::IllConditioned { set, particle },
+        other => other,
+    }
+}

@@ -1,0 +1,471 @@
+//! The two-step Taylor scheme on the two particle sets (eq. 19-22 and 31-34).
+//!
+//! **Step 1** (eq. 31-32), at every virtual particle `I`:
+//! `U_I^{n+1/2} = U_I^n + dt/2 (S_I^n - (div F)_I^n)`, where `U_I^n` and `S_I^n` are the corrected
+//! interpolations (eq. 28) of the real particles' values and sources at `t^n`, and the divergence
+//! uses the corrected gradient (eq. 29-30) of the real values, with `U_I^n` as the target's own
+//! value of the difference form.
+//!
+//! **Step 2** (eq. 33-34), at every real particle `I`:
+//! `U_I^{n+1} = U_I^n + dt (S_I^{n+1/2} - (div F)_I^{n+1/2})`, with the interpolations and
+//! gradients taken from the virtual particles at `t^{n+1/2}`. The own value of the difference
+//! gradient is the interpolation of the virtual values at `t^{n+1/2}`, overwritten by the
+//! prescribed boundary values at `t^{n+1/2}` (design notes, item 2).
+//!
+//! The flux of eq. 14 is linear in `U`, so `div F` is formed from the gradients of velocity and
+//! stress: `d sigma/dt = D^e : sym(grad v) + S`, `d v/dt = div sigma / rho`. The equivalent
+//! viscoplastic strain is carried as one more unknown with zero flux and source `gamma <phi>`, so
+//! it goes through the same two steps. Real particles also integrate their displacement,
+//! `u^{n+1} = u^n + dt v^{n+1/2}` (Lagrangian kernel: positions never enter the operators).
+
+use crate::boundary::{stress_index, Boundary};
+use crate::error::{positive, Error, Result, Set};
+use crate::lattice::Lattice;
+use crate::material::{Exhausted, Material, Source};
+use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp};
+use crate::state::{stress_count, Fields};
+use crate::Real;
+
+/// Smoothing length and correction forms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kernel<T> {
+    /// `h0 / dx` (dx: the smallest lattice spacing). Default 0.6: the support `2 h0 = 1.2 dx`
+    /// covers only the nearest particles of the other set (design notes, item 3).
+    pub h_over_dx: T,
+    /// Form of eq. 28.
+    pub interpolation: Interpolation,
+    /// Form of eq. 29.
+    pub gradient: Gradient,
+}
+
+impl<T: Real> Default for Kernel<T> {
+    fn default() -> Self {
+        Kernel {
+            h_over_dx: T::of(0.6),
+            interpolation: Interpolation::Linear,
+            gradient: Gradient::Difference,
+        }
+    }
+}
+
+/// Everything that defines a run: configuration, never changed by a step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem<T: Real, const D: usize> {
+    /// Particle sets.
+    pub lattice: Lattice<T, D>,
+    /// Material.
+    pub material: Material<T>,
+    /// Boundary conditions.
+    pub boundary: Boundary<T>,
+    /// Time step [s].
+    pub dt: T,
+    /// Kernel settings.
+    pub kernel: Kernel<T>,
+}
+
+impl<T: Real, const D: usize> Problem<T, D> {
+    /// Checks every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        self.material.validate()?;
+        positive("dt", self.dt)?;
+        positive("h_over_dx", self.kernel.h_over_dx)?;
+        if self.kernel.h_over_dx < T::of(0.5) {
+            // Below 0.5 the support 2h no longer reaches the nearest particle of the other set.
+            return Err(Error::OutOfRange {
+                name: "h_over_dx",
+                requirement: "at least 0.5 (the support must reach the other particle set)",
+            });
+        }
+        if self.kernel.h_over_dx > T::of(4.0) {
+            return Err(Error::OutOfRange {
+                name: "h_over_dx",
+                requirement: "at most 4",
+            });
+        }
+        self.boundary.validate::<D>()
+    }
+
+    /// Smoothing length `h0` [m].
+    pub fn h0(&self) -> T {
+        self.kernel.h_over_dx * self.lattice.min_spacing()
+    }
+
+    /// Courant number `c dt / dx` of the fastest wave on the smallest spacing.
+    pub fn courant(&self) -> T {
+        self.material.wave_speed(D) * self.dt / self.lattice.min_spacing()
+    }
+}
+
+/// The storage a run needs, sized at compile time: `N` particles per set, `E` operator entries
+/// (neighbour pairs) per operator. Only numbers: the all-zero bit pattern is a valid (empty)
+/// workspace, so a host may allocate a large one zeroed on the heap; firmware puts it in a
+/// `static` with [`Workspace::new`].
+#[derive(Debug, Clone)]
+pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
+    r2v: InterpolationOp<T, N, E>,
+    r2v_grad: GradientOp<T, D, N, E>,
+    v2r: InterpolationOp<T, N, E>,
+    v2r_grad: GradientOp<T, D, N, E>,
+    real: [Fields<T>; N],
+    real_src: [Source<T>; N],
+    virt: [Fields<T>; N],
+    virt_src: [Source<T>; N],
+    own: [Fields<T>; N],
+    disp: [[T; D]; N],
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
+    /// An empty workspace (usable in a `static`).
+    pub const fn new() -> Self {
+        const fn zsrc<T: Real>() -> Source<T> {
+            Source {
+                stress: [T::ZERO; 6],
+                evp: T::ZERO,
+            }
+        }
+        Workspace {
+            r2v: InterpolationOp::new(),
+            r2v_grad: GradientOp::new(),
+            v2r: InterpolationOp::new(),
+            v2r_grad: GradientOp::new(),
+            real: [Fields::ZERO; N],
+            real_src: [zsrc(); N],
+            virt: [Fields::ZERO; N],
+            virt_src: [zsrc(); N],
+            own: [Fields::ZERO; N],
+            disp: [[T::ZERO; D]; N],
+        }
+    }
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Workspace<T, D, N, E> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// What one step reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport<T> {
+    /// Time reached [s].
+    pub time: T,
+    /// Largest speed `|v|` over the real particles at the new time and the virtual particles at
+    /// the half step [m/s].
+    pub max_speed: T,
+}
+
+/// A run: the problem, its workspace and the step counter.
+#[derive(Debug)]
+pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize> {
+    problem: Problem<T, D>,
+    ws: &'w mut Workspace<T, D, N, E>,
+    n_real: usize,
+    n_virt: usize,
+    step: u64,
+    failed: Option<Error>,
+}
+
+/// Stress components whose gradient enters `div sigma` (both indices in-plane).
+fn in_plane(d: usize) -> &'static [usize] {
+    match d {
+        1 => &[0],
+        2 => &[0, 1, 3],
+        _ => &[0, 1, 2, 3, 4, 5],
+    }
+}
+
+impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, D, N, E> {
+    /// Validates the problem, builds the four operators (real->virtual and virtual->real
+    /// interpolation and gradient), and sets the initial state: everything at rest and
+    /// unstressed, then the boundary values at `t = 0`.
+    pub fn new(problem: Problem<T, D>, ws: &'w mut Workspace<T, D, N, E>) -> Result<Self> {
+        problem.validate()?;
+        let lat = problem.lattice;
+        let n_real = lat.len(Set::Real);
+        let n_virt = lat.len(Set::Virtual);
+        if n_real > N {
+            return Err(Error::Capacity {
+                what: "real particles",
+                needed: n_real,
+                capacity: N,
+            });
+        }
+        let h0 = problem.h0();
+        let k = problem.kernel;
+        ws.r2v.build(&lat, Set::Real, Set::Virtual, h0, k.interpolation)?;
+        ws.r2v_grad.build(&lat, Set::Real, Set::Virtual, h0, k.gradient)?;
+        ws.v2r.build(&lat, Set::Virtual, Set::Real, h0, k.interpolation)?;
+        ws.v2r_grad.build(&lat, Set::Virtual, Set::Real, h0, k.gradient)?;
+        // Only the used part of the workspace is touched (a host may hand in a large, lazily
+        // zeroed allocation).
+        for f in ws.real.iter_mut().take(n_real) {
+            *f = Fields::ZERO;
+        }
+        for f in ws.own.iter_mut().take(n_real) {
+            *f = Fields::ZERO;
+        }
+        for f in ws.virt.iter_mut().take(n_virt) {
+            *f = Fields::ZERO;
+        }
+        for d in ws.disp.iter_mut().take(n_real) {
+            *d = [T::ZERO; D];
+        }
+        let mut s = Solver {
+            problem,
+            ws,
+            n_real,
+            n_virt,
+            step: 0,
+            failed: None,
+        };
+        let (b, l) = (&s.problem.boundary, &s.problem.lattice);
+        b.apply(l, T::ZERO, &mut s.ws.real[..n_real]);
+        s.real_sources()?;
+        Ok(s)
+    }
+
+    /// The problem being solved.
+    pub fn problem(&self) -> &Problem<T, D> {
+        &self.problem
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Current time `n dt` [s].
+    pub fn time(&self) -> T {
+        T::of(self.step as f64) * self.problem.dt
+    }
+
+    /// Unknowns of the real particles at the current time.
+    pub fn real(&self) -> &[Fields<T>] {
+        self.ws.real.get(..self.n_real).unwrap_or(&[])
+    }
+
+    /// Unknowns of the virtual particles at the last half step.
+    pub fn virtual_fields(&self) -> &[Fields<T>] {
+        self.ws.virt.get(..self.n_virt).unwrap_or(&[])
+    }
+
+    /// Displacement of the real particles [m].
+    pub fn displacement(&self) -> &[[T; D]] {
+        self.ws.disp.get(..self.n_real).unwrap_or(&[])
+    }
+
+    /// Neighbour pairs stored by the four operators, for reporting.
+    pub fn operator_entries(&self) -> [usize; 4] {
+        [
+            self.ws.r2v.stencil.entries(),
+            self.ws.r2v_grad.stencil.entries(),
+            self.ws.v2r.stencil.entries(),
+            self.ws.v2r_grad.stencil.entries(),
+        ]
+    }
+
+    fn real_sources(&mut self) -> Result<()> {
+        let mat = self.problem.material;
+        let step = self.step;
+        for (i, (f, src)) in self
+            .ws
+            .real
+            .iter()
+            .zip(self.ws.real_src.iter_mut())
+            .take(self.n_real)
+            .enumerate()
+        {
+            *src = mat.source(D, &f.s, f.evp).map_err(|Exhausted| Error::YieldExhausted {
+                step,
+                set: Set::Real,
+                particle: i,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` and the source.
+    #[inline(always)]
+    fn rates(mat: &Material<T>, gv: &[[T; D]; D], gs: &[[T; D]; 6], src: &Source<T>) -> Fields<T> {
+        let mut r = Fields::ZERO;
+        let el = mat.elastic_rate(gv);
+        for c in 0..6 {
+            r.s[c] = el[c] + src.stress[c];
+        }
+        let inv_rho = T::ONE / mat.density;
+        for a in 0..D {
+            let mut div = T::ZERO;
+            for b in 0..D {
+                div += gs[stress_index(a, b)][b];
+            }
+            r.v[a] = div * inv_rho;
+        }
+        r.evp = src.evp;
+        r
+    }
+
+    /// One full time step `t^n -> t^{n+1}` (both Taylor steps). After an error the solver stays
+    /// failed: the state is that of an incomplete step and further calls return the same error.
+    pub fn step(&mut self) -> Result<StepReport<T>> {
+        if let Some(e) = self.failed {
+            return Err(e);
+        }
+        let r = self.step_inner();
+        if let Err(e) = r {
+            self.failed = Some(e);
+        }
+        r
+    }
+
+    fn step_inner(&mut self) -> Result<StepReport<T>> {
+        let dt = self.problem.dt;
+        let half = T::of(0.5) * dt;
+        let t = self.time();
+        let step = self.step + 1;
+        let mat = self.problem.material;
+        let ns = stress_count(D);
+        let planes = in_plane(D);
+        let ws = &mut *self.ws;
+        let mut max_speed = T::ZERO;
+
+        // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
+        for v in 0..self.n_virt {
+            let mut u = Fields::ZERO;
+            let mut src = Source::default();
+            {
+                let (ix, w) = ws.r2v.stencil.row(v);
+                for (&j, &wj) in ix.iter().zip(w.iter()) {
+                    let j = j as usize;
+                    if let (Some(f), Some(s)) = (ws.real.get(j), ws.real_src.get(j)) {
+                        u.add_scaled(wj, f);
+                        for c in 0..6 {
+                            src.stress[c] += wj * s.stress[c];
+                        }
+                        src.evp += wj * s.evp;
+                    }
+                }
+            }
+            let real = &ws.real;
+            let mut gv = [[T::ZERO; D]; D];
+            for (a, g) in gv.iter_mut().enumerate() {
+                *g = ws.r2v_grad.apply(v, u.v[a], |j| real.get(j).map_or(T::ZERO, |f| f.v[a]));
+            }
+            let mut gs = [[T::ZERO; D]; 6];
+            for &c in planes {
+                gs[c] = ws.r2v_grad.apply(v, u.s[c], |j| real.get(j).map_or(T::ZERO, |f| f.s[c]));
+            }
+            let rate = Self::rates(&mat, &gv, &gs, &src);
+            u.add_scaled(half, &rate);
+            check(&u, ns, step, Set::Virtual, v)?;
+            max_speed = max_speed.r_max(speed::<T, D>(&u));
+            let s = mat.source(D, &u.s, u.evp).map_err(|Exhausted| Error::YieldExhausted {
+                step,
+                set: Set::Virtual,
+                particle: v,
+            })?;
+            if let (Some(slot), Some(sslot)) = (ws.virt.get_mut(v), ws.virt_src.get_mut(v)) {
+                *slot = u;
+                *sslot = s;
+            }
+        }
+
+        // Own values of the real particles at t^{n+1/2}: interpolated, then the boundary data.
+        for i in 0..self.n_real {
+            let mut u = Fields::ZERO;
+            let (ix, w) = ws.v2r.stencil.row(i);
+            for (&j, &wj) in ix.iter().zip(w.iter()) {
+                if let Some(f) = ws.virt.get(j as usize) {
+                    u.add_scaled(wj, f);
+                }
+            }
+            if let Some(o) = ws.own.get_mut(i) {
+                *o = u;
+            }
+        }
+        let lat = self.problem.lattice;
+        self.problem
+            .boundary
+            .apply(&lat, t + half, &mut ws.own[..self.n_real.min(N)]);
+
+        // Step 2 (eq. 34): real particles at t^{n+1} from the virtual ones at t^{n+1/2}.
+        for i in 0..self.n_real {
+            let Some(own) = ws.own.get(i).copied() else {
+                continue;
+            };
+            let mut src = Source::default();
+            {
+                let (ix, w) = ws.v2r.stencil.row(i);
+                for (&j, &wj) in ix.iter().zip(w.iter()) {
+                    if let Some(s) = ws.virt_src.get(j as usize) {
+                        for c in 0..6 {
+                            src.stress[c] += wj * s.stress[c];
+                        }
+                        src.evp += wj * s.evp;
+                    }
+                }
+            }
+            let virt = &ws.virt;
+            let mut gv = [[T::ZERO; D]; D];
+            for (a, g) in gv.iter_mut().enumerate() {
+                *g = ws.v2r_grad.apply(i, own.v[a], |j| virt.get(j).map_or(T::ZERO, |f| f.v[a]));
+            }
+            let mut gs = [[T::ZERO; D]; 6];
+            for &c in planes {
+                gs[c] = ws.v2r_grad.apply(i, own.s[c], |j| virt.get(j).map_or(T::ZERO, |f| f.s[c]));
+            }
+            let rate = Self::rates(&mat, &gv, &gs, &src);
+            if let (Some(f), Some(u)) = (ws.real.get_mut(i), ws.disp.get_mut(i)) {
+                f.add_scaled(dt, &rate);
+                for k in 0..D {
+                    u[k] += dt * own.v[k];
+                }
+            }
+        }
+        self.problem
+            .boundary
+            .apply(&lat, t + dt, &mut ws.real[..self.n_real.min(N)]);
+        for (i, f) in ws.real.iter().take(self.n_real).enumerate() {
+            check(f, ns, step, Set::Real, i)?;
+            max_speed = max_speed.r_max(speed::<T, D>(f));
+        }
+        self.step = step;
+        self.real_sources()?;
+        Ok(StepReport {
+            time: self.time(),
+            max_speed,
+        })
+    }
+}
+
+#[inline(always)]
+fn speed<T: Real, const D: usize>(f: &Fields<T>) -> T {
+    let mut s = T::ZERO;
+    for k in 0..D {
+        s += f.v[k] * f.v[k];
+    }
+    s.r_sqrt()
+}
+
+fn check<T: Real>(f: &Fields<T>, ns: usize, step: u64, set: Set, particle: usize) -> Result<()> {
+    use crate::error::Field;
+    let bad = |field| Err(Error::NonFiniteState {
+        step,
+        set,
+        particle,
+        field,
+    });
+    for c in 0..ns {
+        if !f.s[c].r_finite() {
+            return bad(Field::Stress(c as u8));
+        }
+    }
+    for c in 0..3 {
+        if !f.v[c].r_finite() {
+            return bad(Field::Velocity(c as u8));
+        }
+    }
+    if !f.evp.r_finite() {
+        return bad(Field::Evp);
+    }
+    Ok(())
+}
