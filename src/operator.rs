@@ -233,6 +233,21 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
         }
         h *= T::of(GROWTH_STEP);
         if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
+            break;
+        }
+    }
+    // No linear fit is possible even with the largest support (the source set is too small to
+    // carry a linear field, e.g. a single virtual particle): fall back to Shepard, still exact for
+    // constants, with the smallest support that reaches a neighbour.
+    let mut h = h0;
+    loop {
+        gather(lat, src, p, h, &mut local)?;
+        out.clear();
+        if shepard(&local, h, out)? {
+            return Ok(h);
+        }
+        h *= T::of(GROWTH_STEP);
+        if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
             return Err(Error::IllConditioned {
                 set: src,
                 particle: usize::MAX,

@@ -23,11 +23,29 @@ pub struct Metrics {
 }
 
 /// Computes [`Metrics`] for samples `(t, num)` against `reference(t)`, over `t <= end`.
+///
+/// At a jump of the reference the sample is compared with the mean of its two one-sided values
+/// (taken 1e-9 of the window away), so that a sample that falls on the jump time does not count
+/// as a full jump error on whichever side round-off puts it.
 pub fn compare(samples: &[(f64, f64)], end: f64, reference: impl Fn(f64) -> f64) -> Option<Metrics> {
+    let last = samples
+        .iter()
+        .map(|s| s.0)
+        .filter(|t| *t <= end * (1.0 + 1e-12))
+        .fold(0.0, f64::max);
+    let eps = 1e-9 * last.max(f64::MIN_POSITIVE);
+    let at = |t: f64| {
+        let (a, b) = (reference(t - eps), reference(t + eps));
+        if a == b {
+            a
+        } else {
+            0.5 * (a + b)
+        }
+    };
     let pts: Vec<(f64, f64, f64)> = samples
         .iter()
         .filter(|(t, _)| *t <= end * (1.0 + 1e-12))
-        .map(|&(t, y)| (t, y, reference(t)))
+        .map(|&(t, y)| (t, y, at(t)))
         .collect();
     let peak = pts.iter().map(|p| p.2.abs()).fold(0.0, f64::max);
     if pts.is_empty() || peak <= 0.0 {
@@ -67,17 +85,22 @@ pub fn compare(samples: &[(f64, f64)], end: f64, reference: impl Fn(f64) -> f64)
 mod tests {
     use super::*;
 
-    /// Hand-built history: a unit pulse on [1, 3) sampled at 0.5 s, numerically 1.1 on the first
-    /// sample (not on the plateau: 0.25 ms earlier the reference is 0), 0.95 mid-pulse, then -0.2
-    /// after the pulse. L1 = (0.1 + 0.05 + 0.2) / 4 samples of 1.
+    /// Hand-built history: a unit pulse on [1, 3) sampled between the jumps, numerically 1.1 on
+    /// the first pulse sample, 0.95 mid-pulse, then -0.2 after the pulse.
+    /// L1 = (0.1 + 0.05 + 0.2) / (4 samples of 1).
     #[test]
     fn figures_by_hand() {
         let r = |t: f64| if (1.0..3.0).contains(&t) { 1.0 } else { 0.0 };
-        let s = [(0.0, 0.0), (0.5, 0.0), (1.0, 1.1), (1.5, 1.0), (2.0, 0.95), (2.5, 1.0), (3.0, -0.2), (3.5, 0.0)];
+        let s = [(0.25, 0.0), (0.75, 0.0), (1.25, 1.1), (1.75, 1.0), (2.25, 0.95), (2.75, 1.0), (3.25, -0.2), (3.75, 0.0)];
         let m = compare(&s, 10.0, r).unwrap();
-        assert!((m.l1 - 0.35 / 4.0).abs() < 1e-12);
+        assert!((m.l1 - 0.35 / 4.0).abs() < 1e-12, "{m:?}");
         assert!((m.overshoot - 0.1).abs() < 1e-12);
         assert!((m.undershoot - 0.2).abs() < 1e-12);
-        assert!((m.plateau - 0.05).abs() < 1e-12);
+        assert!((m.plateau - 0.1).abs() < 1e-12);
+        assert_eq!(m.peak, 1.0);
+        // A sample on a jump is compared with the mean of the two sides: 0.5 there is no error.
+        let s = [(0.5, 0.0), (1.0, 0.5), (2.0, 1.0), (3.0, 0.5), (3.5, 0.0)];
+        let m = compare(&s, 10.0, r).unwrap();
+        assert!(m.l1.abs() < 1e-12, "{m:?}");
     }
 }

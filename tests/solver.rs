@@ -1,0 +1,210 @@
+//! The two-step Taylor solver on the 1D bar: boundary conditions, symmetry, determinism, exact
+//! transport at Courant number 1, failure modes. Expected values say where they come from.
+
+use tsph::{
+    Boundary, Error, Face, Kernel, Lattice, Material, Model, Perzyna, Problem, Solver, TimeFunction,
+    Workspace,
+};
+
+const N: usize = 512;
+const E: usize = 2048;
+type Ws<T> = Workspace<T, 1, N, E>;
+
+fn material(model: Model<f64>) -> Material<f64> {
+    Material {
+        density: 2000.0,
+        young: 8e7,
+        poisson: 0.0,
+        model,
+    }
+}
+
+fn perzyna(n: f64, gamma: f64, h: f64, residual: f64) -> Model<f64> {
+    Model::Perzyna(Perzyna {
+        yield_stress: 4e5,
+        hardening: h,
+        fluidity: gamma,
+        exponent: n,
+        residual_yield: residual,
+    })
+}
+
+/// The paper's bar (section 4.1): pushed at x = 0 with v0 for tf, fixed at x = L.
+fn bar(particles: usize, dt: f64, model: Model<f64>) -> Problem<f64, 1> {
+    let mut b = Boundary::new();
+    b.velocity(Face::low(0), 0, TimeFunction::Pulse { value: 1.0, duration: 2.5e-3 })
+        .unwrap();
+    b.fixed(Face::high(0), 1).unwrap();
+    Problem {
+        lattice: Lattice::new([particles], [1.0]).unwrap(),
+        material: material(model),
+        boundary: b,
+        dt,
+        kernel: Kernel::default(),
+    }
+}
+
+/// Each prescribed component holds exactly after every step.
+#[test]
+fn boundary_values_hold_after_every_step() {
+    let mut ws = Box::new(Ws::<f64>::new());
+    let mut s = Solver::new(bar(100, 5e-5, perzyna(2.0, 2.0, -8e6, 0.0)), &mut ws).unwrap();
+    for _ in 0..240 {
+        s.step().unwrap();
+        let t = s.time();
+        let r = s.real();
+        let expect = if t < 2.5e-3 * (1.0 - 1e-9) { 1.0 } else { 0.0 };
+        assert_eq!(r[0].v[0], expect, "t = {t}");
+        assert_eq!(r[99].v[0], 0.0);
+    }
+}
+
+/// Symmetry: a bar pushed inwards equally at both ends is mirror symmetric about its middle,
+/// sigma(x) = sigma(L - x) and v(x) = -v(L - x), to round-off.
+#[test]
+fn symmetric_load_gives_a_mirror_symmetric_solution() {
+    let mut p = bar(81, 4e-5, perzyna(1.0, 25.0, -8e6, 0.0));
+    let mut b = Boundary::new();
+    b.velocity(Face::low(0), 0, TimeFunction::Pulse { value: 1.0, duration: 2.5e-3 })
+        .unwrap();
+    b.velocity(Face::high(0), 0, TimeFunction::Pulse { value: -1.0, duration: 2.5e-3 })
+        .unwrap();
+    p.boundary = b;
+    let mut ws = Box::new(Ws::<f64>::new());
+    let mut s = Solver::new(p, &mut ws).unwrap();
+    let mut yielded = false;
+    for _ in 0..300 {
+        s.step().unwrap();
+        let r = s.real();
+        for i in 0..81 {
+            let (a, m) = (&r[i], &r[80 - i]);
+            assert!((a.s[0] - m.s[0]).abs() <= 1e-9 * 8e5, "sigma at {i}: {} vs {}", a.s[0], m.s[0]);
+            assert!((a.v[0] + m.v[0]).abs() <= 1e-9, "v at {i}");
+            assert!((a.evp - m.evp).abs() <= 1e-12);
+            yielded |= a.evp > 0.0;
+        }
+    }
+    assert!(yielded, "the test should exercise the viscoplastic source");
+}
+
+/// Determinism: the same problem gives bit-identical states.
+#[test]
+fn runs_are_bit_identical() {
+    let run = || {
+        let mut ws = Box::new(Ws::<f64>::new());
+        let mut s = Solver::new(bar(100, 5e-5, perzyna(2.0, 2.0, -8e6, 0.0)), &mut ws).unwrap();
+        for _ in 0..240 {
+            s.step().unwrap();
+        }
+        s.real().iter().map(|f| (f.s[0].to_bits(), f.v[0].to_bits(), f.evp.to_bits())).collect::<Vec<_>>()
+    };
+    assert_eq!(run(), run());
+}
+
+/// At Courant number 1 the scheme with nearest-neighbour support is the two-step Lax-Wendroff
+/// scheme, which transports a discontinuity exactly (its amplification factor is exp(-i k dx)).
+/// Expected: the wall stress is exactly 0 before the wave arrives, exactly -2 Z v0 = -8e5 Pa on
+/// the plateau (elastic reflection doubles the incident 4e5 Pa, section 4.1.1), exactly 0 after.
+#[test]
+fn courant_one_transports_the_pulse_exactly() {
+    // dx = 1/100 m, c = 200 m/s: dt = dx/c = 5e-5 s.
+    let mut ws = Box::new(Ws::<f64>::new());
+    let p = bar(101, 5e-5, Model::Elastic);
+    assert!((p.courant() - 1.0).abs() < 1e-12);
+    let mut s = Solver::new(p, &mut ws).unwrap();
+    for n in 1..=240 {
+        s.step().unwrap();
+        let sigma = s.real()[100].s[0];
+        // Front at L at t0 = 5 ms (step 100), tail at 7.5 ms (step 150).
+        let expect = if n > 100 && n < 150 { -8e5 } else if n < 100 || n > 150 { 0.0 } else { f64::NAN };
+        if expect.is_finite() {
+            assert!((sigma - expect).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
+        }
+    }
+}
+
+/// Softening to zero without a residual strength is an error naming the particle, never a NaN;
+/// with a residual strength the run goes on and stays finite.
+#[test]
+fn softening_to_zero() {
+    // H = -4e8: the yield stress 4e5 reaches zero at evp = 1e-3, i.e. after 1 ms of flow at
+    // gamma = 1 (N = 0).
+    let mut ws = Box::new(Ws::<f64>::new());
+    let mut s = Solver::new(bar(100, 5e-5, perzyna(0.0, 1.0, -4e8, 0.0)), &mut ws).unwrap();
+    let mut err = None;
+    for _ in 0..240 {
+        if let Err(e) = s.step() {
+            err = Some(e);
+            break;
+        }
+    }
+    assert!(matches!(err, Some(Error::YieldExhausted { .. })), "{err:?}");
+    // The failed solver keeps failing with the same error.
+    assert_eq!(s.step().err(), err);
+    let mut ws = Box::new(Ws::<f64>::new());
+    let mut s = Solver::new(bar(100, 5e-5, perzyna(0.0, 1.0, -4e8, 8e4)), &mut ws).unwrap();
+    for _ in 0..240 {
+        s.step().unwrap();
+    }
+    assert!(s.real().iter().all(|f| f.s[0].is_finite() && f.evp > -1e-300));
+}
+
+/// An unstable time step (Courant number 2) blows up; the solver reports a non-finite field at
+/// a particle instead of returning NaNs.
+#[test]
+fn blow_up_is_reported() {
+    let mut ws = Box::new(Ws::<f64>::new());
+    let mut s = Solver::new(bar(100, 1e-4, Model::Elastic), &mut ws).unwrap();
+    let mut err = None;
+    for _ in 0..100_000 {
+        if let Err(e) = s.step() {
+            err = Some(e);
+            break;
+        }
+    }
+    assert!(matches!(err, Some(Error::NonFiniteState { .. })), "{err:?}");
+}
+
+/// Too many particles for the compiled capacity is an error.
+#[test]
+fn capacity_is_checked() {
+    let mut ws = Box::new(Workspace::<f64, 1, 64, 256>::new());
+    let e = Solver::new(bar(100, 5e-5, Model::Elastic), &mut ws).err();
+    assert!(matches!(e, Some(Error::Capacity { .. })), "{e:?}");
+    let mut p = bar(100, 5e-5, Model::Elastic);
+    p.dt = -1.0;
+    let mut ws = Box::new(Ws::<f64>::new());
+    assert_eq!(
+        Solver::new(p, &mut ws).err(),
+        Some(Error::OutOfRange { name: "dt", requirement: "positive" })
+    );
+}
+
+/// f32 (the Cortex-M4F's hardware type) follows f64 closely on the elastic bar: the wall stress
+/// differs by less than 1e-4 of its peak at every step (single precision carries ~7 digits; the
+/// scheme is linear and stable, so round-off does not grow).
+#[test]
+fn f32_follows_f64() {
+    let p64 = bar(100, 5e-5, Model::Elastic);
+    let mut b = Boundary::<f32>::new();
+    b.velocity(Face::low(0), 0, TimeFunction::Pulse { value: 1.0, duration: 2.5e-3 })
+        .unwrap();
+    b.fixed(Face::high(0), 1).unwrap();
+    let p32 = Problem::<f32, 1> {
+        lattice: Lattice::new([100], [1.0]).unwrap(),
+        material: Material { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic },
+        boundary: b,
+        dt: 5e-5,
+        kernel: Kernel::default(),
+    };
+    let mut w64 = Box::new(Ws::<f64>::new());
+    let mut w32 = Box::new(Ws::<f32>::new());
+    let mut a = Solver::new(p64, &mut w64).unwrap();
+    let mut c = Solver::new(p32, &mut w32).unwrap();
+    for _ in 0..240 {
+        a.step().unwrap();
+        c.step().unwrap();
+        let d = (a.real()[99].s[0] - c.real()[99].s[0] as f64).abs();
+        assert!(d < 1e-4 * 8e5, "{d}");
+    }
+}
