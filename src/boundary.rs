@@ -2,8 +2,9 @@
 //! the lattice, with time functions (section 4).
 //!
 //! A condition overwrites one component on every real particle of one face, after every update of
-//! the real particles (at `t^{n+1}`) and on their own values at `t^{n+1/2}` used by the difference
-//! gradient (design notes, item 2). Conditions apply in the order they were added, so where two
+//! the real particles (with its value at `t^{n+1}`) and on their own values at `t^{n+1/2}` used by
+//! the difference gradient (design notes, item 2; with its mean over the step, see
+//! [`TimeFunction::mean`]). Conditions apply in the order they were added, so where two
 //! set the same component on a shared edge or corner, the last one wins.
 
 use crate::error::{finite, Error, Result};
@@ -49,6 +50,38 @@ impl<T: Real> TimeFunction<T> {
                     value
                 } else {
                     T::ZERO
+                }
+            }
+        }
+    }
+
+    /// Mean value over `[t0, t1]` (`t0 < t1`).
+    ///
+    /// The half step of the scheme uses the boundary data as the value at `t^{n+1/2}`, which
+    /// stands for the whole step `[t^n, t^{n+1}]`: using the step's mean there instead of a point
+    /// sample keeps a jump inside a step consistent with the values at `t^n` and `t^{n+1}`. For
+    /// data that are constant over the step (every step of a pulse whose duration is a whole number
+    /// of steps) the mean is the point value. A jump within 1e-9 (relative) of `t0` or `t1` is
+    /// taken to be at it.
+    #[inline]
+    pub fn mean(&self, t0: T, t1: T) -> T {
+        match *self {
+            TimeFunction::Constant(v) => v,
+            TimeFunction::Pulse { value, duration } => {
+                let tol = T::of(1e-9) * duration;
+                let mut d = duration;
+                if (t1 - d).r_abs() <= tol {
+                    d = t1;
+                }
+                if (t0 - d).r_abs() <= tol {
+                    d = t0;
+                }
+                let on = (d.r_min(t1) - t0.r_max(T::ZERO)).r_max(T::ZERO);
+                let len = t1 - t0;
+                if len > T::ZERO {
+                    value * on / len
+                } else {
+                    self.at(t0)
                 }
             }
         }
@@ -203,8 +236,23 @@ impl<T: Real> Boundary<T> {
     /// Overwrites the prescribed components at time `t` in `fields` (indexed like the real
     /// particles of `lat`).
     pub fn apply<const D: usize>(&self, lat: &Lattice<T, D>, t: T, fields: &mut [Fields<T>]) {
+        self.apply_with(lat, fields, |f| f.at(t));
+    }
+
+    /// Overwrites the prescribed components with their mean over `[t0, t1]` (the value the
+    /// half-step own values take, see [`TimeFunction::mean`]).
+    pub fn apply_mean<const D: usize>(&self, lat: &Lattice<T, D>, t0: T, t1: T, fields: &mut [Fields<T>]) {
+        self.apply_with(lat, fields, |f| f.mean(t0, t1));
+    }
+
+    fn apply_with<const D: usize>(
+        &self,
+        lat: &Lattice<T, D>,
+        fields: &mut [Fields<T>],
+        value_of: impl Fn(&TimeFunction<T>) -> T,
+    ) {
         for c in self.conditions.iter() {
-            let value = c.value.at(t);
+            let value = value_of(&c.value);
             for k in 0..lat.face_len(c.face) {
                 let Some(i) = lat.face_particle(c.face, k) else {
                     continue;
@@ -221,5 +269,25 @@ impl<T: Real> Boundary<T> {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Expected values from the definition: the pulse is 2 on [0, 1), 0 after.
+    #[test]
+    fn pulse_values_and_means() {
+        let p = TimeFunction::Pulse { value: 2.0_f64, duration: 1.0 };
+        assert_eq!(p.at(0.0), 2.0);
+        assert_eq!(p.at(0.999), 2.0);
+        assert_eq!(p.at(1.0), 0.0); // right-continuous
+        assert_eq!(p.at(1.0 - 1e-12), 0.0); // round-off below the jump counts as at it
+        assert_eq!(p.mean(0.2, 0.8), 2.0);
+        assert_eq!(p.mean(0.5, 1.0 + 1e-13), 2.0); // step ending on the jump: fully on
+        assert_eq!(p.mean(1.0 - 1e-13, 1.5), 0.0); // step starting on the jump: fully off
+        assert!((p.mean(0.75, 1.25) - 1.0).abs() < 1e-15); // half on
+        assert_eq!(TimeFunction::Constant(3.0_f64).mean(0.0, 5.0), 3.0);
     }
 }

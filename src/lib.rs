@@ -2,6 +2,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+// Numerical loops index several arrays in lockstep over component ranges; iterator chains would
+// hide the equations. Negated comparisons (`!(x > 0)`) are deliberate: they are true for NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 #[cfg(feature = "std")]
 extern crate std;

@@ -10,7 +10,8 @@
 //! `U_I^{n+1} = U_I^n + dt (S_I^{n+1/2} - (div F)_I^{n+1/2})`, with the interpolations and
 //! gradients taken from the virtual particles at `t^{n+1/2}`. The own value of the difference
 //! gradient is the interpolation of the virtual values at `t^{n+1/2}`, overwritten by the
-//! prescribed boundary values at `t^{n+1/2}` (design notes, item 2).
+//! prescribed boundary values (design notes, item 2): their mean over the step, which is their
+//! value at `t^{n+1/2}` unless a jump falls inside the step ([`crate::TimeFunction::mean`]).
 //!
 //! The flux of eq. 14 is linear in `U`, so `div F` is formed from the gradients of velocity and
 //! stress: `d sigma/dt = D^e : sym(grad v) + S`, `d v/dt = div sigma / rho`. The equivalent
@@ -385,7 +386,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let lat = self.problem.lattice;
         self.problem
             .boundary
-            .apply(&lat, t + half, &mut ws.own[..self.n_real.min(N)]);
+            .apply_mean(&lat, t, t + dt, &mut ws.own[..self.n_real.min(N)]);
 
         // Step 2 (eq. 34): real particles at t^{n+1} from the virtual ones at t^{n+1/2}.
         for i in 0..self.n_real {

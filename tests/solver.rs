@@ -116,9 +116,38 @@ fn courant_one_transports_the_pulse_exactly() {
         s.step().unwrap();
         let sigma = s.real()[100].s[0];
         // Front at L at t0 = 5 ms (step 100), tail at 7.5 ms (step 150).
-        let expect = if n > 100 && n < 150 { -8e5 } else if n < 100 || n > 150 { 0.0 } else { f64::NAN };
-        if expect.is_finite() {
-            assert!((sigma - expect).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
+        // At steps 100 and 150 the wall sits on the jump; skip those two samples.
+        let expect = match n {
+            101..=149 => Some(-8e5),
+            100 | 150 => None,
+            _ => Some(0.0),
+        };
+        if let Some(e) = expect {
+            assert!((sigma - e).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
+        }
+    }
+}
+
+/// The same with a pulse that ends in the middle of a step: N = 100 particles, dx = 1/99 m,
+/// dt = dx/c, so the pulse of 2.5 ms lasts 49.5 steps and its tail reaches the wall at step 148.5.
+/// With the boundary data averaged over the step at the half step, the transport stays exact:
+/// -8e5 Pa from step 100 to 148, 0 from step 149 (step 99 sits on the front's jump).
+#[test]
+fn courant_one_with_a_pulse_ending_mid_step() {
+    let mut ws = Box::new(Ws::<f64>::new());
+    let p = bar(100, (1.0 / 99.0) / 200.0, Model::Elastic);
+    assert!((p.courant() - 1.0).abs() < 1e-12);
+    let mut s = Solver::new(p, &mut ws).unwrap();
+    for n in 1..=240 {
+        s.step().unwrap();
+        let sigma = s.real()[99].s[0];
+        let expect = match n {
+            100..=148 => Some(-8e5),
+            99 => None,
+            _ => Some(0.0),
+        };
+        if let Some(e) = expect {
+            assert!((sigma - e).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
         }
     }
 }

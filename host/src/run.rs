@@ -80,6 +80,9 @@ impl Reference {
     }
 }
 
+/// A reference solution as a function of time.
+pub type RefFn = Box<dyn Fn(f64) -> f64>;
+
 /// A validated bar case, ready to run.
 #[derive(Debug, Clone)]
 pub struct BarSetup {
@@ -425,12 +428,12 @@ impl BarSetup {
     }
 
     /// The reference value of probe `p` at time `t` and the end of the window where it holds.
-    pub fn reference_fn(&self, p: &ProbeSpec) -> Option<(Box<dyn Fn(f64) -> f64>, f64, &'static str)> {
+    pub fn reference_fn(&self, p: &ProbeSpec) -> Option<(RefFn, f64, &'static str)> {
         let r = self.reference(p)?;
         let x = p.x;
         Some(match r {
             Reference::Elastic(b) => {
-                let f: Box<dyn Fn(f64) -> f64> = match p.field {
+                let f: RefFn = match p.field {
                     Field::Velocity(_) => Box::new(move |t| b.velocity(x, t)),
                     _ => Box::new(move |t| b.stress(x, t)),
                 };
@@ -659,7 +662,7 @@ fn finish(s: &BarSetup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
                 );
             }
         }
-        let plot = probe_plot(s, p, &samples, reference.as_ref().map(|r| &r.0));
+        let plot = probe_plot(s, p, &samples, reference.as_ref().map(|r| r.0.as_ref()));
         let path = out.join(format!("{}.svg", p.name));
         write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
     }
@@ -700,7 +703,7 @@ fn finish(s: &BarSetup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
     })
 }
 
-fn probe_plot(s: &BarSetup, p: &ProbeSpec, samples: &[(f64, f64)], reference: Option<&Box<dyn Fn(f64) -> f64>>) -> Plot {
+fn probe_plot(s: &BarSetup, p: &ProbeSpec, samples: &[(f64, f64)], reference: Option<&dyn Fn(f64) -> f64>) -> Plot {
     let (scale, unit, what) = match p.field {
         Field::Stress(_) => (1e-3, "kPa", "stress σ"),
         Field::Velocity(_) => (1.0, "m/s", "velocity v"),
