@@ -705,8 +705,8 @@ fn finish(s: &BarSetup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
 
 fn probe_plot(s: &BarSetup, p: &ProbeSpec, samples: &[(f64, f64)], reference: Option<&dyn Fn(f64) -> f64>) -> Plot {
     let (scale, unit, what) = match p.field {
-        Field::Stress(_) => (1e-3, "kPa", "stress σ"),
-        Field::Velocity(_) => (1.0, "m/s", "velocity v"),
+        Field::Stress(_) => (1e-3, "kPa", "stress σ (tension positive)"),
+        Field::Velocity(_) => (1.0, "m/s", "velocity v (along +x)"),
         Field::Evp => (1.0, "-", "equivalent viscoplastic strain"),
     };
     let mut series = Vec::new();
@@ -736,7 +736,7 @@ fn probe_plot(s: &BarSetup, p: &ProbeSpec, samples: &[(f64, f64)], reference: Op
     Plot {
         title: format!("{}: {} at x = {} m", s.name, p.name, p.x),
         xlabel: "time t [ms]".into(),
-        ylabel: format!("{what} [{unit}] (tension positive)"),
+        ylabel: format!("{what} [{unit}]"),
         series,
         ..Default::default()
     }

@@ -126,10 +126,12 @@ impl Plot {
             } else {
                 let st = nice_step(hi - lo, 8);
                 let mut v = Vec::new();
-                let mut t = (lo / st).ceil() * st;
-                while t <= hi + 1e-9 * st {
+                let mut k = (lo / st).ceil();
+                while k * st <= hi + 1e-9 * st {
+                    // Integer multiples of the step, so zero is exactly zero.
+                    let t = k * st;
                     v.push((t, fmt_tick(t, st)));
-                    t += st;
+                    k += 1.0;
                 }
                 v
             }
