@@ -28,4 +28,4 @@ pub use operator::{Gradient, Interpolation};
 pub use probe::{Checksum, Probe};
 pub use real::Real;
 pub use state::Fields;
-pub use taylor::{Kernel, Problem, Solver, StepReport, Workspace};
+pub use taylor::{Energy, Kernel, Problem, Solver, StepReport, Workspace};

@@ -179,7 +179,21 @@ impl<T: Real> Material<T> {
 
     /// Perzyna source (eq. 3-7) at a particle with stress `s` and equivalent viscoplastic strain
     /// `evp`, in dimension `d`.
-    pub(crate) fn source(&self, d: usize, s: &[T; 6], evp: T) -> core::result::Result<Source<T>, Exhausted> {
+    ///
+    /// With `horizon = Some(dt)` the rate is limited so that, applied over `dt`, it does not
+    /// carry the stress past the yield surface: the elastic stiffness times the viscoplastic strain
+    /// increment, `E gamma phi dt` (1D) or `3 G gamma phi dt` (von Mises), which is the drop of `F`
+    /// it causes, is at most `F - F0`. Below that bound (every shipped case, nearly everywhere)
+    /// the source is Perzyna's; above it the explicit update of a stiff source would overshoot the
+    /// surface and, for `N > 1` with strong softening, blow up; the limit is the return onto the
+    /// yield surface, the rate-independent limit of Perzyna's law.
+    pub(crate) fn source(
+        &self,
+        d: usize,
+        s: &[T; 6],
+        evp: T,
+        horizon: Option<T>,
+    ) -> core::result::Result<Source<T>, Exhausted> {
         let mut out = Source::default();
         let Model::Perzyna(p) = &self.model else {
             return Ok(out);
@@ -199,14 +213,25 @@ impl<T: Real> Material<T> {
         } else {
             x.r_pow(p.exponent)
         };
-        let rate = p.fluidity * phi;
+        let mut rate = p.fluidity * phi;
+        let stiffness = if d == 1 {
+            self.young
+        } else {
+            T::of(3.0) * self.shear_modulus()
+        };
+        if let Some(h) = horizon {
+            let cap = (f - f0) / (stiffness * h);
+            if rate > cap {
+                rate = cap;
+            }
+        }
         out.evp = rate;
         if d == 1 {
             let sign = if s[0] < T::ZERO { -T::ONE } else { T::ONE };
             out.stress[0] = -self.young * rate * sign;
         } else {
             let (dev, _) = deviator(s);
-            let k = -T::of(3.0) * self.shear_modulus() * rate / f;
+            let k = -stiffness * rate / f;
             for c in 0..6 {
                 out.stress[c] = k * dev[c];
             }
@@ -252,18 +277,18 @@ mod tests {
         let m = perzyna(2.0);
         let mut s = [0.0; 6];
         s[0] = -6e5;
-        let src = m.source(1, &s, 0.01).unwrap();
+        let src = m.source(1, &s, 0.01, None).unwrap();
         assert!((src.evp - 1.53125).abs() < 1e-12);
         assert!((src.stress[0] - 1.225e8).abs() < 1e-4);
         // Below the yield surface: nothing.
         s[0] = -3.0e5;
-        assert_eq!(m.source(1, &s, 0.01).unwrap(), Source::default());
+        assert_eq!(m.source(1, &s, 0.01, None).unwrap(), Source::default());
         // N = 0: phi = 1 above the surface, 0 at or below it (Macaulay brackets).
         let m0 = perzyna(0.0);
         s[0] = 4.0e5 + 1.0;
-        assert_eq!(m0.source(1, &s, 0.0).unwrap().evp, 2.0);
+        assert_eq!(m0.source(1, &s, 0.0, None).unwrap().evp, 2.0);
         s[0] = 4.0e5;
-        assert_eq!(m0.source(1, &s, 0.0).unwrap().evp, 0.0);
+        assert_eq!(m0.source(1, &s, 0.0, None).unwrap().evp, 0.0);
     }
 
     /// Hand-computed 2D case: pure shear sxy = 3e5 (others 0): s:s = 2*9e10, F = sqrt(3)*3e5 =
@@ -276,7 +301,7 @@ mod tests {
         s[3] = 3e5;
         let f = Material::effective_stress(2, &s);
         assert!((f - 3f64.sqrt() * 3e5).abs() < 1e-6);
-        let src = m.source(2, &s, 0.0).unwrap();
+        let src = m.source(2, &s, 0.0, None).unwrap();
         let phi = (3f64.sqrt() * 3e5 - 4e5) / 4e5;
         assert!((src.evp - 2.0 * phi).abs() < 1e-12);
         let g = 8e7 / 2.6;
@@ -285,7 +310,7 @@ mod tests {
         assert_eq!(src.stress[0], 0.0);
         // A hydrostatic stress never yields (von Mises is pressure-insensitive).
         let hyd = [-1e7, -1e7, -1e7, 0.0, 0.0, 0.0];
-        assert_eq!(m.source(2, &hyd, 0.0).unwrap().evp, 0.0);
+        assert_eq!(m.source(2, &hyd, 0.0, None).unwrap().evp, 0.0);
     }
 
     /// The flow is deviatoric: the trace of the stress source is zero, and the equivalent rate of
@@ -294,7 +319,7 @@ mod tests {
     fn flow_is_deviatoric_and_consistent() {
         let m = perzyna(1.0);
         let s = [-9e5, -2e5, -3e5, 1.5e5, 0.0, 0.0];
-        let src = m.source(2, &s, 0.0).unwrap();
+        let src = m.source(2, &s, 0.0, None).unwrap();
         let tr = src.stress[0] + src.stress[1] + src.stress[2];
         assert!(tr.abs() < 1e-6 * src.stress[0].abs());
         let g = m.shear_modulus();
@@ -303,18 +328,34 @@ mod tests {
         assert!(((2.0 / 3.0 * ee).sqrt() - src.evp).abs() < 1e-12 * src.evp);
     }
 
+    /// The rate limit: with a horizon, the drop of F over it is at most F - F0. Hand-computed:
+    /// 1D, sigma = -6e5, F0 = 4e5 (evp = 0), N = 2: phi = 0.25, rate = 0.5 1/s; over dt = 1 ms
+    /// the drop E rate dt = 8e7 * 0.5 * 1e-3 = 4e4 < 2e5: no limit. Over dt = 10 ms it would be
+    /// 4e5 > 2e5: the rate is limited to 2e5 / (8e7 * 1e-2) = 0.25 1/s.
+    #[test]
+    fn rate_limit_returns_onto_the_surface() {
+        let m = perzyna(2.0);
+        let mut s = [0.0; 6];
+        s[0] = -6e5;
+        let free = m.source(1, &s, 0.0, Some(1e-3)).unwrap();
+        assert!((free.evp - 0.5).abs() < 1e-12);
+        let lim = m.source(1, &s, 0.0, Some(1e-2)).unwrap();
+        assert!((lim.evp - 0.25).abs() < 1e-12);
+        assert!((lim.stress[0] - 8e7 * 0.25).abs() < 1e-6);
+    }
+
     /// Softening to zero: with no residual strength it is an error, with one it is clamped.
     #[test]
     fn softening_to_zero() {
         let m = perzyna(1.0);
         let s = [-1e5, 0.0, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(m.source(1, &s, 0.03), Ok(Source { stress: [0.0; 6], evp: 0.0 }));
-        assert_eq!(m.source(1, &s, 0.05 + 1.0), Err(Exhausted));
+        assert_eq!(m.source(1, &s, 0.03, None), Ok(Source { stress: [0.0; 6], evp: 0.0 }));
+        assert_eq!(m.source(1, &s, 0.05 + 1.0, None), Err(Exhausted));
         let mut r = m;
         if let Model::Perzyna(p) = &mut r.model {
             p.residual_yield = 8e4;
         }
-        let src = r.source(1, &s, 1.0).unwrap();
+        let src = r.source(1, &s, 1.0, None).unwrap();
         assert!((src.evp - 2.0 * 0.25).abs() < 1e-12);
         assert_eq!(r.yield_stress(1.0), Some(8e4));
     }

@@ -145,6 +145,22 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Worksp
     }
 }
 
+/// Energy of the real particles (see [`Solver::energy`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy<T> {
+    /// Kinetic energy [J].
+    pub kinetic: T,
+    /// Elastic strain energy [J].
+    pub strain: T,
+}
+
+impl<T: Real> Energy<T> {
+    /// Kinetic plus strain energy [J].
+    pub fn total(&self) -> T {
+        self.kinetic + self.strain
+    }
+}
+
 /// What one step reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport<T> {
@@ -255,6 +271,41 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         self.ws.disp.get(..self.n_real).unwrap_or(&[])
     }
 
+    /// Kinetic and elastic strain energy of the real particles (their Voronoi volumes) [J per unit
+    /// cross-section in 1D, per unit thickness in 2D]: `sum V (rho |v|^2 / 2 + sigma : C^-1 : sigma / 2)`
+    /// with the isotropic compliance (`sigma^2 / 2E` in 1D). With boundaries that do no work the
+    /// exact solution of an elastic problem keeps it constant.
+    pub fn energy(&self) -> Energy<T> {
+        let lat = &self.problem.lattice;
+        let m = &self.problem.material;
+        let half = T::of(0.5);
+        let mut e = Energy {
+            kinetic: T::ZERO,
+            strain: T::ZERO,
+        };
+        for (i, f) in self.real().iter().enumerate() {
+            let vol = lat.volume(Set::Real, i);
+            let mut v2 = T::ZERO;
+            for k in 0..D {
+                v2 += f.v[k] * f.v[k];
+            }
+            e.kinetic += vol * half * m.density * v2;
+            let w = if D == 1 {
+                f.s[0] * f.s[0] / (T::of(2.0) * m.young)
+            } else {
+                let s = &f.s;
+                let ss = s[0] * s[0]
+                    + s[1] * s[1]
+                    + s[2] * s[2]
+                    + T::of(2.0) * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]);
+                let tr = s[0] + s[1] + s[2];
+                ((T::ONE + m.poisson) * ss - m.poisson * tr * tr) / (T::of(2.0) * m.young)
+            };
+            e.strain += vol * w;
+        }
+        e
+    }
+
     /// Neighbour pairs stored by the four operators, for reporting.
     pub fn operator_entries(&self) -> [usize; 4] {
         [
@@ -268,6 +319,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     fn real_sources(&mut self) -> Result<()> {
         let mat = self.problem.material;
         let step = self.step;
+        let dt = self.problem.dt;
         for (i, (f, src)) in self
             .ws
             .real
@@ -276,7 +328,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             .take(self.n_real)
             .enumerate()
         {
-            *src = mat.source(D, &f.s, f.evp).map_err(|Exhausted| Error::YieldExhausted {
+            *src = mat.source(D, &f.s, f.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
                 step,
                 set: Set::Real,
                 particle: i,
@@ -359,7 +411,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             u.add_scaled(half, &rate);
             check(&u, ns, step, Set::Virtual, v)?;
             max_speed = max_speed.r_max(speed::<T, D>(&u));
-            let s = mat.source(D, &u.s, u.evp).map_err(|Exhausted| Error::YieldExhausted {
+            let s = mat.source(D, &u.s, u.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
                 step,
                 set: Set::Virtual,
                 particle: v,
@@ -429,8 +481,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             check(f, ns, step, Set::Real, i)?;
             max_speed = max_speed.r_max(speed::<T, D>(f));
         }
-        self.step = step;
-        self.real_sources()?;
+        // The step counts as taken only once the sources of its new state exist: after an error
+        // `steps()` still names the last good step.
+        let done = core::mem::replace(&mut self.step, step);
+        if let Err(e) = self.real_sources() {
+            self.step = done;
+            return Err(e);
+        }
         Ok(StepReport {
             time: self.time(),
             max_speed,

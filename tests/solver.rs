@@ -152,6 +152,33 @@ fn courant_one_with_a_pulse_ending_mid_step() {
     }
 }
 
+/// Energy balance of the elastic bar. While the pulse is on, the pushed end works against the
+/// incident stress Z v0, so the energy grows as Z v0^2 t (Z = rho c = 4e5 Pa s/m, v0 = 1 m/s),
+/// reaching 1000 J per m^2 at tf = 2.5 ms; afterwards both ends are held and do no work, so the
+/// exact energy stays 1000 J/m^2. The scheme resolves each jump of the boundary velocity within
+/// one step, so it follows the input to within one step's worth, Z v0^2 dt = 20 J/m^2; afterwards
+/// it may only lose energy (never rising 0.1 % above its value at tf) and loses less than 5 % by
+/// 12 ms.
+#[test]
+fn elastic_bar_energy_balance() {
+    let mut ws = Box::new(Ws::<f64>::new());
+    let mut s = Solver::new(bar(100, 5e-5, Model::Elastic), &mut ws).unwrap();
+    let z = 2000.0 * 200.0;
+    for n in 1..=50 {
+        s.step().unwrap();
+        let t = n as f64 * 5e-5;
+        let e = s.energy().total();
+        assert!((e - z * t).abs() < z * 5e-5, "step {n}: {e} vs {}", z * t);
+    }
+    let etf = s.energy().total();
+    for n in 51..=240 {
+        s.step().unwrap();
+        let e = s.energy().total();
+        assert!(e <= etf * 1.001, "step {n}: {e} above {etf}");
+        assert!(e >= 0.95 * z * 2.5e-3, "step {n}: {e}");
+    }
+}
+
 /// Softening to zero without a residual strength is an error naming the particle, never a NaN;
 /// with a residual strength the run goes on and stays finite.
 #[test]

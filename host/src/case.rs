@@ -52,10 +52,28 @@ fn default_precision() -> String {
 #[derive(Debug, Clone, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Geometry {
-    /// Bar length [m].
+    /// Bar length [m] (bar1d).
     pub length: Option<f64>,
-    /// Real particles of the bar.
+    /// Real particles of the bar (bar1d).
     pub particles: Option<i64>,
+    /// Specimen width along x [m] (specimen2d).
+    pub width: Option<f64>,
+    /// Specimen height along y [m] (specimen2d).
+    pub height: Option<f64>,
+    /// Real particles along x (specimen2d).
+    pub nx: Option<i64>,
+    /// Real particles along y (specimen2d).
+    pub ny: Option<i64>,
+}
+
+/// `[output]`
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Time between VTU snapshots [s] (specimen2d; default: end / 10).
+    pub interval: Option<f64>,
+    /// Displacement magnification of the deformed-configuration plot (default 10).
+    pub magnify: Option<f64>,
 }
 
 /// `[material]`
@@ -151,6 +169,8 @@ pub struct ProbeSection {
     pub field: Option<String>,
     /// Reference position [m]; needed unless the name is predefined.
     pub x: Option<f64>,
+    /// Reference position along y [m] (specimen2d).
+    pub y: Option<f64>,
 }
 
 /// A whole case file.
@@ -170,6 +190,9 @@ pub struct Case {
     /// `[kernel]`
     #[serde(default)]
     pub kernel: KernelSection,
+    /// `[output]`
+    #[serde(default)]
+    pub output: OutputSection,
     /// `[[probe]]`
     #[serde(default)]
     pub probe: Vec<ProbeSection>,

@@ -1,8 +1,11 @@
 //! The std side of tsph: case files, runs, outputs. The physics lives in the `tsph` core.
 
 pub mod analytic;
+pub mod bar;
 pub mod case;
 pub mod metrics;
 pub mod output;
 pub mod run;
+pub mod setup;
+pub mod specimen;
 pub mod svg;

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use tsph_host::case;
 use tsph_host::run::{self, RunError};
+use tsph_host::setup;
 
 #[derive(Parser)]
 #[command(
@@ -51,8 +52,8 @@ fn main() -> ExitCode {
         Command::Run { case, out, set } => {
             let result = case::load(&case, &set)
                 .map_err(RunError::Input)
-                .and_then(|l| run::prepare(&l).map_err(RunError::Input))
-                .and_then(|s| run::run_bar(&s, &out));
+                .and_then(|l| setup::prepare(&l).map_err(RunError::Input))
+                .and_then(|s| run::run(&s, &out));
             match result {
                 Ok(o) => {
                     let s = &o.summary;

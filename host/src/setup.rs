@@ -1,0 +1,607 @@
+//! Validation of a loaded case into a [`Setup`] ready to run: every key checked, with the file,
+//! line and key named in the error.
+
+use crate::case::{InputError, Loaded, ProbeSection};
+use std::path::Path;
+use tsph::{
+    Boundary, Error as CoreError, Face, Field, Gradient, Interpolation, Kernel, Lattice, Material,
+    Model, Perzyna, Problem, Real, TimeFunction,
+};
+
+/// Largest real-particle count of a 1D bar this host can hold.
+pub const BAR_CAPACITY: usize = 1 << 20;
+/// Largest real-particle count of a 2D specimen this host can hold (401 x 801 = 321 201 fit).
+pub const SPECIMEN_CAPACITY: usize = 1 << 19;
+/// Most steps one run may take.
+pub const MAX_STEPS: f64 = 1e8;
+
+/// The body and its loading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Geometry {
+    /// 1D bar on `[0, length]`, pushed at `x = 0`, fixed at `x = length`.
+    Bar {
+        /// Length [m].
+        length: f64,
+        /// Real particles.
+        particles: usize,
+    },
+    /// Plane-strain half specimen on `[0, width] x [0, height]` (section 4.2, design notes item 7):
+    /// `x = 0` symmetry axis, `x = width` free, `y = 0` fixed, `y = height` pressed down.
+    Specimen {
+        /// Width along x [m].
+        width: f64,
+        /// Height along y [m].
+        height: f64,
+        /// Real particles along x.
+        nx: usize,
+        /// Real particles along y.
+        ny: usize,
+    },
+}
+
+impl Geometry {
+    /// Spatial dimension.
+    pub fn dim(&self) -> usize {
+        match self {
+            Geometry::Bar { .. } => 1,
+            Geometry::Specimen { .. } => 2,
+        }
+    }
+
+    /// Case kind as written in case files.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Geometry::Bar { .. } => "bar1d",
+            Geometry::Specimen { .. } => "specimen2d",
+        }
+    }
+
+    /// Real and virtual particle counts.
+    pub fn counts(&self) -> (usize, usize) {
+        match *self {
+            Geometry::Bar { particles, .. } => (particles, particles - 1),
+            Geometry::Specimen { nx, ny, .. } => (nx * ny, (nx - 1) * (ny - 1)),
+        }
+    }
+
+    /// Smallest particle spacing [m].
+    pub fn min_spacing(&self) -> f64 {
+        match *self {
+            Geometry::Bar { length, particles } => length / (particles - 1) as f64,
+            Geometry::Specimen {
+                width,
+                height,
+                nx,
+                ny,
+            } => (width / (nx - 1) as f64).min(height / (ny - 1) as f64),
+        }
+    }
+}
+
+/// A probe as resolved from the case: name, field and reference position.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeSpec {
+    /// Column name.
+    pub name: String,
+    /// Field.
+    pub field: Field,
+    /// Reference position [m] (unused components zero).
+    pub x: [f64; 3],
+}
+
+/// A validated case.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// Case name.
+    pub name: String,
+    /// `f64` or `f32`.
+    pub precision: String,
+    /// Body and loading geometry.
+    pub geometry: Geometry,
+    /// Material in f64.
+    pub material: Material<f64>,
+    /// Imposed velocity [m/s] (bar: along +x at x = 0; specimen: downwards on the top face).
+    pub v0: f64,
+    /// Pulse duration [s].
+    pub duration: f64,
+    /// Time step [s].
+    pub dt: f64,
+    /// Steps to take.
+    pub steps: u64,
+    /// Kernel.
+    pub kernel: Kernel<f64>,
+    /// Probes.
+    pub probes: Vec<ProbeSpec>,
+    /// Steps between VTU snapshots (specimen).
+    pub vtu_every: u64,
+    /// Displacement magnification of the deformed plot.
+    pub magnify: f64,
+}
+
+fn parse_field(name: &str, d: usize) -> Option<Field> {
+    let f = match name {
+        "sigma" | "sxx" | "stress" => Field::Stress(0),
+        "syy" => Field::Stress(1),
+        "szz" => Field::Stress(2),
+        "sxy" => Field::Stress(3),
+        "v" | "vx" | "velocity" => Field::Velocity(0),
+        "vy" => Field::Velocity(1),
+        "evp" => Field::Evp,
+        _ => return None,
+    };
+    let ok = match f {
+        Field::Stress(c) => (c as usize) < tsph::state::stress_count(d),
+        Field::Velocity(c) => (c as usize) < d,
+        Field::Evp => true,
+    };
+    ok.then_some(f)
+}
+
+/// Maps a core parameter name to its case-file key.
+fn key_of(name: &str) -> (&'static str, &'static str) {
+    match name {
+        "density" => ("material", "density"),
+        "young" => ("material", "young"),
+        "poisson" => ("material", "poisson"),
+        "yield_stress" => ("material", "yield_stress"),
+        "hardening" => ("material", "hardening"),
+        "fluidity" => ("material", "fluidity"),
+        "exponent" => ("material", "exponent"),
+        "residual_yield" => ("material", "residual_yield"),
+        "dt" => ("time", "dt"),
+        "h_over_dx" => ("kernel", "h_over_dx"),
+        "loading.velocity" => ("loading", "velocity"),
+        "loading.duration" => ("loading", "duration"),
+        _ => ("", ""),
+    }
+}
+
+/// Turns a core validation error into an input error at the right key.
+fn core_input_error(l: &Loaded, e: CoreError) -> InputError {
+    match e {
+        CoreError::OutOfRange { name, requirement } if !key_of(name).0.is_empty() => {
+            let (s, k) = key_of(name);
+            l.error_at(s, k, format!("must be {requirement}"))
+        }
+        CoreError::NonFinite { name } if !key_of(name).0.is_empty() => {
+            let (s, k) = key_of(name);
+            l.error_at(s, k, "must be a finite number".into())
+        }
+        other => InputError {
+            location: l.file.clone(),
+            message: other.to_string(),
+        },
+    }
+}
+
+fn count(l: &Loaded, key: &str, v: Option<i64>, min: i64, max: usize, kind: &str) -> Result<usize, InputError> {
+    let v = v.ok_or_else(|| l.error_at("geometry", key, format!("is required for a {kind} case")))?;
+    if v < min || v as u64 > max as u64 {
+        return Err(l.error_at(
+            "geometry",
+            key,
+            format!("must be between {min} and {max} (got {v})"),
+        ));
+    }
+    Ok(v as usize)
+}
+
+fn extent(l: &Loaded, key: &str, v: Option<f64>, kind: &str) -> Result<f64, InputError> {
+    let v = v.ok_or_else(|| l.error_at("geometry", key, format!("is required for a {kind} case")))?;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(l.error_at("geometry", key, format!("must be positive (got {v})")));
+    }
+    Ok(v)
+}
+
+fn unused(l: &Loaded, section: &str, key: &str, present: bool, kind: &str) -> Result<(), InputError> {
+    if present {
+        Err(l.error_at(section, key, format!("is not used by a {kind} case; remove it")))
+    } else {
+        Ok(())
+    }
+}
+
+/// Validates a loaded case and resolves it into a [`Setup`].
+pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
+    let c = &l.case;
+    let g = &c.geometry;
+    let kind = c.case.kind.as_str();
+    let geometry = match kind {
+        "bar1d" => {
+            for (k, p) in [("width", g.width.is_some()), ("height", g.height.is_some()), ("nx", g.nx.is_some()), ("ny", g.ny.is_some())] {
+                unused(l, "geometry", k, p, kind)?;
+            }
+            Geometry::Bar {
+                length: extent(l, "length", g.length, kind)?,
+                particles: count(l, "particles", g.particles, 2, BAR_CAPACITY, kind)?,
+            }
+        }
+        "specimen2d" => {
+            for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some())] {
+                unused(l, "geometry", k, p, kind)?;
+            }
+            let width = extent(l, "width", g.width, kind)?;
+            let height = extent(l, "height", g.height, kind)?;
+            // At least 3 per axis: a 2 x 2 lattice has one virtual particle, which cannot carry
+            // a gradient.
+            let nx = count(l, "nx", g.nx, 3, SPECIMEN_CAPACITY, kind)?;
+            let ny = count(l, "ny", g.ny, 3, SPECIMEN_CAPACITY, kind)?;
+            if nx * ny > SPECIMEN_CAPACITY {
+                return Err(l.error_at(
+                    "geometry",
+                    "ny",
+                    format!("nx * ny = {} real particles; at most {SPECIMEN_CAPACITY} fit", nx * ny),
+                ));
+            }
+            Geometry::Specimen {
+                width,
+                height,
+                nx,
+                ny,
+            }
+        }
+        other => {
+            return Err(l.error_at(
+                "case",
+                "kind",
+                format!("is `{other}`; valid kinds: `bar1d`, `specimen2d`"),
+            ))
+        }
+    };
+    match c.case.method.as_str() {
+        "tsph" => {}
+        "tg" | "newmark" => {
+            return Err(l.error_at(
+                "case",
+                "method",
+                format!("`{}` is not available yet; valid: `tsph`", c.case.method),
+            ))
+        }
+        other => {
+            return Err(l.error_at(
+                "case",
+                "method",
+                format!("is `{other}`; valid methods: `tsph`"),
+            ))
+        }
+    }
+    if !matches!(c.case.precision.as_str(), "f64" | "f32") {
+        return Err(l.error_at("case", "precision", "must be `f64` or `f32`".into()));
+    }
+    let d = geometry.dim();
+    let m = &c.material;
+    let pos = |key: &str, v: f64| -> Result<f64, InputError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(l.error_at("material", key, format!("must be positive (got {v})")))
+        }
+    };
+    let density = pos("density", m.density)?;
+    let young = pos("young", m.young)?;
+    let poisson = if d == 1 {
+        unused(l, "material", "poisson", m.poisson.is_some(), kind)?;
+        0.0
+    } else {
+        let nu = m
+            .poisson
+            .ok_or_else(|| l.error_at("material", "poisson", format!("is required for a {kind} case")))?;
+        if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
+            return Err(l.error_at("material", "poisson", format!("must be in (-1, 0.5) (got {nu})")));
+        }
+        nu
+    };
+    let model = match m.model.as_str() {
+        "elastic" => Model::Elastic,
+        "perzyna" => {
+            let need = |key: &str, v: Option<f64>| {
+                v.ok_or_else(|| {
+                    l.error_at("material", key, "is required when model = \"perzyna\"".into())
+                })
+            };
+            Model::Perzyna(Perzyna {
+                yield_stress: need("yield_stress", m.yield_stress)?,
+                hardening: need("hardening", m.hardening)?,
+                fluidity: need("fluidity", m.fluidity)?,
+                exponent: need("exponent", m.exponent)?,
+                residual_yield: m.residual_yield.unwrap_or(0.0),
+            })
+        }
+        other => {
+            return Err(l.error_at(
+                "material",
+                "model",
+                format!("is `{other}`; valid models: `elastic`, `perzyna`"),
+            ))
+        }
+    };
+    let material = Material {
+        density,
+        young,
+        poisson,
+        model,
+    };
+    material.validate().map_err(|e| core_input_error(l, e))?;
+    let ld = &c.loading;
+    if !ld.velocity.is_finite() {
+        return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
+    }
+    if !(ld.duration.is_finite() && ld.duration >= 0.0) {
+        return Err(l.error_at(
+            "loading",
+            "duration",
+            format!("must be zero or positive (got {})", ld.duration),
+        ));
+    }
+    let t = &c.time;
+    if !(t.dt.is_finite() && t.dt > 0.0) {
+        return Err(l.error_at("time", "dt", format!("must be positive (got {})", t.dt)));
+    }
+    if !(t.end.is_finite() && t.end > 0.0) {
+        return Err(l.error_at("time", "end", format!("must be positive (got {})", t.end)));
+    }
+    let ratio = t.end / t.dt;
+    if ratio > MAX_STEPS {
+        return Err(l.error_at(
+            "time",
+            "end",
+            format!("needs {ratio:.3e} steps of dt; at most {MAX_STEPS:.0e} are allowed"),
+        ));
+    }
+    let steps = if (ratio - ratio.round()).abs() < 1e-6 {
+        ratio.round()
+    } else {
+        ratio.ceil()
+    } as u64;
+    // Von Neumann analysis of the two-step scheme with nearest-neighbour support, in 1D and on
+    // the 2D staggered lattice alike: stable for c dt <= min(dx, dy), c the fastest wave speed.
+    let dx = geometry.min_spacing();
+    let c_wave = material.wave_speed(d);
+    let limit = dx / c_wave;
+    if t.dt > limit * (1.0 + 1e-12) && !t.allow_unstable {
+        return Err(l.error_at(
+            "time",
+            "dt",
+            format!(
+                "= {} s is above the stability limit min(dx)/c = {limit:.6e} s (Courant number {:.4} > 1, \
+                 c = {c_wave:.2} m/s); lower it or set time.allow_unstable = true",
+                t.dt,
+                t.dt / limit
+            ),
+        ));
+    }
+    let k = &c.kernel;
+    let interpolation = match k.interpolation.as_str() {
+        "linear" => Interpolation::Linear,
+        "shepard" => Interpolation::Shepard,
+        other => {
+            return Err(l.error_at(
+                "kernel",
+                "interpolation",
+                format!("is `{other}`; valid: `linear`, `shepard`"),
+            ))
+        }
+    };
+    let gradient = match k.gradient.as_str() {
+        "difference" => Gradient::Difference,
+        "printed" => Gradient::Printed,
+        other => {
+            return Err(l.error_at(
+                "kernel",
+                "gradient",
+                format!("is `{other}`; valid: `difference`, `printed`"),
+            ))
+        }
+    };
+    if !(k.h_over_dx.is_finite() && (0.5..=4.0).contains(&k.h_over_dx)) {
+        return Err(l.error_at(
+            "kernel",
+            "h_over_dx",
+            format!("must be between 0.5 and 4 (got {})", k.h_over_dx),
+        ));
+    }
+    let probes = probes(l, &geometry)?;
+    let o = &c.output;
+    let vtu_every = match (d, o.interval) {
+        (1, Some(_)) => return Err(l.error_at("output", "interval", format!("is not used by a {kind} case; remove it"))),
+        (_, Some(iv)) if !(iv.is_finite() && iv > 0.0) => {
+            return Err(l.error_at("output", "interval", format!("must be positive (got {iv})")))
+        }
+        (_, Some(iv)) => ((iv / t.dt).round() as u64).max(1),
+        _ => (steps / 10).max(1),
+    };
+    let magnify = match o.magnify {
+        Some(mg) if !(mg.is_finite() && mg > 0.0) => {
+            return Err(l.error_at("output", "magnify", format!("must be positive (got {mg})")))
+        }
+        Some(mg) => mg,
+        None => 10.0,
+    };
+    let name = c.case.name.clone().unwrap_or_else(|| {
+        Path::new(&l.file)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "case".into())
+    });
+    Ok(Setup {
+        name,
+        precision: c.case.precision.clone(),
+        geometry,
+        material,
+        v0: ld.velocity,
+        duration: ld.duration,
+        dt: t.dt,
+        steps,
+        kernel: Kernel {
+            h_over_dx: k.h_over_dx,
+            interpolation,
+            gradient,
+        },
+        probes,
+        vtu_every,
+        magnify,
+    })
+}
+
+fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError> {
+    let d = geometry.dim();
+    let defaults: &[&str] = match geometry {
+        Geometry::Bar { .. } => &["sigma_L", "v_mid"],
+        Geometry::Specimen { .. } => &["vy_top", "syy_bottom", "evp_A"],
+    };
+    let sections: Vec<ProbeSection> = if l.case.probe.is_empty() {
+        defaults
+            .iter()
+            .map(|n| ProbeSection {
+                name: n.to_string(),
+                field: None,
+                x: None,
+                y: None,
+            })
+            .collect()
+    } else {
+        l.case.probe.clone()
+    };
+    let mut out: Vec<ProbeSpec> = Vec::new();
+    for p in &sections {
+        let predefined = match (geometry, p.name.as_str()) {
+            (Geometry::Bar { length, .. }, "sigma_L") => Some((Field::Stress(0), [*length, 0.0, 0.0])),
+            (Geometry::Bar { length, .. }, "v_mid") => Some((Field::Velocity(0), [0.5 * length, 0.0, 0.0])),
+            (Geometry::Specimen { height, .. }, "vy_top") => Some((Field::Velocity(1), [0.0, *height, 0.0])),
+            (Geometry::Specimen { .. }, "syy_bottom") => Some((Field::Stress(1), [0.0, 0.0, 0.0])),
+            (Geometry::Specimen { width, .. }, "evp_A") => Some((Field::Evp, [*width, 0.0, 0.0])),
+            _ => None,
+        };
+        let (field, x) = match (&p.field, p.x, predefined) {
+            (Some(f), Some(x), _) => {
+                let field = parse_field(f, d).ok_or_else(|| {
+                    let valid = if d == 1 { "sigma, v, evp" } else { "sxx, syy, szz, sxy, vx, vy, evp" };
+                    l.error_at("probe", "field", format!("`{f}` is not a {d}D field; valid: {valid}"))
+                })?;
+                let y = match (d, p.y) {
+                    (1, Some(_)) => return Err(l.error_at("probe", "y", "is not used by a bar1d case".into())),
+                    (2, None) => return Err(l.error_at("probe", "y", format!("is required for probe `{}` of a specimen2d case", p.name))),
+                    (_, y) => y.unwrap_or(0.0),
+                };
+                (field, [x, y, 0.0])
+            }
+            (None, None, Some(pre)) if p.y.is_none() => pre,
+            _ => {
+                let pre: Vec<&str> = defaults.to_vec();
+                return Err(l.error_at(
+                    "probe",
+                    "name",
+                    format!(
+                        "`{}` needs `field` and the position (`x`{}); predefined names: {}",
+                        p.name,
+                        if d == 2 { ", `y`" } else { "" },
+                        pre.join(", ")
+                    ),
+                ));
+            }
+        };
+        let inside = match *geometry {
+            Geometry::Bar { length, .. } => (0.0..=length).contains(&x[0]),
+            Geometry::Specimen { width, height, .. } => {
+                (0.0..=width).contains(&x[0]) && (0.0..=height).contains(&x[1])
+            }
+        };
+        if !(x.iter().all(|v| v.is_finite()) && inside) {
+            return Err(l.error_at("probe", "x", format!("position {:?} of probe `{}` is outside the body", &x[..d], p.name)));
+        }
+        if out.iter().any(|q| q.name == p.name) {
+            return Err(l.error_at("probe", "name", format!("`{}` is used twice", p.name)));
+        }
+        if p.name.is_empty() || p.name.contains([',', '"', '\n', '/', '\\']) {
+            return Err(l.error_at(
+                "probe",
+                "name",
+                "must be non-empty, without commas, quotes or slashes".into(),
+            ));
+        }
+        out.push(ProbeSpec {
+            name: p.name.clone(),
+            field,
+            x,
+        });
+    }
+    Ok(out)
+}
+
+impl Setup {
+    /// The core problem in scalar type `T` and dimension `D` (which must match the geometry).
+    pub fn problem<T: Real, const D: usize>(&self) -> Result<Problem<T, D>, CoreError> {
+        let m = &self.material;
+        let model = match m.model {
+            Model::Elastic => Model::Elastic,
+            Model::Perzyna(p) => Model::Perzyna(Perzyna {
+                yield_stress: T::of(p.yield_stress),
+                hardening: T::of(p.hardening),
+                fluidity: T::of(p.fluidity),
+                exponent: T::of(p.exponent),
+                residual_yield: T::of(p.residual_yield),
+            }),
+        };
+        let pulse = |v: f64| TimeFunction::Pulse {
+            value: T::of(v),
+            duration: T::of(self.duration),
+        };
+        let zero = TimeFunction::Constant(T::ZERO);
+        let mut counts = [0usize; D];
+        let mut ext = [T::ZERO; D];
+        let mut boundary = Boundary::new();
+        match (self.geometry, D) {
+            (Geometry::Bar { length, particles }, 1) => {
+                counts[0] = particles;
+                ext[0] = T::of(length);
+                boundary.velocity(Face::low(0), 0, pulse(self.v0))?;
+                boundary.fixed(Face::high(0), 1)?;
+            }
+            (
+                Geometry::Specimen {
+                    width,
+                    height,
+                    nx,
+                    ny,
+                },
+                2,
+            ) => {
+                counts[0] = nx;
+                counts[1] = ny;
+                ext[0] = T::of(width);
+                ext[1] = T::of(height);
+                // Gamma_2, x = 0: symmetry (vx = 0, sxy = 0).
+                boundary.symmetry(Face::low(0), 2)?;
+                // Gamma_3, x = width: traction free (sxx = sxy = 0).
+                boundary.traction_free(Face::high(0), 2)?;
+                // Gamma_4, y = height: pressed down, vy = -v(t), sxy = 0.
+                boundary.velocity(Face::high(1), 1, pulse(-self.v0))?;
+                boundary.stress(Face::high(1), 3, zero)?;
+                // Gamma_1, y = 0: fixed (v = 0), last so that it wins at the corners.
+                boundary.fixed(Face::low(1), 2)?;
+            }
+            _ => {
+                return Err(CoreError::Invalid {
+                    what: "dimension does not match the case kind",
+                })
+            }
+        }
+        Ok(Problem {
+            lattice: Lattice::new(counts, ext)?,
+            material: Material {
+                density: T::of(m.density),
+                young: T::of(m.young),
+                poisson: T::of(m.poisson),
+                model,
+            },
+            boundary,
+            dt: T::of(self.dt),
+            kernel: Kernel {
+                h_over_dx: T::of(self.kernel.h_over_dx),
+                interpolation: self.kernel.interpolation,
+                gradient: self.kernel.gradient,
+            },
+        })
+    }
+}

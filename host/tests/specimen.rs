@@ -1,0 +1,155 @@
+//! The 2D plane-strain specimen of section 4.2 through the `tsph` command: the shear band
+//! (Fig. 13), mesh independence, stability, first yield, the output files. Thresholds are the
+//! acceptance figures of the specimen issue unless a comment gives another source.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn case() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/specimen_2d.toml")
+}
+
+fn run(name: &str, set: &[&str]) -> (serde_json::Value, PathBuf) {
+    let out = std::env::temp_dir().join(format!("tsph-spec-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
+    c.arg("run").arg(case()).arg("--out").arg(&out);
+    for s in set {
+        c.arg("--set").arg(s);
+    }
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{set:?}: {}", String::from_utf8_lossy(&o.stderr));
+    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    (s, out)
+}
+
+fn f(v: &serde_json::Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {v}"))
+}
+
+/// The band of Fig. 13: its strongest point at corner A, its direction 45 +/- 5 degrees, and it
+/// stands out from every direction 20 degrees or more away by 1.5x.
+fn check_band(s: &serde_json::Value) {
+    let b = &s["band"];
+    assert!(f(b, "evp_max_from_a_spacings") <= 2.0, "{b}");
+    let angle = f(b, "angle_deg");
+    assert!((40.0..=50.0).contains(&angle), "band angle {angle}: {b}");
+    assert!(f(b, "contrast") >= 1.5, "{b}");
+    assert!(f(b, "width_at_quarter_height") > 0.0, "{b}");
+}
+
+#[test]
+fn shipped_specimen_forms_the_band() {
+    let (s, out) = run("shipped", &[]);
+    check_band(&s);
+    assert_eq!(s["n_real"], 861);
+    assert_eq!(s["n_virtual"], 800);
+    assert_eq!(s["steps"], 250);
+    assert_eq!(s["complete"], true);
+    // Plastic run to 10 ms stays finite and bounded.
+    assert!(f(&s, "max_speed") <= 2.0, "{s}");
+    // fields.csv: one row per real particle with the documented columns, all finite.
+    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 861);
+    assert!(rows.iter().all(|r| r.len() == 11 && r.iter().all(|v| v.is_finite())));
+    // The top face moved down by v * tf = 8 mm (the pulse), to the step.
+    let top: Vec<&Vec<f64>> = rows.iter().filter(|r| r[1] == 1.0).collect();
+    assert_eq!(top.len(), 21);
+    for r in top {
+        assert!((r[3] - (1.0 - 8e-3)).abs() < 1e-9, "top y {}", r[3]);
+    }
+    // ParaView collection and snapshots, and the two maps.
+    let pvd = std::fs::read_to_string(out.join("specimen_2d.pvd")).unwrap();
+    let files: Vec<&str> = pvd.lines().filter_map(|l| l.split("file=\"").nth(1)).map(|r| r.trim_end_matches("\"/>")).collect();
+    assert_eq!(files.len(), 11, "snapshots at 0, 1, ..., 10 ms: {pvd}");
+    for fl in files {
+        let v = std::fs::read_to_string(out.join(fl)).unwrap();
+        assert!(v.contains(r#"NumberOfPoints="861" NumberOfCells="800""#));
+        assert!(v.trim_end().ends_with("</VTKFile>"));
+    }
+    for svg in ["evp.svg", "deformed.svg"] {
+        let t = std::fs::read_to_string(out.join(svg)).unwrap();
+        assert!(t.starts_with("<svg") && t.trim_end().ends_with("</svg>"));
+    }
+}
+
+/// The paper's claim of mesh independence: at 41 x 81 particles (dt halved) the band angle,
+/// measured the same way, changes by at most 3 degrees.
+#[test]
+fn band_angle_is_mesh_independent() {
+    let (a, _) = run("coarse", &[]);
+    let (b, _) = run("fine", &["geometry.nx=41", "geometry.ny=81", "time.dt=2e-5"]);
+    check_band(&b);
+    let (ta, tb) = (f(&a["band"], "angle_deg"), f(&b["band"], "angle_deg"));
+    assert!((ta - tb).abs() <= 3.0, "21 x 41: {ta}, 41 x 81: {tb}");
+}
+
+/// Unseen resolution and a stronger fluidity, checked the same way.
+#[test]
+fn other_resolution_and_fluidity_form_the_band() {
+    let (s, _) = run("31x61", &["geometry.nx=31", "geometry.ny=61", "time.dt=2.667e-5"]);
+    check_band(&s);
+    let (s, _) = run("gamma50", &["material.fluidity=50"]);
+    check_band(&s);
+}
+
+/// Stability of the elastic specimen to 40 ms. The energy criterion is in the core's tests
+/// (tests/specimen.rs). Here: the speed stays bounded by twice the loading velocity (a free
+/// surface doubles the particle velocity of a wave reflected there, so the exact solution may
+/// reach 2 m/s; see the README for why the speed is not bounded by 1.5 m/s), and no checkerboard
+/// grows: its share of the velocity field stays below 5 % at 20 and at 40 ms.
+#[test]
+fn elastic_specimen_is_stable_to_40_ms() {
+    let (s20, _) = run("el20", &["material.model=elastic", "time.end=20e-3"]);
+    let (s40, _) = run("el40", &["material.model=elastic", "time.end=40e-3"]);
+    assert!(f(&s40, "max_speed") <= 2.0, "{s40}");
+    let (c20, c40) = (f(&s20["band"], "checkerboard"), f(&s40["band"], "checkerboard"));
+    assert!(c20 < 0.05 && c40 < 0.05, "checkerboard {c20} at 20 ms, {c40} at 40 ms");
+    assert!(s40["first_yield_time"].is_null());
+}
+
+/// Before the P wave reaches the bottom (1 m / c_p = 4.31 ms, c_p = sqrt((lambda + 2G)/rho) =
+/// 232 m/s), nothing yields in the lower half of the specimen, where the band forms. (Near the
+/// top of the symmetry axis the converged elastic solution itself reaches the yield stress at
+/// about 4.0 ms and exceeds it by at most 6 % by 4.28 ms (5.30e5 Pa at 41 x 81 and 81 x 161, see
+/// the README), so the flow there is bounded by gamma phi dt = 25 * 0.06 * 0.3e-3 = 4.5e-4.)
+#[test]
+fn nothing_yields_low_before_the_reflection() {
+    let (_, out) = run("early", &["time.end=4.28e-3"]);
+    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    for l in text.lines().skip(1) {
+        let r: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+        if r[1] < 0.5 {
+            assert_eq!(r[10], 0.0, "yield at {:?} before the reflection", &r[..2]);
+        }
+        assert!(r[10] < 4.5e-4, "evp {} at {:?}", r[10], &r[..2]);
+    }
+}
+
+#[test]
+fn bad_specimen_inputs_exit_2() {
+    for (set, expect) in [
+        ("geometry.nx=2", "geometry.nx"),
+        ("material.poisson=0.5", "material.poisson"),
+        ("geometry.length=1.0", "geometry.length"),
+        ("time.dt=2e-4", "stability limit"),
+        ("output.interval=-1", "output.interval"),
+    ] {
+        let out = std::env::temp_dir().join(format!("tsph-spec-bad-{}", std::process::id()));
+        let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+            .arg("run")
+            .arg(case())
+            .arg("--out")
+            .arg(&out)
+            .arg("--set")
+            .arg(set)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
+        assert!(err.starts_with("error:") && err.contains(expect), "{set}: {err}");
+    }
+}
