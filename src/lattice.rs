@@ -116,8 +116,11 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         let mut m = [0usize; D];
         let mut r = i;
         for k in 0..D {
-            m[k] = r % d[k];
-            r /= d[k];
+            // Counts are at least 1 by construction; `max(1)` lets the compiler see it, so no
+            // division-by-zero branch is linked.
+            let dk = d[k].max(1);
+            m[k] = r % dk;
+            r /= dk;
         }
         m
     }
@@ -169,7 +172,7 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         if a >= D {
             return 0;
         }
-        self.len(Set::Real) / self.n[a]
+        self.len(Set::Real) / self.n[a].max(1)
     }
 
     /// Index of the `k`-th real particle on `face` (x fastest over the other axes), if any.
@@ -184,8 +187,9 @@ impl<T: Real, const D: usize> Lattice<T, D> {
             if ax == a {
                 m[ax] = if face.high { self.n[ax] - 1 } else { 0 };
             } else {
-                m[ax] = r % self.n[ax];
-                r /= self.n[ax];
+                let na = self.n[ax].max(1);
+                m[ax] = r % na;
+                r /= na;
             }
         }
         Some(self.linear_index(Set::Real, &m))

@@ -10,6 +10,7 @@
 extern crate std;
 
 pub mod boundary;
+pub mod cases;
 pub mod error;
 pub mod kernel;
 pub mod lattice;

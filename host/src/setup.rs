@@ -4,8 +4,8 @@
 use crate::case::{InputError, Loaded, ProbeSection};
 use std::path::Path;
 use tsph::{
-    Boundary, Error as CoreError, Face, Field, Gradient, Interpolation, Kernel, Lattice, Material,
-    Model, Perzyna, Problem, Real, TimeFunction,
+    Error as CoreError, Field, Gradient, Interpolation, Kernel, Material,
+    Model, Perzyna, Problem, Real,
 };
 
 /// Largest real-particle count of a 1D bar this host can hold.
@@ -349,11 +349,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             format!("needs {ratio:.3e} steps of dt; at most {MAX_STEPS:.0e} are allowed"),
         ));
     }
-    let steps = if (ratio - ratio.round()).abs() < 1e-6 {
-        ratio.round()
-    } else {
-        ratio.ceil()
-    } as u64;
+    let steps = tsph::cases::steps_for(t.end, t.dt).map_err(|e| core_input_error(l, e))?;
     // Von Neumann analysis of the two-step scheme with nearest-neighbour support, in 1D and on
     // the 2D staggered lattice alike: stable for c dt <= min(dx, dy), c the fastest wave speed.
     let dx = geometry.min_spacing();
@@ -529,6 +525,12 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
     Ok(out)
 }
 
+/// `Problem<T, A>` as `Problem<T, B>` when `A == B`.
+fn convert<T: Real, const A: usize, const B: usize>(p: Problem<T, A>) -> Option<Problem<T, B>> {
+    let any: &dyn std::any::Any = &p as &dyn std::any::Any;
+    any.downcast_ref::<Problem<T, B>>().cloned()
+}
+
 impl Setup {
     /// The core problem in scalar type `T` and dimension `D` (which must match the geometry).
     pub fn problem<T: Real, const D: usize>(&self) -> Result<Problem<T, D>, CoreError> {
@@ -543,65 +545,32 @@ impl Setup {
                 residual_yield: T::of(p.residual_yield),
             }),
         };
-        let pulse = |v: f64| TimeFunction::Pulse {
-            value: T::of(v),
-            duration: T::of(self.duration),
+        let material = Material {
+            density: T::of(m.density),
+            young: T::of(m.young),
+            poisson: T::of(m.poisson),
+            model,
         };
-        let zero = TimeFunction::Constant(T::ZERO);
-        let mut counts = [0usize; D];
-        let mut ext = [T::ZERO; D];
-        let mut boundary = Boundary::new();
-        match (self.geometry, D) {
-            (Geometry::Bar { length, particles }, 1) => {
-                counts[0] = particles;
-                ext[0] = T::of(length);
-                boundary.velocity(Face::low(0), 0, pulse(self.v0))?;
-                boundary.fixed(Face::high(0), 1)?;
+        let kernel = Kernel {
+            h_over_dx: T::of(self.kernel.h_over_dx),
+            interpolation: self.kernel.interpolation,
+            gradient: self.kernel.gradient,
+        };
+        let (v0, tf, dt) = (T::of(self.v0), T::of(self.duration), T::of(self.dt));
+        // The kind fixes the dimension; the generic D must agree (a 1D problem converts to
+        // `Problem<T, 1>` only when D == 1).
+        let p: Option<Problem<T, D>> = match self.geometry {
+            Geometry::Bar { length, particles } => {
+                let b = tsph::cases::bar(T::of(length), particles, material, v0, tf, dt, kernel)?;
+                convert(b)
             }
-            (
-                Geometry::Specimen {
-                    width,
-                    height,
-                    nx,
-                    ny,
-                },
-                2,
-            ) => {
-                counts[0] = nx;
-                counts[1] = ny;
-                ext[0] = T::of(width);
-                ext[1] = T::of(height);
-                // Gamma_2, x = 0: symmetry (vx = 0, sxy = 0).
-                boundary.symmetry(Face::low(0), 2)?;
-                // Gamma_3, x = width: traction free (sxx = sxy = 0).
-                boundary.traction_free(Face::high(0), 2)?;
-                // Gamma_4, y = height: pressed down, vy = -v(t), sxy = 0.
-                boundary.velocity(Face::high(1), 1, pulse(-self.v0))?;
-                boundary.stress(Face::high(1), 3, zero)?;
-                // Gamma_1, y = 0: fixed (v = 0), last so that it wins at the corners.
-                boundary.fixed(Face::low(1), 2)?;
+            Geometry::Specimen { width, height, nx, ny } => {
+                let b = tsph::cases::specimen(T::of(width), T::of(height), nx, ny, material, v0, tf, dt, kernel)?;
+                convert(b)
             }
-            _ => {
-                return Err(CoreError::Invalid {
-                    what: "dimension does not match the case kind",
-                })
-            }
-        }
-        Ok(Problem {
-            lattice: Lattice::new(counts, ext)?,
-            material: Material {
-                density: T::of(m.density),
-                young: T::of(m.young),
-                poisson: T::of(m.poisson),
-                model,
-            },
-            boundary,
-            dt: T::of(self.dt),
-            kernel: Kernel {
-                h_over_dx: T::of(self.kernel.h_over_dx),
-                interpolation: self.kernel.interpolation,
-                gradient: self.kernel.gradient,
-            },
+        };
+        p.ok_or(CoreError::Invalid {
+            what: "dimension does not match the case kind",
         })
     }
 }
