@@ -5,7 +5,7 @@ use crate::boundary::{Boundary, TimeFunction};
 use crate::error::{Error, Result};
 use crate::lattice::{Face, Lattice};
 use crate::material::Material;
-use crate::taylor::{Kernel, Problem};
+use crate::taylor::{Kernel, Method, Problem};
 use crate::Real;
 
 /// The 1D bar of section 4.1: `particles` real particles on `[0, length]`, pushed at `x = 0`
@@ -28,6 +28,7 @@ pub fn bar<T: Real>(
         boundary,
         dt,
         kernel,
+        method: Method::Tsph,
     })
 }
 
@@ -59,6 +60,7 @@ pub fn specimen<T: Real>(
         boundary,
         dt,
         kernel,
+        method: Method::Tsph,
     })
 }
 

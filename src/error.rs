@@ -96,6 +96,13 @@ pub enum Error {
         /// Particle index in its set.
         particle: usize,
     },
+    /// The Jacobi iterations of the consistent-mass solve did not reach the tolerance.
+    NotConverged {
+        /// Step number (1-based: the step that failed).
+        step: u64,
+        /// Iterations done.
+        iterations: u32,
+    },
     /// A request that does not fit the problem (an index outside the lattice, a probe outside the
     /// body, a component the dimension does not have).
     Invalid {
@@ -140,6 +147,10 @@ impl fmt::Display for Error {
                 f,
                 "yield stress softened to zero at {set} particle {particle} in step {step} \
                  (set a residual yield stress to continue)"
+            ),
+            Error::NotConverged { step, iterations } => write!(
+                f,
+                "consistent-mass Jacobi iterations did not converge in {iterations} iterations in step {step}"
             ),
             Error::Invalid { what } => write!(f, "invalid request: {what}"),
         }

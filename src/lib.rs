@@ -6,15 +6,17 @@
 // hide the equations. Negated comparisons (`!(x > 0)`) are deliberate: they are true for NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
-#[cfg(feature = "std")]
+#[cfg(any(feature = "std", test))]
 extern crate std;
 
 pub mod boundary;
 pub mod cases;
 pub mod error;
+pub mod fem;
 pub mod kernel;
 pub mod lattice;
 pub mod material;
+pub mod newmark;
 pub mod operator;
 pub mod probe;
 mod real;
@@ -25,8 +27,10 @@ pub use boundary::{Boundary, Component, Condition, TimeFunction};
 pub use error::{Error, Field, Result, Set};
 pub use lattice::{Face, Lattice};
 pub use material::{Material, Model, Perzyna};
+pub use newmark::{Newmark, NewmarkBar, NewmarkWorkspace};
 pub use operator::{Gradient, Interpolation};
 pub use probe::{Checksum, Probe};
 pub use real::Real;
 pub use state::Fields;
-pub use taylor::{Energy, Kernel, Problem, Solver, StepReport, Workspace};
+pub use fem::{Diagonal, Mass};
+pub use taylor::{Energy, FemWorkspace, Kernel, Method, Problem, Solver, StepReport, Workspace};

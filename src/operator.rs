@@ -96,12 +96,14 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
         self.entries
     }
 
-    fn clear(&mut self) {
+    /// Empties the stencil (capacity unchanged).
+    pub fn reset(&mut self) {
         self.targets = 0;
         self.entries = 0;
     }
 
-    fn push(&mut self, j: usize, w: W) -> Result<()> {
+    /// Appends neighbour `j` with weight `w` to the current row.
+    pub fn push_entry(&mut self, j: usize, w: W) -> Result<()> {
         let e = self.entries;
         match (self.index.get_mut(e), self.weight.get_mut(e)) {
             (Some(ix), Some(wx)) => {
@@ -118,7 +120,8 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
         }
     }
 
-    fn close_row(&mut self) -> Result<()> {
+    /// Closes the current row: the next entries belong to the next target.
+    pub fn end_row(&mut self) -> Result<()> {
         let t = self.targets;
         let slot = self.end.get_mut(t).ok_or(Error::Capacity {
             what: "operator targets",
@@ -444,7 +447,7 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         h0: T,
         form: Interpolation,
     ) -> Result<()> {
-        self.stencil.clear();
+        self.stencil.reset();
         let n = lat.len(dst);
         if n > N {
             return Err(Error::Capacity {
@@ -458,9 +461,9 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
             let p = lat.position(dst, i);
             interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             for &(j, wj) in w.iter() {
-                self.stencil.push(j as usize, wj)?;
+                self.stencil.push_entry(j as usize, wj)?;
             }
-            self.stencil.close_row()?;
+            self.stencil.end_row()?;
         }
         Ok(())
     }
@@ -511,7 +514,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         h0: T,
         form: Gradient,
     ) -> Result<()> {
-        self.stencil.clear();
+        self.stencil.reset();
         let n = lat.len(dst);
         if n > N {
             return Err(Error::Capacity {
@@ -528,9 +531,9 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
                 *o = own;
             }
             for &(j, g) in w.iter() {
-                self.stencil.push(j as usize, g)?;
+                self.stencil.push_entry(j as usize, g)?;
             }
-            self.stencil.close_row()?;
+            self.stencil.end_row()?;
         }
         Ok(())
     }

@@ -13,6 +13,8 @@ pub trait Real: RealField + Copy + PartialOrd + Default + core::fmt::Debug {
     const ZERO: Self;
     /// 1.
     const ONE: Self;
+    /// Machine epsilon.
+    const EPS: Self;
     /// Conversion from `f64` (rounding to nearest for `f32`).
     fn of(x: f64) -> Self;
     /// Conversion to `f64` (exact for both types).
@@ -50,6 +52,7 @@ pub trait Real: RealField + Copy + PartialOrd + Default + core::fmt::Debug {
 impl Real for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
+    const EPS: Self = f64::EPSILON;
     #[inline]
     fn of(x: f64) -> Self {
         x
@@ -83,6 +86,7 @@ impl Real for f64 {
 impl Real for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
+    const EPS: Self = f32::EPSILON;
     #[inline]
     fn of(x: f64) -> Self {
         x as f32

@@ -49,6 +49,22 @@ impl<T: Real> Default for Kernel<T> {
     }
 }
 
+/// The spatial discretisation of the two Taylor steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Taylor-SPH: corrected SPH operators on the two particle sets (section 3.2), with the
+    /// problem's [`Kernel`].
+    Tsph,
+    /// Taylor-Galerkin FEM (section 3.3): linear elements on the lattice (1D segments, 2D
+    /// triangles T3), one Gauss point per element in place of the virtual particles.
+    TaylorGalerkin {
+        /// Lumped or consistent mass (Jacobi iterations).
+        mass: crate::fem::Mass,
+        /// How each lattice cell is split into two triangles (2D).
+        diagonal: crate::fem::Diagonal,
+    },
+}
+
 /// Everything that defines a run: configuration, never changed by a step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem<T: Real, const D: usize> {
@@ -60,8 +76,10 @@ pub struct Problem<T: Real, const D: usize> {
     pub boundary: Boundary<T>,
     /// Time step [s].
     pub dt: T,
-    /// Kernel settings.
+    /// Kernel settings (TSPH).
     pub kernel: Kernel<T>,
+    /// Spatial method.
+    pub method: Method,
 }
 
 impl<T: Real, const D: usize> Problem<T, D> {
@@ -82,6 +100,27 @@ impl<T: Real, const D: usize> Problem<T, D> {
                 name: "h_over_dx",
                 requirement: "at most 4",
             });
+        }
+        if let Method::TaylorGalerkin {
+            mass: crate::fem::Mass::Consistent {
+                tolerance,
+                max_iterations,
+            },
+            ..
+        } = self.method
+        {
+            if !(tolerance > 0.0 && tolerance < 1.0) {
+                return Err(Error::OutOfRange {
+                    name: "jacobi_tolerance",
+                    requirement: "in (0, 1)",
+                });
+            }
+            if max_iterations == 0 {
+                return Err(Error::OutOfRange {
+                    name: "jacobi_max_iterations",
+                    requirement: "at least 1",
+                });
+            }
         }
         self.boundary.validate::<D>()
     }
@@ -161,6 +200,36 @@ impl<T: Real> Energy<T> {
     }
 }
 
+/// Extra storage of the Taylor-Galerkin method with a consistent mass: the mass matrix and the
+/// Jacobi iterates. Only numbers (zero is a valid empty value), like [`Workspace`].
+#[derive(Debug, Clone)]
+pub struct FemWorkspace<T: Real, const N: usize, const E: usize> {
+    mass: crate::operator::Stencil<T, N, E>,
+    lumped: [T; N],
+    rhs: [Fields<T>; N],
+    x: [Fields<T>; N],
+    y: [Fields<T>; N],
+}
+
+impl<T: Real, const N: usize, const E: usize> FemWorkspace<T, N, E> {
+    /// Empty storage.
+    pub const fn new() -> Self {
+        FemWorkspace {
+            mass: crate::operator::Stencil::new(T::ZERO),
+            lumped: [T::ZERO; N],
+            rhs: [Fields::ZERO; N],
+            x: [Fields::ZERO; N],
+            y: [Fields::ZERO; N],
+        }
+    }
+}
+
+impl<T: Real, const N: usize, const E: usize> Default for FemWorkspace<T, N, E> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// What one step reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport<T> {
@@ -169,6 +238,8 @@ pub struct StepReport<T> {
     /// Largest speed `|v|` over the real particles at the new time and the virtual particles at
     /// the half step [m/s].
     pub max_speed: T,
+    /// Jacobi iterations of the consistent-mass solve (0 for other methods).
+    pub iterations: u32,
 }
 
 /// A run: the problem, its workspace and the step counter.
@@ -176,6 +247,7 @@ pub struct StepReport<T> {
 pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     problem: Problem<T, D>,
     ws: &'w mut Workspace<T, D, N, E>,
+    fem: Option<&'w mut FemWorkspace<T, N, E>>,
     n_real: usize,
     n_virt: usize,
     step: u64,
@@ -195,11 +267,29 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// Validates the problem, builds the four operators (real->virtual and virtual->real
     /// interpolation and gradient), and sets the initial state: everything at rest and
     /// unstressed, then the boundary values at `t = 0`.
+    ///
+    /// For [`Method::TaylorGalerkin`] with a consistent mass use [`Solver::with_fem`].
     pub fn new(problem: Problem<T, D>, ws: &'w mut Workspace<T, D, N, E>) -> Result<Self> {
+        Self::build(problem, ws, None)
+    }
+
+    /// As [`Solver::new`], with the extra storage of the consistent-mass Taylor-Galerkin method.
+    pub fn with_fem(
+        problem: Problem<T, D>,
+        ws: &'w mut Workspace<T, D, N, E>,
+        fem: &'w mut FemWorkspace<T, N, E>,
+    ) -> Result<Self> {
+        Self::build(problem, ws, Some(fem))
+    }
+
+    fn build(
+        problem: Problem<T, D>,
+        ws: &'w mut Workspace<T, D, N, E>,
+        mut fem: Option<&'w mut FemWorkspace<T, N, E>>,
+    ) -> Result<Self> {
         problem.validate()?;
         let lat = problem.lattice;
         let n_real = lat.len(Set::Real);
-        let n_virt = lat.len(Set::Virtual);
         if n_real > N {
             return Err(Error::Capacity {
                 what: "real particles",
@@ -207,12 +297,36 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 capacity: N,
             });
         }
-        let h0 = problem.h0();
-        let k = problem.kernel;
-        ws.r2v.build(&lat, Set::Real, Set::Virtual, h0, k.interpolation)?;
-        ws.r2v_grad.build(&lat, Set::Real, Set::Virtual, h0, k.gradient)?;
-        ws.v2r.build(&lat, Set::Virtual, Set::Real, h0, k.interpolation)?;
-        ws.v2r_grad.build(&lat, Set::Virtual, Set::Real, h0, k.gradient)?;
+        let n_virt = match problem.method {
+            Method::Tsph => {
+                let h0 = problem.h0();
+                let k = problem.kernel;
+                ws.r2v.build(&lat, Set::Real, Set::Virtual, h0, k.interpolation)?;
+                ws.r2v_grad.build(&lat, Set::Real, Set::Virtual, h0, k.gradient)?;
+                ws.v2r.build(&lat, Set::Virtual, Set::Real, h0, k.interpolation)?;
+                ws.v2r_grad.build(&lat, Set::Virtual, Set::Real, h0, k.gradient)?;
+                lat.len(Set::Virtual)
+            }
+            Method::TaylorGalerkin { mass, diagonal } => {
+                crate::fem::build_operators(
+                    &lat,
+                    diagonal,
+                    &mut ws.r2v,
+                    &mut ws.r2v_grad,
+                    &mut ws.v2r,
+                    &mut ws.v2r_grad,
+                )?;
+                if let crate::fem::Mass::Consistent { .. } = mass {
+                    let Some(f) = fem.as_deref_mut() else {
+                        return Err(Error::Invalid {
+                            what: "a consistent mass needs a FemWorkspace (Solver::with_fem)",
+                        });
+                    };
+                    crate::fem::build_mass(&lat, diagonal, &mut f.mass, &mut f.lumped)?;
+                }
+                crate::fem::element_count(&lat)
+            }
+        };
         // Only the used part of the workspace is touched (a host may hand in a large, lazily
         // zeroed allocation).
         for f in ws.real.iter_mut().take(n_real) {
@@ -230,6 +344,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let mut s = Solver {
             problem,
             ws,
+            fem,
             n_real,
             n_virt,
             step: 0,
@@ -380,6 +495,17 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let planes = in_plane(D);
         let ws = &mut *self.ws;
         let mut max_speed = T::ZERO;
+        let consistent = match self.problem.method {
+            Method::TaylorGalerkin {
+                mass:
+                    crate::fem::Mass::Consistent {
+                        tolerance,
+                        max_iterations,
+                    },
+                ..
+            } => Some((tolerance, max_iterations)),
+            _ => None,
+        };
 
         // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
         for v in 0..self.n_virt {
@@ -467,12 +593,39 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 gs[c] = ws.v2r_grad.apply(i, own.s[c], |j| virt.get(j).map_or(T::ZERO, |f| f.s[c]));
             }
             let rate = Self::rates(&mat, &gv, &gs, &src);
-            if let (Some(f), Some(u)) = (ws.real.get_mut(i), ws.disp.get_mut(i)) {
-                f.add_scaled(dt, &rate);
+            if let Some(u) = ws.disp.get_mut(i) {
                 for k in 0..D {
                     u[k] += dt * own.v[k];
                 }
             }
+            match self.fem.as_deref_mut() {
+                // Consistent mass: keep the lumped increment as the right-hand side.
+                Some(f) if consistent.is_some() => {
+                    if let Some(r) = f.rhs.get_mut(i) {
+                        *r = Fields::ZERO;
+                        r.add_scaled(dt, &rate);
+                    }
+                }
+                _ => {
+                    if let Some(f) = ws.real.get_mut(i) {
+                        f.add_scaled(dt, &rate);
+                    }
+                }
+            }
+        }
+        let mut iterations = 0;
+        if let (Some((tol, max_it)), Some(f)) = (consistent, self.fem.as_deref_mut()) {
+            iterations = jacobi(
+                f,
+                &mut ws.real[..self.n_real.min(N)],
+                &self.problem.boundary,
+                &lat,
+                t + dt,
+                ns,
+                T::of(tol),
+                max_it,
+                step,
+            )?;
         }
         self.problem
             .boundary
@@ -491,8 +644,120 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         Ok(StepReport {
             time: self.time(),
             max_speed,
+            iterations,
         })
     }
+}
+
+/// Jacobi iterations for the consistent mass (eq. 36): solves `M U^{n+1} = M U^n + m dU_lumped`
+/// for `U^{n+1}` (in `real`, which holds `U^n` on entry), starting from the lumped solution, with
+/// the prescribed components held at their values at `t1`. Returns the iterations used.
+///
+/// The iteration is Jacobi's with the lumped mass in place of the diagonal,
+/// `x <- x + M_L^-1 (b - M x)` (the form Taylor-Galerkin codes use, after Donea): the plain
+/// diagonal iteration does not converge for linear triangles (its iteration matrix has the
+/// eigenvalue -1 on the constant mode, since a T3 row's off-diagonal sum equals its diagonal),
+/// while this one contracts by 2/3 per iteration in 1D and 3/4 on the T3 lattice (the extreme
+/// eigenvalues of `M_L^-1 M` are 1/3 and 1/4).
+#[allow(clippy::too_many_arguments)]
+fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
+    f: &mut FemWorkspace<T, N, E>,
+    real: &mut [Fields<T>],
+    boundary: &Boundary<T>,
+    lat: &Lattice<T, D>,
+    t1: T,
+    ns: usize,
+    tol: T,
+    max_iterations: u32,
+    step: u64,
+) -> Result<u32> {
+    let n = real.len().min(N);
+    // b = M U^n + m * lumped increment (f.rhs), and the start x = U^n + lumped increment.
+    for i in 0..n {
+        let (ix, w) = f.mass.row(i);
+        let mut b = Fields::ZERO;
+        for (&j, &wj) in ix.iter().zip(w.iter()) {
+            if let Some(u) = real.get(j as usize) {
+                b.add_scaled(wj, u);
+            }
+        }
+        let (m, r) = (f.lumped.get(i).copied().unwrap_or(T::ONE), f.rhs.get(i).copied().unwrap_or(Fields::ZERO));
+        b.add_scaled(m, &r);
+        let mut x = real.get(i).copied().unwrap_or(Fields::ZERO);
+        x.add_scaled(T::ONE, &r);
+        // Row i of b needs only rhs[i]: overwrite it in place.
+        if let (Some(xs), Some(bs)) = (f.x.get_mut(i), f.rhs.get_mut(i)) {
+            *xs = x;
+            *bs = b;
+        }
+    }
+    boundary.apply(lat, t1, &mut f.x[..n]);
+    // Scale of the increments per kind, for the relative stopping test, and of the values
+    // themselves: a change below 16 ulp of the values is round-off and counts as converged.
+    let mut scale = [T::ZERO; 3];
+    let mut mag = [T::ZERO; 3];
+    for i in 0..n {
+        if let (Some(x), Some(u)) = (f.x.get(i), real.get(i)) {
+            for c in 0..ns {
+                scale[0] = scale[0].r_max((x.s[c] - u.s[c]).r_abs());
+                mag[0] = mag[0].r_max(x.s[c].r_abs());
+            }
+            for c in 0..D {
+                scale[1] = scale[1].r_max((x.v[c] - u.v[c]).r_abs());
+                mag[1] = mag[1].r_max(x.v[c].r_abs());
+            }
+            scale[2] = scale[2].r_max((x.evp - u.evp).r_abs());
+            mag[2] = mag[2].r_max(x.evp.r_abs());
+        }
+    }
+    let mut limit = [T::ZERO; 3];
+    for k in 0..3 {
+        limit[k] = (tol * scale[k]).r_max(T::of(16.0) * T::EPS * mag[k]);
+    }
+    for it in 1..=max_iterations {
+        let mut change = [T::ZERO; 3];
+        for i in 0..n {
+            let (ix, w) = f.mass.row(i);
+            // Residual b - M x.
+            let mut res = f.rhs.get(i).copied().unwrap_or(Fields::ZERO);
+            for (&j, &wj) in ix.iter().zip(w.iter()) {
+                if let Some(xj) = f.x.get(j as usize) {
+                    res.add_scaled(-wj, xj);
+                }
+            }
+            let mut y = f.x.get(i).copied().unwrap_or(Fields::ZERO);
+            let m = f.lumped.get(i).copied().unwrap_or(T::ONE);
+            y.add_scaled(T::ONE / m, &res);
+            if let Some(slot) = f.y.get_mut(i) {
+                *slot = y;
+            }
+        }
+        boundary.apply(lat, t1, &mut f.y[..n]);
+        for i in 0..n {
+            if let (Some(x), Some(y)) = (f.x.get(i), f.y.get(i)) {
+                for c in 0..ns {
+                    change[0] = change[0].r_max((y.s[c] - x.s[c]).r_abs());
+                }
+                for c in 0..D {
+                    change[1] = change[1].r_max((y.v[c] - x.v[c]).r_abs());
+                }
+                change[2] = change[2].r_max((y.evp - x.evp).r_abs());
+            }
+        }
+        // Only the used part is copied (the arrays may be far larger than the mesh).
+        f.x[..n].copy_from_slice(&f.y[..n]);
+        let done = (0..3).all(|k| change[k] <= limit[k]);
+        if done {
+            for (u, x) in real.iter_mut().zip(f.x.iter()) {
+                *u = *x;
+            }
+            return Ok(it);
+        }
+    }
+    Err(Error::NotConverged {
+        step,
+        iterations: max_iterations,
+    })
 }
 
 #[inline(always)]
@@ -526,4 +791,75 @@ fn check<T: Real>(f: &Fields<T>, ns: usize, step: u64, set: Set, particle: usize
         return bad(Field::Evp);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::{build_mass, Diagonal};
+
+    /// The consistent-mass Jacobi solve against a direct solve (Gaussian elimination with partial
+    /// pivoting of the dense matrix, written here) on a small 2D mesh: M x = m r, for each
+    /// component, to 1e-10 relative.
+    #[test]
+    fn jacobi_matches_a_direct_solve() {
+        const N: usize = 64;
+        const E: usize = 512;
+        let lat = Lattice::<f64, 2>::new([5, 4], [1.0, 0.6]).unwrap();
+        let n = lat.len(Set::Real);
+        let mut f = std::boxed::Box::new(FemWorkspace::<f64, N, E>::new());
+        build_mass(&lat, Diagonal::Up, &mut f.mass, &mut f.lumped).unwrap();
+        let mut real = [Fields::<f64>::ZERO; 20];
+        for i in 0..n {
+            let x = i as f64;
+            f.rhs[i].s[0] = (0.3 * x).sin() * 1e5;
+            f.rhs[i].v[1] = (0.7 * x).cos();
+            f.rhs[i].evp = 1e-3 * x;
+        }
+        let rhs: std::vec::Vec<Fields<f64>> = f.rhs[..n].to_vec();
+        let lumped = f.lumped;
+        let it = jacobi(&mut f, &mut real, &Boundary::new(), &lat, 0.0, 4, 1e-14, 500, 1).unwrap();
+        assert!(it > 3 && it < 500, "{it}");
+        // Dense M and Gaussian elimination.
+        let mut m = std::vec![std::vec![0.0; n]; n];
+        for i in 0..n {
+            let (ix, w) = f.mass.row(i);
+            for (&j, &wj) in ix.iter().zip(w.iter()) {
+                m[i][j as usize] = wj;
+            }
+        }
+        for comp in 0..3 {
+            let pick = |u: &Fields<f64>| match comp {
+                0 => u.s[0],
+                1 => u.v[1],
+                _ => u.evp,
+            };
+            let mut a = m.clone();
+            let mut b: std::vec::Vec<f64> = (0..n).map(|i| lumped[i] * pick(&rhs[i])).collect();
+            for k in 0..n {
+                let p = (k..n).max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs())).unwrap();
+                a.swap(k, p);
+                b.swap(k, p);
+                for r in k + 1..n {
+                    let q = a[r][k] / a[k][k];
+                    for c in k..n {
+                        a[r][c] -= q * a[k][c];
+                    }
+                    b[r] -= q * b[k];
+                }
+            }
+            let mut x = std::vec![0.0; n];
+            for k in (0..n).rev() {
+                let mut s = b[k];
+                for c in k + 1..n {
+                    s -= a[k][c] * x[c];
+                }
+                x[k] = s / a[k][k];
+            }
+            let scale = x.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+            for i in 0..n {
+                assert!((pick(&real[i]) - x[i]).abs() <= 1e-10 * scale, "comp {comp} node {i}: {} vs {}", pick(&real[i]), x[i]);
+            }
+        }
+    }
 }

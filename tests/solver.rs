@@ -2,7 +2,7 @@
 //! transport at Courant number 1, failure modes. Expected values say where they come from.
 
 use tsph::{
-    Boundary, Error, Face, Kernel, Lattice, Material, Model, Perzyna, Problem, Solver, TimeFunction,
+    Boundary, Error, Face, Kernel, Lattice, Material, Method, Model, Perzyna, Problem, Solver, TimeFunction,
     Workspace,
 };
 
@@ -41,6 +41,7 @@ fn bar(particles: usize, dt: f64, model: Model<f64>) -> Problem<f64, 1> {
         boundary: b,
         dt,
         kernel: Kernel::default(),
+        method: Method::Tsph,
     }
 }
 
@@ -252,6 +253,7 @@ fn f32_follows_f64() {
         boundary: b,
         dt: 5e-5,
         kernel: Kernel::default(),
+        method: Method::Tsph,
     };
     let mut w64 = Box::new(Ws::<f64>::new());
     let mut w32 = Box::new(Ws::<f32>::new());

@@ -1,7 +1,7 @@
 //! The 2D plane-strain specimen (section 4.2) on the core: boundary conditions, mirror symmetry,
 //! energy. Expected values say where they come from.
 
-use tsph::{Boundary, Face, Kernel, Lattice, Material, Model, Perzyna, Problem, Solver, TimeFunction, Workspace};
+use tsph::{Boundary, Face, Kernel, Lattice, Material, Method, Model, Perzyna, Problem, Solver, TimeFunction, Workspace};
 
 const N: usize = 2048;
 const E: usize = 16384;
@@ -36,6 +36,7 @@ fn specimen(nx: usize, ny: usize, dt: f64, model: Model<f64>) -> Problem<f64, 2>
         boundary: b,
         dt,
         kernel: Kernel::default(),
+        method: Method::Tsph,
     }
 }
 

@@ -159,6 +159,48 @@ impl Default for KernelSection {
     }
 }
 
+/// `[fem]`: Taylor-Galerkin options (`case.method = "tg"`).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FemSection {
+    /// `consistent` (default, the paper's) or `lumped`.
+    #[serde(default = "default_mass")]
+    pub mass: String,
+    /// Jacobi stopping tolerance (relative change of the increment).
+    #[serde(default = "default_tol")]
+    pub jacobi_tolerance: f64,
+    /// Most Jacobi iterations per step.
+    #[serde(default = "default_iters")]
+    pub jacobi_max_iterations: i64,
+    /// `up` (default: cells split along "/") or `down` ("\\").
+    #[serde(default = "default_diag")]
+    pub diagonal: String,
+}
+
+fn default_mass() -> String {
+    "consistent".into()
+}
+fn default_tol() -> f64 {
+    1e-10
+}
+fn default_iters() -> i64 {
+    200
+}
+fn default_diag() -> String {
+    "up".into()
+}
+
+impl Default for FemSection {
+    fn default() -> Self {
+        FemSection {
+            mass: default_mass(),
+            jacobi_tolerance: default_tol(),
+            jacobi_max_iterations: default_iters(),
+            diagonal: default_diag(),
+        }
+    }
+}
+
 /// `[[probe]]`
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -193,6 +235,8 @@ pub struct Case {
     /// `[output]`
     #[serde(default)]
     pub output: OutputSection,
+    /// `[fem]`
+    pub fem: Option<FemSection>,
     /// `[[probe]]`
     #[serde(default)]
     pub probe: Vec<ProbeSection>,

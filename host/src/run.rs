@@ -3,7 +3,7 @@
 use crate::bar::{self, ProbeMetrics};
 use crate::case::InputError;
 use crate::output::{write_atomic, HistoryWriter};
-use crate::setup::{Geometry, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
+use crate::setup::{Geometry, Method, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
 use crate::specimen::{self, BandReport};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -63,6 +63,9 @@ pub struct Summary {
     pub kind: String,
     /// Method.
     pub method: String,
+    /// Largest number of Jacobi iterations in one step (Taylor-Galerkin, consistent mass).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jacobi_iterations_max: Option<u32>,
     /// Scalar type.
     pub precision: String,
     /// Steps taken.
@@ -157,14 +160,16 @@ pub struct Outcome {
     pub summary: Summary,
     /// `(t, samples)` rows.
     pub history: Vec<(f64, Vec<f64>)>,
-    /// Real particles at the end.
-    pub last: Snapshot,
+    /// Real particles at the end (not for Newmark).
+    pub last: Option<Snapshot>,
 }
 
 /// Runs a validated case and writes its outputs into `out`.
 pub fn run(s: &Setup, out: &Path) -> Result<Outcome, RunError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
     let raw = match (s.geometry.dim(), s.precision == "f32") {
+        _ if s.method == Method::Newmark && s.precision == "f32" => drive_newmark::<f32>(s, out),
+        _ if s.method == Method::Newmark => drive_newmark::<f64>(s, out),
         (1, true) => drive::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out),
         (1, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out),
         (_, true) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out),
@@ -175,9 +180,17 @@ pub fn run(s: &Setup, out: &Path) -> Result<Outcome, RunError> {
 
 /// A zeroed workspace on the heap. Pages the run never touches are never committed.
 fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Box<Workspace<T, D, N, E>> {
-    let b = Box::<Workspace<T, D, N, E>>::new_zeroed();
-    // SAFETY: `Workspace` holds only integers and floats (documented in the core): the all-zero
-    // bit pattern is a valid, empty workspace.
+    zeroed()
+}
+
+/// A zeroed core storage type on the heap.
+///
+/// Only for the core's workspaces (`Workspace`, `FemWorkspace`, `NewmarkWorkspace`), which hold
+/// only integers and floats (documented in the core): for them the all-zero bit pattern is a
+/// valid, empty value.
+fn zeroed<W>() -> Box<W> {
+    let b = Box::<W>::new_zeroed();
+    // SAFETY: called only with the core's workspace types, for which all-zero is valid (above).
     unsafe { b.assume_init() }
 }
 
@@ -188,9 +201,83 @@ struct Raw {
     steps: u64,
     wall: f64,
     failure: Option<String>,
-    last: Snapshot,
+    last: Option<Snapshot>,
     vtu: Vec<(f64, String)>,
     first_yield: Option<f64>,
+    iterations: u32,
+}
+
+/// What the run loop needs of a method.
+trait Stepper {
+    /// One step: the largest speed and the solver iterations it took.
+    fn step(&mut self) -> Result<(f64, u32), tsph::Error>;
+    /// Steps taken.
+    fn steps(&self) -> u64;
+    /// The probe samples now, in probe order.
+    fn sample(&self) -> Vec<f64>;
+    /// Largest speed now.
+    fn speed_now(&self) -> f64;
+    /// `true` if any viscoplastic flow has happened.
+    fn yielded(&self) -> bool;
+    /// The real particles now (for VTU and fields.csv), where the method has them.
+    fn snapshot(&self) -> Option<Snapshot>;
+}
+
+struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
+    solver: Solver<'w, T, D, N, E>,
+    probes: Vec<Probe<T>>,
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun<'_, T, D, N, E> {
+    fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
+        self.solver.step().map(|r| (r.max_speed.f64(), r.iterations))
+    }
+    fn steps(&self) -> u64 {
+        self.solver.steps()
+    }
+    fn sample(&self) -> Vec<f64> {
+        self.probes.iter().map(|p| p.sample(self.solver.real()).f64()).collect()
+    }
+    fn speed_now(&self) -> f64 {
+        self.solver
+            .real()
+            .iter()
+            .map(|f| (0..D).map(|k| f.v[k].f64() * f.v[k].f64()).sum::<f64>().sqrt())
+            .fold(0.0, f64::max)
+    }
+    fn yielded(&self) -> bool {
+        self.solver.real().iter().any(|f| f.evp > T::ZERO)
+    }
+    fn snapshot(&self) -> Option<Snapshot> {
+        Some(Snapshot::of(&self.solver))
+    }
+}
+
+struct NewmarkRun<'w, T: Real, const N: usize> {
+    nm: tsph::Newmark<'w, T, N>,
+    probes: Vec<(tsph::Field, T)>,
+}
+
+impl<T: Real, const N: usize> Stepper for NewmarkRun<'_, T, N> {
+    fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
+        self.nm.step().map(|v| (v.f64(), 0))
+    }
+    fn steps(&self) -> u64 {
+        self.nm.steps()
+    }
+    fn sample(&self) -> Vec<f64> {
+        self.probes.iter().map(|&(f, x)| self.nm.sample(f, x).f64()).collect()
+    }
+    fn speed_now(&self) -> f64 {
+        self.nm.max_speed().f64()
+    }
+    fn yielded(&self) -> bool {
+        let n = self.nm.elements();
+        (0..n).any(|e| self.nm.element_evp(e) > T::ZERO)
+    }
+    fn snapshot(&self) -> Option<Snapshot> {
+        None
+    }
 }
 
 fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out: &Path) -> Result<Raw, RunError> {
@@ -198,8 +285,16 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
     let h0 = problem.h0();
     let lat = problem.lattice;
     let mut ws = workspace::<T, D, N, E>();
-    let mut solver =
-        Solver::new(problem, &mut ws).map_err(|e| setup_error("setting up the particles failed", e))?;
+    let consistent = matches!(
+        problem.method,
+        tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
+    );
+    let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+    let solver = match fem.as_deref_mut() {
+        Some(f) => Solver::with_fem(problem, &mut ws, f),
+        None => Solver::new(problem, &mut ws),
+    }
+    .map_err(|e| setup_error("setting up the particles failed", e))?;
     let probes: Vec<Probe<T>> = s
         .probes
         .iter()
@@ -208,25 +303,40 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
             Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))
         })
         .collect::<Result<_, _>>()?;
+    run_loop(s, out, &mut SphRun { solver, probes }, D == 2)
+}
+
+fn drive_newmark<T: Real>(s: &Setup, out: &Path) -> Result<Raw, RunError> {
+    let Geometry::Bar { length, particles } = s.geometry else {
+        return Err(setup_error("newmark", tsph::Error::Invalid { what: "Newmark runs the bar only" }));
+    };
+    let m = s.problem::<T, 1>().map_err(|e| setup_error("building the problem", e))?.material;
+    let bar = tsph::NewmarkBar {
+        length: T::of(length),
+        nodes: particles,
+        material: m,
+        loading: tsph::TimeFunction::Pulse {
+            value: T::of(s.v0),
+            duration: T::of(s.duration),
+        },
+        dt: T::of(s.dt),
+    };
+    let mut ws = zeroed::<tsph::NewmarkWorkspace<T, BAR_CAPACITY>>();
+    let nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
+    let probes = s.probes.iter().map(|p| (p.field, T::of(p.x[0]))).collect();
+    run_loop(s, out, &mut NewmarkRun { nm, probes }, false)
+}
+
+fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool) -> Result<Raw, RunError> {
     let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
     let path = out.join("history.csv");
     let mut writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
     let mut checksum = tsph::Checksum::new();
     let mut history = Vec::with_capacity(s.steps as usize + 1);
-    let speed = |f: &Fields<T>| {
-        let mut v = 0.0;
-        for k in 0..D {
-            v += f.v[k].f64() * f.v[k].f64();
-        }
-        v.sqrt()
-    };
-    let mut max_speed = solver.real().iter().map(speed).fold(0.0, f64::max);
-    let mut record = |solver: &Solver<T, D, N, E>,
-                      history: &mut Vec<(f64, Vec<f64>)>,
-                      writer: &mut HistoryWriter|
-     -> Result<(), RunError> {
-        let t = solver.steps() as f64 * s.dt;
-        let row: Vec<f64> = probes.iter().map(|p| p.sample(solver.real()).f64()).collect();
+    let mut max_speed = run.speed_now();
+    let mut record = |run: &dyn Stepper, history: &mut Vec<(f64, Vec<f64>)>, writer: &mut HistoryWriter| -> Result<(), RunError> {
+        let t = run.steps() as f64 * s.dt;
+        let row = run.sample();
         for &x in &row {
             checksum.push(x);
         }
@@ -235,43 +345,45 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
         Ok(())
     };
     let mut vtu = Vec::new();
-    let snapshots = D == 2;
     if snapshots {
         std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
     }
-    let snap = |solver: &Solver<T, D, N, E>, vtu: &mut Vec<(f64, String)>| -> Result<(), RunError> {
-        let sn = Snapshot::of(solver);
-        let name = format!("vtu/{}_{:06}.vtu", s.name, solver.steps());
-        let p = out.join(&name);
-        write_atomic(&p, specimen::vtu(&sn).as_bytes()).map_err(io(&p))?;
-        vtu.push((sn.t, name));
+    let snap = |run: &dyn Stepper, vtu: &mut Vec<(f64, String)>| -> Result<(), RunError> {
+        if let Some(sn) = run.snapshot() {
+            let name = format!("vtu/{}_{:06}.vtu", s.name, run.steps());
+            let p = out.join(&name);
+            write_atomic(&p, specimen::vtu(&sn).as_bytes()).map_err(io(&p))?;
+            vtu.push((sn.t, name));
+        }
         Ok(())
     };
-    record(&solver, &mut history, &mut writer)?;
+    record(run, &mut history, &mut writer)?;
     if snapshots {
-        snap(&solver, &mut vtu)?;
+        snap(run, &mut vtu)?;
     }
     let start = Instant::now();
     let mut failure = None;
     let mut first_yield = None;
+    let mut iterations = 0u32;
     for _ in 0..s.steps {
-        match solver.step() {
-            Ok(rep) => {
-                max_speed = max_speed.max(rep.max_speed.f64());
-                record(&solver, &mut history, &mut writer)?;
-                if first_yield.is_none() && solver.real().iter().any(|f| f.evp > T::ZERO) {
-                    first_yield = Some(solver.steps() as f64 * s.dt);
+        match run.step() {
+            Ok((speed, it)) => {
+                max_speed = max_speed.max(speed);
+                iterations = iterations.max(it);
+                record(run, &mut history, &mut writer)?;
+                if first_yield.is_none() && run.yielded() {
+                    first_yield = Some(run.steps() as f64 * s.dt);
                 }
-                let n = solver.steps();
-                if snapshots && (n % s.vtu_every == 0 || n == s.steps) {
-                    snap(&solver, &mut vtu)?;
+                let n = run.steps();
+                if snapshots && (n.is_multiple_of(s.vtu_every) || n == s.steps) {
+                    snap(run, &mut vtu)?;
                 }
             }
             Err(e) => {
                 failure = Some(format!(
                     "{e} (t = {:.6e} s); the last good step is {}",
-                    (solver.steps() + 1) as f64 * s.dt,
-                    solver.steps()
+                    (run.steps() + 1) as f64 * s.dt,
+                    run.steps()
                 ));
                 break;
             }
@@ -279,17 +391,17 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
     }
     let wall = start.elapsed().as_secs_f64();
     writer.finish().map_err(io(&path))?;
-    let last = Snapshot::of(&solver);
     Ok(Raw {
         history,
         checksum: checksum.value(),
         max_speed,
-        steps: solver.steps(),
+        steps: run.steps(),
         wall,
         failure,
-        last,
+        last: run.snapshot(),
         vtu,
         first_yield,
+        iterations,
     })
 }
 
@@ -302,17 +414,21 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
     let errors = metrics.iter().map(|(k, m)| (k.clone(), m.metrics.l1)).collect();
     // After a failure the state is that of an incomplete step: field outputs are not written.
     let band = match s.geometry {
-        Geometry::Specimen { .. } if r.failure.is_none() => Some(specimen::finish(s, out, &r.last, &r.vtu, r.first_yield)?),
+        Geometry::Specimen { .. } if r.failure.is_none() => match &r.last {
+            Some(last) => Some(specimen::finish(s, out, last, &r.vtu, r.first_yield)?),
+            None => None,
+        },
         _ => None,
     };
     if r.failure.is_some() && !r.vtu.is_empty() {
         specimen::write_pvd(s, out, &r.vtu)?;
     }
-    let (n_real, n_virtual) = s.geometry.counts();
+    let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
     let summary = Summary {
         case: s.name.clone(),
         kind: s.geometry.kind().into(),
-        method: "tsph".into(),
+        method: s.method.name().into(),
+        jacobi_iterations_max: (r.iterations > 0).then_some(r.iterations),
         precision: s.precision.clone(),
         steps: r.steps,
         dt: s.dt,

@@ -56,7 +56,17 @@ impl Geometry {
         }
     }
 
-    /// Real and virtual particle counts.
+    /// Real particles (nodes) and virtual particles (Gauss points) of `method` on this geometry:
+    /// Taylor-Galerkin has two triangles per cell in 2D.
+    pub fn counts_for(&self, method: &Method) -> (usize, usize) {
+        let (r, v) = self.counts();
+        match (self, method) {
+            (Geometry::Specimen { .. }, Method::Tg { .. }) => (r, 2 * v),
+            _ => (r, v),
+        }
+    }
+
+    /// Real and virtual particle counts of the lattice.
     pub fn counts(&self) -> (usize, usize) {
         match *self {
             Geometry::Bar { particles, .. } => (particles, particles - 1),
@@ -74,6 +84,46 @@ impl Geometry {
                 nx,
                 ny,
             } => (width / (nx - 1) as f64).min(height / (ny - 1) as f64),
+        }
+    }
+}
+
+/// The numerical method of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Taylor-SPH.
+    Tsph,
+    /// Taylor-Galerkin FEM.
+    Tg {
+        /// Mass matrix.
+        mass: tsph::Mass,
+        /// Triangle diagonal (2D).
+        diagonal: tsph::Diagonal,
+    },
+    /// Newmark average acceleration (bar only).
+    Newmark,
+}
+
+impl Method {
+    /// Name as written in case files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Tsph => "tsph",
+            Method::Tg { .. } => "tg",
+            Method::Newmark => "newmark",
+        }
+    }
+
+    /// Courant-number bound for stability, `c dt / dx`, if the method has one: 1 for TSPH and the
+    /// lumped Taylor-Galerkin (the two-step Lax-Wendroff bound, von Neumann), `1/sqrt(3)` for the
+    /// consistent-mass Taylor-Galerkin (the bound of Lax-Wendroff-Galerkin schemes with a
+    /// consistent mass in 1D; measured on the 2D specimen too); none for Newmark's average
+    /// acceleration (unconditionally stable).
+    pub fn courant_limit(&self) -> Option<f64> {
+        match self {
+            Method::Tsph | Method::Tg { mass: tsph::Mass::Lumped, .. } => Some(1.0),
+            Method::Tg { .. } => Some(1.0 / 3f64.sqrt()),
+            Method::Newmark => None,
         }
     }
 }
@@ -112,6 +162,8 @@ pub struct Setup {
     pub kernel: Kernel<f64>,
     /// Probes.
     pub probes: Vec<ProbeSpec>,
+    /// Method.
+    pub method: Method,
     /// Steps between VTU snapshots (specimen).
     pub vtu_every: u64,
     /// Displacement magnification of the deformed plot.
@@ -249,22 +301,56 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             ))
         }
     };
-    match c.case.method.as_str() {
-        "tsph" => {}
-        "tg" | "newmark" => {
-            return Err(l.error_at(
-                "case",
-                "method",
-                format!("`{}` is not available yet; valid: `tsph`", c.case.method),
-            ))
+    let method = match c.case.method.as_str() {
+        "tsph" => Method::Tsph,
+        "tg" => {
+            let f = c.fem.clone().unwrap_or_default();
+            let mass = match f.mass.as_str() {
+                "lumped" => tsph::Mass::Lumped,
+                "consistent" => {
+                    if !(f.jacobi_tolerance.is_finite() && f.jacobi_tolerance > 0.0 && f.jacobi_tolerance < 1.0) {
+                        return Err(l.error_at("fem", "jacobi_tolerance", format!("must be in (0, 1) (got {})", f.jacobi_tolerance)));
+                    }
+                    if !(1..=100_000).contains(&f.jacobi_max_iterations) {
+                        return Err(l.error_at("fem", "jacobi_max_iterations", format!("must be between 1 and 100000 (got {})", f.jacobi_max_iterations)));
+                    }
+                    tsph::Mass::Consistent {
+                        tolerance: f.jacobi_tolerance,
+                        max_iterations: f.jacobi_max_iterations as u32,
+                    }
+                }
+                other => return Err(l.error_at("fem", "mass", format!("is `{other}`; valid: `consistent`, `lumped`"))),
+            };
+            let diagonal = match f.diagonal.as_str() {
+                "up" => tsph::Diagonal::Up,
+                "down" => tsph::Diagonal::Down,
+                other => return Err(l.error_at("fem", "diagonal", format!("is `{other}`; valid: `up` (\"/\"), `down` (\"\\\")"))),
+            };
+            Method::Tg { mass, diagonal }
+        }
+        "newmark" => {
+            if geometry.dim() != 1 {
+                return Err(l.error_at(
+                    "case",
+                    "method",
+                    format!("`newmark` exists for `bar1d` only, not for `{kind}`; valid here: `tsph`, `tg`"),
+                ));
+            }
+            if geometry.counts().0 < 3 {
+                return Err(l.error_at("geometry", "particles", "must be at least 3 for `newmark`".into()));
+            }
+            Method::Newmark
         }
         other => {
             return Err(l.error_at(
                 "case",
                 "method",
-                format!("is `{other}`; valid methods: `tsph`"),
+                format!("is `{other}`; valid methods: `tsph`, `tg`, `newmark`"),
             ))
         }
+    };
+    if c.fem.is_some() && !matches!(method, Method::Tg { .. }) {
+        return Err(l.error_at("fem", "mass", format!("[fem] is used only by `case.method = \"tg\"`, not by `{}`; remove it", method.name())));
     }
     if !matches!(c.case.precision.as_str(), "f64" | "f32") {
         return Err(l.error_at("case", "precision", "must be `f64` or `f32`".into()));
@@ -351,21 +437,26 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     }
     let steps = tsph::cases::steps_for(t.end, t.dt).map_err(|e| core_input_error(l, e))?;
     // Von Neumann analysis of the two-step scheme with nearest-neighbour support, in 1D and on
-    // the 2D staggered lattice alike: stable for c dt <= min(dx, dy), c the fastest wave speed.
+    // the 2D staggered lattice alike: stable for c dt <= min(dx, dy), c the fastest wave speed;
+    // see Method::courant_limit for the other methods.
     let dx = geometry.min_spacing();
     let c_wave = material.wave_speed(d);
-    let limit = dx / c_wave;
-    if t.dt > limit * (1.0 + 1e-12) && !t.allow_unstable {
-        return Err(l.error_at(
-            "time",
-            "dt",
-            format!(
-                "= {} s is above the stability limit min(dx)/c = {limit:.6e} s (Courant number {:.4} > 1, \
-                 c = {c_wave:.2} m/s); lower it or set time.allow_unstable = true",
-                t.dt,
-                t.dt / limit
-            ),
-        ));
+    if let Some(cmax) = method.courant_limit() {
+        let limit = cmax * dx / c_wave;
+        if t.dt > limit * (1.0 + 1e-12) && !t.allow_unstable {
+            return Err(l.error_at(
+                "time",
+                "dt",
+                format!(
+                    "= {} s is above the stability limit of `{}`, {cmax:.4} min(dx)/c = {limit:.6e} s \
+                     (Courant number {:.4} > {cmax:.4}, c = {c_wave:.2} m/s); lower it or set \
+                     time.allow_unstable = true",
+                    t.dt,
+                    method.name(),
+                    t.dt * c_wave / dx
+                ),
+            ));
+        }
     }
     let k = &c.kernel;
     let interpolation = match k.interpolation.as_str() {
@@ -435,6 +526,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             gradient,
         },
         probes,
+        method,
         vtu_every,
         magnify,
     })
@@ -569,8 +661,12 @@ impl Setup {
                 convert(b)
             }
         };
-        p.ok_or(CoreError::Invalid {
+        let mut p = p.ok_or(CoreError::Invalid {
             what: "dimension does not match the case kind",
-        })
+        })?;
+        if let Method::Tg { mass, diagonal } = self.method {
+            p.method = tsph::Method::TaylorGalerkin { mass, diagonal };
+        }
+        Ok(p)
     }
 }

@@ -1,0 +1,311 @@
+//! Taylor-Galerkin FEM (section 3.3, eq. 35-36) on the same two-step Taylor structure, as
+//! precomputed operators for the [`crate::Solver`].
+//!
+//! The mesh is the real-particle lattice: its nodes are the real particles; 1D linear elements
+//! join neighbouring nodes, and in 2D every lattice cell is split into two linear triangles T3
+//! along one diagonal ([`Diagonal`]). Each element has one Gauss point at its centroid, which
+//! plays the role of a virtual particle (the Gauss points of the paper's Taylor-Galerkin).
+//!
+//! **Step 1** (eq. 19) at each Gauss point: `U_e^{n+1/2} = U_e^n + dt/2 (S - div F)_e^n`, with
+//! `U_e^n` the mean of the element's nodal values and `div F` from the shape-function gradients:
+//! an interpolation operator with weights `1/(D+1)` and a gradient operator with weights
+//! `grad N_j`.
+//!
+//! **Step 2** (eq. 22, 35): `M dU = dt [int N^T S dV + int grad N F dV - int_Gamma N^T F.n dA]`
+//! with `F` and `S` constant per element at `t^{n+1/2}`. With the lumped mass `m_i = int N_i dV`
+//! this is, per node, `dU_i = dt (S_i - div F_i)` with
+//! `S_i = sum_e (A_e / (D+1)) S_e / m_i` (an interpolation operator) and
+//! `div F_i = sum_e g_ie F_e + own_i F_i`, `g_ie = -A_e grad N_i|_e / m_i`, where the boundary
+//! term has `own_i = -sum_e g_ie` (the divergence theorem, exact for linear elements: zero at
+//! interior nodes) applied to the node's own value at `t^{n+1/2}`, exactly the difference-form
+//! gradient of the TSPH operators. So the lumped scheme is the TSPH step with other weights; in
+//! the 1D interior both are the two-step Lax-Wendroff scheme (tested).
+//!
+//! **Consistent mass** (eq. 36): `M dU = r` with `M_ij = int N_i N_j dV` is solved by Jacobi
+//! iterations, as the paper says, in the lumped-mass form `x <- x + M_L^-1 (b - M x)` (the
+//! diagonal form does not converge on triangles), started from the lumped solution, with the
+//! prescribed components held at their boundary values; the iteration stops when the largest change of any
+//! component, relative to the largest increment of its kind (stress, velocity, strain), is below
+//! the tolerance, or below 16 ulp of the values themselves (round-off, where nothing changes).
+
+use crate::error::{Error, Result, Set};
+use crate::lattice::Lattice;
+use crate::operator::{GradientOp, InterpolationOp, Stencil};
+use crate::Real;
+
+/// The diagonal along which each lattice cell is split into two triangles (2D only). It biases a
+/// shear band: bands along the diagonals are easier to form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Diagonal {
+    /// From the lower-left to the upper-right corner of each cell ("/").
+    Up,
+    /// From the upper-left to the lower-right corner of each cell ("\\").
+    Down,
+}
+
+/// Mass matrix of the Taylor-Galerkin step 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mass {
+    /// Row-sum lumped mass: no solve.
+    Lumped,
+    /// Consistent mass, solved by Jacobi iterations.
+    Consistent {
+        /// Relative change below which the iteration stops.
+        tolerance: f64,
+        /// Most iterations per step; more is an error.
+        max_iterations: u32,
+    },
+}
+
+/// Element count of the mesh on `lat`: `n - 1` segments in 1D, `2 (nx - 1)(ny - 1)` triangles.
+pub fn element_count<T: Real, const D: usize>(lat: &Lattice<T, D>) -> usize {
+    let cells = lat.len(Set::Virtual);
+    if D == 1 {
+        cells
+    } else {
+        2 * cells
+    }
+}
+
+/// Nodes (real-particle indices) of element `e`, counter-clockwise in 2D; `D + 1` of them.
+fn element_nodes<T: Real, const D: usize>(lat: &Lattice<T, D>, e: usize, diag: Diagonal) -> [usize; 3] {
+    let n = lat.counts();
+    if D == 1 {
+        return [e, e + 1, 0];
+    }
+    let cell = e / 2;
+    let nx1 = (n[0] - 1).max(1);
+    let (ci, cj) = (cell % nx1, cell / nx1);
+    let nx = n[0];
+    let a = ci + nx * cj; // lower left
+    let b = a + 1; // lower right
+    let c = a + 1 + nx; // upper right
+    let d = a + nx; // upper left
+    match (diag, e % 2) {
+        (Diagonal::Up, 0) => [a, b, c],
+        (Diagonal::Up, _) => [a, c, d],
+        (Diagonal::Down, 0) => [a, b, d],
+        (Diagonal::Down, _) => [b, c, d],
+    }
+}
+
+/// Size (length or area) and shape-function gradients of element `e`.
+fn element_geometry<T: Real, const D: usize>(
+    lat: &Lattice<T, D>,
+    nodes: &[usize; 3],
+) -> (T, [[T; D]; 3]) {
+    let mut g = [[T::ZERO; D]; 3];
+    if D == 1 {
+        let x0 = lat.position(Set::Real, nodes[0]);
+        let x1 = lat.position(Set::Real, nodes[1]);
+        let h = x1[0] - x0[0];
+        g[0][0] = -T::ONE / h;
+        g[1][0] = T::ONE / h;
+        return (h, g);
+    }
+    let p: [[T; D]; 3] = [
+        lat.position(Set::Real, nodes[0]),
+        lat.position(Set::Real, nodes[1]),
+        lat.position(Set::Real, nodes[2]),
+    ];
+    // Area and gradients of the linear triangle: grad N_k = (y_{k+1} - y_{k+2}, x_{k+2} - x_{k+1}) / 2A.
+    let two_a = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]);
+    for k in 0..3 {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        g[k][0] = (p[i][1] - p[j][1]) / two_a;
+        g[k][1] = (p[j][0] - p[i][0]) / two_a;
+    }
+    (T::of(0.5) * two_a, g)
+}
+
+/// Calls `f(e, local)` for every element `e` that contains node `i`, in increasing `e`, with the
+/// node's local index in the element.
+fn elements_of<T: Real, const D: usize, F: FnMut(usize, usize) -> Result<()>>(
+    lat: &Lattice<T, D>,
+    i: usize,
+    diag: Diagonal,
+    mut f: F,
+) -> Result<()> {
+    let n = lat.counts();
+    let m = lat.multi_index(Set::Real, i);
+    let ne = element_count(lat);
+    if D == 1 {
+        for e in [m[0].wrapping_sub(1), m[0]] {
+            if e < ne {
+                f(e, if e + 1 == i { 1 } else { 0 })?;
+            }
+        }
+        return Ok(());
+    }
+    let nx1 = n[0] - 1;
+    for dj in 0..2usize {
+        for di in 0..2usize {
+            let (ci, cj) = (m[0].wrapping_sub(1 - di), m[1].wrapping_sub(1 - dj));
+            if ci >= nx1 || cj >= n[1] - 1 {
+                continue;
+            }
+            for k in 0..2 {
+                let e = 2 * (ci + nx1 * cj) + k;
+                let nodes = element_nodes(lat, e, diag);
+                if let Some(local) = nodes.iter().take(D + 1).position(|&x| x == i) {
+                    f(e, local)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Builds the four Taylor-Galerkin operators (see the module docs) on the mesh of `lat`.
+pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
+    lat: &Lattice<T, D>,
+    diag: Diagonal,
+    r2v: &mut InterpolationOp<T, N, E>,
+    r2v_grad: &mut GradientOp<T, D, N, E>,
+    v2r: &mut InterpolationOp<T, N, E>,
+    v2r_grad: &mut GradientOp<T, D, N, E>,
+) -> Result<()> {
+    let ne = element_count(lat);
+    let nn = lat.len(Set::Real);
+    for (what, need) in [("elements (Gauss points)", ne), ("nodes", nn)] {
+        if need > N {
+            return Err(Error::Capacity {
+                what,
+                needed: need,
+                capacity: N,
+            });
+        }
+    }
+    r2v.stencil.reset();
+    r2v_grad.stencil.reset();
+    v2r.stencil.reset();
+    v2r_grad.stencil.reset();
+    let third = T::ONE / T::of((D + 1) as f64);
+    for e in 0..ne {
+        let nodes = element_nodes(lat, e, diag);
+        let (_, g) = element_geometry(lat, &nodes);
+        for k in 0..=D {
+            r2v.stencil.push_entry(nodes[k], third)?;
+            r2v_grad.stencil.push_entry(nodes[k], g[k])?;
+        }
+        r2v.stencil.end_row()?;
+        r2v_grad.stencil.end_row()?;
+        if let Some(o) = r2v_grad.own.get_mut(e) {
+            *o = [T::ZERO; D];
+        }
+    }
+    for i in 0..nn {
+        let mut m = T::ZERO;
+        elements_of(lat, i, diag, |e, _| {
+            let (size, _) = element_geometry(lat, &element_nodes(lat, e, diag));
+            m += size * third;
+            Ok(())
+        })?;
+        let mut own = [T::ZERO; D];
+        elements_of(lat, i, diag, |e, local| {
+            let (size, g) = element_geometry(lat, &element_nodes(lat, e, diag));
+            v2r.stencil.push_entry(e, size * third / m)?;
+            let mut w = [T::ZERO; D];
+            for k in 0..D {
+                w[k] = -size * g[local][k] / m;
+                own[k] -= w[k];
+            }
+            v2r_grad.stencil.push_entry(e, w)
+        })?;
+        v2r.stencil.end_row()?;
+        v2r_grad.stencil.end_row()?;
+        if let Some(o) = v2r_grad.own.get_mut(i) {
+            *o = own;
+        }
+    }
+    Ok(())
+}
+
+/// Builds the consistent mass matrix `M_ij = int N_i N_j dV` row by row (neighbours in increasing
+/// element order, the diagonal included) and the lumped masses `m_i = sum_j M_ij`.
+pub fn build_mass<T: Real, const D: usize, const N: usize, const E: usize>(
+    lat: &Lattice<T, D>,
+    diag: Diagonal,
+    mass: &mut Stencil<T, N, E>,
+    lumped: &mut [T; N],
+) -> Result<()> {
+    mass.reset();
+    let nn = lat.len(Set::Real);
+    // For a linear simplex: int N_i N_j = size (1 + delta_ij) / ((D + 1)(D + 2)).
+    let denom = T::of(((D + 1) * (D + 2)) as f64);
+    for i in 0..nn {
+        let mut row = heapless::Vec::<(usize, T), 32>::new();
+        elements_of(lat, i, diag, |e, local| {
+            let nodes = element_nodes(lat, e, diag);
+            let (size, _) = element_geometry(lat, &nodes);
+            for k in 0..=D {
+                let w = size * if k == local { T::of(2.0) } else { T::ONE } / denom;
+                let j = nodes[k];
+                match row.iter_mut().find(|(jj, _)| *jj == j) {
+                    Some(slot) => slot.1 += w,
+                    None => row.push((j, w)).map_err(|_| Error::Capacity {
+                        what: "mass matrix row entries",
+                        needed: 33,
+                        capacity: 32,
+                    })?,
+                }
+            }
+            Ok(())
+        })?;
+        let mut sum = T::ZERO;
+        for &(j, w) in row.iter() {
+            mass.push_entry(j, w)?;
+            sum += w;
+        }
+        mass.end_row()?;
+        if let Some(l) = lumped.get_mut(i) {
+            *l = sum;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Expected: the triangles of the lattice tile it (areas sum to the body's area), each has
+    /// positive area, and the shape-function gradients of each sum to zero (partition of unity).
+    #[test]
+    fn triangles_tile_the_body() {
+        for diag in [Diagonal::Up, Diagonal::Down] {
+            let lat = Lattice::<f64, 2>::new([4, 3], [0.6, 0.4]).unwrap();
+            assert_eq!(element_count(&lat), 12);
+            let mut area = 0.0;
+            for e in 0..12 {
+                let nodes = element_nodes(&lat, e, diag);
+                let (a, g) = element_geometry(&lat, &nodes);
+                assert!(a > 0.0);
+                area += a;
+                for k in 0..2 {
+                    assert!((g[0][k] + g[1][k] + g[2][k]).abs() < 1e-12);
+                }
+            }
+            assert!((area - 0.24).abs() < 1e-14);
+        }
+    }
+
+    /// Expected: the consistent mass matrix sums to the body's volume, and its row sums (the
+    /// lumped masses) are the nodal volumes `int N_i`.
+    #[test]
+    fn mass_sums_to_the_volume() {
+        let lat = Lattice::<f64, 2>::new([5, 4], [1.0, 0.6]).unwrap();
+        let mut m = Stencil::<f64, 64, 512>::new(0.0);
+        let mut l = [0.0; 64];
+        build_mass(&lat, Diagonal::Up, &mut m, &mut l).unwrap();
+        let total: f64 = l[..20].iter().sum();
+        assert!((total - 0.6).abs() < 1e-14);
+        let lat1 = Lattice::<f64, 1>::new([5], [2.0]).unwrap();
+        build_mass(&lat1, Diagonal::Up, &mut m, &mut l).unwrap();
+        // h = 0.5: end nodes h/2, interior h; entries h/3 and h/6.
+        assert!((l[0] - 0.25).abs() < 1e-15 && (l[2] - 0.5).abs() < 1e-15);
+        let (ix, w) = m.row(2);
+        assert_eq!(ix, &[1, 2, 3]);
+        assert!((w[0] - 0.5 / 6.0).abs() < 1e-15 && (w[1] - 2.0 * 0.5 / 3.0).abs() < 1e-15);
+    }
+}
