@@ -162,6 +162,25 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
         self.ws.evp.get(e).copied().unwrap_or(T::ZERO)
     }
 
+    /// Kinetic energy with the consistent mass plus elastic strain energy [J per unit
+    /// cross-section]: `v^T M v / 2 + sum_e E (eps - eps_vp)^2 h / 2`. The average acceleration
+    /// method conserves it exactly for a linear system with constant boundary data.
+    pub fn energy(&self) -> T {
+        let n = self.bar.nodes.min(N);
+        let h = self.bar.length / T::of((n - 1) as f64);
+        let rho = self.bar.material.density;
+        let half = T::of(0.5);
+        let mut e = T::ZERO;
+        for k in 0..n - 1 {
+            let (va, vb) = (self.ws.v[k], self.ws.v[k + 1]);
+            // Element mass rho h [1/3 1/6; 1/6 1/3].
+            e += half * rho * h * ((va * va + vb * vb) / T::of(3.0) + va * vb / T::of(3.0));
+            let s = self.ws.sigma[k];
+            e += half * s * s / self.bar.material.young * h;
+        }
+        e
+    }
+
     /// Largest nodal speed now [m/s].
     pub fn max_speed(&self) -> T {
         self.ws

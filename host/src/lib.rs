@@ -5,6 +5,7 @@ pub mod bar;
 pub mod case;
 pub mod metrics;
 pub mod output;
+pub mod paper;
 pub mod run;
 pub mod setup;
 pub mod specimen;

@@ -44,11 +44,38 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Reproduce the paper: every case with the paper's time steps, the counterparts of Fig. 3-10
+    /// and 13-17, a work-precision study and a Courant-number sweep, and DIR/report.md.
+    #[command(long_about = "Reproduce the paper.\n\nRuns every case of the paper with the paper's \
+time steps (TSPH 5e-5 s; Taylor-Galerkin 1e-5 s elastic and 8e-6 s viscoplastic; Newmark 8e-6 s; \
+2D TSPH 4e-5 s and TG 2e-5 s), writes DIR/figNN.svg for Fig. 3-10 and 13-17, a work-precision \
+study and a Courant-number sweep of the elastic bar (work_precision.svg, courant_sweep.svg), each \
+run's own outputs in DIR/runs/<id>/, and DIR/report.md with the tables and the findings. Prints \
+progress as it goes.")]
+    Paper {
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Directory of the case files.
+        #[arg(long, value_name = "DIR", default_value = "host/cases")]
+        cases: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Paper { out, cases } => match tsph_host::paper::paper(&cases, &out) {
+            Ok(_) => ExitCode::SUCCESS,
+            Err(RunError::Input(e)) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
         Command::Run { case, out, set } => {
             let result = case::load(&case, &set)
                 .map_err(RunError::Input)

@@ -368,3 +368,37 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     o.push_str("</svg>\n");
     o
 }
+
+/// The structured T3 mesh of Fig. 15: `nx x ny` nodes, each cell split along its "/" diagonal.
+pub fn mesh_svg(nx: usize, ny: usize, width: f64, height: f64) -> String {
+    let sc = (640.0 / height).min(400.0 / width);
+    let (ml, mt) = (50.0, 50.0);
+    let (pw, ph) = (2.0 * ml + width * sc, 2.0 * mt + height * sc + 20.0);
+    let px = |x: f64| ml + x * sc;
+    let py = |y: f64| mt + (height - y) * sc;
+    let (hx, hy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
+    let mut o = String::new();
+    let _ = writeln!(o, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{pw:.0}" height="{ph:.0}" font-family="sans-serif" font-size="13">"#);
+    let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        o,
+        r#"<text x="{:.1}" y="28" text-anchor="middle">T3 mesh: {nx} x {ny} nodes, {} triangles, diagonals "/"</text>"#,
+        pw / 2.0,
+        2 * (nx - 1) * (ny - 1)
+    );
+    for j in 0..ny - 1 {
+        for i in 0..nx - 1 {
+            let (x0, y0) = (i as f64 * hx, j as f64 * hy);
+            let (x1, y1) = (x0 + hx, y0 + hy);
+            let _ = writeln!(
+                o,
+                r##"<path d="M{:.1},{:.1} L{:.1},{:.1} L{:.1},{:.1} Z M{:.1},{:.1} L{:.1},{:.1}" fill="none" stroke="#555" stroke-width="0.6"/>"##,
+                px(x0), py(y0), px(x1), py(y0), px(x1), py(y1), px(x1), py(y1), px(x0), py(y1)
+            );
+        }
+    }
+    let _ = writeln!(o, r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="black"/>"#, px(0.0), py(height), width * sc, height * sc);
+    let _ = writeln!(o, r#"<text x="{:.1}" y="{:.1}">A</text>"#, px(width) + 4.0, py(0.0) + 14.0);
+    o.push_str("</svg>\n");
+    o
+}
