@@ -63,6 +63,7 @@ fn code(e: Error) -> i32 {
         Error::NonFiniteState { .. } => -5,
         Error::YieldExhausted { .. } => -6,
         Error::Invalid { .. } => -7,
+        Error::NotConverged { .. } => -8,
     }
 }
 
