@@ -181,6 +181,32 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
         e
     }
 
+    /// The state arrays (for checkpoints): nodal `u, v, a, f_vp`, element `eps_vp, evp, sigma`,
+    /// each `nodes` long.
+    pub fn state(&self) -> [&[T]; 7] {
+        let n = self.bar.nodes.min(N);
+        let w = &*self.ws;
+        [&w.u[..n], &w.v[..n], &w.a[..n], &w.fvp[..n], &w.eps_vp[..n], &w.evp[..n], &w.sigma[..n]]
+    }
+
+    /// Restores a state saved with [`Newmark::state`] at step `step`.
+    pub fn restore(&mut self, step: u64, arrays: [&[T]; 7]) -> Result<()> {
+        let n = self.bar.nodes.min(N);
+        if arrays.iter().any(|a| a.len() != n) {
+            return Err(Error::Invalid {
+                what: "restored state has another node count",
+            });
+        }
+        let w = &mut *self.ws;
+        let dst = [&mut w.u, &mut w.v, &mut w.a, &mut w.fvp, &mut w.eps_vp, &mut w.evp, &mut w.sigma];
+        for (d, a) in dst.into_iter().zip(arrays.iter()) {
+            d[..n].copy_from_slice(a);
+        }
+        self.step = step;
+        self.failed = None;
+        Ok(())
+    }
+
     /// Largest nodal speed now [m/s].
     pub fn max_speed(&self) -> T {
         self.ws

@@ -107,6 +107,11 @@ impl Checksum {
         }
     }
 
+    /// Continues a hash from a saved [`Checksum::value`].
+    pub const fn resume(value: u64) -> Self {
+        Checksum(value)
+    }
+
     /// The hash so far.
     pub const fn value(&self) -> u64 {
         self.0

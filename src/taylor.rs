@@ -421,6 +421,27 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         e
     }
 
+    /// Restores a saved state (for checkpoint and restart): the step count, the real particles'
+    /// unknowns and their displacements, as returned by [`Solver::steps`], [`Solver::real`] and
+    /// [`Solver::displacement`]. The next step then gives the same bits as the run that was
+    /// saved: the virtual particles and the sources are recomputed from these.
+    pub fn restore(&mut self, step: u64, real: &[Fields<T>], disp: &[[T; D]]) -> Result<()> {
+        if real.len() != self.n_real || disp.len() != self.n_real {
+            return Err(Error::Invalid {
+                what: "restored state has another particle count",
+            });
+        }
+        for (dst, src) in self.ws.real.iter_mut().zip(real.iter()) {
+            *dst = *src;
+        }
+        for (dst, src) in self.ws.disp.iter_mut().zip(disp.iter()) {
+            *dst = *src;
+        }
+        self.step = step;
+        self.failed = None;
+        self.real_sources()
+    }
+
     /// Neighbour pairs stored by the four operators, for reporting.
     pub fn operator_entries(&self) -> [usize; 4] {
         [

@@ -339,6 +339,11 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Loaded, InputError> {
         location: file.clone(),
         message: format!("cannot read the case file: {e}"),
     })?;
+    parse(file, text, overrides)
+}
+
+/// Parses case text (as read from `file`), applying `--set` overrides.
+pub fn parse(file: String, text: String, overrides: &[String]) -> Result<Loaded, InputError> {
     let syntax = |e: toml::de::Error| InputError {
         location: file.clone(),
         message: e.to_string().trim_end().to_string(),

@@ -3,6 +3,7 @@
 pub mod analytic;
 pub mod bar;
 pub mod case;
+pub mod checkpoint;
 pub mod metrics;
 pub mod output;
 pub mod paper;

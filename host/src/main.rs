@@ -43,6 +43,17 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// Repeatable. A key that does not exist is an error, as in the file.
         #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
         set: Vec<String>,
+        /// Write DIR/checkpoint.bin every N steps (versioned, checksummed); `tsph resume DIR`
+        /// continues from it after a crash or a kill, with byte-identical outputs.
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+    },
+    /// Continue a run that was killed, from DIR/checkpoint.bin (written by `run
+    /// --checkpoint-every N`). The case is rebuilt from the checkpoint, not from the case file as
+    /// it may be now; history.csv and fields.csv come out byte-identical to an uninterrupted run.
+    Resume {
+        /// The output directory of the interrupted run.
+        dir: PathBuf,
     },
     /// Reproduce the paper: every case with the paper's time steps, the counterparts of Fig. 3-10
     /// and 13-17, a work-precision study and a Courant-number sweep, and DIR/report.md.
@@ -76,36 +87,79 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
-        Command::Run { case, out, set } => {
-            let result = case::load(&case, &set)
-                .map_err(RunError::Input)
-                .and_then(|l| setup::prepare(&l).map_err(RunError::Input))
-                .and_then(|s| run::run(&s, &out));
-            match result {
-                Ok(o) => {
-                    let s = &o.summary;
-                    println!(
-                        "{}: {} steps of {:e} s, {} real + {} virtual particles, {:.3} s",
-                        s.case, s.steps, s.dt, s.n_real, s.n_virtual, s.wall_seconds
-                    );
-                    for (probe, m) in &s.metrics {
-                        println!(
-                            "  {probe}: L1 {:.4}, plateau {:.4}, overshoot {:.4}, undershoot {:.4} (vs {})",
-                            m.metrics.l1, m.metrics.plateau, m.metrics.overshoot, m.metrics.undershoot, m.reference
-                        );
-                    }
-                    println!("  checksum {}  -> {}", s.checksum, out.display());
-                    ExitCode::SUCCESS
-                }
-                Err(RunError::Input(e)) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
+        Command::Run {
+            case,
+            out,
+            set,
+            checkpoint_every,
+        } => {
+            if checkpoint_every == Some(0) {
+                eprintln!("error: --checkpoint-every must be at least 1");
+                return ExitCode::from(2);
             }
+            let result = case::load(&case, &set).map_err(RunError::Input).and_then(|l| {
+                let s = setup::prepare(&l).map_err(RunError::Input)?;
+                let c = run::Control {
+                    checkpoint_every,
+                    case_file: l.file.clone(),
+                    case_text: l.text.clone(),
+                    overrides: l.overrides.clone(),
+                    resume: None,
+                };
+                run::run_with(&s, &out, &c)
+            });
+            report(result, &out)
+        }
+        Command::Resume { dir } => {
+            let result = tsph_host::checkpoint::Checkpoint::load(&dir)
+                .map_err(|m| {
+                    RunError::Input(case::InputError {
+                        location: String::new(),
+                        message: m,
+                    })
+                })
+                .and_then(|k| {
+                    let l = case::parse(k.case_file.clone(), k.case_text.clone(), &k.overrides)
+                        .map_err(RunError::Input)?;
+                    let s = setup::prepare(&l).map_err(RunError::Input)?;
+                    let c = run::Control {
+                        checkpoint_every: Some(k.every),
+                        case_file: k.case_file.clone(),
+                        case_text: k.case_text.clone(),
+                        overrides: k.overrides.clone(),
+                        resume: Some(k),
+                    };
+                    run::run_with(&s, &dir, &c)
+                });
+            report(result, &dir)
+        }
+    }
+}
+
+fn report(result: Result<run::Outcome, RunError>, out: &std::path::Path) -> ExitCode {
+    match result {
+        Ok(o) => {
+            let s = &o.summary;
+            println!(
+                "{}: {} steps of {:e} s, {} real + {} virtual particles, {:.3} s",
+                s.case, s.steps, s.dt, s.n_real, s.n_virtual, s.wall_seconds
+            );
+            for (probe, m) in &s.metrics {
+                println!(
+                    "  {probe}: L1 {:.4}, plateau {:.4}, overshoot {:.4}, undershoot {:.4} (vs {})",
+                    m.metrics.l1, m.metrics.plateau, m.metrics.overshoot, m.metrics.undershoot, m.reference
+                );
+            }
+            println!("  checksum {}  -> {}", s.checksum, out.display());
+            ExitCode::SUCCESS
+        }
+        Err(RunError::Input(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
         }
     }
 }

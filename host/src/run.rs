@@ -1,6 +1,7 @@
 //! `tsph run`: drive the core over a validated [`Setup`], sample the probes, write the outputs.
 
 use crate::bar::{self, ProbeMetrics};
+use crate::checkpoint::Checkpoint;
 use crate::case::InputError;
 use crate::output::{write_atomic, HistoryWriter};
 use crate::setup::{Geometry, Method, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
@@ -164,16 +165,36 @@ pub struct Outcome {
     pub last: Option<Snapshot>,
 }
 
+/// Checkpointing and restart of a run.
+#[derive(Debug, Clone, Default)]
+pub struct Control {
+    /// Write `DIR/checkpoint.bin` every this many steps.
+    pub checkpoint_every: Option<u64>,
+    /// The case as loaded (stored in checkpoints so a resumed run is rebuilt from it).
+    pub case_file: String,
+    /// Case text.
+    pub case_text: String,
+    /// `--set` overrides.
+    pub overrides: Vec<String>,
+    /// Continue from this checkpoint.
+    pub resume: Option<Checkpoint>,
+}
+
 /// Runs a validated case and writes its outputs into `out`.
 pub fn run(s: &Setup, out: &Path) -> Result<Outcome, RunError> {
+    run_with(s, out, &Control::default())
+}
+
+/// As [`run`], with checkpoints and restart.
+pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
     let raw = match (s.geometry.dim(), s.precision == "f32") {
-        _ if s.method == Method::Newmark && s.precision == "f32" => drive_newmark::<f32>(s, out),
-        _ if s.method == Method::Newmark => drive_newmark::<f64>(s, out),
-        (1, true) => drive::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out),
-        (1, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out),
-        (_, true) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out),
-        (_, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out),
+        _ if s.method == Method::Newmark && s.precision == "f32" => drive_newmark::<f32>(s, out, c),
+        _ if s.method == Method::Newmark => drive_newmark::<f64>(s, out, c),
+        (1, true) => drive::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
+        (1, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
+        (_, true) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
+        (_, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
     }?;
     finish(s, out, raw)
 }
@@ -221,7 +242,15 @@ trait Stepper {
     fn yielded(&self) -> bool;
     /// The real particles now (for VTU and fields.csv), where the method has them.
     fn snapshot(&self) -> Option<Snapshot>;
+    /// The state arrays, for a checkpoint.
+    fn save(&self) -> Vec<Vec<f64>>;
+    /// Restores a state saved by `save` at step `step`.
+    fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error>;
 }
+
+const BAD_STATE: tsph::Error = tsph::Error::Invalid {
+    what: "checkpoint state does not match the case",
+};
 
 struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     solver: Solver<'w, T, D, N, E>,
@@ -251,6 +280,32 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
     fn snapshot(&self) -> Option<Snapshot> {
         Some(Snapshot::of(&self.solver))
     }
+    fn save(&self) -> Vec<Vec<f64>> {
+        let mut f = Vec::with_capacity(10 * self.solver.real().len());
+        for x in self.solver.real() {
+            f.extend(x.s.iter().chain(x.v.iter()).map(|v| v.f64()));
+            f.push(x.evp.f64());
+        }
+        let d = self.solver.displacement().iter().flat_map(|u| u.iter().map(|v| v.f64())).collect();
+        vec![f, d]
+    }
+    fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error> {
+        let [f, d] = state else { return Err(BAD_STATE) };
+        let n = self.solver.real().len();
+        if f.len() != 10 * n || d.len() != D * n {
+            return Err(BAD_STATE);
+        }
+        let real: Vec<Fields<T>> = f
+            .chunks_exact(10)
+            .map(|c| Fields {
+                s: core::array::from_fn(|k| T::of(c[k])),
+                v: core::array::from_fn(|k| T::of(c[6 + k])),
+                evp: T::of(c[9]),
+            })
+            .collect();
+        let disp: Vec<[T; D]> = d.chunks_exact(D).map(|c| core::array::from_fn(|k| T::of(c[k]))).collect();
+        self.solver.restore(step, &real, &disp)
+    }
 }
 
 struct NewmarkRun<'w, T: Real, const N: usize> {
@@ -278,9 +333,20 @@ impl<T: Real, const N: usize> Stepper for NewmarkRun<'_, T, N> {
     fn snapshot(&self) -> Option<Snapshot> {
         None
     }
+    fn save(&self) -> Vec<Vec<f64>> {
+        self.nm.state().iter().map(|a| a.iter().map(|v| v.f64()).collect()).collect()
+    }
+    fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error> {
+        if state.len() != 7 {
+            return Err(BAD_STATE);
+        }
+        let conv: Vec<Vec<T>> = state.iter().map(|a| a.iter().map(|&v| T::of(v)).collect()).collect();
+        let arrays: [&[T]; 7] = core::array::from_fn(|k| conv[k].as_slice());
+        self.nm.restore(step, arrays)
+    }
 }
 
-fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out: &Path) -> Result<Raw, RunError> {
+fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
     let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
     let h0 = problem.h0();
     let lat = problem.lattice;
@@ -303,10 +369,10 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
             Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))
         })
         .collect::<Result<_, _>>()?;
-    run_loop(s, out, &mut SphRun { solver, probes }, D == 2)
+    run_loop(s, out, &mut SphRun { solver, probes }, D == 2, c)
 }
 
-fn drive_newmark<T: Real>(s: &Setup, out: &Path) -> Result<Raw, RunError> {
+fn drive_newmark<T: Real>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
     let Geometry::Bar { length, particles } = s.geometry else {
         return Err(setup_error("newmark", tsph::Error::Invalid { what: "Newmark runs the bar only" }));
     };
@@ -324,16 +390,51 @@ fn drive_newmark<T: Real>(s: &Setup, out: &Path) -> Result<Raw, RunError> {
     let mut ws = zeroed::<tsph::NewmarkWorkspace<T, BAR_CAPACITY>>();
     let nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
     let probes = s.probes.iter().map(|p| (p.field, T::of(p.x[0]))).collect();
-    run_loop(s, out, &mut NewmarkRun { nm, probes }, false)
+    run_loop(s, out, &mut NewmarkRun { nm, probes }, false, c)
 }
 
-fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool) -> Result<Raw, RunError> {
+fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &Control) -> Result<Raw, RunError> {
     let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
     let path = out.join("history.csv");
     let mut writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
     let mut checksum = tsph::Checksum::new();
     let mut history = Vec::with_capacity(s.steps as usize + 1);
     let mut max_speed = run.speed_now();
+    let mut first_yield = None;
+    let mut iterations = 0u32;
+    let mut vtu = Vec::new();
+    let every = c.resume.as_ref().map(|k| k.every).or(c.checkpoint_every).filter(|&n| n > 0);
+    // A test hook that simulates `kill -9` after a given step: abort, no cleanup, no flush.
+    let abort_after: Option<u64> = std::env::var("TSPH_TEST_ABORT_AFTER_STEP").ok().and_then(|v| v.parse().ok());
+    if let Some(k) = &c.resume {
+        if k.step > s.steps {
+            return Err(RunError::Input(InputError {
+                location: crate::checkpoint::FILE.into(),
+                message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
+            }));
+        }
+        run.restore(k.step, &k.state).map_err(|e| {
+            RunError::Input(InputError {
+                location: crate::checkpoint::FILE.into(),
+                message: format!("checkpoint does not fit the case: {e}"),
+            })
+        })?;
+        for (t, row) in &k.rows {
+            if row.len() != names.len() {
+                return Err(RunError::Input(InputError {
+                    location: crate::checkpoint::FILE.into(),
+                    message: "checkpoint rows do not match the case's probes".into(),
+                }));
+            }
+            writer.row(*t, row).map_err(io(&path))?;
+        }
+        history = k.rows.clone();
+        checksum = tsph::Checksum::resume(k.checksum);
+        max_speed = k.max_speed;
+        first_yield = k.first_yield;
+        iterations = k.iterations;
+        vtu = k.vtu.clone();
+    }
     let mut record = |run: &dyn Stepper, history: &mut Vec<(f64, Vec<f64>)>, writer: &mut HistoryWriter| -> Result<(), RunError> {
         let t = run.steps() as f64 * s.dt;
         let row = run.sample();
@@ -344,7 +445,6 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool) -> Re
         history.push((t, row));
         Ok(())
     };
-    let mut vtu = Vec::new();
     if snapshots {
         std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
     }
@@ -357,15 +457,43 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool) -> Re
         }
         Ok(())
     };
-    record(run, &mut history, &mut writer)?;
-    if snapshots {
-        snap(run, &mut vtu)?;
+    let save = |run: &dyn Stepper,
+                history: &[(f64, Vec<f64>)],
+                max_speed: f64,
+                first_yield: Option<f64>,
+                iterations: u32,
+                vtu: &[(f64, String)]|
+     -> Result<(), RunError> {
+        let Some(e) = every else { return Ok(()) };
+        let k = Checkpoint {
+            case_file: c.case_file.clone(),
+            case_text: c.case_text.clone(),
+            overrides: c.overrides.clone(),
+            every: e,
+            step: run.steps(),
+            rows: history.to_vec(),
+            checksum: checksum_of(history),
+            max_speed,
+            first_yield,
+            iterations,
+            vtu: vtu.to_vec(),
+            state: run.save(),
+        };
+        let p = out.join(crate::checkpoint::FILE);
+        write_atomic(&p, &k.encode()).map_err(io(&p))
+    };
+    if c.resume.is_none() {
+        record(run, &mut history, &mut writer)?;
+        if snapshots {
+            snap(run, &mut vtu)?;
+        }
+        // A first checkpoint at step 0, so that a run killed early resumes too.
+        save(run, &history, max_speed, first_yield, iterations, &vtu)?;
     }
     let start = Instant::now();
     let mut failure = None;
-    let mut first_yield = None;
-    let mut iterations = 0u32;
-    for _ in 0..s.steps {
+    let first = run.steps();
+    for _ in first..s.steps {
         match run.step() {
             Ok((speed, it)) => {
                 max_speed = max_speed.max(speed);
@@ -377,6 +505,14 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool) -> Re
                 let n = run.steps();
                 if snapshots && (n.is_multiple_of(s.vtu_every) || n == s.steps) {
                     snap(run, &mut vtu)?;
+                }
+                if let Some(e) = every {
+                    if n.is_multiple_of(e) && n < s.steps {
+                        save(run, &history, max_speed, first_yield, iterations, &vtu)?;
+                    }
+                }
+                if abort_after == Some(n) {
+                    std::process::abort();
                 }
             }
             Err(e) => {
@@ -403,6 +539,18 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool) -> Re
         first_yield,
         iterations,
     })
+}
+
+/// The history checksum of `rows` (the checksum is a pure function of the samples, so it is
+/// recomputed here rather than threaded through the recording closure).
+fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
+    let mut h = tsph::Checksum::new();
+    for (_, r) in rows {
+        for &x in r {
+            h.push(x);
+        }
+    }
+    h.value()
 }
 
 fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {

@@ -1,0 +1,285 @@
+//! Checkpoints: a versioned, checksummed binary snapshot of a run, enough to resume it and
+//! produce the same bytes as an uninterrupted run.
+//!
+//! Layout (little-endian): the magic `TSPHCKPT`, a format version (`u32`), the payload length
+//! (`u64`), the payload, and the FNV-1a 64 hash of the payload (`u64`). The payload holds the
+//! tsph version, the case (file name, text and `--set` overrides: the resumed run is rebuilt from
+//! them, not from the file as it may be now), the step reached, the history rows so far, the
+//! running history checksum, the largest speed, the first-yield time, the Jacobi iteration count,
+//! the VTU snapshots written, and the solver's state arrays (as `f64`, exact for `f32` runs too).
+
+use std::path::Path;
+
+/// Format version of the checkpoint files this build reads and writes.
+pub const VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"TSPHCKPT";
+/// Checkpoint file name inside the output directory.
+pub const FILE: &str = "checkpoint.bin";
+
+/// Everything a checkpoint holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checkpoint {
+    /// Case file name as given.
+    pub case_file: String,
+    /// Case file text at the time of the run.
+    pub case_text: String,
+    /// `--set` overrides.
+    pub overrides: Vec<String>,
+    /// Steps between checkpoints.
+    pub every: u64,
+    /// Steps taken.
+    pub step: u64,
+    /// History rows `(t, samples)`.
+    pub rows: Vec<(f64, Vec<f64>)>,
+    /// Running history checksum.
+    pub checksum: u64,
+    /// Largest speed so far.
+    pub max_speed: f64,
+    /// First yield time so far.
+    pub first_yield: Option<f64>,
+    /// Largest Jacobi iteration count so far.
+    pub iterations: u32,
+    /// VTU snapshots written: time and file name.
+    pub vtu: Vec<(f64, String)>,
+    /// Solver state arrays.
+    pub state: Vec<Vec<f64>>,
+}
+
+fn fnv(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+struct W(Vec<u8>);
+
+impl W {
+    fn u32(&mut self, x: u32) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn u64(&mut self, x: u64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn f64(&mut self, x: f64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn str(&mut self, s: &str) {
+        self.u64(s.len() as u64);
+        self.0.extend_from_slice(s.as_bytes());
+    }
+    fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        for &x in v {
+            self.f64(x);
+        }
+    }
+}
+
+struct R<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl R<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("truncated payload")?;
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().map_err(|_| "bad u32")?))
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().map_err(|_| "bad u64")?))
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(self.take(8)?.try_into().map_err(|_| "bad f64")?))
+    }
+    fn len(&mut self) -> Result<usize, String> {
+        let n = self.u64()?;
+        if n > (self.b.len() - self.at) as u64 {
+            return Err("a length runs past the end of the payload".into());
+        }
+        Ok(n as usize)
+    }
+    fn str(&mut self) -> Result<String, String> {
+        let n = self.len()?;
+        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "a string is not UTF-8".into())
+    }
+    fn f64s(&mut self) -> Result<Vec<f64>, String> {
+        let n = self.len()?;
+        (0..n).map(|_| self.f64()).collect()
+    }
+}
+
+impl Checkpoint {
+    /// The file's bytes.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut p = W(Vec::new());
+        p.str(env!("CARGO_PKG_VERSION"));
+        p.str(&self.case_file);
+        p.str(&self.case_text);
+        p.u64(self.overrides.len() as u64);
+        for o in &self.overrides {
+            p.str(o);
+        }
+        p.u64(self.every);
+        p.u64(self.step);
+        p.u64(self.rows.len() as u64);
+        for (t, r) in &self.rows {
+            p.f64(*t);
+            p.f64s(r);
+        }
+        p.u64(self.checksum);
+        p.f64(self.max_speed);
+        p.u32(self.first_yield.is_some() as u32);
+        p.f64(self.first_yield.unwrap_or(0.0));
+        p.u32(self.iterations);
+        p.u64(self.vtu.len() as u64);
+        for (t, n) in &self.vtu {
+            p.f64(*t);
+            p.str(n);
+        }
+        p.u64(self.state.len() as u64);
+        for a in &self.state {
+            p.f64s(a);
+        }
+        let mut out = W(Vec::with_capacity(p.0.len() + 28));
+        out.0.extend_from_slice(MAGIC);
+        out.u32(VERSION);
+        out.u64(p.0.len() as u64);
+        let h = fnv(&p.0);
+        out.0.extend_from_slice(&p.0);
+        out.u64(h);
+        out.0
+    }
+
+    /// Reads a checkpoint, refusing a file that is not one, of another version, truncated or
+    /// corrupted (checksum mismatch).
+    pub fn decode(b: &[u8]) -> Result<Self, String> {
+        if b.len() < 28 || &b[..8] != MAGIC {
+            return Err("not a tsph checkpoint (bad magic)".into());
+        }
+        let mut r = R { b, at: 8 };
+        let v = r.u32()?;
+        if v != VERSION {
+            return Err(format!("checkpoint format version {v}; this tsph reads version {VERSION}"));
+        }
+        let n = r.u64()? as usize;
+        if b.len() != 20 + n + 8 {
+            return Err(format!("checkpoint is {} bytes, its header says {}", b.len(), 20 + n + 8));
+        }
+        let payload = &b[20..20 + n];
+        let stored = u64::from_le_bytes(b[20 + n..].try_into().map_err(|_| "bad trailer")?);
+        if fnv(payload) != stored {
+            return Err("checkpoint is corrupted (checksum mismatch)".into());
+        }
+        let mut p = R { b: payload, at: 0 };
+        let version = p.str()?;
+        if version != env!("CARGO_PKG_VERSION") {
+            return Err(format!(
+                "checkpoint written by tsph {version}; this is tsph {}",
+                env!("CARGO_PKG_VERSION")
+            ));
+        }
+        let case_file = p.str()?;
+        let case_text = p.str()?;
+        let no = p.len()?;
+        let overrides = (0..no).map(|_| p.str()).collect::<Result<_, _>>()?;
+        let every = p.u64()?;
+        let step = p.u64()?;
+        let nr = p.len()?;
+        let mut rows = Vec::with_capacity(nr.min(1 << 20));
+        for _ in 0..nr {
+            let t = p.f64()?;
+            rows.push((t, p.f64s()?));
+        }
+        let checksum = p.u64()?;
+        let max_speed = p.f64()?;
+        let has = p.u32()? != 0;
+        let fy = p.f64()?;
+        let iterations = p.u32()?;
+        let nv = p.len()?;
+        let mut vtu = Vec::new();
+        for _ in 0..nv {
+            let t = p.f64()?;
+            vtu.push((t, p.str()?));
+        }
+        let ns = p.len()?;
+        let state = (0..ns).map(|_| p.f64s()).collect::<Result<_, _>>()?;
+        if p.at != payload.len() {
+            return Err("checkpoint has trailing data".into());
+        }
+        if rows.len() as u64 != step + 1 {
+            return Err(format!("checkpoint holds {} history rows for step {step}", rows.len()));
+        }
+        Ok(Checkpoint {
+            case_file,
+            case_text,
+            overrides,
+            every,
+            step,
+            rows,
+            checksum,
+            max_speed,
+            first_yield: has.then_some(fy),
+            iterations,
+            vtu,
+            state,
+        })
+    }
+
+    /// Reads `dir/checkpoint.bin`.
+    pub fn load(dir: &Path) -> Result<Self, String> {
+        let p = dir.join(FILE);
+        let b = std::fs::read(&p).map_err(|e| format!("{}: cannot read the checkpoint: {e}", p.display()))?;
+        Self::decode(&b).map_err(|e| format!("{}: {e}", p.display()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Checkpoint {
+        Checkpoint {
+            case_file: "a.toml".into(),
+            case_text: "[case]\nkind = \"bar1d\"\n".into(),
+            overrides: vec!["time.dt=1e-5".into()],
+            every: 5,
+            step: 2,
+            rows: vec![(0.0, vec![1.0, -2.5]), (1e-5, vec![f64::MIN_POSITIVE, 3.0]), (2e-5, vec![0.1, 0.2])],
+            checksum: 0xdead_beef,
+            max_speed: 1.25,
+            first_yield: Some(1e-5),
+            iterations: 7,
+            vtu: vec![(0.0, "vtu/x_000000.vtu".into())],
+            state: vec![vec![1.0, 2.0], vec![]],
+        }
+    }
+
+    /// Round trip, bit for bit.
+    #[test]
+    fn round_trip() {
+        let c = sample();
+        assert_eq!(Checkpoint::decode(&c.encode()).unwrap(), c);
+    }
+
+    /// Every single-byte corruption and every truncation is refused, never a panic.
+    #[test]
+    fn corruption_is_refused() {
+        let b = sample().encode();
+        for i in 0..b.len() {
+            let mut c = b.clone();
+            c[i] ^= 0x5a;
+            assert!(Checkpoint::decode(&c).is_err(), "flipped byte {i} accepted");
+        }
+        for n in 0..b.len() {
+            assert!(Checkpoint::decode(&b[..n]).is_err(), "truncation to {n} accepted");
+        }
+    }
+}
