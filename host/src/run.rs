@@ -611,3 +611,61 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
         last: r.last,
     })
 }
+
+/// Runs at most `max_steps` steps of a validated case without writing anything, and checks that
+/// every unknown stays finite: for fuzzing and property tests. Returns the largest speed.
+pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
+    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
+        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
+        let mut ws = workspace::<T, D, N, E>();
+        let consistent = matches!(
+            problem.method,
+            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
+        );
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut solver = match fem.as_deref_mut() {
+            Some(f) => Solver::with_fem(problem, &mut ws, f),
+            None => Solver::new(problem, &mut ws),
+        }
+        .map_err(|e| setup_error("setting up the particles failed", e))?;
+        let mut vmax = 0.0_f64;
+        for _ in 0..s.steps.min(max_steps) {
+            let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+            vmax = vmax.max(r.max_speed.f64());
+            let ok = solver
+                .real()
+                .iter()
+                .all(|f| f.s.iter().chain(f.v.iter()).all(|x| x.r_finite()) && f.evp.r_finite());
+            if !ok || !vmax.is_finite() {
+                return Err(RunError::Numerical("non-finite state not caught by the core".into()));
+            }
+        }
+        Ok(vmax)
+    }
+    if s.method == Method::Newmark {
+        let Geometry::Bar { length, particles } = s.geometry else {
+            return Err(setup_error("newmark", tsph::Error::Invalid { what: "bar only" }));
+        };
+        let m = s.problem::<f64, 1>().map_err(|e| setup_error("building the problem", e))?.material;
+        let bar = tsph::NewmarkBar {
+            length,
+            nodes: particles,
+            material: m,
+            loading: tsph::TimeFunction::Pulse { value: s.v0, duration: s.duration },
+            dt: s.dt,
+        };
+        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>();
+        let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("newmark", e))?;
+        let mut vmax = 0.0_f64;
+        for _ in 0..s.steps.min(max_steps) {
+            vmax = vmax.max(nm.step().map_err(|e| RunError::Numerical(e.to_string()))?);
+        }
+        return Ok(vmax);
+    }
+    match (s.geometry.dim(), s.precision == "f32") {
+        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
+        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
+        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
+        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
+    }
+}
