@@ -61,6 +61,15 @@ pub struct Material<T> {
     pub model: Model<T>,
 }
 
+/// Elastic constants derived from a [`Material`], computed once per step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moduli<T> {
+    /// Shear modulus `G` [Pa].
+    pub g: T,
+    /// Lame's `lambda` [Pa].
+    pub lam: T,
+}
+
 /// Viscoplastic source at one particle: stress rate (layout of the module docs) and `d evp/dt`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Source<T> {
@@ -127,16 +136,30 @@ impl<T: Real> Material<T> {
         (self.p_modulus(d) / self.density).r_sqrt()
     }
 
+    /// The derived constants a step needs, computed once: `G`, `lambda`.
+    pub fn moduli(&self) -> Moduli<T> {
+        Moduli {
+            g: self.shear_modulus(),
+            lam: self.lame(),
+        }
+    }
+
     /// Elastic stress rate `D^e : sym(grad v)` for the velocity gradient `l[a][b] = dv_a/dx_b`.
     #[inline]
     pub fn elastic_rate<const D: usize>(&self, l: &[[T; D]; D]) -> [T; 6] {
+        self.elastic_rate_with(&self.moduli(), l)
+    }
+
+    /// [`Material::elastic_rate`] with the moduli precomputed.
+    #[inline]
+    pub fn elastic_rate_with<const D: usize>(&self, m: &Moduli<T>, l: &[[T; D]; D]) -> [T; 6] {
         let mut r = [T::ZERO; 6];
         if D == 1 {
             r[0] = self.young * l[0][0];
             return r;
         }
-        let g = self.shear_modulus();
-        let lam = self.lame();
+        let g = m.g;
+        let lam = m.lam;
         let mut e = [[T::ZERO; 3]; 3];
         for a in 0..D {
             for b in 0..D {
@@ -194,6 +217,19 @@ impl<T: Real> Material<T> {
         evp: T,
         horizon: Option<T>,
     ) -> core::result::Result<Source<T>, Exhausted> {
+        self.source_with(&self.moduli(), d, s, evp, horizon)
+    }
+
+    /// [`Material::source`] with the moduli precomputed.
+    #[inline]
+    pub(crate) fn source_with(
+        &self,
+        m: &Moduli<T>,
+        d: usize,
+        s: &[T; 6],
+        evp: T,
+        horizon: Option<T>,
+    ) -> core::result::Result<Source<T>, Exhausted> {
         let mut out = Source::default();
         let Model::Perzyna(p) = &self.model else {
             return Ok(out);
@@ -208,8 +244,13 @@ impl<T: Real> Material<T> {
         }
         let x = (f - f0) / f0;
         // <phi> for F > F0; N = 0 gives 1 (the Heaviside case of eq. 38).
+        // Small whole exponents by multiplication (faster than pow, and exact for N = 1).
         let phi = if p.exponent == T::ZERO {
             T::ONE
+        } else if p.exponent == T::ONE {
+            x
+        } else if p.exponent == T::of(2.0) {
+            x * x
         } else {
             x.r_pow(p.exponent)
         };
@@ -217,7 +258,7 @@ impl<T: Real> Material<T> {
         let stiffness = if d == 1 {
             self.young
         } else {
-            T::of(3.0) * self.shear_modulus()
+            T::of(3.0) * m.g
         };
         if let Some(h) = horizon {
             let cap = (f - f0) / (stiffness * h);

@@ -24,6 +24,18 @@ impl<T: Real> Fields<T> {
         evp: T::ZERO,
     };
 
+    /// `self += w * o` on the components dimension `D` uses (the others are zero in both).
+    #[inline(always)]
+    pub fn add_scaled_in<const D: usize>(&mut self, w: T, o: &Self) {
+        for c in 0..stress_count(D) {
+            self.s[c] += w * o.s[c];
+        }
+        for c in 0..D {
+            self.v[c] += w * o.v[c];
+        }
+        self.evp += w * o.evp;
+    }
+
     /// `self += w * o`, component-wise.
     #[inline(always)]
     pub fn add_scaled(&mut self, w: T, o: &Self) {

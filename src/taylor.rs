@@ -22,7 +22,7 @@
 use crate::boundary::{stress_index, Boundary};
 use crate::error::{positive, Error, Result, Set};
 use crate::lattice::Lattice;
-use crate::material::{Exhausted, Material, Source};
+use crate::material::{Exhausted, Material, Moduli, Source};
 use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp};
 use crate::state::{stress_count, Fields};
 use crate::Real;
@@ -442,6 +442,22 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         self.real_sources()
     }
 
+    /// Bytes of workspace this run uses: what a workspace sized exactly for it (capacities
+    /// `N = max(real, virtual)` particles and `E` = the largest operator's neighbour pairs) takes,
+    /// from the sizes of its arrays.
+    pub fn used_bytes(&self) -> usize {
+        use core::mem::size_of;
+        let n = self.n_real.max(self.n_virt);
+        let e = self.operator_entries().iter().copied().max().unwrap_or(0);
+        let per_particle = 3 * size_of::<Fields<T>>()
+            + 2 * size_of::<Source<T>>()
+            + D * size_of::<T>()
+            + 4 * size_of::<u32>()
+            + 2 * D * size_of::<T>();
+        let per_entry = 4 * size_of::<u32>() + 2 * size_of::<T>() + 2 * D * size_of::<T>();
+        n * per_particle + e * per_entry
+    }
+
     /// Neighbour pairs stored by the four operators, for reporting.
     pub fn operator_entries(&self) -> [usize; 4] {
         [
@@ -456,6 +472,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let mat = self.problem.material;
         let step = self.step;
         let dt = self.problem.dt;
+        let moduli = mat.moduli();
         for (i, (f, src)) in self
             .ws
             .real
@@ -464,7 +481,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             .take(self.n_real)
             .enumerate()
         {
-            *src = mat.source(D, &f.s, f.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
+            *src = mat.source_with(&moduli, D, &f.s, f.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
                 step,
                 set: Set::Real,
                 particle: i,
@@ -475,13 +492,19 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
 
     /// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` and the source.
     #[inline(always)]
-    fn rates(mat: &Material<T>, gv: &[[T; D]; D], gs: &[[T; D]; 6], src: &Source<T>) -> Fields<T> {
+    fn rates(
+        mat: &Material<T>,
+        m: &Moduli<T>,
+        inv_rho: T,
+        gv: &[[T; D]; D],
+        gs: &[[T; D]; 6],
+        src: &Source<T>,
+    ) -> Fields<T> {
         let mut r = Fields::ZERO;
-        let el = mat.elastic_rate(gv);
+        let el = mat.elastic_rate_with(m, gv);
         for c in 0..6 {
             r.s[c] = el[c] + src.stress[c];
         }
-        let inv_rho = T::ONE / mat.density;
         for a in 0..D {
             let mut div = T::ZERO;
             for b in 0..D {
@@ -514,6 +537,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let mat = self.problem.material;
         let ns = stress_count(D);
         let planes = in_plane(D);
+        let moduli = mat.moduli();
+        let inv_rho = T::ONE / mat.density;
         let ws = &mut *self.ws;
         let mut max_speed = T::ZERO;
         let consistent = match self.problem.method {
@@ -537,28 +562,20 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 for (&j, &wj) in ix.iter().zip(w.iter()) {
                     let j = j as usize;
                     if let (Some(f), Some(s)) = (ws.real.get(j), ws.real_src.get(j)) {
-                        u.add_scaled(wj, f);
-                        for c in 0..6 {
+                        u.add_scaled_in::<D>(wj, f);
+                        for c in 0..ns {
                             src.stress[c] += wj * s.stress[c];
                         }
                         src.evp += wj * s.evp;
                     }
                 }
             }
-            let real = &ws.real;
-            let mut gv = [[T::ZERO; D]; D];
-            for (a, g) in gv.iter_mut().enumerate() {
-                *g = ws.r2v_grad.apply(v, u.v[a], |j| real.get(j).map_or(T::ZERO, |f| f.v[a]));
-            }
-            let mut gs = [[T::ZERO; D]; 6];
-            for &c in planes {
-                gs[c] = ws.r2v_grad.apply(v, u.s[c], |j| real.get(j).map_or(T::ZERO, |f| f.s[c]));
-            }
-            let rate = Self::rates(&mat, &gv, &gs, &src);
-            u.add_scaled(half, &rate);
+            let (gv, gs) = gradients(&ws.r2v_grad, v, &u, &ws.real, planes);
+            let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
+            u.add_scaled_in::<D>(half, &rate);
             check(&u, ns, step, Set::Virtual, v)?;
             max_speed = max_speed.r_max(speed::<T, D>(&u));
-            let s = mat.source(D, &u.s, u.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
+            let s = mat.source_with(&moduli, D, &u.s, u.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
                 step,
                 set: Set::Virtual,
                 particle: v,
@@ -575,7 +592,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             let (ix, w) = ws.v2r.stencil.row(i);
             for (&j, &wj) in ix.iter().zip(w.iter()) {
                 if let Some(f) = ws.virt.get(j as usize) {
-                    u.add_scaled(wj, f);
+                    u.add_scaled_in::<D>(wj, f);
                 }
             }
             if let Some(o) = ws.own.get_mut(i) {
@@ -597,23 +614,15 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 let (ix, w) = ws.v2r.stencil.row(i);
                 for (&j, &wj) in ix.iter().zip(w.iter()) {
                     if let Some(s) = ws.virt_src.get(j as usize) {
-                        for c in 0..6 {
+                        for c in 0..ns {
                             src.stress[c] += wj * s.stress[c];
                         }
                         src.evp += wj * s.evp;
                     }
                 }
             }
-            let virt = &ws.virt;
-            let mut gv = [[T::ZERO; D]; D];
-            for (a, g) in gv.iter_mut().enumerate() {
-                *g = ws.v2r_grad.apply(i, own.v[a], |j| virt.get(j).map_or(T::ZERO, |f| f.v[a]));
-            }
-            let mut gs = [[T::ZERO; D]; 6];
-            for &c in planes {
-                gs[c] = ws.v2r_grad.apply(i, own.s[c], |j| virt.get(j).map_or(T::ZERO, |f| f.s[c]));
-            }
-            let rate = Self::rates(&mat, &gv, &gs, &src);
+            let (gv, gs) = gradients(&ws.v2r_grad, i, &own, &ws.virt, planes);
+            let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
             if let Some(u) = ws.disp.get_mut(i) {
                 for k in 0..D {
                     u[k] += dt * own.v[k];
@@ -629,7 +638,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 }
                 _ => {
                     if let Some(f) = ws.real.get_mut(i) {
-                        f.add_scaled(dt, &rate);
+                        f.add_scaled_in::<D>(dt, &rate);
                     }
                 }
             }
@@ -779,6 +788,44 @@ fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
         step,
         iterations: max_iterations,
     })
+}
+
+/// The velocity gradient `gv[a][k] = d v_a / d x_k` and the gradients of the in-plane stress
+/// components `gs[c][k]` at target `i`, in one pass over its neighbours. Each component is summed
+/// in the order of [`GradientOp::apply`]: the own term, then the neighbours in stencil order.
+#[inline(always)]
+fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
+    op: &GradientOp<T, D, N, E>,
+    i: usize,
+    own: &Fields<T>,
+    data: &[Fields<T>],
+    planes: &[usize],
+) -> ([[T; D]; D], [[T; D]; 6]) {
+    let (ix, w) = op.stencil.row(i);
+    let o = op.own.get(i).copied().unwrap_or([T::ZERO; D]);
+    let mut gv = [[T::ZERO; D]; D];
+    let mut gs = [[T::ZERO; D]; 6];
+    for k in 0..D {
+        for a in 0..D {
+            gv[a][k] = o[k] * own.v[a];
+        }
+        for &c in planes {
+            gs[c][k] = o[k] * own.s[c];
+        }
+    }
+    for (&j, wj) in ix.iter().zip(w.iter()) {
+        if let Some(f) = data.get(j as usize) {
+            for k in 0..D {
+                for a in 0..D {
+                    gv[a][k] += wj[k] * f.v[a];
+                }
+                for &c in planes {
+                    gs[c][k] += wj[k] * f.s[c];
+                }
+            }
+        }
+    }
+    (gv, gs)
 }
 
 #[inline(always)]

@@ -2,6 +2,7 @@
 
 pub mod analytic;
 pub mod bar;
+pub mod bench;
 pub mod case;
 pub mod checkpoint;
 pub mod metrics;

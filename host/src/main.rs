@@ -55,6 +55,19 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// The output directory of the interrupted run.
         dir: PathBuf,
     },
+    /// Deterministic benchmark: fixed workloads (1D bar, 2D specimen and scaled lattices, TSPH
+    /// and Taylor-Galerkin), timed per particle-step, with a checksum of each result.
+    Bench {
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Shorter workloads (a smoke test of the benchmark itself).
+        #[arg(long)]
+        quick: bool,
+        /// Directory of the case files.
+        #[arg(long, value_name = "DIR", default_value = "host/cases")]
+        cases: PathBuf,
+    },
     /// Reproduce the paper: every case with the paper's time steps, the counterparts of Fig. 3-10
     /// and 13-17, a work-precision study and a Courant-number sweep, and DIR/report.md.
     #[command(long_about = "Reproduce the paper.\n\nRuns every case of the paper with the paper's \
@@ -76,6 +89,27 @@ progress as it goes.")]
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Bench { json, quick, cases } => match tsph_host::bench::bench(&cases, quick, !json) {
+            Ok(r) => {
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+                } else {
+                    println!("machine: {}", r.machine);
+                    println!("{:<20} {:<5} {:>9} {:>7} {:>12} {:>14} {:>10} {:>9}  checksum", "workload", "meth", "particles", "steps", "ns/p-step", "p-steps/s", "B/particle", "setup s");
+                    for w in &r.workloads {
+                        println!(
+                            "{:<20} {:<5} {:>9} {:>7} {:>12.1} {:>14.3e} {:>10.0} {:>9.4}  {}",
+                            w.name, w.method, w.particles, w.steps, w.ns_per_particle_step, w.particle_steps_per_second, w.bytes_per_particle, w.setup_seconds, w.checksum
+                        );
+                    }
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
         Command::Paper { out, cases } => match tsph_host::paper::paper(&cases, &out) {
             Ok(_) => ExitCode::SUCCESS,
             Err(RunError::Input(e)) => {

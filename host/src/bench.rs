@@ -1,0 +1,160 @@
+//! `tsph bench`: fixed, deterministic workloads timed per particle-step, with a checksum of the
+//! result so that a benchmark computing the wrong thing is caught.
+
+use crate::case;
+use crate::run::RunError;
+use crate::setup::{self, Method, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+use tsph::{Real, Solver, Workspace};
+
+/// One workload's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figures {
+    /// Workload name.
+    pub name: String,
+    /// `tsph` or `tg`.
+    pub method: String,
+    /// Real particles.
+    pub particles: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Nanoseconds per real particle and full step (both Taylor steps, virtual work included).
+    pub ns_per_particle_step: f64,
+    /// Particle-steps per second.
+    pub particle_steps_per_second: f64,
+    /// Bytes of workspace per real particle.
+    pub bytes_per_particle: f64,
+    /// Setup (neighbour search and corrected weights) [s].
+    pub setup_seconds: f64,
+    /// FNV-1a 64 over the final real-particle unknowns (as f64), 16 hex digits.
+    pub checksum: String,
+}
+
+/// All workloads.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Machine and build.
+    pub machine: String,
+    /// Figures per workload.
+    pub workloads: Vec<Figures>,
+}
+
+fn zeroed<W>() -> Box<W> {
+    let b = Box::<W>::new_zeroed();
+    // SAFETY: used only with the core's workspaces, which hold only integers and floats (see
+    // run.rs); all-zero is their valid empty value.
+    unsafe { b.assume_init() }
+}
+
+fn time<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, name: &str, steps: u64) -> Result<Figures, RunError> {
+    let problem = s.problem::<T, D>().map_err(|e| RunError::Numerical(e.to_string()))?;
+    let mut ws = zeroed::<Workspace<T, D, N, E>>();
+    let mut fem = zeroed::<tsph::FemWorkspace<T, N, E>>();
+    let t0 = Instant::now();
+    let mut solver = if matches!(problem.method, tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }) {
+        Solver::with_fem(problem, &mut ws, &mut fem)
+    } else {
+        Solver::new(problem, &mut ws)
+    }
+    .map_err(|e| RunError::Numerical(e.to_string()))?;
+    let setup_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    for _ in 0..steps {
+        solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+    }
+    let dt = t1.elapsed().as_secs_f64();
+    let n = solver.real().len();
+    let mut h = tsph::Checksum::new();
+    for f in solver.real() {
+        for x in f.s.iter().chain(f.v.iter()) {
+            h.push(x.f64());
+        }
+        h.push(f.evp.f64());
+    }
+    let ps = (n as f64) * steps as f64;
+    Ok(Figures {
+        name: name.into(),
+        method: s.method.name().into(),
+        particles: n,
+        steps,
+        ns_per_particle_step: dt * 1e9 / ps,
+        particle_steps_per_second: ps / dt,
+        bytes_per_particle: solver.used_bytes() as f64 / n as f64,
+        setup_seconds,
+        checksum: format!("{:016x}", h.value()),
+    })
+}
+
+/// The build's description: target, CPU features that change code generation, and the CPU.
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| c.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .unwrap_or_else(|| "unknown CPU".into());
+    let mut feats = Vec::new();
+    if cfg!(target_feature = "avx512f") {
+        feats.push("avx512f");
+    }
+    if cfg!(target_feature = "avx2") {
+        feats.push("avx2");
+    }
+    if cfg!(target_feature = "fma") {
+        feats.push("fma");
+    }
+    let build = if feats.is_empty() { "portable x86-64 (SSE2)".to_string() } else { format!("target features {}", feats.join("+")) };
+    format!("{cpu}; {} ; {build}; one core", std::env::consts::ARCH)
+}
+
+/// Runs the fixed workloads. `quick` shortens them (for tests).
+pub fn bench(cases: &Path, quick: bool, progress: bool) -> Result<Report, RunError> {
+    let spec = |nx: usize, ny: usize, method: &str| -> Result<Setup, RunError> {
+        let dt = 4e-5 * 20.0 / (nx - 1) as f64;
+        let mut set = vec![
+            format!("geometry.nx={nx}"),
+            format!("geometry.ny={ny}"),
+            format!("time.dt={dt:e}"),
+            "time.end=1.0".into(),
+        ];
+        if method == "tg" {
+            set.push("case.method=tg".into());
+            set.push(format!("time.dt={:e}", dt / 2.0));
+        }
+        let l = case::load(&cases.join("specimen_2d.toml"), &set)?;
+        Ok(setup::prepare(&l)?)
+    };
+    let q = |n: u64| if quick { (n / 20).max(2) } else { n };
+    let mut out = Vec::new();
+    let mut push = |f: Figures| {
+        if progress {
+            eprintln!(
+                "{:<20} {:<5} {:>7} particles {:>6} steps {:>8.1} ns/particle-step",
+                f.name, f.method, f.particles, f.steps, f.ns_per_particle_step
+            );
+        }
+        out.push(f);
+    };
+    let l = case::load(&cases.join("bar_elastic.toml"), &["time.end=1.0".into()])?;
+    let bar = setup::prepare(&l)?;
+    push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
+    let mut bar_tg = bar.clone();
+    bar_tg.method = Method::Tg { mass: tsph::Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }, diagonal: tsph::Diagonal::Up };
+    bar_tg.dt = 1e-5;
+    push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar_tg, "bar_1d", q(5_000))?);
+    const NS: usize = SPECIMEN_CAPACITY;
+    const ES: usize = crate::run::SPECIMEN_ENTRIES;
+    for (name, nx, ny, steps) in [
+        ("specimen_2d", 21, 41, 2_000u64),
+        ("specimen_81x161", 81, 161, 200),
+        ("specimen_201x401", 201, 401, 30),
+        ("specimen_401x801", 401, 801, 8),
+    ] {
+        push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?);
+        push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
+    }
+    Ok(Report {
+        machine: machine(),
+        workloads: out,
+    })
+}
