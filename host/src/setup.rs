@@ -10,8 +10,10 @@ use tsph::{
 
 /// Largest real-particle count of a 1D bar this host can hold.
 pub const BAR_CAPACITY: usize = 1 << 20;
-/// Largest real-particle count of a 2D specimen this host can hold (401 x 801 = 321 201 fit).
-pub const SPECIMEN_CAPACITY: usize = 1 << 19;
+/// Largest particle count (real particles, virtual particles or Taylor-Galerkin Gauss points) of
+/// a 2D specimen this host can hold: 401 x 801 = 321 201 real particles and their 640 000
+/// triangles fit.
+pub const SPECIMEN_CAPACITY: usize = 1 << 20;
 /// Most steps one run may take.
 pub const MAX_STEPS: f64 = 1e8;
 
@@ -284,6 +286,14 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                     "geometry",
                     "ny",
                     format!("nx * ny = {} real particles; at most {SPECIMEN_CAPACITY} fit", nx * ny),
+                ));
+            }
+            let triangles = 2 * (nx - 1) * (ny - 1);
+            if c.case.method == "tg" && triangles > SPECIMEN_CAPACITY {
+                return Err(l.error_at(
+                    "geometry",
+                    "ny",
+                    format!("{triangles} triangles for Taylor-Galerkin; at most {SPECIMEN_CAPACITY} fit"),
                 ));
             }
             Geometry::Specimen {

@@ -5,6 +5,7 @@
 use proptest::prelude::*;
 use tsph_host::{case, run, setup};
 
+#[allow(clippy::too_many_arguments)]
 fn bar_text(
     particles: i64,
     density: f64,
