@@ -108,7 +108,7 @@ pub fn machine() -> String {
 }
 
 /// Runs the fixed workloads. `quick` shortens them (for tests).
-pub fn bench(cases: &Path, quick: bool, progress: bool) -> Result<Report, RunError> {
+pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>) -> Result<Report, RunError> {
     let spec = |nx: usize, ny: usize, method: &str| -> Result<Setup, RunError> {
         let dt = 4e-5 * 20.0 / (nx - 1) as f64;
         let mut set = vec![
@@ -126,6 +126,7 @@ pub fn bench(cases: &Path, quick: bool, progress: bool) -> Result<Report, RunErr
     };
     let q = |n: u64| if quick { (n / 20).max(2) } else { n };
     let mut out = Vec::new();
+    let want = |name: &str| only.is_none_or(|o| o == name);
     let mut push = |f: Figures| {
         if progress {
             eprintln!(
@@ -135,13 +136,15 @@ pub fn bench(cases: &Path, quick: bool, progress: bool) -> Result<Report, RunErr
         }
         out.push(f);
     };
-    let l = case::load(&cases.join("bar_elastic.toml"), &["time.end=1.0".into()])?;
-    let bar = setup::prepare(&l)?;
-    push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
-    let mut bar_tg = bar.clone();
-    bar_tg.method = Method::Tg { mass: tsph::Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }, diagonal: tsph::Diagonal::Up };
-    bar_tg.dt = 1e-5;
-    push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar_tg, "bar_1d", q(5_000))?);
+    if want("bar_1d") {
+        let l = case::load(&cases.join("bar_elastic.toml"), &["time.end=1.0".into()])?;
+        let bar = setup::prepare(&l)?;
+        push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
+        let mut bar_tg = bar.clone();
+        bar_tg.method = Method::Tg { mass: tsph::Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }, diagonal: tsph::Diagonal::Up };
+        bar_tg.dt = 1e-5;
+        push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar_tg, "bar_1d", q(5_000))?);
+    }
     const NS: usize = SPECIMEN_CAPACITY;
     const ES: usize = crate::run::SPECIMEN_ENTRIES;
     for (name, nx, ny, steps) in [
@@ -150,6 +153,9 @@ pub fn bench(cases: &Path, quick: bool, progress: bool) -> Result<Report, RunErr
         ("specimen_201x401", 201, 401, 30),
         ("specimen_401x801", 401, 801, 8),
     ] {
+        if !want(name) {
+            continue;
+        }
         push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?);
         push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
     }

@@ -64,6 +64,9 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// Shorter workloads (a smoke test of the benchmark itself).
         #[arg(long)]
         quick: bool,
+        /// Run only this workload (for instance `specimen_2d` under callgrind).
+        #[arg(long, value_name = "NAME")]
+        only: Option<String>,
         /// Directory of the case files.
         #[arg(long, value_name = "DIR", default_value = "host/cases")]
         cases: PathBuf,
@@ -89,7 +92,7 @@ progress as it goes.")]
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench { json, quick, cases } => match tsph_host::bench::bench(&cases, quick, !json) {
+        Command::Bench { json, quick, only, cases } => match tsph_host::bench::bench(&cases, quick, !json, only.as_deref()) {
             Ok(r) => {
                 if json {
                     println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
