@@ -33,4 +33,4 @@ pub use probe::{Checksum, Probe};
 pub use real::Real;
 pub use state::Fields;
 pub use fem::{Diagonal, Mass};
-pub use taylor::{Energy, FemWorkspace, Kernel, Method, Problem, Solver, StepReport, Workspace};
+pub use taylor::{Energy, Exec, FemWorkspace, Kernel, Method, Problem, Serial, Solver, StepReport, Workspace};

@@ -470,24 +470,9 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
 
     fn real_sources(&mut self) -> Result<()> {
         let mat = self.problem.material;
-        let step = self.step;
-        let dt = self.problem.dt;
-        let moduli = mat.moduli();
-        for (i, (f, src)) in self
-            .ws
-            .real
-            .iter()
-            .zip(self.ws.real_src.iter_mut())
-            .take(self.n_real)
-            .enumerate()
-        {
-            *src = mat.source_with(&moduli, D, &f.s, f.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
-                step,
-                set: Set::Real,
-                particle: i,
-            })?;
-        }
-        Ok(())
+        let n = self.n_real.min(N);
+        let ws = &mut *self.ws;
+        sources::<T, D, Serial>(&Serial, &mat, &mat.moduli(), &ws.real[..n], &mut ws.real_src[..n], self.problem.dt, self.step, false)
     }
 
     /// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` and the source.
@@ -519,17 +504,25 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// One full time step `t^n -> t^{n+1}` (both Taylor steps). After an error the solver stays
     /// failed: the state is that of an incomplete step and further calls return the same error.
     pub fn step(&mut self) -> Result<StepReport<T>> {
+        self.step_with(&Serial)
+    }
+
+    /// [`Solver::step`] with the loops over target particles run by `exec` (for instance in
+    /// parallel on a host). Every output is computed by the same code from the same inputs, and
+    /// every sum runs in the same order, so the result is bit-identical with [`Serial`]; errors
+    /// are those of the lowest particle index, as in the serial loop.
+    pub fn step_with<X: Exec>(&mut self, exec: &X) -> Result<StepReport<T>> {
         if let Some(e) = self.failed {
             return Err(e);
         }
-        let r = self.step_inner();
+        let r = self.step_inner(exec);
         if let Err(e) = r {
             self.failed = Some(e);
         }
         r
     }
 
-    fn step_inner(&mut self) -> Result<StepReport<T>> {
+    fn step_inner<X: Exec>(&mut self, exec: &X) -> Result<StepReport<T>> {
         let dt = self.problem.dt;
         let half = T::of(0.5) * dt;
         let t = self.time();
@@ -539,8 +532,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let planes = in_plane(D);
         let moduli = mat.moduli();
         let inv_rho = T::ONE / mat.density;
-        let ws = &mut *self.ws;
-        let mut max_speed = T::ZERO;
+        let (nr, nv) = (self.n_real.min(N), self.n_virt.min(N));
         let consistent = match self.problem.method {
             Method::TaylorGalerkin {
                 mass:
@@ -552,94 +544,120 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             } => Some((tolerance, max_iterations)),
             _ => None,
         };
+        let Workspace {
+            r2v,
+            r2v_grad,
+            v2r,
+            v2r_grad,
+            real,
+            real_src,
+            virt,
+            virt_src,
+            own,
+            disp,
+        } = &mut *self.ws;
 
         // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
-        for v in 0..self.n_virt {
-            let mut u = Fields::ZERO;
-            let mut src = Source::default();
-            {
-                let (ix, w) = ws.r2v.stencil.row(v);
-                for (&j, &wj) in ix.iter().zip(w.iter()) {
-                    let j = j as usize;
-                    if let (Some(f), Some(s)) = (ws.real.get(j), ws.real_src.get(j)) {
-                        u.add_scaled_in::<D>(wj, f);
-                        for c in 0..ns {
-                            src.stress[c] += wj * s.stress[c];
+        {
+            let (real, real_src) = (&*real, &*real_src);
+            exec.run2(&mut virt[..nv], &mut virt_src[..nv], |off, vs, ss| {
+                for (k, (vslot, sslot)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                    let v = off + k;
+                    let mut u = Fields::ZERO;
+                    let mut src = Source::default();
+                    let (ix, w) = r2v.stencil.row(v);
+                    for (&j, &wj) in ix.iter().zip(w.iter()) {
+                        let j = j as usize;
+                        if let (Some(f), Some(s)) = (real.get(j), real_src.get(j)) {
+                            u.add_scaled_in::<D>(wj, f);
+                            for c in 0..ns {
+                                src.stress[c] += wj * s.stress[c];
+                            }
+                            src.evp += wj * s.evp;
                         }
-                        src.evp += wj * s.evp;
                     }
+                    let (gv, gs) = gradients(r2v_grad, v, &u, real, planes);
+                    let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
+                    u.add_scaled_in::<D>(half, &rate);
+                    check(&u, ns, step, Set::Virtual, v)?;
+                    *sslot = mat
+                        .source_with(&moduli, D, &u.s, u.evp, Some(dt))
+                        .map_err(|Exhausted| Error::YieldExhausted {
+                            step,
+                            set: Set::Virtual,
+                            particle: v,
+                        })?;
+                    *vslot = u;
                 }
-            }
-            let (gv, gs) = gradients(&ws.r2v_grad, v, &u, &ws.real, planes);
-            let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
-            u.add_scaled_in::<D>(half, &rate);
-            check(&u, ns, step, Set::Virtual, v)?;
-            max_speed = max_speed.r_max(speed::<T, D>(&u));
-            let s = mat.source_with(&moduli, D, &u.s, u.evp, Some(dt)).map_err(|Exhausted| Error::YieldExhausted {
-                step,
-                set: Set::Virtual,
-                particle: v,
+                Ok(())
             })?;
-            if let (Some(slot), Some(sslot)) = (ws.virt.get_mut(v), ws.virt_src.get_mut(v)) {
-                *slot = u;
-                *sslot = s;
-            }
         }
+        let mut speed2 = max_speed2::<T, D>(&virt[..nv]);
 
         // Own values of the real particles at t^{n+1/2}: interpolated, then the boundary data.
-        for i in 0..self.n_real {
-            let mut u = Fields::ZERO;
-            let (ix, w) = ws.v2r.stencil.row(i);
-            for (&j, &wj) in ix.iter().zip(w.iter()) {
-                if let Some(f) = ws.virt.get(j as usize) {
-                    u.add_scaled_in::<D>(wj, f);
+        {
+            let virt = &*virt;
+            exec.run(&mut own[..nr], |off, os| {
+                for (k, o) in os.iter_mut().enumerate() {
+                    let mut u = Fields::ZERO;
+                    let (ix, w) = v2r.stencil.row(off + k);
+                    for (&j, &wj) in ix.iter().zip(w.iter()) {
+                        if let Some(f) = virt.get(j as usize) {
+                            u.add_scaled_in::<D>(wj, f);
+                        }
+                    }
+                    *o = u;
                 }
-            }
-            if let Some(o) = ws.own.get_mut(i) {
-                *o = u;
-            }
+                Ok(())
+            })?;
         }
         let lat = self.problem.lattice;
-        self.problem
-            .boundary
-            .apply_mean(&lat, t, t + dt, &mut ws.own[..self.n_real.min(N)]);
+        self.problem.boundary.apply_mean(&lat, t, t + dt, &mut own[..nr]);
 
         // Step 2 (eq. 34): real particles at t^{n+1} from the virtual ones at t^{n+1/2}.
-        for i in 0..self.n_real {
-            let Some(own) = ws.own.get(i).copied() else {
-                continue;
-            };
-            let mut src = Source::default();
-            {
-                let (ix, w) = ws.v2r.stencil.row(i);
+        {
+            let (own, virt, virt_src) = (&*own, &*virt, &*virt_src);
+            let rate_at = |i: usize| -> (Fields<T>, Fields<T>) {
+                let own = own.get(i).copied().unwrap_or(Fields::ZERO);
+                let mut src = Source::default();
+                let (ix, w) = v2r.stencil.row(i);
                 for (&j, &wj) in ix.iter().zip(w.iter()) {
-                    if let Some(s) = ws.virt_src.get(j as usize) {
+                    if let Some(s) = virt_src.get(j as usize) {
                         for c in 0..ns {
                             src.stress[c] += wj * s.stress[c];
                         }
                         src.evp += wj * s.evp;
                     }
                 }
-            }
-            let (gv, gs) = gradients(&ws.v2r_grad, i, &own, &ws.virt, planes);
-            let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
-            if let Some(u) = ws.disp.get_mut(i) {
-                for k in 0..D {
-                    u[k] += dt * own.v[k];
-                }
-            }
+                let (gv, gs) = gradients(v2r_grad, i, &own, virt, planes);
+                (Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src), own)
+            };
             match self.fem.as_deref_mut() {
                 // Consistent mass: keep the lumped increment as the right-hand side.
                 Some(f) if consistent.is_some() => {
-                    if let Some(r) = f.rhs.get_mut(i) {
-                        *r = Fields::ZERO;
-                        r.add_scaled(dt, &rate);
-                    }
+                    exec.run2(&mut f.rhs[..nr], &mut disp[..nr], |off, rs, ds| {
+                        for (k, (r, u)) in rs.iter_mut().zip(ds.iter_mut()).enumerate() {
+                            let (rate, own) = rate_at(off + k);
+                            *r = Fields::ZERO;
+                            r.add_scaled(dt, &rate);
+                            for c in 0..D {
+                                u[c] += dt * own.v[c];
+                            }
+                        }
+                        Ok(())
+                    })?;
                 }
                 _ => {
-                    if let Some(f) = ws.real.get_mut(i) {
-                        f.add_scaled_in::<D>(dt, &rate);
-                    }
+                    exec.run2(&mut real[..nr], &mut disp[..nr], |off, fs, ds| {
+                        for (k, (f, u)) in fs.iter_mut().zip(ds.iter_mut()).enumerate() {
+                            let (rate, own) = rate_at(off + k);
+                            f.add_scaled_in::<D>(dt, &rate);
+                            for c in 0..D {
+                                u[c] += dt * own.v[c];
+                            }
+                        }
+                        Ok(())
+                    })?;
                 }
             }
         }
@@ -647,7 +665,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         if let (Some((tol, max_it)), Some(f)) = (consistent, self.fem.as_deref_mut()) {
             iterations = jacobi(
                 f,
-                &mut ws.real[..self.n_real.min(N)],
+                &mut real[..nr],
                 &self.problem.boundary,
                 &lat,
                 t + dt,
@@ -657,26 +675,98 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 step,
             )?;
         }
-        self.problem
-            .boundary
-            .apply(&lat, t + dt, &mut ws.real[..self.n_real.min(N)]);
-        for (i, f) in ws.real.iter().take(self.n_real).enumerate() {
-            check(f, ns, step, Set::Real, i)?;
-            max_speed = max_speed.r_max(speed::<T, D>(f));
-        }
-        // The step counts as taken only once the sources of its new state exist: after an error
-        // `steps()` still names the last good step.
-        let done = core::mem::replace(&mut self.step, step);
-        if let Err(e) = self.real_sources() {
-            self.step = done;
-            return Err(e);
-        }
+        self.problem.boundary.apply(&lat, t + dt, &mut real[..nr]);
+        // The new state's sources; the step counts as taken only once they exist, so that after
+        // an error `steps()` still names the last good step.
+        sources::<T, D, X>(exec, &mat, &moduli, &real[..nr], &mut real_src[..nr], dt, step, true)?;
+        speed2 = speed2.r_max(max_speed2::<T, D>(&real[..nr]));
+        self.step = step;
         Ok(StepReport {
             time: self.time(),
-            max_speed,
+            // sqrt is monotone and correctly rounded: the square root of the largest square is
+            // the largest speed.
+            max_speed: speed2.r_sqrt(),
             iterations,
         })
     }
+}
+
+/// Runs the loops of a step over target particles: `run` hands `f` the output slice in chunks
+/// with their offsets, and returns the error of the lowest chunk that failed.
+pub trait Exec: Sync {
+    /// `f(offset, chunk)` over `out` in chunks.
+    fn run<O: Send, F: Fn(usize, &mut [O]) -> Result<()> + Sync>(&self, out: &mut [O], f: F) -> Result<()>;
+    /// The same over two outputs of equal length, chunked alike.
+    fn run2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) -> Result<()> + Sync>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: F,
+    ) -> Result<()>;
+}
+
+/// The serial executor: one chunk, in order.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Serial;
+
+impl Exec for Serial {
+    fn run<O: Send, F: Fn(usize, &mut [O]) -> Result<()> + Sync>(&self, out: &mut [O], f: F) -> Result<()> {
+        f(0, out)
+    }
+    fn run2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) -> Result<()> + Sync>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: F,
+    ) -> Result<()> {
+        f(0, a, b)
+    }
+}
+
+/// Largest squared speed of `fields`.
+fn max_speed2<T: Real, const D: usize>(fields: &[Fields<T>]) -> T {
+    let mut m = T::ZERO;
+    for f in fields {
+        let mut s = T::ZERO;
+        for k in 0..D {
+            s += f.v[k] * f.v[k];
+        }
+        m = m.r_max(s);
+    }
+    m
+}
+
+/// The Perzyna sources of the real particles (and, with `checked`, the finiteness check of their
+/// unknowns, particle by particle).
+#[allow(clippy::too_many_arguments)]
+fn sources<T: Real, const D: usize, X: Exec>(
+    exec: &X,
+    mat: &Material<T>,
+    moduli: &Moduli<T>,
+    real: &[Fields<T>],
+    out: &mut [Source<T>],
+    dt: T,
+    step: u64,
+    checked: bool,
+) -> Result<()> {
+    let ns = stress_count(D);
+    exec.run(out, |off, ss| {
+        for (k, slot) in ss.iter_mut().enumerate() {
+            let i = off + k;
+            let f = real.get(i).copied().unwrap_or(Fields::ZERO);
+            if checked {
+                check(&f, ns, step, Set::Real, i)?;
+            }
+            *slot = mat
+                .source_with(moduli, D, &f.s, f.evp, Some(dt))
+                .map_err(|Exhausted| Error::YieldExhausted {
+                    step,
+                    set: Set::Real,
+                    particle: i,
+                })?;
+        }
+        Ok(())
+    })
 }
 
 /// Jacobi iterations for the consistent mass (eq. 36): solves `M U^{n+1} = M U^n + m dU_lumped`
@@ -828,14 +918,6 @@ fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
     (gv, gs)
 }
 
-#[inline(always)]
-fn speed<T: Real, const D: usize>(f: &Fields<T>) -> T {
-    let mut s = T::ZERO;
-    for k in 0..D {
-        s += f.v[k] * f.v[k];
-    }
-    s.r_sqrt()
-}
 
 fn check<T: Real>(f: &Fields<T>, ns: usize, step: u64, set: Set, particle: usize) -> Result<()> {
     use crate::error::Field;

@@ -18,7 +18,7 @@ pub struct Figures {
     pub method: String,
     /// Real particles.
     pub particles: usize,
-    /// Steps timed.
+    /// Steps timed (after two untimed warm-up steps).
     pub steps: u64,
     /// Nanoseconds per real particle and full step (both Taylor steps, virtual work included).
     pub ns_per_particle_step: f64,
@@ -30,6 +30,8 @@ pub struct Figures {
     pub setup_seconds: f64,
     /// FNV-1a 64 over the final real-particle unknowns (as f64), 16 hex digits.
     pub checksum: String,
+    /// Threads of the executor (1: serial).
+    pub threads: usize,
 }
 
 /// All workloads.
@@ -49,6 +51,16 @@ fn zeroed<W>() -> Box<W> {
 }
 
 fn time<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, name: &str, steps: u64) -> Result<Figures, RunError> {
+    time_with::<T, D, N, E, tsph::Serial>(s, name, steps, &tsph::Serial, 1)
+}
+
+fn time_with<T: Real, const D: usize, const N: usize, const E: usize, X: tsph::Exec>(
+    s: &Setup,
+    name: &str,
+    steps: u64,
+    exec: &X,
+    threads: usize,
+) -> Result<Figures, RunError> {
     let problem = s.problem::<T, D>().map_err(|e| RunError::Numerical(e.to_string()))?;
     let mut ws = zeroed::<Workspace<T, D, N, E>>();
     let mut fem = zeroed::<tsph::FemWorkspace<T, N, E>>();
@@ -60,9 +72,14 @@ fn time<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, name
     }
     .map_err(|e| RunError::Numerical(e.to_string()))?;
     let setup_seconds = t0.elapsed().as_secs_f64();
+    // Two untimed steps first: they touch every page of the workspace (allocated zeroed and
+    // lazily), so the timed steps measure the step, not page faults.
+    for _ in 0..2 {
+        solver.step_with(exec).map_err(|e| RunError::Numerical(e.to_string()))?;
+    }
     let t1 = Instant::now();
     for _ in 0..steps {
-        solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+        solver.step_with(exec).map_err(|e| RunError::Numerical(e.to_string()))?;
     }
     let dt = t1.elapsed().as_secs_f64();
     let n = solver.real().len();
@@ -84,6 +101,7 @@ fn time<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, name
         bytes_per_particle: solver.used_bytes() as f64 / n as f64,
         setup_seconds,
         checksum: format!("{:016x}", h.value()),
+        threads,
     })
 }
 
@@ -130,8 +148,8 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>) -> R
     let mut push = |f: Figures| {
         if progress {
             eprintln!(
-                "{:<20} {:<5} {:>7} particles {:>6} steps {:>8.1} ns/particle-step",
-                f.name, f.method, f.particles, f.steps, f.ns_per_particle_step
+                "{:<20} {:<5} {:>7} particles {:>6} steps {:>8.1} ns/particle-step ({} thread{})",
+                f.name, f.method, f.particles, f.steps, f.ns_per_particle_step, f.threads, if f.threads == 1 { "" } else { "s" }
             );
         }
         out.push(f);
@@ -151,12 +169,16 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>) -> R
         ("specimen_2d", 21, 41, 2_000u64),
         ("specimen_81x161", 81, 161, 200),
         ("specimen_201x401", 201, 401, 30),
-        ("specimen_401x801", 401, 801, 8),
+        ("specimen_401x801", 401, 801, 16),
     ] {
         if !want(name) {
             continue;
         }
         push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?);
+        if crate::par::threads() > 1 {
+            let e = crate::par::host_exec();
+            push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, crate::par::threads())?);
+        }
         push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
     }
     Ok(Report {

@@ -8,6 +8,7 @@ pub mod checkpoint;
 pub mod metrics;
 pub mod output;
 pub mod paper;
+pub mod par;
 pub mod run;
 pub mod setup;
 pub mod specimen;

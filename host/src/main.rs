@@ -98,11 +98,11 @@ fn main() -> ExitCode {
                     println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
                 } else {
                     println!("machine: {}", r.machine);
-                    println!("{:<20} {:<5} {:>9} {:>7} {:>12} {:>14} {:>10} {:>9}  checksum", "workload", "meth", "particles", "steps", "ns/p-step", "p-steps/s", "B/particle", "setup s");
+                    println!("{:<20} {:<5} {:>9} {:>7} {:>12} {:>14} {:>10} {:>9} {:>7}  checksum", "workload", "meth", "particles", "steps", "ns/p-step", "p-steps/s", "B/particle", "setup s", "threads");
                     for w in &r.workloads {
                         println!(
-                            "{:<20} {:<5} {:>9} {:>7} {:>12.1} {:>14.3e} {:>10.0} {:>9.4}  {}",
-                            w.name, w.method, w.particles, w.steps, w.ns_per_particle_step, w.particle_steps_per_second, w.bytes_per_particle, w.setup_seconds, w.checksum
+                            "{:<20} {:<5} {:>9} {:>7} {:>12.1} {:>14.3e} {:>10.0} {:>9.4} {:>7}  {}",
+                            w.name, w.method, w.particles, w.steps, w.ns_per_particle_step, w.particle_steps_per_second, w.bytes_per_particle, w.setup_seconds, w.threads, w.checksum
                         );
                     }
                 }

@@ -259,7 +259,9 @@ struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun<'_, T, D, N, E> {
     fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
-        self.solver.step().map(|r| (r.max_speed.f64(), r.iterations))
+        self.solver
+            .step_with(&crate::par::host_exec())
+            .map(|r| (r.max_speed.f64(), r.iterations))
     }
     fn steps(&self) -> u64 {
         self.solver.steps()

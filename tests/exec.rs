@@ -1,0 +1,90 @@
+//! The executor of the loops over target particles: chunked runs, in any order, give the same
+//! bits as the serial loop (each output is computed by the same code from the same inputs), and
+//! report the error of the lowest particle.
+
+use tsph::{cases, Diagonal, Exec, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Result, Serial, Solver, Workspace};
+
+/// Runs the chunks of `size` targets last to first, as a parallel run may finish them.
+struct Reversed(usize);
+
+impl Exec for Reversed {
+    fn run<O: Send, F: Fn(usize, &mut [O]) -> Result<()> + Sync>(&self, out: &mut [O], f: F) -> Result<()> {
+        let mut chunks: Vec<(usize, &mut [O])> = out.chunks_mut(self.0).enumerate().map(|(k, c)| (k * self.0, c)).collect();
+        let mut results: Vec<(usize, Result<()>)> = Vec::new();
+        while let Some((off, c)) = chunks.pop() {
+            results.push((off, f(off, c)));
+        }
+        results.sort_by_key(|r| r.0);
+        results.into_iter().map(|r| r.1).find(|r| r.is_err()).unwrap_or(Ok(()))
+    }
+    fn run2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) -> Result<()> + Sync>(&self, a: &mut [A], b: &mut [B], f: F) -> Result<()> {
+        let mut chunks: Vec<(usize, &mut [A], &mut [B])> = a
+            .chunks_mut(self.0)
+            .zip(b.chunks_mut(self.0))
+            .enumerate()
+            .map(|(k, (x, y))| (k * self.0, x, y))
+            .collect();
+        let mut results = Vec::new();
+        while let Some((off, x, y)) = chunks.pop() {
+            results.push((off, f(off, x, y)));
+        }
+        results.sort_by_key(|r| r.0);
+        results.into_iter().map(|r| r.1).find(|r| r.is_err()).unwrap_or(Ok(()))
+    }
+}
+
+fn material(residual: f64) -> Material<f64> {
+    Material {
+        density: 2000.0,
+        young: 8e7,
+        poisson: 0.3,
+        model: Model::Perzyna(Perzyna { yield_stress: 5e5, hardening: -8e6, fluidity: 25.0, exponent: 1.0, residual_yield: residual }),
+    }
+}
+
+fn bits(s: &[tsph::Fields<f64>]) -> Vec<u64> {
+    s.iter().flat_map(|f| f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()).collect::<Vec<_>>()).collect()
+}
+
+#[test]
+fn chunked_runs_are_bit_identical() {
+    for method in [
+        Method::Tsph,
+        Method::TaylorGalerkin { mass: Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }, diagonal: Diagonal::Up },
+    ] {
+        let p = || {
+            let mut p = cases::specimen(0.5, 1.0, 21, 41, material(1e5), 1.0, 8e-3, 2e-5, Kernel::default()).unwrap();
+            p.method = method;
+            p
+        };
+        let (mut wa, mut wb) = (Box::new(Workspace::<f64, 2, 2048, 16384>::new()), Box::new(Workspace::<f64, 2, 2048, 16384>::new()));
+        let (mut fa, mut fb) = (Box::new(FemWorkspace::<f64, 2048, 16384>::new()), Box::new(FemWorkspace::<f64, 2048, 16384>::new()));
+        let mut a = Solver::with_fem(p(), &mut wa, &mut fa).unwrap();
+        let mut b = Solver::with_fem(p(), &mut wb, &mut fb).unwrap();
+        for n in 0..500 {
+            let ra = a.step_with(&Serial).unwrap();
+            let rb = b.step_with(&Reversed(37)).unwrap();
+            assert_eq!(ra.max_speed.to_bits(), rb.max_speed.to_bits(), "step {n}");
+        }
+        assert_eq!(bits(a.real()), bits(b.real()), "{method:?}");
+        assert_eq!(bits(a.virtual_fields()), bits(b.virtual_fields()));
+    }
+}
+
+/// The error is the lowest particle's, as in the serial loop: softening to zero without a
+/// residual strength fails at the same particle and step either way.
+#[test]
+fn chunked_runs_report_the_same_error() {
+    let run = |chunked: bool| {
+        let p = cases::specimen(0.5, 1.0, 21, 41, material(0.0), 1.0, 8e-3, 4e-5, Kernel::default()).unwrap();
+        let mut ws = Box::new(Workspace::<f64, 2, 2048, 16384>::new());
+        let mut s = Solver::new(p, &mut ws).unwrap();
+        loop {
+            let r = if chunked { s.step_with(&Reversed(16)) } else { s.step() };
+            if let Err(e) = r {
+                return (e, s.steps());
+            }
+        }
+    };
+    assert_eq!(run(false), run(true));
+}
