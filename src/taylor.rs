@@ -570,8 +570,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                         let j = j as usize;
                         if let (Some(f), Some(s)) = (real.get(j), real_src.get(j)) {
                             u.add_scaled_in::<D>(wj, f);
-                            for c in 0..ns {
-                                src.stress[c] += wj * s.stress[c];
+                            for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
+                                *d += wj * *x;
                             }
                             src.evp += wj * s.evp;
                         }
@@ -623,8 +623,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 let (ix, w) = v2r.stencil.row(i);
                 for (&j, &wj) in ix.iter().zip(w.iter()) {
                     if let Some(s) = virt_src.get(j as usize) {
-                        for c in 0..ns {
-                            src.stress[c] += wj * s.stress[c];
+                        for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
+                            *d += wj * *x;
                         }
                         src.evp += wj * s.evp;
                     }
@@ -818,9 +818,9 @@ fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
     let mut mag = [T::ZERO; 3];
     for i in 0..n {
         if let (Some(x), Some(u)) = (f.x.get(i), real.get(i)) {
-            for c in 0..ns {
-                scale[0] = scale[0].r_max((x.s[c] - u.s[c]).r_abs());
-                mag[0] = mag[0].r_max(x.s[c].r_abs());
+            for (a, b) in x.s.iter().zip(u.s.iter()).take(ns) {
+                scale[0] = scale[0].r_max((*a - *b).r_abs());
+                mag[0] = mag[0].r_max(a.r_abs());
             }
             for c in 0..D {
                 scale[1] = scale[1].r_max((x.v[c] - u.v[c]).r_abs());
@@ -855,8 +855,8 @@ fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
         boundary.apply(lat, t1, &mut f.y[..n]);
         for i in 0..n {
             if let (Some(x), Some(y)) = (f.x.get(i), f.y.get(i)) {
-                for c in 0..ns {
-                    change[0] = change[0].r_max((y.s[c] - x.s[c]).r_abs());
+                for (a, b) in y.s.iter().zip(x.s.iter()).take(ns) {
+                    change[0] = change[0].r_max((*a - *b).r_abs());
                 }
                 for c in 0..D {
                     change[1] = change[1].r_max((y.v[c] - x.v[c]).r_abs());
@@ -895,12 +895,15 @@ fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
     let o = op.own.get(i).copied().unwrap_or([T::ZERO; D]);
     let mut gv = [[T::ZERO; D]; D];
     let mut gs = [[T::ZERO; D]; 6];
+    // `planes` holds stress indices below 6; `get` keeps the loop free of panicking branches.
     for k in 0..D {
         for a in 0..D {
             gv[a][k] = o[k] * own.v[a];
         }
         for &c in planes {
-            gs[c][k] = o[k] * own.s[c];
+            if let (Some(g), Some(&x)) = (gs.get_mut(c), own.s.get(c)) {
+                g[k] = o[k] * x;
+            }
         }
     }
     for (&j, wj) in ix.iter().zip(w.iter()) {
@@ -910,7 +913,9 @@ fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
                     gv[a][k] += wj[k] * f.v[a];
                 }
                 for &c in planes {
-                    gs[c][k] += wj[k] * f.s[c];
+                    if let (Some(g), Some(&x)) = (gs.get_mut(c), f.s.get(c)) {
+                        g[k] += wj[k] * x;
+                    }
                 }
             }
         }
@@ -927,13 +932,13 @@ fn check<T: Real>(f: &Fields<T>, ns: usize, step: u64, set: Set, particle: usize
         particle,
         field,
     });
-    for c in 0..ns {
-        if !f.s[c].r_finite() {
+    for (c, x) in f.s.iter().enumerate().take(ns) {
+        if !x.r_finite() {
             return bad(Field::Stress(c as u8));
         }
     }
-    for c in 0..3 {
-        if !f.v[c].r_finite() {
+    for (c, x) in f.v.iter().enumerate() {
+        if !x.r_finite() {
             return bad(Field::Velocity(c as u8));
         }
     }
