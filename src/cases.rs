@@ -29,6 +29,7 @@ pub fn bar<T: Real>(
         dt,
         kernel,
         method: Method::Tsph,
+        allow_unstable: false,
     })
 }
 
@@ -61,6 +62,7 @@ pub fn specimen<T: Real>(
         dt,
         kernel,
         method: Method::Tsph,
+        allow_unstable: false,
     })
 }
 

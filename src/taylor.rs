@@ -80,6 +80,8 @@ pub struct Problem<T: Real, const D: usize> {
     pub kernel: Kernel<T>,
     /// Spatial method.
     pub method: Method,
+    /// Accept a time step above the stability limit (see [`Problem::stability_limit`]).
+    pub allow_unstable: bool,
 }
 
 impl<T: Real, const D: usize> Problem<T, D> {
@@ -122,7 +124,29 @@ impl<T: Real, const D: usize> Problem<T, D> {
                 });
             }
         }
+        let limit = self.stability_limit();
+        if self.dt > limit * T::of(1.0 + 1e-12) && !self.allow_unstable {
+            return Err(Error::OutOfRange {
+                name: "dt",
+                requirement: "at most the stability limit (see Problem::stability_limit), unless allow_unstable",
+            });
+        }
         self.boundary.validate::<D>()
+    }
+
+    /// Largest stable time step [s]: `C_max min(dx) / c` with `c` the fastest wave speed and
+    /// `C_max = 1` for TSPH and the lumped Taylor-Galerkin (von Neumann analysis of the two-step
+    /// scheme with nearest-neighbour support, 1D and the 2D staggered lattice alike), `1/sqrt(3)`
+    /// for the consistent-mass Taylor-Galerkin.
+    pub fn stability_limit(&self) -> T {
+        let c_max = match self.method {
+            Method::TaylorGalerkin {
+                mass: crate::fem::Mass::Consistent { .. },
+                ..
+            } => T::ONE / T::of(3.0).r_sqrt(),
+            _ => T::ONE,
+        };
+        c_max * self.lattice.min_spacing() / self.material.wave_speed(D)
     }
 
     /// Smoothing length `h0` [m].

@@ -42,6 +42,7 @@ fn bar(particles: usize, dt: f64, model: Model<f64>) -> Problem<f64, 1> {
         dt,
         kernel: Kernel::default(),
         method: Method::Tsph,
+        allow_unstable: false,
     }
 }
 
@@ -211,7 +212,11 @@ fn softening_to_zero() {
 #[test]
 fn blow_up_is_reported() {
     let mut ws = Box::new(Ws::<f64>::new());
-    let mut s = Solver::new(bar(100, 1e-4, Model::Elastic), &mut ws).unwrap();
+    let mut p = bar(100, 1e-4, Model::Elastic);
+    // Without the flag the core refuses the time step (it is twice the stability limit).
+    assert!(matches!(Solver::new(p.clone(), &mut ws).err(), Some(Error::OutOfRange { name: "dt", .. })));
+    p.allow_unstable = true;
+    let mut s = Solver::new(p, &mut ws).unwrap();
     let mut err = None;
     for _ in 0..100_000 {
         if let Err(e) = s.step() {
@@ -254,6 +259,7 @@ fn f32_follows_f64() {
         dt: 5e-5,
         kernel: Kernel::default(),
         method: Method::Tsph,
+        allow_unstable: false,
     };
     let mut w64 = Box::new(Ws::<f64>::new());
     let mut w32 = Box::new(Ws::<f32>::new());

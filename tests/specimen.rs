@@ -37,6 +37,7 @@ fn specimen(nx: usize, ny: usize, dt: f64, model: Model<f64>) -> Problem<f64, 2>
         dt,
         kernel: Kernel::default(),
         method: Method::Tsph,
+        allow_unstable: false,
     }
 }
 

@@ -170,6 +170,8 @@ pub struct Setup {
     pub vtu_every: u64,
     /// Displacement magnification of the deformed plot.
     pub magnify: f64,
+    /// `time.allow_unstable`.
+    pub allow_unstable: bool,
 }
 
 fn parse_field(name: &str, d: usize) -> Option<Field> {
@@ -539,6 +541,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         method,
         vtu_every,
         magnify,
+        allow_unstable: t.allow_unstable,
     })
 }
 
@@ -677,6 +680,8 @@ impl Setup {
         if let Method::Tg { mass, diagonal } = self.method {
             p.method = tsph::Method::TaylorGalerkin { mass, diagonal };
         }
+        // Newmark is unconditionally stable; the TSPH/TG limit does not apply to it.
+        p.allow_unstable = self.allow_unstable || self.method == Method::Newmark;
         Ok(p)
     }
 }
