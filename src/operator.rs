@@ -448,14 +448,7 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         form: Interpolation,
     ) -> Result<()> {
         self.stencil.reset();
-        let n = lat.len(dst);
-        if n > N {
-            return Err(Error::Capacity {
-                what: "particles (operator targets)",
-                needed: n,
-                capacity: N,
-            });
-        }
+        let n = targets::<N>(lat.len(dst))?;
         let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
         for i in 0..n {
             let p = lat.position(dst, i);
@@ -515,14 +508,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         form: Gradient,
     ) -> Result<()> {
         self.stencil.reset();
-        let n = lat.len(dst);
-        if n > N {
-            return Err(Error::Capacity {
-                what: "particles (operator targets)",
-                needed: n,
-                capacity: N,
-            });
-        }
+        let n = targets::<N>(lat.len(dst))?;
         let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         for i in 0..n {
             let p = lat.position(dst, i);
@@ -562,6 +548,18 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Gradie
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// `n` if `n` targets fit the capacity `N`.
+fn targets<const N: usize>(n: usize) -> Result<usize> {
+    if n > N {
+        return Err(Error::Capacity {
+            what: "particles (operator targets)",
+            needed: n,
+            capacity: N,
+        });
+    }
+    Ok(n)
 }
 
 /// Attaches the target particle to an `IllConditioned` error.

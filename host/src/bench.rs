@@ -2,7 +2,7 @@
 //! result so that a benchmark computing the wrong thing is caught.
 
 use crate::case;
-use crate::run::RunError;
+use crate::run::{zeroed, RunError};
 use crate::setup::{self, Method, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
 use serde::Serialize;
 use std::path::Path;
@@ -41,13 +41,6 @@ pub struct Report {
     pub machine: String,
     /// Figures per workload.
     pub workloads: Vec<Figures>,
-}
-
-fn zeroed<W>() -> Box<W> {
-    let b = Box::<W>::new_zeroed();
-    // SAFETY: used only with the core's workspaces, which hold only integers and floats (see
-    // run.rs); all-zero is their valid empty value.
-    unsafe { b.assume_init() }
 }
 
 fn time<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, name: &str, steps: u64) -> Result<Figures, RunError> {

@@ -209,7 +209,7 @@ fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Box<W
 /// Only for the core's workspaces (`Workspace`, `FemWorkspace`, `NewmarkWorkspace`), which hold
 /// only integers and floats (documented in the core): for them the all-zero bit pattern is a
 /// valid, empty value.
-fn zeroed<W>() -> Box<W> {
+pub(crate) fn zeroed<W>() -> Box<W> {
     let b = Box::<W>::new_zeroed();
     // SAFETY: called only with the core's workspace types, for which all-zero is valid (above).
     unsafe { b.assume_init() }
