@@ -88,6 +88,23 @@ pub fn analyse(
     (metrics, plots)
 }
 
+/// The analytical reference on `[0, end]` as a dashed red series, on a fine grid (4000 points, so
+/// that its jumps are drawn sharp), time in ms, values times `scale`.
+pub fn reference_series(f: &dyn Fn(f64) -> f64, end: f64, scale: f64) -> Series {
+    let n = 4000;
+    Series {
+        label: "analytical".into(),
+        color: "#d62728",
+        dashed: true,
+        points: (0..=n)
+            .map(|k| {
+                let t = end * k as f64 / n as f64;
+                (t * 1e3, f(t) * scale)
+            })
+            .collect(),
+    }
+}
+
 /// A probe against time, with its reference drawn on a fine grid so jumps are sharp.
 pub fn probe_plot(
     s: &Setup,
@@ -102,24 +119,16 @@ pub fn probe_plot(
     };
     let mut series = Vec::new();
     if let Some(f) = reference {
-        let end = samples.last().map_or(0.0, |x| x.0);
-        let n = 4000;
-        let pts = (0..=n)
-            .map(|k| {
-                let t = end * k as f64 / n as f64;
-                (t * 1e3, f(t) * scale)
-            })
-            .collect();
-        series.push(Series {
-            label: "analytical".into(),
-            color: "#d62728",
-            dashed: true,
-            points: pts,
-        });
+        series.push(reference_series(f, samples.last().map_or(0.0, |x| x.0), scale));
     }
     let (nr, _) = s.geometry.counts();
+    let method = match s.method {
+        crate::setup::Method::Tsph => "TSPH",
+        crate::setup::Method::Tg { .. } => "Taylor-Galerkin",
+        crate::setup::Method::Newmark => "Newmark",
+    };
     series.push(Series {
-        label: format!("TSPH, {nr} particles, dt = {:e} s", s.dt),
+        label: format!("{method}, {nr} particles, dt = {:e} s", s.dt),
         color: "#1f77b4",
         dashed: false,
         points: samples.iter().map(|&(t, y)| (t * 1e3, y * scale)).collect(),

@@ -108,21 +108,11 @@ fn main() -> ExitCode {
                 }
                 ExitCode::SUCCESS
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(1)
-            }
+            Err(e) => failure(e),
         },
         Command::Paper { out, cases } => match tsph_host::paper::paper(&cases, &out) {
             Ok(_) => ExitCode::SUCCESS,
-            Err(RunError::Input(e)) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(1)
-            }
+            Err(e) => failure(e),
         },
         Command::Run {
             case,
@@ -190,13 +180,15 @@ fn report(result: Result<run::Outcome, RunError>, out: &std::path::Path) -> Exit
             println!("  checksum {}  -> {}", s.checksum, out.display());
             ExitCode::SUCCESS
         }
-        Err(RunError::Input(e)) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(1)
-        }
+        Err(e) => failure(e),
+    }
+}
+
+/// Prints the error and gives its exit code: 2 for bad input, 1 otherwise.
+fn failure(e: RunError) -> ExitCode {
+    eprintln!("error: {e}");
+    match e {
+        RunError::Input(_) => ExitCode::from(2),
+        _ => ExitCode::from(1),
     }
 }

@@ -65,18 +65,7 @@ fn figure(title: &str, probe: &str, runs: &[&Done]) -> Plot {
         if let Some((f, _, _)) = crate::bar::reference(&first.setup, spec) {
             let end = first.outcome.history.last().map_or(0.0, |r| r.0);
             let scale = if probe.starts_with("sigma") { 1e-3 } else { 1.0 };
-            let pts = (0..=4000)
-                .map(|k| {
-                    let t = end * k as f64 / 4000.0;
-                    (t * 1e3, f(t) * scale)
-                })
-                .collect();
-            series.push(Series {
-                label: "analytical".into(),
-                color: "#d62728",
-                dashed: true,
-                points: pts,
-            });
+            series.push(crate::bar::reference_series(f.as_ref(), end, scale));
         }
     }
     for (k, d) in runs.iter().enumerate() {
