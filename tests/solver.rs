@@ -31,19 +31,7 @@ fn perzyna(n: f64, gamma: f64, h: f64, residual: f64) -> Model<f64> {
 
 /// The paper's bar (section 4.1): pushed at x = 0 with v0 for tf, fixed at x = L.
 fn bar(particles: usize, dt: f64, model: Model<f64>) -> Problem<f64, 1> {
-    let mut b = Boundary::new();
-    b.velocity(Face::low(0), 0, TimeFunction::Pulse { value: 1.0, duration: 2.5e-3 })
-        .unwrap();
-    b.fixed(Face::high(0), 1).unwrap();
-    Problem {
-        lattice: Lattice::new([particles], [1.0]).unwrap(),
-        material: material(model),
-        boundary: b,
-        dt,
-        kernel: Kernel::default(),
-        method: Method::Tsph,
-        allow_unstable: false,
-    }
+    tsph::cases::bar(1.0, particles, material(model), 1.0, 2.5e-3, dt, Kernel::default()).unwrap()
 }
 
 /// Each prescribed component holds exactly after every step.

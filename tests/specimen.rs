@@ -1,7 +1,7 @@
 //! The 2D plane-strain specimen (section 4.2) on the core: boundary conditions, mirror symmetry,
 //! energy. Expected values say where they come from.
 
-use tsph::{Boundary, Face, Kernel, Lattice, Material, Method, Model, Perzyna, Problem, Solver, TimeFunction, Workspace};
+use tsph::{Boundary, Face, Kernel, Lattice, Material, Model, Perzyna, Problem, Solver, TimeFunction, Workspace};
 
 const N: usize = 2048;
 const E: usize = 16384;
@@ -24,21 +24,7 @@ fn perzyna() -> Model<f64> {
 /// The paper's half specimen (design notes, item 7): x = 0 symmetry, x = W free, y = 0 fixed,
 /// y = H pressed down at 1 m/s for 8 ms with sxy = 0.
 fn specimen(nx: usize, ny: usize, dt: f64, model: Model<f64>) -> Problem<f64, 2> {
-    let mut b = Boundary::new();
-    b.symmetry(Face::low(0), 2).unwrap();
-    b.traction_free(Face::high(0), 2).unwrap();
-    b.velocity(Face::high(1), 1, TimeFunction::Pulse { value: -1.0, duration: 8e-3 }).unwrap();
-    b.stress(Face::high(1), 3, TimeFunction::Constant(0.0)).unwrap();
-    b.fixed(Face::low(1), 2).unwrap();
-    Problem {
-        lattice: Lattice::new([nx, ny], [0.5, 1.0]).unwrap(),
-        material: material(model),
-        boundary: b,
-        dt,
-        kernel: Kernel::default(),
-        method: Method::Tsph,
-        allow_unstable: false,
-    }
+    tsph::cases::specimen(0.5, 1.0, nx, ny, material(model), 1.0, 8e-3, dt, Kernel::default()).unwrap()
 }
 
 /// Each prescribed component holds exactly after every step, corners included.
