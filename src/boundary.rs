@@ -245,6 +245,38 @@ impl<T: Real> Boundary<T> {
         self.apply_with(lat, fields, |f| f.mean(t0, t1));
     }
 
+    /// The value of every condition (in order) from `value_of`, for [`Boundary::apply_faces`].
+    pub(crate) fn values(&self, value_of: impl Fn(&TimeFunction<T>) -> T) -> [T; MAX_CONDITIONS] {
+        let mut v = [T::ZERO; MAX_CONDITIONS];
+        for (slot, c) in v.iter_mut().zip(self.conditions.iter()) {
+            *slot = value_of(&c.value);
+        }
+        v
+    }
+
+    /// Overwrites the prescribed components of one particle lying on the faces `faces` (a mask of
+    /// [`Face::bit`]s) with `values` (from [`Boundary::values`]): the same result, particle by
+    /// particle, as [`Boundary::apply`] over the whole set (conditions in order, a later one on
+    /// the same component wins).
+    #[inline]
+    pub(crate) fn apply_faces(&self, faces: u8, values: &[T; MAX_CONDITIONS], f: &mut Fields<T>) {
+        if faces == 0 {
+            return;
+        }
+        for (c, &value) in self.conditions.iter().zip(values.iter()) {
+            if faces & c.face.bit() == 0 {
+                continue;
+            }
+            let slot = match c.component {
+                Component::Velocity(a) => f.v.get_mut(a as usize),
+                Component::Stress(s) => f.s.get_mut(s as usize),
+            };
+            if let Some(x) = slot {
+                *x = value;
+            }
+        }
+    }
+
     fn apply_with<const D: usize>(
         &self,
         lat: &Lattice<T, D>,
@@ -289,5 +321,36 @@ mod tests {
         assert_eq!(p.mean(1.0 - 1e-13, 1.5), 0.0); // step starting on the jump: fully off
         assert!((p.mean(0.75, 1.25) - 1.0).abs() < 1e-15); // half on
         assert_eq!(TimeFunction::Constant(3.0_f64).mean(0.0, 5.0), 3.0);
+    }
+
+    /// Particle by particle (the fused step) and over the whole set (the definition) the boundary
+    /// data give the same bits: every face and corner of a 2D lattice, with two conditions on the
+    /// same component of a corner (the later one wins either way).
+    #[test]
+    fn per_particle_data_equal_the_whole_set() {
+        let lat = Lattice::<f64, 2>::new([5, 4], [1.0, 0.5]).unwrap();
+        let mut b = Boundary::new();
+        b.symmetry(Face::low(0), 2).unwrap();
+        b.traction_free(Face::high(0), 2).unwrap();
+        b.velocity(Face::high(1), 1, TimeFunction::Pulse { value: -2.0, duration: 1.0 }).unwrap();
+        b.stress(Face::low(1), 3, TimeFunction::Constant(7.0)).unwrap();
+        b.velocity(Face::low(1), 0, TimeFunction::Constant(0.25)).unwrap();
+        let n = lat.len(crate::Set::Real);
+        let mut whole = [Fields::<f64>::ZERO; 20];
+        for (i, f) in whole.iter_mut().enumerate() {
+            f.s = [1.0 + i as f64, 2.0, 3.0, 4.0, 5.0, 6.0];
+            f.v = [0.5 * i as f64, -1.0, 9.0];
+        }
+        let mut each = whole;
+        b.apply(&lat, 0.5, &mut whole[..n]);
+        let values = b.values(|f| f.at(0.5));
+        for (i, f) in each.iter_mut().enumerate().take(n) {
+            b.apply_faces(lat.faces_of(i), &values, f);
+        }
+        assert_eq!(whole, each);
+        // And the data did act: the corner (0, 0) has the later xy condition, the last low-y one.
+        assert_eq!(each[0].s[3], 7.0);
+        assert_eq!(each[0].v[0], 0.25);
+        assert_eq!(each[n - 1].v[1], -2.0);
     }
 }

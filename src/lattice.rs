@@ -32,6 +32,13 @@ impl Face {
     pub const fn high(axis: u8) -> Self {
         Face { axis, high: true }
     }
+    /// This face's bit in a mask of faces: `1 << (2 axis + high)` (0 for an axis above 2).
+    pub const fn bit(&self) -> u8 {
+        if self.axis > 2 {
+            return 0;
+        }
+        1 << (2 * self.axis + self.high as u8)
+    }
 }
 
 /// A structured lattice of real particles with the virtual particles at its cell centroids.
@@ -207,6 +214,21 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         } else {
             m[a] == 0
         }
+    }
+
+    /// The faces real particle `i` lies on, as a mask of [`Face::bit`]s.
+    pub fn faces_of(&self, i: usize) -> u8 {
+        let m = self.multi_index(Set::Real, i);
+        let mut mask = 0;
+        for a in 0..D.min(3) {
+            if m[a] == 0 {
+                mask |= Face::low(a as u8).bit();
+            }
+            if m[a] + 1 == self.n[a] {
+                mask |= Face::high(a as u8).bit();
+            }
+        }
+        mask
     }
 
     /// Calls `f(j, x_j)` for every particle `j` of `set` with `|x_j - p| < radius`, in increasing

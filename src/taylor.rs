@@ -21,6 +21,7 @@
 
 use crate::boundary::{stress_index, Boundary};
 use crate::error::{positive, Error, Result, Set};
+use crate::exec::{Exec, Serial};
 use crate::lattice::Lattice;
 use crate::material::{Exhausted, Material, Moduli, Source};
 use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp};
@@ -174,8 +175,9 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     real_src: [Source<T>; N],
     virt: [Fields<T>; N],
     virt_src: [Source<T>; N],
-    own: [Fields<T>; N],
     disp: [[T; D]; N],
+    /// Faces each real particle lies on (mask of [`crate::Face::bit`]s), for the boundary data.
+    faces: [u8; N],
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
@@ -196,8 +198,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
             real_src: [zsrc(); N],
             virt: [Fields::ZERO; N],
             virt_src: [zsrc(); N],
-            own: [Fields::ZERO; N],
             disp: [[T::ZERO; D]; N],
+            faces: [0; N],
         }
     }
 }
@@ -356,8 +358,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         for f in ws.real.iter_mut().take(n_real) {
             *f = Fields::ZERO;
         }
-        for f in ws.own.iter_mut().take(n_real) {
-            *f = Fields::ZERO;
+        for (i, m) in ws.faces.iter_mut().take(n_real).enumerate() {
+            *m = lat.faces_of(i);
         }
         for f in ws.virt.iter_mut().take(n_virt) {
             *f = Fields::ZERO;
@@ -473,9 +475,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         use core::mem::size_of;
         let n = self.n_real.max(self.n_virt);
         let e = self.operator_entries().iter().copied().max().unwrap_or(0);
-        let per_particle = 3 * size_of::<Fields<T>>()
+        let per_particle = 2 * size_of::<Fields<T>>()
             + 2 * size_of::<Source<T>>()
             + D * size_of::<T>()
+            + size_of::<u8>()
             + 4 * size_of::<u32>()
             + 2 * D * size_of::<T>();
         let per_entry = 4 * size_of::<u32>() + 2 * size_of::<T>() + 2 * D * size_of::<T>();
@@ -497,6 +500,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let n = self.n_real.min(N);
         let ws = &mut *self.ws;
         sources::<T, D, Serial>(&Serial, &mat, &mat.moduli(), &ws.real[..n], &mut ws.real_src[..n], self.problem.dt, self.step, false)
+            .map(|_| ())
     }
 
     /// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` and the source.
@@ -553,7 +557,6 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let step = self.step + 1;
         let mat = self.problem.material;
         let ns = stress_count(D);
-        let planes = in_plane(D);
         let moduli = mat.moduli();
         let inv_rho = T::ONE / mat.density;
         let (nr, nv) = (self.n_real.min(N), self.n_virt.min(N));
@@ -568,6 +571,11 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             } => Some((tolerance, max_iterations)),
             _ => None,
         };
+        let boundary = &self.problem.boundary;
+        // The boundary data of the step: their mean over the step for the half-step own values,
+        // their values at t^{n+1} for the new state.
+        let mean = boundary.values(|f| f.mean(t, t + dt));
+        let at_end = boundary.values(|f| f.at(t + dt));
         let Workspace {
             r2v,
             r2v_grad,
@@ -577,89 +585,78 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             real_src,
             virt,
             virt_src,
-            own,
             disp,
+            faces,
         } = &mut *self.ws;
 
         // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
-        {
+        let speed_virt = {
             let (real, real_src) = (&*real, &*real_src);
-            exec.run2(&mut virt[..nv], &mut virt_src[..nv], |off, vs, ss| {
-                for (k, (vslot, sslot)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
-                    let v = off + k;
-                    let mut u = Fields::ZERO;
-                    let mut src = Source::default();
-                    let (ix, w) = r2v.stencil.row(v);
-                    for (&j, &wj) in ix.iter().zip(w.iter()) {
-                        let j = j as usize;
-                        if let (Some(f), Some(s)) = (real.get(j), real_src.get(j)) {
-                            u.add_scaled_in::<D>(wj, f);
-                            for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
-                                *d += wj * *x;
+            exec.run(
+                (&mut virt[..nv], &mut virt_src[..nv]),
+                |off, (vs, ss)| {
+                    let mut speed2 = T::ZERO;
+                    for (k, (vslot, sslot)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                        let v = off + k;
+                        let mut u = Fields::ZERO;
+                        let mut src = Source::default();
+                        let (ix, w) = r2v.stencil.row(v);
+                        for (&j, &wj) in ix.iter().zip(w.iter()) {
+                            let j = j as usize;
+                            if let (Some(f), Some(s)) = (real.get(j), real_src.get(j)) {
+                                u.add_scaled_in::<D>(wj, f);
+                                for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
+                                    *d += wj * *x;
+                                }
+                                src.evp += wj * s.evp;
                             }
-                            src.evp += wj * s.evp;
                         }
+                        let (gv, gs) = gradients(r2v_grad, v, &u, real);
+                        let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
+                        u.add_scaled_in::<D>(half, &rate);
+                        check(&u, ns, step, Set::Virtual, v)?;
+                        *sslot = mat
+                            .source_with(&moduli, D, &u.s, u.evp, Some(dt))
+                            .map_err(|Exhausted| Error::YieldExhausted {
+                                step,
+                                set: Set::Virtual,
+                                particle: v,
+                            })?;
+                        speed2 = speed2.r_max(speed2_of::<T, D>(&u));
+                        *vslot = u;
                     }
-                    let (gv, gs) = gradients(r2v_grad, v, &u, real, planes);
-                    let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
-                    u.add_scaled_in::<D>(half, &rate);
-                    check(&u, ns, step, Set::Virtual, v)?;
-                    *sslot = mat
-                        .source_with(&moduli, D, &u.s, u.evp, Some(dt))
-                        .map_err(|Exhausted| Error::YieldExhausted {
-                            step,
-                            set: Set::Virtual,
-                            particle: v,
-                        })?;
-                    *vslot = u;
-                }
-                Ok(())
-            })?;
-        }
-        let mut speed2 = max_speed2::<T, D>(&virt[..nv]);
+                    Ok(speed2)
+                },
+                max_of,
+            )?
+        };
 
-        // Own values of the real particles at t^{n+1/2}: interpolated, then the boundary data.
-        {
-            let virt = &*virt;
-            exec.run(&mut own[..nr], |off, os| {
-                for (k, o) in os.iter_mut().enumerate() {
-                    let mut u = Fields::ZERO;
-                    let (ix, w) = v2r.stencil.row(off + k);
-                    for (&j, &wj) in ix.iter().zip(w.iter()) {
-                        if let Some(f) = virt.get(j as usize) {
-                            u.add_scaled_in::<D>(wj, f);
-                        }
-                    }
-                    *o = u;
-                }
-                Ok(())
-            })?;
-        }
+        // Step 2 (eq. 34): real particles at t^{n+1} from the virtual ones at t^{n+1/2}. The own
+        // value of target i is the interpolation of the virtual values at i, with the boundary
+        // data (their mean over the step) on the prescribed components.
+        let at = HalfStep {
+            mat: &mat,
+            moduli: &moduli,
+            inv_rho,
+            boundary,
+            mean: &mean,
+            interp: v2r,
+            grad: v2r_grad,
+            virt: &*virt,
+            virt_src: &*virt_src,
+            faces: &*faces,
+        };
+        let faces = at.faces;
+        let rate_at = |i: usize| at.rate(i);
         let lat = self.problem.lattice;
-        self.problem.boundary.apply_mean(&lat, t, t + dt, &mut own[..nr]);
-
-        // Step 2 (eq. 34): real particles at t^{n+1} from the virtual ones at t^{n+1/2}.
-        {
-            let (own, virt, virt_src) = (&*own, &*virt, &*virt_src);
-            let rate_at = |i: usize| -> (Fields<T>, Fields<T>) {
-                let own = own.get(i).copied().unwrap_or(Fields::ZERO);
-                let mut src = Source::default();
-                let (ix, w) = v2r.stencil.row(i);
-                for (&j, &wj) in ix.iter().zip(w.iter()) {
-                    if let Some(s) = virt_src.get(j as usize) {
-                        for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
-                            *d += wj * *x;
-                        }
-                        src.evp += wj * s.evp;
-                    }
-                }
-                let (gv, gs) = gradients(v2r_grad, i, &own, virt, planes);
-                (Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src), own)
-            };
-            match self.fem.as_deref_mut() {
-                // Consistent mass: keep the lumped increment as the right-hand side.
-                Some(f) if consistent.is_some() => {
-                    exec.run2(&mut f.rhs[..nr], &mut disp[..nr], |off, rs, ds| {
+        let mut iterations = 0;
+        let speed_real = match (consistent, self.fem.as_deref_mut()) {
+            // Consistent mass: the lumped increment is the right-hand side of the mass solve;
+            // the boundary data and the sources follow the solve.
+            (Some((tol, max_it)), Some(f)) => {
+                exec.run(
+                    (&mut f.rhs[..nr], &mut disp[..nr]),
+                    |off, (rs, ds)| {
                         for (k, (r, u)) in rs.iter_mut().zip(ds.iter_mut()).enumerate() {
                             let (rate, own) = rate_at(off + k);
                             *r = Fields::ZERO;
@@ -669,99 +666,124 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             }
                         }
                         Ok(())
-                    })?;
-                }
-                _ => {
-                    exec.run2(&mut real[..nr], &mut disp[..nr], |off, fs, ds| {
-                        for (k, (f, u)) in fs.iter_mut().zip(ds.iter_mut()).enumerate() {
-                            let (rate, own) = rate_at(off + k);
-                            f.add_scaled_in::<D>(dt, &rate);
-                            for c in 0..D {
-                                u[c] += dt * own.v[c];
-                            }
-                        }
-                        Ok(())
-                    })?;
-                }
+                    },
+                    |_, _| (),
+                )?;
+                iterations = jacobi(f, &mut real[..nr], boundary, &lat, t + dt, ns, T::of(tol), max_it, step)?;
+                boundary.apply(&lat, t + dt, &mut real[..nr]);
+                sources::<T, D, X>(exec, &mat, &moduli, &real[..nr], &mut real_src[..nr], dt, step, true)?
             }
-        }
-        let mut iterations = 0;
-        if let (Some((tol, max_it)), Some(f)) = (consistent, self.fem.as_deref_mut()) {
-            iterations = jacobi(
-                f,
-                &mut real[..nr],
-                &self.problem.boundary,
-                &lat,
-                t + dt,
-                ns,
-                T::of(tol),
-                max_it,
-                step,
-            )?;
-        }
-        self.problem.boundary.apply(&lat, t + dt, &mut real[..nr]);
-        // The new state's sources; the step counts as taken only once they exist, so that after
-        // an error `steps()` still names the last good step.
-        sources::<T, D, X>(exec, &mat, &moduli, &real[..nr], &mut real_src[..nr], dt, step, true)?;
-        speed2 = speed2.r_max(max_speed2::<T, D>(&real[..nr]));
+            // Lumped mass (TSPH, lumped Taylor-Galerkin): the update, the boundary data at
+            // t^{n+1} and the new state's sources in one pass, particle by particle.
+            _ => exec.run(
+                (&mut real[..nr], &mut disp[..nr], &mut real_src[..nr]),
+                |off, (fs, ds, ss)| {
+                    let mut speed2 = T::ZERO;
+                    for (k, ((f, u), sslot)) in fs.iter_mut().zip(ds.iter_mut()).zip(ss.iter_mut()).enumerate() {
+                        let i = off + k;
+                        let (rate, own) = rate_at(i);
+                        f.add_scaled_in::<D>(dt, &rate);
+                        for c in 0..D {
+                            u[c] += dt * own.v[c];
+                        }
+                        boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, f);
+                        *sslot = real_source::<T, D>(&mat, &moduli, f, dt, step, i)?;
+                        speed2 = speed2.r_max(speed2_of::<T, D>(f));
+                    }
+                    Ok(speed2)
+                },
+                max_of,
+            )?,
+        };
+        // The step counts as taken only once the new state's sources exist, so that after an
+        // error `steps()` still names the last good step.
         self.step = step;
         Ok(StepReport {
             time: self.time(),
             // sqrt is monotone and correctly rounded: the square root of the largest square is
             // the largest speed.
-            max_speed: speed2.r_sqrt(),
+            max_speed: speed_virt.r_max(speed_real).r_sqrt(),
             iterations,
         })
     }
 }
 
-/// Runs the loops of a step over target particles: `run` hands `f` the output slice in chunks
-/// with their offsets, and returns the error of the lowest chunk that failed.
-pub trait Exec: Sync {
-    /// `f(offset, chunk)` over `out` in chunks.
-    fn run<O: Send, F: Fn(usize, &mut [O]) -> Result<()> + Sync>(&self, out: &mut [O], f: F) -> Result<()>;
-    /// The same over two outputs of equal length, chunked alike.
-    fn run2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) -> Result<()> + Sync>(
-        &self,
-        a: &mut [A],
-        b: &mut [B],
-        f: F,
-    ) -> Result<()>;
+/// What step 2 reads: the virtual particles at the half step and the operators to the real ones.
+struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
+    mat: &'a Material<T>,
+    moduli: &'a Moduli<T>,
+    inv_rho: T,
+    boundary: &'a Boundary<T>,
+    mean: &'a [T; crate::boundary::MAX_CONDITIONS],
+    interp: &'a InterpolationOp<T, N, E>,
+    grad: &'a GradientOp<T, D, N, E>,
+    virt: &'a [Fields<T>],
+    virt_src: &'a [Source<T>],
+    faces: &'a [u8],
 }
 
-/// The serial executor: one chunk, in order.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Serial;
-
-impl Exec for Serial {
-    fn run<O: Send, F: Fn(usize, &mut [O]) -> Result<()> + Sync>(&self, out: &mut [O], f: F) -> Result<()> {
-        f(0, out)
-    }
-    fn run2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) -> Result<()> + Sync>(
-        &self,
-        a: &mut [A],
-        b: &mut [B],
-        f: F,
-    ) -> Result<()> {
-        f(0, a, b)
-    }
-}
-
-/// Largest squared speed of `fields`.
-fn max_speed2<T: Real, const D: usize>(fields: &[Fields<T>]) -> T {
-    let mut m = T::ZERO;
-    for f in fields {
-        let mut s = T::ZERO;
-        for k in 0..D {
-            s += f.v[k] * f.v[k];
+impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D, N, E> {
+    /// The rates `dU/dt` at real particle `i` at the half step, and its own value there: the
+    /// interpolation of the virtual values, with the boundary data (their mean over the step)
+    /// on the prescribed components.
+    #[inline(always)]
+    fn rate(&self, i: usize) -> (Fields<T>, Fields<T>) {
+        let ns = stress_count(D);
+        let mut own = Fields::ZERO;
+        let mut src = Source::default();
+        let (ix, w) = self.interp.stencil.row(i);
+        for (&j, &wj) in ix.iter().zip(w.iter()) {
+            let j = j as usize;
+            if let (Some(f), Some(s)) = (self.virt.get(j), self.virt_src.get(j)) {
+                own.add_scaled_in::<D>(wj, f);
+                for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
+                    *d += wj * *x;
+                }
+                src.evp += wj * s.evp;
+            }
         }
-        m = m.r_max(s);
+        self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own);
+        let (gv, gs) = gradients(self.grad, i, &own, self.virt);
+        (Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src), own)
     }
-    m
+}
+
+/// The larger of two squared speeds (exact, and the same in any order: the values are finite).
+fn max_of<T: Real>(a: T, b: T) -> T {
+    a.r_max(b)
+}
+
+/// Squared speed of one particle.
+#[inline(always)]
+fn speed2_of<T: Real, const D: usize>(f: &Fields<T>) -> T {
+    let mut s = T::ZERO;
+    for k in 0..D {
+        s += f.v[k] * f.v[k];
+    }
+    s
+}
+
+/// The finiteness check of real particle `i`'s new unknowns, then its Perzyna source.
+#[inline(always)]
+fn real_source<T: Real, const D: usize>(
+    mat: &Material<T>,
+    moduli: &Moduli<T>,
+    f: &Fields<T>,
+    dt: T,
+    step: u64,
+    i: usize,
+) -> Result<Source<T>> {
+    check(f, stress_count(D), step, Set::Real, i)?;
+    mat.source_with(moduli, D, &f.s, f.evp, Some(dt))
+        .map_err(|Exhausted| Error::YieldExhausted {
+            step,
+            set: Set::Real,
+            particle: i,
+        })
 }
 
 /// The Perzyna sources of the real particles (and, with `checked`, the finiteness check of their
-/// unknowns, particle by particle).
+/// unknowns, particle by particle); returns their largest squared speed.
 #[allow(clippy::too_many_arguments)]
 fn sources<T: Real, const D: usize, X: Exec>(
     exec: &X,
@@ -772,25 +794,30 @@ fn sources<T: Real, const D: usize, X: Exec>(
     dt: T,
     step: u64,
     checked: bool,
-) -> Result<()> {
-    let ns = stress_count(D);
-    exec.run(out, |off, ss| {
-        for (k, slot) in ss.iter_mut().enumerate() {
-            let i = off + k;
-            let f = real.get(i).copied().unwrap_or(Fields::ZERO);
-            if checked {
-                check(&f, ns, step, Set::Real, i)?;
+) -> Result<T> {
+    exec.run(
+        out,
+        |off, ss: &mut [Source<T>]| {
+            let mut speed2 = T::ZERO;
+            for (k, slot) in ss.iter_mut().enumerate() {
+                let i = off + k;
+                let f = real.get(i).copied().unwrap_or(Fields::ZERO);
+                *slot = if checked {
+                    real_source::<T, D>(mat, moduli, &f, dt, step, i)?
+                } else {
+                    mat.source_with(moduli, D, &f.s, f.evp, Some(dt))
+                        .map_err(|Exhausted| Error::YieldExhausted {
+                            step,
+                            set: Set::Real,
+                            particle: i,
+                        })?
+                };
+                speed2 = speed2.r_max(speed2_of::<T, D>(&f));
             }
-            *slot = mat
-                .source_with(moduli, D, &f.s, f.evp, Some(dt))
-                .map_err(|Exhausted| Error::YieldExhausted {
-                    step,
-                    set: Set::Real,
-                    particle: i,
-                })?;
-        }
-        Ok(())
-    })
+            Ok(speed2)
+        },
+        max_of,
+    )
 }
 
 /// Jacobi iterations for the consistent mass (eq. 36): solves `M U^{n+1} = M U^n + m dU_lumped`
@@ -913,8 +940,8 @@ fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
     i: usize,
     own: &Fields<T>,
     data: &[Fields<T>],
-    planes: &[usize],
 ) -> ([[T; D]; D], [[T; D]; 6]) {
+    let planes = in_plane(D);
     let (ix, w) = op.stencil.row(i);
     let o = op.own.get(i).copied().unwrap_or([T::ZERO; D]);
     let mut gv = [[T::ZERO; D]; D];

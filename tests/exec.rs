@@ -2,34 +2,30 @@
 //! bits as the serial loop (each output is computed by the same code from the same inputs), and
 //! report the error of the lowest particle.
 
-use tsph::{cases, Diagonal, Exec, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Result, Serial, Solver, Workspace};
+use tsph::{cases, Diagonal, Exec, FemWorkspace, Parts, Kernel, Mass, Material, Method, Model, Perzyna, Result, Serial, Solver, Workspace};
 
 /// Runs the chunks of `size` targets last to first, as a parallel run may finish them.
 struct Reversed(usize);
 
 impl Exec for Reversed {
-    fn run<O: Send, F: Fn(usize, &mut [O]) -> Result<()> + Sync>(&self, out: &mut [O], f: F) -> Result<()> {
-        let mut chunks: Vec<(usize, &mut [O])> = out.chunks_mut(self.0).enumerate().map(|(k, c)| (k * self.0, c)).collect();
-        let mut results: Vec<(usize, Result<()>)> = Vec::new();
+    fn run<P: Parts, V: Send, F: Fn(usize, P) -> Result<V> + Sync>(&self, parts: P, f: F, join: fn(V, V) -> V) -> Result<V> {
+        let mut chunks = Vec::new();
+        let (mut rest, mut off) = (parts, 0);
+        while rest.len() > self.0 {
+            let (a, b) = rest.split_at(self.0);
+            chunks.push((off, a));
+            off += self.0;
+            rest = b;
+        }
+        chunks.push((off, rest));
+        let mut results: Vec<(usize, Result<V>)> = Vec::new();
         while let Some((off, c)) = chunks.pop() {
             results.push((off, f(off, c)));
         }
         results.sort_by_key(|r| r.0);
-        results.into_iter().map(|r| r.1).find(|r| r.is_err()).unwrap_or(Ok(()))
-    }
-    fn run2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) -> Result<()> + Sync>(&self, a: &mut [A], b: &mut [B], f: F) -> Result<()> {
-        let mut chunks: Vec<(usize, &mut [A], &mut [B])> = a
-            .chunks_mut(self.0)
-            .zip(b.chunks_mut(self.0))
-            .enumerate()
-            .map(|(k, (x, y))| (k * self.0, x, y))
-            .collect();
-        let mut results = Vec::new();
-        while let Some((off, x, y)) = chunks.pop() {
-            results.push((off, f(off, x, y)));
-        }
-        results.sort_by_key(|r| r.0);
-        results.into_iter().map(|r| r.1).find(|r| r.is_err()).unwrap_or(Ok(()))
+        let mut it = results.into_iter().map(|r| r.1);
+        let first = it.next().expect("at least one chunk");
+        it.fold(first, |a, b| tsph::exec::join_results(a, b, join))
     }
 }
 

@@ -118,8 +118,9 @@ pub fn machine() -> String {
     format!("{cpu}; {} ; {build}; one core", std::env::consts::ARCH)
 }
 
-/// Runs the fixed workloads. `quick` shortens them (for tests).
-pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>) -> Result<Report, RunError> {
+/// Runs the fixed workloads. `quick` shortens them (for tests); `only` and `method` select the
+/// workloads of one name and of one method (`tsph`, `tg`).
+pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, method: Option<&str>) -> Result<Report, RunError> {
     let spec = |nx: usize, ny: usize, method: &str| -> Result<Setup, RunError> {
         let dt = 4e-5 * 20.0 / (nx - 1) as f64;
         let mut set = vec![
@@ -138,6 +139,7 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>) -> R
     let q = |n: u64| if quick { (n / 20).max(2) } else { n };
     let mut out = Vec::new();
     let want = |name: &str| only.is_none_or(|o| o == name);
+    let (tsph_on, tg_on) = (method.is_none_or(|m| m == "tsph"), method.is_none_or(|m| m == "tg"));
     let mut push = |f: Figures| {
         if progress {
             eprintln!(
@@ -150,11 +152,15 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>) -> R
     if want("bar_1d") {
         let l = case::load(&cases.join("bar_elastic.toml"), &["time.end=1.0".into()])?;
         let bar = setup::prepare(&l)?;
-        push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
-        let mut bar_tg = bar.clone();
-        bar_tg.method = Method::Tg { mass: tsph::Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }, diagonal: tsph::Diagonal::Up };
-        bar_tg.dt = 1e-5;
-        push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar_tg, "bar_1d", q(5_000))?);
+        if tsph_on {
+            push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
+        }
+        if tg_on {
+            let mut bar_tg = bar.clone();
+            bar_tg.method = Method::Tg { mass: tsph::Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }, diagonal: tsph::Diagonal::Up };
+            bar_tg.dt = 1e-5;
+            push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar_tg, "bar_1d", q(5_000))?);
+        }
     }
     const NS: usize = SPECIMEN_CAPACITY;
     const ES: usize = crate::run::SPECIMEN_ENTRIES;
@@ -167,12 +173,16 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>) -> R
         if !want(name) {
             continue;
         }
-        push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?);
-        if crate::par::threads() > 1 {
-            let e = crate::par::host_exec();
-            push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, crate::par::threads())?);
+        if tsph_on {
+            push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?);
+            if crate::par::threads() > 1 {
+                let e = crate::par::host_exec();
+                push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, crate::par::threads())?);
+            }
         }
-        push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
+        if tg_on {
+            push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
+        }
     }
     Ok(Report {
         machine: machine(),

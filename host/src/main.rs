@@ -67,6 +67,10 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// Run only this workload (for instance `specimen_2d` under callgrind).
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
+        /// Run only this method's workloads: `tsph` or `tg` (for instance the TSPH step alone
+        /// under callgrind).
+        #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tg"])]
+        method: Option<String>,
         /// Directory of the case files.
         #[arg(long, value_name = "DIR", default_value = "host/cases")]
         cases: PathBuf,
@@ -92,7 +96,7 @@ progress as it goes.")]
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench { json, quick, only, cases } => match tsph_host::bench::bench(&cases, quick, !json, only.as_deref()) {
+        Command::Bench { json, quick, only, method, cases } => match tsph_host::bench::bench(&cases, quick, !json, only.as_deref(), method.as_deref()) {
             Ok(r) => {
                 if json {
                     println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());

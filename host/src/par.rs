@@ -47,26 +47,34 @@ pub struct Rayon {
 
 #[cfg(feature = "parallel")]
 impl tsph::Exec for Rayon {
-    fn run<O: Send, F: Fn(usize, &mut [O]) -> tsph::Result<()> + Sync>(&self, out: &mut [O], f: F) -> tsph::Result<()> {
-        use rayon::prelude::*;
-        let c = self.chunk.max(1);
-        let r: Vec<tsph::Result<()>> = out.par_chunks_mut(c).enumerate().map(|(k, ch)| f(k * c, ch)).collect();
-        r.into_iter().find(|x| x.is_err()).unwrap_or(Ok(()))
-    }
-    fn run2<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) -> tsph::Result<()> + Sync>(
+    fn run<P: tsph::Parts, V: Send, F: Fn(usize, P) -> tsph::Result<V> + Sync>(
         &self,
-        a: &mut [A],
-        b: &mut [B],
+        parts: P,
         f: F,
-    ) -> tsph::Result<()> {
-        use rayon::prelude::*;
-        let c = self.chunk.max(1);
-        let r: Vec<tsph::Result<()>> = a
-            .par_chunks_mut(c)
-            .zip(b.par_chunks_mut(c))
-            .enumerate()
-            .map(|(k, (x, y))| f(k * c, x, y))
-            .collect();
-        r.into_iter().find(|x| x.is_err()).unwrap_or(Ok(()))
+        join: fn(V, V) -> V,
+    ) -> tsph::Result<V> {
+        split(self.chunk.max(1), 0, parts, &f, join)
     }
+}
+
+/// Halves `parts` at a chunk boundary until a piece is one chunk, runs the halves with
+/// `rayon::join` and combines their values left to right (the left error wins). The split points
+/// depend only on the length and the chunk size.
+#[cfg(feature = "parallel")]
+fn split<P: tsph::Parts, V: Send, F: Fn(usize, P) -> tsph::Result<V> + Sync>(
+    chunk: usize,
+    off: usize,
+    parts: P,
+    f: &F,
+    join: fn(V, V) -> V,
+) -> tsph::Result<V> {
+    let n = parts.len();
+    if n <= chunk {
+        return f(off, parts);
+    }
+    let chunks = n.div_ceil(chunk);
+    let mid = chunks / 2 * chunk;
+    let (a, b) = parts.split_at(mid);
+    let (ra, rb) = rayon::join(|| split(chunk, off, a, f, join), || split(chunk, off + mid, b, f, join));
+    tsph::exec::join_results(ra, rb, join)
 }
