@@ -192,12 +192,18 @@ impl<T: Real> Material<T> {
         if d == 1 {
             return s[0].r_abs();
         }
+        Self::von_mises_square(s).r_sqrt()
+    }
+
+    /// `F^2 = 3 J2` of the stress `s` (3D layout), the square of [`Material::effective_stress`].
+    #[inline]
+    fn von_mises_square(s: &[T; 6]) -> T {
         let (dev, _) = deviator(s);
         let j = dev[0] * dev[0]
             + dev[1] * dev[1]
             + dev[2] * dev[2]
             + T::of(2.0) * (dev[3] * dev[3] + dev[4] * dev[4] + dev[5] * dev[5]);
-        (T::of(1.5) * j).r_sqrt()
+        T::of(1.5) * j
     }
 
     /// Perzyna source (eq. 3-7) at a particle with stress `s` and equivalent viscoplastic strain
@@ -238,7 +244,21 @@ impl<T: Real> Material<T> {
         if !(f0 > T::ZERO) {
             return Err(Exhausted);
         }
-        let f = Self::effective_stress(d, s);
+        // F = sqrt(q). A q at most `f0^2 (1 - 4 eps)` (rounded products) is at most f0^2 in exact
+        // arithmetic, so sqrt(q) rounds to at most f0: the particle is elastic, decided without
+        // the square root (the common case; a square root is also slow where a libm `sqrtsd`
+        // meets AVX code). Any other q takes the exact test below, so the outcome is bit for bit
+        // that of `F > F0` (NaN included). Guarded against an f0^2 outside the normal range.
+        let f = if d == 1 {
+            s[0].r_abs()
+        } else {
+            let q = Self::von_mises_square(s);
+            let f0s = f0 * f0;
+            if f0s >= T::MIN_NORMAL && f0s.r_finite() && q <= f0s * (T::ONE - T::of(4.0) * T::EPS) {
+                return Ok(out);
+            }
+            q.r_sqrt()
+        };
         if !(f > f0) {
             return Ok(out);
         }
@@ -431,5 +451,34 @@ mod tests {
         assert!((s[3] - g * 2e-3).abs() < 1e-6);
         let u = m.elastic_rate(&[[5e-3]]);
         assert_eq!(u[0], 8e7 * 5e-3);
+    }
+
+    /// The square-root-free elastic test decides yield exactly as the definition `F > F0` with
+    /// `F = sqrt(3 J2)` does, on stress states placed within a few ulp of the yield surface (where
+    /// a sloppy shortcut would differ), for yield stresses over 40 orders of magnitude.
+    #[test]
+    fn elastic_shortcut_is_exact_at_the_surface() {
+        let (mut checked, mut yielded) = (0, 0);
+        for (e, f0) in [1e-20, 3.7e-3, 1.0, 5e5, 4.1e5, 2.9e12, 7.3e19].iter().enumerate() {
+            let m = Material {
+                density: 2000.0,
+                young: 8e7,
+                poisson: 0.3,
+                model: Model::Perzyna(Perzyna { yield_stress: *f0, hardening: 0.0, fluidity: 1.0, exponent: 1.0, residual_yield: 0.0 }),
+            };
+            let shape = [1.0, -0.3 + 0.1 * e as f64, 0.2, 0.45, 0.0, 0.0];
+            let unit = Material::<f64>::effective_stress(2, &shape);
+            for k in -40..=40 {
+                let scale = f0 / unit * (1.0 + k as f64 * f64::EPSILON / 4.0);
+                let st = shape.map(|x| x * scale);
+                let yielding = Material::<f64>::effective_stress(2, &st) > *f0;
+                let src = m.source(2, &st, 0.0, None).unwrap();
+                assert_eq!(src.evp > 0.0, yielding, "f0 {f0}, k {k}");
+                checked += 1;
+                yielded += yielding as usize;
+            }
+        }
+        assert_eq!(checked, 7 * 81);
+        assert!(yielded > 100 && yielded < checked - 100, "{yielded} of {checked}: both sides tested");
     }
 }

@@ -15,6 +15,8 @@ pub trait Real: RealField + Copy + PartialOrd + Default + core::fmt::Debug + Sen
     const ONE: Self;
     /// Machine epsilon.
     const EPS: Self;
+    /// Smallest positive normal value.
+    const MIN_NORMAL: Self;
     /// Conversion from `f64` (rounding to nearest for `f32`).
     fn of(x: f64) -> Self;
     /// Conversion to `f64` (exact for both types).
@@ -53,6 +55,7 @@ impl Real for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const EPS: Self = f64::EPSILON;
+    const MIN_NORMAL: Self = f64::MIN_POSITIVE;
     #[inline]
     fn of(x: f64) -> Self {
         x
@@ -87,6 +90,7 @@ impl Real for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const EPS: Self = f32::EPSILON;
+    const MIN_NORMAL: Self = f32::MIN_POSITIVE;
     #[inline]
     fn of(x: f64) -> Self {
         x as f32

@@ -114,8 +114,13 @@ pub fn machine() -> String {
     if cfg!(target_feature = "fma") {
         feats.push("fma");
     }
-    let build = if feats.is_empty() { "portable x86-64 (SSE2)".to_string() } else { format!("target features {}", feats.join("+")) };
-    format!("{cpu}; {} ; {build}; one core", std::env::consts::ARCH)
+    let build = if feats.is_empty() {
+        format!("portable {} build", std::env::consts::ARCH)
+    } else {
+        format!("{} build with target features {}", std::env::consts::ARCH, feats.join("+"))
+    };
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    format!("{cpu}, {cores} cores; {build}; executor threads per workload in `threads`")
 }
 
 /// Runs the fixed workloads. `quick` shortens them (for tests); `only` and `method` select the
