@@ -160,19 +160,73 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
 /// Scratch list of one target's neighbours: index, offset `x_j - x_i`, volume `V_j`.
 type Local<T, const D: usize> = heapless::Vec<(u32, [T; D], T), MAX_LOCAL>;
 
+/// Where the weights are wanted: a point, and for a particle of the lattice its lattice
+/// coordinate (multi-index, plus 1/2 for a virtual particle), from which the offsets to the
+/// source particles are formed exactly, `((m_j + o_j) - q) dx` with one rounding: the weights then
+/// depend on the relative position only, so targets that differ by a lattice translation get the
+/// same weights to the bit (the step's vector path relies on it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct At<T, const D: usize> {
+    /// Position [m].
+    pub point: [T; D],
+    /// Lattice coordinate of a particle of the lattice, `None` for an arbitrary point.
+    pub lattice: Option<[T; D]>,
+}
+
+impl<T: Real, const D: usize> At<T, D> {
+    /// An arbitrary point.
+    pub fn point(point: [T; D]) -> Self {
+        At { point, lattice: None }
+    }
+
+    /// Particle `i` of `set`.
+    pub fn particle(lat: &Lattice<T, D>, set: Set, i: usize) -> Self {
+        let m = lat.multi_index(set, i);
+        let mut q = [T::ZERO; D];
+        for k in 0..D {
+            q[k] = T::of(m[k] as f64) + offset::<T>(set);
+        }
+        At {
+            point: lat.position(set, i),
+            lattice: Some(q),
+        }
+    }
+}
+
+/// Lattice offset of a set: 1/2 for the virtual particles (cell centroids), 0 for the real ones.
+fn offset<T: Real>(set: Set) -> T {
+    if set == Set::Virtual {
+        T::of(0.5)
+    } else {
+        T::ZERO
+    }
+}
+
 fn gather<T: Real, const D: usize>(
     lat: &Lattice<T, D>,
     src: Set,
-    p: &[T; D],
+    at: &At<T, D>,
     h: T,
     out: &mut Local<T, D>,
 ) -> Result<()> {
     out.clear();
     let radius = T::of(kernel::KAPPA) * h;
+    let p = &at.point;
+    let dx = lat.spacing();
     lat.for_each_within(src, p, radius, |j, xj| {
         let mut d = [T::ZERO; D];
-        for k in 0..D {
-            d[k] = xj[k] - p[k];
+        match &at.lattice {
+            Some(q) => {
+                let mj = lat.multi_index(src, j);
+                for k in 0..D {
+                    d[k] = ((T::of(mj[k] as f64) + offset::<T>(src)) - q[k]) * dx[k];
+                }
+            }
+            None => {
+                for k in 0..D {
+                    d[k] = xj[k] - p[k];
+                }
+            }
         }
         out.push((j as u32, d, lat.volume(src, j)))
             .map_err(|_| Error::Capacity {
@@ -212,12 +266,12 @@ fn well_conditioned<T: Real>(n: T, ninv: T) -> bool {
     prod.r_finite() && prod > T::ZERO && T::ONE / prod >= T::of(RCOND_MIN)
 }
 
-/// Interpolation weights at point `p` from the particles of set `src` (eq. 28, in the chosen
+/// Interpolation weights at `at` from the particles of set `src` (eq. 28, in the chosen
 /// form), written to `out` as `(source index, weight)`. Returns the smoothing length used.
 pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     lat: &Lattice<T, D>,
     src: Set,
-    p: &[T; D],
+    at: &At<T, D>,
     h0: T,
     form: Interpolation,
     out: &mut heapless::Vec<(u32, T), M>,
@@ -225,7 +279,7 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     let mut local = Local::<T, D>::new();
     let mut h = h0;
     loop {
-        gather(lat, src, p, h, &mut local)?;
+        gather(lat, src, at, h, &mut local)?;
         out.clear();
         let ok = match form {
             Interpolation::Shepard => shepard(&local, h, out)?,
@@ -244,7 +298,7 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     // constants, with the smallest support that reaches a neighbour.
     let mut h = h0;
     loop {
-        gather(lat, src, p, h, &mut local)?;
+        gather(lat, src, at, h, &mut local)?;
         out.clear();
         if shepard(&local, h, out)? {
             return Ok(h);
@@ -335,12 +389,12 @@ fn basis<T: Real, const D: usize>(d: &[T; D], h: T) -> [T; 4] {
     p
 }
 
-/// Gradient weights at point `p` from set `src` (eq. 29-30): `out` gets `(j, g_ij)`, the return
+/// Gradient weights at `at` from set `src` (eq. 29-30): `out` gets `(j, g_ij)`, the return
 /// value is the own weight `-sum_j g_ij` for the difference form (zero for the printed form).
 pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
     lat: &Lattice<T, D>,
     src: Set,
-    p: &[T; D],
+    at: &At<T, D>,
     h0: T,
     form: Gradient,
     out: &mut heapless::Vec<(u32, [T; D]), M>,
@@ -348,7 +402,7 @@ pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
     let mut local = Local::<T, D>::new();
     let mut h = h0;
     loop {
-        gather(lat, src, p, h, &mut local)?;
+        gather(lat, src, at, h, &mut local)?;
         out.clear();
         if let Some(own) = gradient_at(&local, h, form, out)? {
             return Ok(own);
@@ -451,7 +505,7 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         let n = targets::<N>(lat.len(dst))?;
         let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
         for i in 0..n {
-            let p = lat.position(dst, i);
+            let p = At::particle(lat, dst, i);
             interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             for &(j, wj) in w.iter() {
                 self.stencil.push_entry(j as usize, wj)?;
@@ -511,7 +565,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         let n = targets::<N>(lat.len(dst))?;
         let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         for i in 0..n {
-            let p = lat.position(dst, i);
+            let p = At::particle(lat, dst, i);
             let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             if let Some(o) = self.own.get_mut(i) {
                 *o = own;

@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Field, Result, Set};
 use crate::lattice::Lattice;
-use crate::operator::{interpolation_weights, Interpolation};
+use crate::operator::{interpolation_weights, At, Interpolation};
 use crate::state::{stress_count, Fields};
 use crate::Real;
 
@@ -57,7 +57,7 @@ impl<T: Real> Probe<T> {
             let i = lat.linear_index(Set::Real, &m) as u32;
             weights.push((i, T::ONE)).map_err(|_| Error::Invalid { what: "probe" })?;
         } else {
-            interpolation_weights(lat, Set::Real, point, h0, Interpolation::Linear, &mut weights)?;
+            interpolation_weights(lat, Set::Real, &At::point(*point), h0, Interpolation::Linear, &mut weights)?;
         }
         Ok(Probe { field, weights })
     }
