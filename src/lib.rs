@@ -15,6 +15,7 @@ pub mod error;
 pub mod exec;
 pub mod fem;
 pub mod kernel;
+mod lanes;
 pub mod lattice;
 pub mod material;
 pub mod newmark;

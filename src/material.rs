@@ -153,30 +153,7 @@ impl<T: Real> Material<T> {
     /// [`Material::elastic_rate`] with the moduli precomputed.
     #[inline]
     pub fn elastic_rate_with<const D: usize>(&self, m: &Moduli<T>, l: &[[T; D]; D]) -> [T; 6] {
-        let mut r = [T::ZERO; 6];
-        if D == 1 {
-            r[0] = self.young * l[0][0];
-            return r;
-        }
-        let g = m.g;
-        let lam = m.lam;
-        let mut e = [[T::ZERO; 3]; 3];
-        for a in 0..D {
-            for b in 0..D {
-                e[a][b] = T::of(0.5) * (l[a][b] + l[b][a]);
-            }
-        }
-        let tr = e[0][0] + e[1][1] + e[2][2];
-        let two_g = T::of(2.0) * g;
-        r[0] = lam * tr + two_g * e[0][0];
-        r[1] = lam * tr + two_g * e[1][1];
-        r[2] = lam * tr + two_g * e[2][2];
-        r[3] = two_g * e[0][1];
-        if D == 3 {
-            r[4] = two_g * e[1][2];
-            r[5] = two_g * e[2][0];
-        }
-        r
+        crate::lanes::elastic_rate::<T, T, D>(self.young, m, l)
     }
 
     /// Current yield stress `F0 = max(sigma0 + H evp, residual)` (eq. 6).

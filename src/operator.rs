@@ -148,6 +148,21 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
         }
     }
 
+    /// True when row `t` is row `t - 1` moved by one source index: the same length, every
+    /// neighbour index one higher, and weights equal by `same` (the step then computes the two
+    /// targets, and the next ones, as lanes of one vector operation).
+    pub fn shifted(&self, t: usize, same: impl Fn(&W, &W) -> bool) -> bool {
+        if t == 0 || t >= self.targets {
+            return false;
+        }
+        let (a, wa) = self.row(t - 1);
+        let (b, wb) = self.row(t);
+        a.len() == b.len()
+            && !a.is_empty()
+            && a.iter().zip(b.iter()).all(|(x, y)| x.checked_add(1) == Some(*y))
+            && wa.iter().zip(wb.iter()).all(|(x, y)| same(x, y))
+    }
+
     /// Largest number of neighbours of one target.
     pub fn max_row(&self) -> usize {
         (0..self.targets)
@@ -596,6 +611,29 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         }
         g
     }
+}
+
+impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
+    /// [`Stencil::shifted`] with bitwise-equal weights.
+    pub fn shifted(&self, t: usize) -> bool {
+        self.stencil.shifted(t, |a, b| same_bits(*a, *b))
+    }
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N, E> {
+    /// [`Stencil::shifted`] with bitwise-equal weight vectors and own weights.
+    pub fn shifted(&self, t: usize) -> bool {
+        let own = match (t.checked_sub(1).and_then(|p| self.own.get(p)), self.own.get(t)) {
+            (Some(a), Some(b)) => a.iter().zip(b.iter()).all(|(x, y)| same_bits(*x, *y)),
+            _ => false,
+        };
+        own && self.stencil.shifted(t, |a, b| a.iter().zip(b.iter()).all(|(x, y)| same_bits(*x, *y)))
+    }
+}
+
+/// Equal to the bit (`0.0` and `-0.0` differ).
+fn same_bits<T: Real>(a: T, b: T) -> bool {
+    a.f64().to_bits() == b.f64().to_bits()
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Default for GradientOp<T, D, N, E> {

@@ -27,13 +27,7 @@ impl<T: Real> Fields<T> {
     /// `self += w * o` on the components dimension `D` uses (the others are zero in both).
     #[inline(always)]
     pub fn add_scaled_in<const D: usize>(&mut self, w: T, o: &Self) {
-        for c in 0..stress_count(D) {
-            self.s[c] += w * o.s[c];
-        }
-        for c in 0..D {
-            self.v[c] += w * o.v[c];
-        }
-        self.evp += w * o.evp;
+        crate::lanes::add_scaled::<T, T, D>(self, w, o)
     }
 
     /// `self += w * o`, component-wise.

@@ -19,9 +19,10 @@
 //! it goes through the same two steps. Real particles also integrate their displacement,
 //! `u^{n+1} = u^n + dt v^{n+1/2}` (Lagrangian kernel: positions never enter the operators).
 
-use crate::boundary::{stress_index, Boundary};
+use crate::boundary::Boundary;
 use crate::error::{positive, Error, Result, Set};
 use crate::exec::{Exec, Serial};
+use crate::lanes::{self, Lane, LANES};
 use crate::lattice::Lattice;
 use crate::material::{Exhausted, Material, Moduli, Source};
 use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp};
@@ -178,6 +179,10 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     disp: [[T; D]; N],
     /// Faces each real particle lies on (mask of [`crate::Face::bit`]s), for the boundary data.
     faces: [u8; N],
+    /// Per target: bit 0, its step-1 rows (virtual target) are the previous target's moved by
+    /// one source index with equal weights; bit 1, the same for its step-2 rows (real target).
+    /// Such targets are computed in lane groups ([`crate::lanes`]).
+    shift: [u8; N],
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
@@ -200,6 +205,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
             virt_src: [zsrc(); N],
             disp: [[T::ZERO; D]; N],
             faces: [0; N],
+            shift: [0; N],
         }
     }
 }
@@ -361,6 +367,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         for (i, m) in ws.faces.iter_mut().take(n_real).enumerate() {
             *m = lat.faces_of(i);
         }
+        mark_shifted(ws, n_real, n_virt);
         for f in ws.virt.iter_mut().take(n_virt) {
             *f = Fields::ZERO;
         }
@@ -478,11 +485,33 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let per_particle = 2 * size_of::<Fields<T>>()
             + 2 * size_of::<Source<T>>()
             + D * size_of::<T>()
-            + size_of::<u8>()
+            + 2 * size_of::<u8>()
             + 4 * size_of::<u32>()
             + 2 * D * size_of::<T>();
         let per_entry = 4 * size_of::<u32>() + 2 * size_of::<T>() + 2 * D * size_of::<T>();
         n * per_particle + e * per_entry
+    }
+
+    /// Targets computed in lane groups: virtual targets
+    /// of step 1 and real targets of step 2 whose rows are shifted copies of the previous
+    /// target's, for reporting. (A real target in a group must also lie on no face.)
+    pub fn lane_targets(&self) -> [usize; 2] {
+        let n = self.n_real.max(self.n_virt);
+        let count = |bit: u8| self.ws.shift.iter().take(n).filter(|&&m| m & bit != 0).count();
+        [count(1), count(2)]
+    }
+
+    /// Switches the lane groups off (every target then takes the scalar path) or back on. For
+    /// tests: the results are the same bits either way.
+    #[doc(hidden)]
+    pub fn set_lane_groups(&mut self, on: bool) {
+        if on {
+            mark_shifted(self.ws, self.n_real, self.n_virt);
+        } else {
+            for m in self.ws.shift.iter_mut() {
+                *m = 0;
+            }
+        }
     }
 
     /// Neighbour pairs stored by the four operators, for reporting.
@@ -513,20 +542,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         gs: &[[T; D]; 6],
         src: &Source<T>,
     ) -> Fields<T> {
-        let mut r = Fields::ZERO;
-        let el = mat.elastic_rate_with(m, gv);
-        for c in 0..6 {
-            r.s[c] = el[c] + src.stress[c];
-        }
-        for a in 0..D {
-            let mut div = T::ZERO;
-            for b in 0..D {
-                div += gs[stress_index(a, b)][b];
-            }
-            r.v[a] = div * inv_rho;
-        }
-        r.evp = src.evp;
-        r
+        lanes::rates::<T, T, D>(mat.young, m, inv_rho, gv, gs, &src.stress, src.evp)
     }
 
     /// One full time step `t^n -> t^{n+1}` (both Taylor steps). After an error the solver stays
@@ -587,43 +603,51 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             virt_src,
             disp,
             faces,
+            shift,
         } = &mut *self.ws;
 
         // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
         let speed_virt = {
-            let (real, real_src) = (&*real, &*real_src);
+            let (real, real_src, shift) = (&*real, &*real_src, &*shift);
+            let full = FullStep {
+                mat: &mat,
+                moduli: &moduli,
+                inv_rho,
+                half,
+                dt,
+                step,
+                interp: r2v,
+                grad: r2v_grad,
+                real,
+                real_src,
+            };
             exec.run(
                 (&mut virt[..nv], &mut virt_src[..nv]),
                 |off, (vs, ss)| {
                     let mut speed2 = T::ZERO;
-                    for (k, (vslot, sslot)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                    let n = vs.len().min(ss.len());
+                    let mut k = 0;
+                    while k < n {
                         let v = off + k;
-                        let mut u = Fields::ZERO;
-                        let mut src = Source::default();
-                        let (ix, w) = r2v.stencil.row(v);
-                        for (&j, &wj) in ix.iter().zip(w.iter()) {
-                            let j = j as usize;
-                            if let (Some(f), Some(s)) = (real.get(j), real_src.get(j)) {
-                                u.add_scaled_in::<D>(wj, f);
-                                for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
-                                    *d += wj * *x;
+                        if k + LANES <= n && group(shift, v, 1) {
+                            let (us, srcs) = full.lanes(v)?;
+                            for (l, (u, src)) in us.iter().zip(srcs.iter()).enumerate() {
+                                if let (Some(vslot), Some(sslot)) = (vs.get_mut(k + l), ss.get_mut(k + l)) {
+                                    *vslot = *u;
+                                    *sslot = *src;
                                 }
-                                src.evp += wj * s.evp;
+                                speed2 = speed2.r_max(speed2_of::<T, D>(u));
                             }
+                            k += LANES;
+                            continue;
                         }
-                        let (gv, gs) = gradients(r2v_grad, v, &u, real);
-                        let rate = Self::rates(&mat, &moduli, inv_rho, &gv, &gs, &src);
-                        u.add_scaled_in::<D>(half, &rate);
-                        check(&u, ns, step, Set::Virtual, v)?;
-                        *sslot = mat
-                            .source_with(&moduli, D, &u.s, u.evp, Some(dt))
-                            .map_err(|Exhausted| Error::YieldExhausted {
-                                step,
-                                set: Set::Virtual,
-                                particle: v,
-                            })?;
+                        let (u, src) = full.one(v)?;
+                        if let (Some(vslot), Some(sslot)) = (vs.get_mut(k), ss.get_mut(k)) {
+                            *vslot = u;
+                            *sslot = src;
+                        }
                         speed2 = speed2.r_max(speed2_of::<T, D>(&u));
-                        *vslot = u;
+                        k += 1;
                     }
                     Ok(speed2)
                 },
@@ -647,6 +671,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             faces: &*faces,
         };
         let faces = at.faces;
+        let shift = &*shift;
         let rate_at = |i: usize| at.rate(i);
         let lat = self.problem.lattice;
         let mut iterations = 0;
@@ -679,8 +704,38 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 (&mut real[..nr], &mut disp[..nr], &mut real_src[..nr]),
                 |off, (fs, ds, ss)| {
                     let mut speed2 = T::ZERO;
-                    for (k, ((f, u), sslot)) in fs.iter_mut().zip(ds.iter_mut()).zip(ss.iter_mut()).enumerate() {
+                    let n = fs.len().min(ds.len()).min(ss.len());
+                    let mut k = 0;
+                    while k < n {
                         let i = off + k;
+                        let interior = faces.get(i..i + LANES).is_some_and(|f| f.iter().all(|&m| m == 0));
+                        if k + LANES <= n && interior && group(shift, i, 2) {
+                            let (rate, own) = at.lanes(i)?;
+                            let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Fields<T>; LANES]>::try_from) else {
+                                return Err(lane_error());
+                            };
+                            let mut f = lanes::load::<T, D>(cur);
+                            lanes::add_scaled::<T, Lane<T>, D>(&mut f, Lane::splat(dt), &rate);
+                            for l in 0..LANES {
+                                let fl = lanes::lane::<T, D>(&f, l);
+                                if let (Some(slot), Some(u)) = (fs.get_mut(k + l), ds.get_mut(k + l)) {
+                                    *slot = fl;
+                                    for c in 0..D {
+                                        u[c] += dt * own.v[c].0[l];
+                                    }
+                                }
+                                let src = real_source::<T, D>(&mat, &moduli, &fl, dt, step, i + l)?;
+                                if let Some(sslot) = ss.get_mut(k + l) {
+                                    *sslot = src;
+                                }
+                                speed2 = speed2.r_max(speed2_of::<T, D>(&fl));
+                            }
+                            k += LANES;
+                            continue;
+                        }
+                        let (Some(f), Some(u), Some(sslot)) = (fs.get_mut(k), ds.get_mut(k), ss.get_mut(k)) else {
+                            break;
+                        };
                         let (rate, own) = rate_at(i);
                         f.add_scaled_in::<D>(dt, &rate);
                         for c in 0..D {
@@ -689,6 +744,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                         boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, f);
                         *sslot = real_source::<T, D>(&mat, &moduli, f, dt, step, i)?;
                         speed2 = speed2.r_max(speed2_of::<T, D>(f));
+                        k += 1;
                     }
                     Ok(speed2)
                 },
@@ -746,6 +802,196 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
         let (gv, gs) = gradients(self.grad, i, &own, self.virt);
         (Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src), own)
     }
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D, N, E> {
+    /// [`HalfStep::rate`] for the lane group `i .. i + LANES` of real particles whose rows are
+    /// shifted copies of row `i` and which lie on no face (no boundary data).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn lanes(&self, i: usize) -> Result<(Fields<Lane<T>>, Fields<Lane<T>>)> {
+        let (own, ss, se) = interp_lanes::<T, D, N, E>(self.interp, i, self.virt, self.virt_src)?;
+        let (gv, gs) = gradients_lanes(self.grad, i, &own, self.virt)?;
+        Ok((lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se), own))
+    }
+}
+
+/// What step 1 reads: the real particles at `t^n` and the operators to the virtual ones.
+struct FullStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
+    mat: &'a Material<T>,
+    moduli: &'a Moduli<T>,
+    inv_rho: T,
+    half: T,
+    dt: T,
+    step: u64,
+    interp: &'a InterpolationOp<T, N, E>,
+    grad: &'a GradientOp<T, D, N, E>,
+    real: &'a [Fields<T>],
+    real_src: &'a [Source<T>],
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D, N, E> {
+    /// Virtual particle `v` at the half step and its source (eq. 32).
+    #[inline(always)]
+    fn one(&self, v: usize) -> Result<(Fields<T>, Source<T>)> {
+        let ns = stress_count(D);
+        let mut u = Fields::ZERO;
+        let mut src = Source::default();
+        let (ix, w) = self.interp.stencil.row(v);
+        for (&j, &wj) in ix.iter().zip(w.iter()) {
+            let j = j as usize;
+            if let (Some(f), Some(s)) = (self.real.get(j), self.real_src.get(j)) {
+                u.add_scaled_in::<D>(wj, f);
+                for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
+                    *d += wj * *x;
+                }
+                src.evp += wj * s.evp;
+            }
+        }
+        let (gv, gs) = gradients(self.grad, v, &u, self.real);
+        let rate = Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src);
+        u.add_scaled_in::<D>(self.half, &rate);
+        self.finish(u, v).map(|s| (u, s))
+    }
+
+    /// Virtual particles `v .. v + LANES` (rows shifted copies of row `v`) as one lane group:
+    /// the same operations as [`FullStep::one`] for each, lane by lane.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn lanes(&self, v: usize) -> Result<([Fields<T>; LANES], [Source<T>; LANES])> {
+        let (mut u, ss, se) = interp_lanes::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
+        let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
+        let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
+        lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
+        let mut fs = [Fields::ZERO; LANES];
+        let mut srcs = [Source::default(); LANES];
+        for l in 0..LANES {
+            fs[l] = lanes::lane::<T, D>(&u, l);
+            srcs[l] = self.finish(fs[l], v + l)?;
+        }
+        Ok((fs, srcs))
+    }
+
+    /// The finiteness check of virtual particle `v`'s new values, then its source.
+    #[inline(always)]
+    fn finish(&self, u: Fields<T>, v: usize) -> Result<Source<T>> {
+        check(&u, stress_count(D), self.step, Set::Virtual, v)?;
+        self.mat
+            .source_with(self.moduli, D, &u.s, u.evp, Some(self.dt))
+            .map_err(|Exhausted| Error::YieldExhausted {
+                step: self.step,
+                set: Set::Virtual,
+                particle: v,
+            })
+    }
+}
+
+/// Marks the targets whose rows are shifted copies of the previous target's (`Workspace::shift`).
+fn mark_shifted<T: Real, const D: usize, const N: usize, const E: usize>(
+    ws: &mut Workspace<T, D, N, E>,
+    n_real: usize,
+    n_virt: usize,
+) {
+    for (t, m) in ws.shift.iter_mut().take(n_real.max(n_virt)).enumerate() {
+        let step1 = t < n_virt && ws.r2v.shifted(t) && ws.r2v_grad.shifted(t);
+        let step2 = t < n_real && ws.v2r.shifted(t) && ws.v2r_grad.shifted(t);
+        *m = step1 as u8 | (step2 as u8) << 1;
+    }
+}
+
+/// True when targets `t + 1 .. t + LANES` all have `bit` in `shift`: rows `t .. t + LANES` are
+/// then shifted copies of row `t`.
+#[inline(always)]
+fn group(shift: &[u8], t: usize, bit: u8) -> bool {
+    shift.get(t + 1..t + LANES).is_some_and(|s| s.iter().all(|&m| m & bit != 0))
+}
+
+/// A lane group reached past its source set: impossible for rows built by the operators (the
+/// last lane's indices are entries of its own row), reported rather than computed wrong.
+fn lane_error() -> Error {
+    Error::Invalid {
+        what: "operator rows marked as shifted reach past the source set",
+    }
+}
+
+/// The particles `j .. j + LANES` of `data`, if there.
+#[inline(always)]
+fn window<X>(data: &[X], j: usize) -> Result<&[X; LANES]> {
+    data.get(j..j + LANES)
+        .and_then(|w| <&[X; LANES]>::try_from(w).ok())
+        .ok_or_else(lane_error)
+}
+
+/// Interpolation of `data` and of `srcs` by row `v` of `op`, for the lane group `v .. v + LANES`
+/// (lane `l` reads the sources moved by `l`): per lane the sums of the scalar path, in its order.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
+    op: &InterpolationOp<T, N, E>,
+    v: usize,
+    data: &[Fields<T>],
+    srcs: &[Source<T>],
+) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
+    let ns = stress_count(D);
+    let mut u = lanes::zero::<T, Lane<T>>();
+    let z = Lane::splat(T::ZERO);
+    let (mut ss, mut se) = ([z; 6], z);
+    let (ix, w) = op.stencil.row(v);
+    for (&j, &wj) in ix.iter().zip(w.iter()) {
+        let j = j as usize;
+        let f = lanes::load::<T, D>(window(data, j)?);
+        let (sl, el) = lanes::load_sources::<T, D>(window(srcs, j)?);
+        let wl = Lane::splat(wj);
+        lanes::add_scaled::<T, Lane<T>, D>(&mut u, wl, &f);
+        for (d, x) in ss.iter_mut().zip(sl.iter()).take(ns) {
+            *d += wl * *x;
+        }
+        se += wl * el;
+    }
+    Ok((u, ss, se))
+}
+
+/// [`gradients`] for the lane group `v .. v + LANES`, with the own values `own`.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn gradients_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
+    op: &GradientOp<T, D, N, E>,
+    v: usize,
+    own: &Fields<Lane<T>>,
+    data: &[Fields<T>],
+) -> Result<([[Lane<T>; D]; D], [[Lane<T>; D]; 6])> {
+    let planes = in_plane(D);
+    let (ix, w) = op.stencil.row(v);
+    let o = op.own.get(v).copied().unwrap_or([T::ZERO; D]);
+    let z = Lane::splat(T::ZERO);
+    let mut gv = [[z; D]; D];
+    let mut gs = [[z; D]; 6];
+    for k in 0..D {
+        let ok = Lane::splat(o[k]);
+        for a in 0..D {
+            gv[a][k] = ok * own.v[a];
+        }
+        for &c in planes {
+            if let (Some(g), Some(&x)) = (gs.get_mut(c), own.s.get(c)) {
+                g[k] = ok * x;
+            }
+        }
+    }
+    for (&j, wj) in ix.iter().zip(w.iter()) {
+        let f = lanes::load::<T, D>(window(data, j as usize)?);
+        for k in 0..D {
+            let wk = Lane::splat(wj[k]);
+            for a in 0..D {
+                gv[a][k] += wk * f.v[a];
+            }
+            for &c in planes {
+                if let (Some(g), Some(&x)) = (gs.get_mut(c), f.s.get(c)) {
+                    g[k] += wk * x;
+                }
+            }
+        }
+    }
+    Ok((gv, gs))
 }
 
 /// The larger of two squared speeds (exact, and the same in any order: the values are finite).

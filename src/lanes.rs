@@ -1,0 +1,217 @@
+//! Several target particles at once: a value per lane, with element-wise arithmetic that the
+//! compiler turns into vector instructions (SSE2 in the portable x86-64 build, AVX with
+//! `-C target-cpu`), and the arithmetic the step shares between its scalar and lane paths.
+//!
+//! Every lane computes exactly the operations the scalar path computes for its target, in the
+//! same order (the step's formulas are written once, generic over [`Arith`], and used by both
+//! paths), and IEEE arithmetic is element-wise: the lane path gives the scalar path's bits.
+
+use crate::boundary::stress_index;
+use crate::material::{Moduli, Source};
+use crate::state::{stress_count, Fields};
+use crate::Real;
+use core::ops::{Add, AddAssign, Mul};
+
+/// Targets per lane group: 4 where AVX makes a lane of four `f64` one register, else 2 (one SSE2
+/// register; wider groups spill). Measured with callgrind on the specimen (`bench --quick --only
+/// specimen_2d --method tsph`): portable build 99.4 M instructions with 2 lanes, 109.3 M with 4,
+/// 114.3 M with 8, 118.0 M without lane groups; AVX2 build 81.4 M with 4, 88.5 M with 2, 101.1 M
+/// without.
+#[cfg(target_feature = "avx")]
+pub const LANES: usize = 4;
+/// Targets per lane group (see the AVX variant).
+#[cfg(not(target_feature = "avx"))]
+pub const LANES: usize = 2;
+
+/// What the shared formulas need of a number: `+`, `*`, `+=` and constants from the scalar
+/// type. Implemented by the scalar itself and by [`Lane`].
+pub trait Arith<T>: Copy + Add<Output = Self> + Mul<Output = Self> + AddAssign {
+    /// The scalar `x` in every lane.
+    fn splat(x: T) -> Self;
+}
+
+impl<T: Real> Arith<T> for T {
+    #[inline(always)]
+    fn splat(x: T) -> Self {
+        x
+    }
+}
+
+/// One value per target of a lane group.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lane<T>(pub [T; LANES]);
+
+impl<T: Real> Lane<T> {
+    /// The scalar `x` in every lane.
+    #[inline(always)]
+    pub fn splat(x: T) -> Self {
+        Lane([x; LANES])
+    }
+}
+
+impl<T: Real> Add for Lane<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        let mut r = self.0;
+        for (a, b) in r.iter_mut().zip(o.0.iter()) {
+            *a += *b;
+        }
+        Lane(r)
+    }
+}
+
+impl<T: Real> Mul for Lane<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        let mut r = self.0;
+        for (a, b) in r.iter_mut().zip(o.0.iter()) {
+            *a *= *b;
+        }
+        Lane(r)
+    }
+}
+
+impl<T: Real> AddAssign for Lane<T> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        for (a, b) in self.0.iter_mut().zip(o.0.iter()) {
+            *a += *b;
+        }
+    }
+}
+
+impl<T: Real> Arith<T> for Lane<T> {
+    #[inline(always)]
+    fn splat(x: T) -> Self {
+        Lane([x; LANES])
+    }
+}
+
+/// Elastic stress rate `D^e : sym(grad v)` (isotropic; plane strain in 2D, uniaxial `E dv/dx` in
+/// 1D) from the velocity gradient `l[a][b] = d v_a / d x_b`, in the layout `xx, yy, zz, xy, yz,
+/// zx`.
+#[inline(always)]
+pub fn elastic_rate<T: Real, V: Arith<T>, const D: usize>(young: T, m: &Moduli<T>, l: &[[V; D]; D]) -> [V; 6] {
+    let zero = V::splat(T::ZERO);
+    let mut r = [zero; 6];
+    if D == 1 {
+        r[0] = V::splat(young) * l[0][0];
+        return r;
+    }
+    let mut e = [[zero; 3]; 3];
+    for a in 0..D {
+        for b in 0..D {
+            e[a][b] = V::splat(T::of(0.5)) * (l[a][b] + l[b][a]);
+        }
+    }
+    let tr = e[0][0] + e[1][1] + e[2][2];
+    let lam = V::splat(m.lam);
+    let two_g = V::splat(T::of(2.0) * m.g);
+    r[0] = lam * tr + two_g * e[0][0];
+    r[1] = lam * tr + two_g * e[1][1];
+    r[2] = lam * tr + two_g * e[2][2];
+    r[3] = two_g * e[0][1];
+    if D == 3 {
+        r[4] = two_g * e[1][2];
+        r[5] = two_g * e[2][0];
+    }
+    r
+}
+
+/// `u += w * o` on the components dimension `D` uses (the others stay as they are): the
+/// operation of [`Fields::add_scaled_in`], for any [`Arith`].
+#[inline(always)]
+pub fn add_scaled<T: Real, V: Arith<T>, const D: usize>(u: &mut Fields<V>, w: V, o: &Fields<V>) {
+    for c in 0..stress_count(D) {
+        u.s[c] += w * o.s[c];
+    }
+    for c in 0..D {
+        u.v[c] += w * o.v[c];
+    }
+    u.evp += w * o.evp;
+}
+
+/// All zero.
+#[inline(always)]
+pub fn zero<T: Real, V: Arith<T>>() -> Fields<V> {
+    let z = V::splat(T::ZERO);
+    Fields { s: [z; 6], v: [z; 3], evp: z }
+}
+
+/// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` (only the in-plane
+/// components are read) and the viscoplastic source (`src_s`, `src_evp`): `d sigma/dt =
+/// D^e : sym(grad v) + S`, `d v_a/dt = (sum_b d sigma_ab / d x_b) / rho`, `d evp/dt = gamma <phi>`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn rates<T: Real, V: Arith<T>, const D: usize>(
+    young: T,
+    m: &Moduli<T>,
+    inv_rho: T,
+    gv: &[[V; D]; D],
+    gs: &[[V; D]; 6],
+    src_s: &[V; 6],
+    src_evp: V,
+) -> Fields<V> {
+    let mut r = zero::<T, V>();
+    let el = elastic_rate::<T, V, D>(young, m, gv);
+    for c in 0..6 {
+        r.s[c] = el[c] + src_s[c];
+    }
+    for a in 0..D {
+        let mut div = V::splat(T::ZERO);
+        for b in 0..D {
+            div += gs[stress_index(a, b)][b];
+        }
+        r.v[a] = div * V::splat(inv_rho);
+    }
+    r.evp = src_evp;
+    r
+}
+
+/// The fields of `LANES` consecutive particles, one lane each (the components dimension `D`
+/// uses; the others zero).
+#[inline(always)]
+pub fn load<T: Real, const D: usize>(f: &[Fields<T>; LANES]) -> Fields<Lane<T>> {
+    let mut u = zero::<T, Lane<T>>();
+    for l in 0..LANES {
+        for c in 0..stress_count(D) {
+            u.s[c].0[l] = f[l].s[c];
+        }
+        for c in 0..D {
+            u.v[c].0[l] = f[l].v[c];
+        }
+        u.evp.0[l] = f[l].evp;
+    }
+    u
+}
+
+/// The sources of `LANES` consecutive particles, one lane each (`stress_count(D)` components).
+#[inline(always)]
+pub fn load_sources<T: Real, const D: usize>(s: &[Source<T>; LANES]) -> ([Lane<T>; 6], Lane<T>) {
+    let z = Lane::splat(T::ZERO);
+    let (mut st, mut e) = ([z; 6], z);
+    for l in 0..LANES {
+        for c in 0..stress_count(D) {
+            st[c].0[l] = s[l].stress[c];
+        }
+        e.0[l] = s[l].evp;
+    }
+    (st, e)
+}
+
+/// Lane `l` of `u` as one particle's fields (components beyond dimension `D` zero).
+#[inline(always)]
+pub fn lane<T: Real, const D: usize>(u: &Fields<Lane<T>>, l: usize) -> Fields<T> {
+    let mut f = Fields::ZERO;
+    let l = l % LANES;
+    for c in 0..stress_count(D) {
+        f.s[c] = u.s[c].0[l];
+    }
+    for c in 0..D {
+        f.v[c] = u.v[c].0[l];
+    }
+    f.evp = u.evp.0[l];
+    f
+}

@@ -1,0 +1,95 @@
+//! The lane groups (several targets per vector operation, `tsph::lanes`) compute the scalar
+//! path's bits: the same runs with the groups switched off give identical states, speeds and
+//! errors. The expected values come from the scalar path itself: the property tested is that
+//! grouping targets changes nothing, on runs that actually use the groups (checked).
+
+use tsph::{cases, Diagonal, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Problem, Solver, Workspace};
+
+const N: usize = 2048;
+const E: usize = 16384;
+
+fn material(residual: f64, exponent: f64) -> Material<f64> {
+    Material {
+        density: 2000.0,
+        young: 8e7,
+        poisson: 0.3,
+        model: Model::Perzyna(Perzyna { yield_stress: 5e5, hardening: -8e6, fluidity: 25.0, exponent, residual_yield: residual }),
+    }
+}
+
+fn bits<const D: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
+    let mut b: Vec<u64> = Vec::new();
+    for f in s.real().iter().chain(s.virtual_fields().iter()) {
+        b.extend(f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()));
+    }
+    for d in s.displacement() {
+        b.extend(d.iter().map(|x| x.to_bits()));
+    }
+    b
+}
+
+/// Runs `steps` steps with and without lane groups; returns the share of grouped targets.
+fn same_bits<const D: usize>(problem: impl Fn() -> Problem<f64, D>, steps: usize) -> f64 {
+    let (mut wa, mut wb) = (Box::new(Workspace::<f64, D, N, E>::new()), Box::new(Workspace::<f64, D, N, E>::new()));
+    let (mut fa, mut fb) = (Box::new(FemWorkspace::<f64, N, E>::new()), Box::new(FemWorkspace::<f64, N, E>::new()));
+    let mut a = Solver::with_fem(problem(), &mut wa, &mut fa).unwrap();
+    let mut b = Solver::with_fem(problem(), &mut wb, &mut fb).unwrap();
+    let [l1, l2] = a.lane_targets();
+    let share = (l1 + l2) as f64 / (a.real().len() + a.virtual_fields().len()) as f64;
+    b.set_lane_groups(false);
+    assert_eq!(b.lane_targets(), [0, 0]);
+    for n in 0..steps {
+        let (ra, rb) = (a.step(), b.step());
+        match (ra, rb) {
+            (Ok(ra), Ok(rb)) => assert_eq!(ra.max_speed.to_bits(), rb.max_speed.to_bits(), "step {n}"),
+            (ra, rb) => {
+                assert_eq!(ra.map(|r| r.time), rb.map(|r| r.time), "step {n}: the same error");
+                break;
+            }
+        }
+    }
+    assert_eq!(bits(&a), bits(&b));
+    share
+}
+
+#[test]
+fn specimen_with_a_shear_band() {
+    // Softening Perzyna with a residual strength: the band forms (plastic sources in the groups).
+    let share = same_bits(|| cases::specimen(0.5, 1.0, 21, 41, material(1e5, 1.0), 1.0, 10e-3, 2e-5, Kernel::default()).unwrap(), 500);
+    assert!(share > 0.5, "lane groups used for {share} of the targets");
+    // N = 2 and another lattice (odd number of cells across, groups cut at row ends).
+    let share = same_bits(|| cases::specimen(0.4, 1.0, 18, 37, material(1e5, 2.0), 1.0, 10e-3, 2e-5, Kernel::default()).unwrap(), 300);
+    assert!(share > 0.5, "{share}");
+}
+
+#[test]
+fn specimen_failing_the_same_way() {
+    // No residual strength: the yield stress softens to zero; both paths fail at the same step
+    // with the same error (the lowest particle's).
+    let p = || cases::specimen(0.5, 1.0, 21, 41, material(0.0, 1.0), 1.0, 10e-3, 4e-5, Kernel::default()).unwrap();
+    same_bits(p, 400);
+    let mut wa = Box::new(Workspace::<f64, 2, N, E>::new());
+    let mut wb = Box::new(Workspace::<f64, 2, N, E>::new());
+    let mut a = Solver::new(p(), &mut wa).unwrap();
+    let mut b = Solver::new(p(), &mut wb).unwrap();
+    b.set_lane_groups(false);
+    let ea = (0..400).find_map(|_| a.step().err()).expect("softening to zero fails");
+    let eb = (0..400).find_map(|_| b.step().err()).expect("softening to zero fails");
+    assert_eq!(ea, eb);
+}
+
+#[test]
+fn bar_and_taylor_galerkin() {
+    let bar = |m: Material<f64>| move || cases::bar(1.0, 100, m, 1.0, 4e-3, 5e-5, Kernel::default()).unwrap();
+    let elastic = Material { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
+    assert!(same_bits(bar(elastic), 240) > 0.5);
+    assert!(same_bits(bar(material(1e5, 0.0)), 240) > 0.5);
+    for mass in [Mass::Lumped, Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }] {
+        let tg = || {
+            let mut p = cases::specimen(0.5, 1.0, 21, 41, material(1e5, 1.0), 1.0, 10e-3, 1e-5, Kernel::default()).unwrap();
+            p.method = Method::TaylorGalerkin { mass, diagonal: Diagonal::Up };
+            p
+        };
+        same_bits(tg, 200);
+    }
+}
