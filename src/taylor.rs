@@ -784,20 +784,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     /// on the prescribed components.
     #[inline(always)]
     fn rate(&self, i: usize) -> (Fields<T>, Fields<T>) {
-        let ns = stress_count(D);
-        let mut own = Fields::ZERO;
-        let mut src = Source::default();
-        let (ix, w) = self.interp.stencil.row(i);
-        for (&j, &wj) in ix.iter().zip(w.iter()) {
-            let j = j as usize;
-            if let (Some(f), Some(s)) = (self.virt.get(j), self.virt_src.get(j)) {
-                own.add_scaled_in::<D>(wj, f);
-                for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
-                    *d += wj * *x;
-                }
-                src.evp += wj * s.evp;
-            }
-        }
+        let (mut own, src) = interp_one::<T, D, N, E>(self.interp, i, self.virt, self.virt_src);
         self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own);
         let (gv, gs) = gradients(self.grad, i, &own, self.virt);
         (Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src), own)
@@ -834,20 +821,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// Virtual particle `v` at the half step and its source (eq. 32).
     #[inline(always)]
     fn one(&self, v: usize) -> Result<(Fields<T>, Source<T>)> {
-        let ns = stress_count(D);
-        let mut u = Fields::ZERO;
-        let mut src = Source::default();
-        let (ix, w) = self.interp.stencil.row(v);
-        for (&j, &wj) in ix.iter().zip(w.iter()) {
-            let j = j as usize;
-            if let (Some(f), Some(s)) = (self.real.get(j), self.real_src.get(j)) {
-                u.add_scaled_in::<D>(wj, f);
-                for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
-                    *d += wj * *x;
-                }
-                src.evp += wj * s.evp;
-            }
-        }
+        let (mut u, src) = interp_one::<T, D, N, E>(self.interp, v, self.real, self.real_src);
         let (gv, gs) = gradients(self.grad, v, &u, self.real);
         let rate = Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src);
         u.add_scaled_in::<D>(self.half, &rate);
@@ -920,6 +894,31 @@ fn window<X>(data: &[X], j: usize) -> Result<&[X; LANES]> {
     data.get(j..j + LANES)
         .and_then(|w| <&[X; LANES]>::try_from(w).ok())
         .ok_or_else(lane_error)
+}
+
+/// Interpolation of `data` and of `srcs` (the components dimension `D` uses) by row `i` of `op`.
+#[inline(always)]
+fn interp_one<T: Real, const D: usize, const N: usize, const E: usize>(
+    op: &InterpolationOp<T, N, E>,
+    i: usize,
+    data: &[Fields<T>],
+    srcs: &[Source<T>],
+) -> (Fields<T>, Source<T>) {
+    let ns = stress_count(D);
+    let mut u = Fields::ZERO;
+    let mut src = Source::default();
+    let (ix, w) = op.stencil.row(i);
+    for (&j, &wj) in ix.iter().zip(w.iter()) {
+        let j = j as usize;
+        if let (Some(f), Some(s)) = (data.get(j), srcs.get(j)) {
+            u.add_scaled_in::<D>(wj, f);
+            for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
+                *d += wj * *x;
+            }
+            src.evp += wj * s.evp;
+        }
+    }
+    (u, src)
 }
 
 /// Interpolation of `data` and of `srcs` by row `v` of `op`, for the lane group `v .. v + LANES`
