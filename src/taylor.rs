@@ -1249,6 +1249,33 @@ mod tests {
     use super::*;
     use crate::fem::{build_mass, Diagonal};
 
+    /// The finiteness check names the first bad field and passes finite values (negative zeros,
+    /// subnormals and the largest finite values included).
+    #[test]
+    fn check_names_the_bad_field() {
+        use crate::error::Field;
+        let mut f = Fields::<f64>::ZERO;
+        f.s = [-0.0, f64::MAX, -f64::MAX, 1e-310, 0.0, 0.0];
+        f.v = [-0.0, 3.0, -2.0];
+        assert_eq!(check(&f, 4, 7, Set::Real, 3), Ok(()));
+        let field = |g: &Fields<f64>| match check(g, 4, 7, Set::Virtual, 5) {
+            Err(Error::NonFiniteState { step: 7, set: Set::Virtual, particle: 5, field }) => Some(field),
+            _ => None,
+        };
+        let mut g = f;
+        g.v[1] = f64::INFINITY;
+        assert_eq!(field(&g), Some(Field::Velocity(1)));
+        g.s[2] = f64::NAN;
+        assert_eq!(field(&g), Some(Field::Stress(2)));
+        let mut g = f;
+        g.evp = f64::NEG_INFINITY;
+        assert_eq!(field(&g), Some(Field::Evp));
+        // Components beyond the dimension's stress count are not checked.
+        let mut g = f;
+        g.s[5] = f64::NAN;
+        assert_eq!(check(&g, 4, 7, Set::Real, 3), Ok(()));
+    }
+
     /// The consistent-mass Jacobi solve against a direct solve (Gaussian elimination with partial
     /// pivoting of the dense matrix, written here) on a small 2D mesh: M x = m r, for each
     /// component, to 1e-10 relative.
