@@ -3,10 +3,10 @@
 //! errors. The expected values come from the scalar path itself: the property tested is that
 //! grouping targets changes nothing, on runs that actually use the groups (checked).
 
-use tsph::{cases, Diagonal, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Problem, Solver, Workspace};
+use tsph::{cases, Diagonal, FemWorkspace, Gradient, Interpolation, Kernel, Mass, Material, Method, Model, Perzyna, Problem, Solver, Workspace};
 
 const N: usize = 2048;
-const E: usize = 16384;
+const E: usize = 65536;
 
 fn material(residual: f64, exponent: f64) -> Material<f64> {
     Material {
@@ -26,6 +26,11 @@ fn bits<const D: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
         b.extend(d.iter().map(|x| x.to_bits()));
     }
     b
+}
+
+/// Runs `f` on a thread with a stack large enough for the workspaces built there.
+fn big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
 }
 
 /// Runs `steps` steps with and without lane groups; returns the share of grouped targets.
@@ -54,6 +59,10 @@ fn same_bits<const D: usize>(problem: impl Fn() -> Problem<f64, D>, steps: usize
 
 #[test]
 fn specimen_with_a_shear_band() {
+    big_stack(specimen_with_a_shear_band_on_a_big_stack);
+}
+
+fn specimen_with_a_shear_band_on_a_big_stack() {
     // Softening Perzyna with a residual strength: the band forms (plastic sources in the groups).
     let share = same_bits(|| cases::specimen(0.5, 1.0, 21, 41, material(1e5, 1.0), 1.0, 10e-3, 2e-5, Kernel::default()).unwrap(), 500);
     assert!(share > 0.5, "lane groups used for {share} of the targets");
@@ -64,6 +73,10 @@ fn specimen_with_a_shear_band() {
 
 #[test]
 fn specimen_failing_the_same_way() {
+    big_stack(specimen_failing_the_same_way_on_a_big_stack);
+}
+
+fn specimen_failing_the_same_way_on_a_big_stack() {
     // No residual strength: the yield stress softens to zero; both paths fail at the same step
     // with the same error (the lowest particle's).
     let p = || cases::specimen(0.5, 1.0, 21, 41, material(0.0, 1.0), 1.0, 10e-3, 4e-5, Kernel::default()).unwrap();
@@ -80,6 +93,10 @@ fn specimen_failing_the_same_way() {
 
 #[test]
 fn bar_and_taylor_galerkin() {
+    big_stack(bar_and_taylor_galerkin_on_a_big_stack);
+}
+
+fn bar_and_taylor_galerkin_on_a_big_stack() {
     let bar = |m: Material<f64>| move || cases::bar(1.0, 100, m, 1.0, 4e-3, 5e-5, Kernel::default()).unwrap();
     let elastic = Material { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
     assert!(same_bits(bar(elastic), 240) > 0.5);
@@ -93,3 +110,21 @@ fn bar_and_taylor_galerkin() {
         same_bits(tg, 200);
     }
 }
+
+/// Other kernel settings: wider supports (more neighbours per row, more rows grown at the
+/// boundary), the printed Shepard interpolation and the printed gradient.
+#[test]
+fn other_kernels() {
+    big_stack(other_kernels_on_a_big_stack);
+}
+
+fn other_kernels_on_a_big_stack() {
+    for kernel in [
+        Kernel { h_over_dx: 1.3, ..Kernel::default() },
+        Kernel { h_over_dx: 0.9, interpolation: Interpolation::Shepard, gradient: Gradient::Printed },
+    ] {
+        let share = same_bits(|| cases::specimen(0.5, 1.0, 21, 41, material(1e5, 1.0), 1.0, 10e-3, 1e-5, kernel).unwrap(), 300);
+        assert!(share > 0.3, "{kernel:?}: {share}");
+    }
+}
+
