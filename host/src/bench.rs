@@ -18,11 +18,14 @@ pub struct Figures {
     pub method: String,
     /// Real particles.
     pub particles: usize,
-    /// Steps timed (after two untimed warm-up steps).
+    /// Steps timed (after two untimed warm-up steps), in five equal batches.
     pub steps: u64,
-    /// Nanoseconds per real particle and full step (both Taylor steps, virtual work included).
+    /// Nanoseconds per real particle and full step (both Taylor steps, virtual work included),
+    /// in the fastest batch (the one least disturbed by the rest of the machine).
     pub ns_per_particle_step: f64,
-    /// Particle-steps per second.
+    /// The same over all the timed steps.
+    pub ns_per_particle_step_mean: f64,
+    /// Particle-steps per second of the fastest batch.
     pub particle_steps_per_second: f64,
     /// Bytes of workspace per real particle.
     pub bytes_per_particle: f64,
@@ -42,6 +45,9 @@ pub struct Report {
     /// Figures per workload.
     pub workloads: Vec<Figures>,
 }
+
+/// Batches of timed steps per workload.
+pub const BATCHES: u64 = 5;
 
 fn time<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, name: &str, steps: u64) -> Result<Figures, RunError> {
     time_with::<T, D, N, E, tsph::Serial>(s, name, steps, &tsph::Serial, 1)
@@ -70,11 +76,23 @@ fn time_with<T: Real, const D: usize, const N: usize, const E: usize, X: tsph::E
     for _ in 0..2 {
         solver.step_with(exec).map_err(|e| RunError::Numerical(e.to_string()))?;
     }
-    let t1 = Instant::now();
-    for _ in 0..steps {
-        solver.step_with(exec).map_err(|e| RunError::Numerical(e.to_string()))?;
+    // Five batches: the fastest says what the code does, the mean what this run got.
+    let batches = BATCHES.min(steps.max(1));
+    let mut done = 0;
+    let (mut best, mut total) = (f64::INFINITY, 0.0);
+    for b in 0..batches {
+        let k = (steps * (b + 1)) / batches - done;
+        let t1 = Instant::now();
+        for _ in 0..k {
+            solver.step_with(exec).map_err(|e| RunError::Numerical(e.to_string()))?;
+        }
+        let dt = t1.elapsed().as_secs_f64();
+        total += dt;
+        if k > 0 {
+            best = best.min(dt / k as f64);
+        }
+        done += k;
     }
-    let dt = t1.elapsed().as_secs_f64();
     let n = solver.real().len();
     let mut h = tsph::Checksum::new();
     for f in solver.real() {
@@ -89,8 +107,9 @@ fn time_with<T: Real, const D: usize, const N: usize, const E: usize, X: tsph::E
         method: s.method.name().into(),
         particles: n,
         steps,
-        ns_per_particle_step: dt * 1e9 / ps,
-        particle_steps_per_second: ps / dt,
+        ns_per_particle_step: best * 1e9 / n as f64,
+        ns_per_particle_step_mean: total * 1e9 / ps,
+        particle_steps_per_second: n as f64 / best,
         bytes_per_particle: solver.used_bytes() as f64 / n as f64,
         setup_seconds,
         checksum: format!("{:016x}", h.value()),

@@ -102,11 +102,25 @@ fn main() -> ExitCode {
                     println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
                 } else {
                     println!("machine: {}", r.machine);
-                    println!("{:<20} {:<5} {:>9} {:>7} {:>12} {:>14} {:>10} {:>9} {:>7}  checksum", "workload", "meth", "particles", "steps", "ns/p-step", "p-steps/s", "B/particle", "setup s", "threads");
+                    println!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::bench::BATCHES);
+                    println!(
+                        "{:<20} {:<5} {:>9} {:>7} {:>10} {:>10} {:>12} {:>10} {:>9} {:>7}  checksum",
+                        "workload", "meth", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads"
+                    );
                     for w in &r.workloads {
                         println!(
-                            "{:<20} {:<5} {:>9} {:>7} {:>12.1} {:>14.3e} {:>10.0} {:>9.4} {:>7}  {}",
-                            w.name, w.method, w.particles, w.steps, w.ns_per_particle_step, w.particle_steps_per_second, w.bytes_per_particle, w.setup_seconds, w.threads, w.checksum
+                            "{:<20} {:<5} {:>9} {:>7} {:>10.1} {:>10.1} {:>12.3e} {:>10.0} {:>9.4} {:>7}  {}",
+                            w.name,
+                            w.method,
+                            w.particles,
+                            w.steps,
+                            w.ns_per_particle_step,
+                            w.ns_per_particle_step_mean,
+                            w.particle_steps_per_second,
+                            w.bytes_per_particle,
+                            w.setup_seconds,
+                            w.threads,
+                            w.checksum
                         );
                     }
                 }

@@ -23,9 +23,15 @@ fn bench_json_has_every_workload_and_reproducible_checksums() {
         assert!(w.iter().any(|x| x["name"] == name && x["method"] == "tsph"), "{name} missing");
     }
     for x in w {
-        for k in ["particles", "steps", "ns_per_particle_step", "particle_steps_per_second", "bytes_per_particle"] {
+        for k in ["particles", "steps", "ns_per_particle_step", "ns_per_particle_step_mean", "particle_steps_per_second", "bytes_per_particle"] {
             assert!(x[k].as_f64().is_some_and(|v| v > 0.0), "{k} in {x}");
         }
+        // The fastest batch is at most the mean over all batches (a weighted mean of them).
+        let (best, mean) = (x["ns_per_particle_step"].as_f64().unwrap(), x["ns_per_particle_step_mean"].as_f64().unwrap());
+        assert!(best <= mean * (1.0 + 1e-12), "{x}");
+        // Throughput and time per particle-step describe the same batch.
+        let rate = x["particle_steps_per_second"].as_f64().unwrap();
+        assert!((rate * best * 1e-9 - 1.0).abs() < 1e-9, "{x}");
         assert_eq!(x["checksum"].as_str().unwrap().len(), 16);
     }
     let s2 = w.iter().find(|x| x["name"] == "specimen_2d" && x["method"] == "tsph").unwrap();
