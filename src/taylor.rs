@@ -464,8 +464,22 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 what: "restored state has another particle count",
             });
         }
+        // Components the dimension does not use must be zero (the step never writes them; the
+        // lane groups rely on it): a state with anything else there is not one of this problem.
+        let (ns, nv) = (stress_count(D), D.min(3));
+        for f in real {
+            if f.s.iter().skip(ns).chain(f.v.iter().skip(nv)).any(|x| *x != T::ZERO) {
+                return Err(Error::Invalid {
+                    what: "restored state has non-zero components the dimension does not use",
+                });
+            }
+        }
         for (dst, src) in self.ws.real.iter_mut().zip(real.iter()) {
             *dst = *src;
+            // -0.0 there becomes +0.0, the value the step itself keeps.
+            for x in dst.s.iter_mut().skip(ns).chain(dst.v.iter_mut().skip(nv)) {
+                *x = T::ZERO;
+            }
         }
         for (dst, src) in self.ws.disp.iter_mut().zip(disp.iter()) {
             *dst = *src;

@@ -128,3 +128,29 @@ fn other_kernels_on_a_big_stack() {
     }
 }
 
+
+/// The components a dimension does not use stay zero, which the lane groups rely on: `restore`
+/// refuses a state with anything else there, and stores a `-0.0` there as `+0.0`.
+#[test]
+fn restore_keeps_unused_components_zero() {
+    big_stack(|| {
+        let p = || cases::specimen(0.5, 1.0, 21, 41, material(1e5, 1.0), 1.0, 10e-3, 2e-5, Kernel::default()).unwrap();
+        let mut w = Box::new(Workspace::<f64, 2, N, E>::new());
+        let mut s = Solver::new(p(), &mut w).unwrap();
+        for _ in 0..10 {
+            s.step().unwrap();
+        }
+        let (real, disp) = (s.real().to_vec(), s.displacement().to_vec());
+        let mut bad = real.clone();
+        bad[100].s[5] = 1.0; // zx stress in a plane-strain run
+        assert!(s.restore(10, &bad, &disp).is_err());
+        let mut bad = real.clone();
+        bad[7].v[2] = 1e-300; // out-of-plane velocity
+        assert!(s.restore(10, &bad, &disp).is_err());
+        let mut signed = real.clone();
+        signed[3].s[4] = -0.0;
+        s.restore(10, &signed, &disp).unwrap();
+        assert_eq!(s.real()[3].s[4].to_bits(), 0.0f64.to_bits());
+        assert_eq!(s.real(), &real[..]);
+    });
+}
