@@ -239,12 +239,6 @@ impl<T: Real> Boundary<T> {
         self.apply_with(lat, fields, |f| f.at(t));
     }
 
-    /// Overwrites the prescribed components with their mean over `[t0, t1]` (the value the
-    /// half-step own values take, see [`TimeFunction::mean`]).
-    pub fn apply_mean<const D: usize>(&self, lat: &Lattice<T, D>, t0: T, t1: T, fields: &mut [Fields<T>]) {
-        self.apply_with(lat, fields, |f| f.mean(t0, t1));
-    }
-
     /// The value of every condition (in order) from `value_of`, for [`Boundary::apply_faces`].
     pub(crate) fn values(&self, value_of: impl Fn(&TimeFunction<T>) -> T) -> [T; MAX_CONDITIONS] {
         let mut v = [T::ZERO; MAX_CONDITIONS];

@@ -738,7 +738,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                                         u[c] += dt * own.v[c].0[l];
                                     }
                                 }
-                                let src = real_source::<T, D>(&mat, &moduli, &fl, dt, step, i + l)?;
+                                let src = checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?;
                                 if let Some(sslot) = ss.get_mut(k + l) {
                                     *sslot = src;
                                 }
@@ -756,7 +756,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             u[c] += dt * own.v[c];
                         }
                         boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, f);
-                        *sslot = real_source::<T, D>(&mat, &moduli, f, dt, step, i)?;
+                        *sslot = checked_source::<T, D>(&mat, &moduli, f, dt, step, Set::Real, i)?;
                         speed2 = speed2.r_max(speed2_of::<T, D>(f));
                         k += 1;
                     }
@@ -863,14 +863,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// The finiteness check of virtual particle `v`'s new values, then its source.
     #[inline(always)]
     fn finish(&self, u: Fields<T>, v: usize) -> Result<Source<T>> {
-        check(&u, stress_count(D), self.step, Set::Virtual, v)?;
-        self.mat
-            .source_with(self.moduli, D, &u.s, u.evp, Some(self.dt))
-            .map_err(|Exhausted| Error::YieldExhausted {
-                step: self.step,
-                set: Set::Virtual,
-                particle: v,
-            })
+        checked_source::<T, D>(self.mat, self.moduli, &u, self.dt, self.step, Set::Virtual, v)
     }
 }
 
@@ -1022,23 +1015,35 @@ fn speed2_of<T: Real, const D: usize>(f: &Fields<T>) -> T {
     s
 }
 
-/// The finiteness check of real particle `i`'s new unknowns, then its Perzyna source.
+/// The Perzyna source of particle `i` of `set` with unknowns `f`; softening to zero is an error
+/// naming the particle and the step.
 #[inline(always)]
-fn real_source<T: Real, const D: usize>(
+fn particle_source<T: Real, const D: usize>(
     mat: &Material<T>,
     moduli: &Moduli<T>,
     f: &Fields<T>,
     dt: T,
     step: u64,
+    set: Set,
     i: usize,
 ) -> Result<Source<T>> {
-    check(f, stress_count(D), step, Set::Real, i)?;
     mat.source_with(moduli, D, &f.s, f.evp, Some(dt))
-        .map_err(|Exhausted| Error::YieldExhausted {
-            step,
-            set: Set::Real,
-            particle: i,
-        })
+        .map_err(|Exhausted| Error::YieldExhausted { step, set, particle: i })
+}
+
+/// The finiteness check of particle `i` of `set`'s new unknowns, then its Perzyna source.
+#[inline(always)]
+fn checked_source<T: Real, const D: usize>(
+    mat: &Material<T>,
+    moduli: &Moduli<T>,
+    f: &Fields<T>,
+    dt: T,
+    step: u64,
+    set: Set,
+    i: usize,
+) -> Result<Source<T>> {
+    check(f, stress_count(D), step, set, i)?;
+    particle_source::<T, D>(mat, moduli, f, dt, step, set, i)
 }
 
 /// The Perzyna sources of the real particles (and, with `checked`, the finiteness check of their
@@ -1062,14 +1067,9 @@ fn sources<T: Real, const D: usize, X: Exec>(
                 let i = off + k;
                 let f = real.get(i).copied().unwrap_or(Fields::ZERO);
                 *slot = if checked {
-                    real_source::<T, D>(mat, moduli, &f, dt, step, i)?
+                    checked_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?
                 } else {
-                    mat.source_with(moduli, D, &f.s, f.evp, Some(dt))
-                        .map_err(|Exhausted| Error::YieldExhausted {
-                            step,
-                            set: Set::Real,
-                            particle: i,
-                        })?
+                    particle_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?
                 };
                 speed2 = speed2.r_max(speed2_of::<T, D>(&f));
             }
