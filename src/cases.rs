@@ -4,6 +4,7 @@
 use crate::boundary::{Boundary, TimeFunction};
 use crate::error::{Error, Result};
 use crate::lattice::{Face, Lattice};
+use crate::limiter::Limiter;
 use crate::material::Material;
 use crate::taylor::{Kernel, Method, Problem};
 use crate::Real;
@@ -30,6 +31,7 @@ pub fn bar<T: Real>(
         kernel,
         method: Method::Tsph,
         allow_unstable: false,
+        limiter: Limiter::None,
     })
 }
 
@@ -63,6 +65,7 @@ pub fn specimen<T: Real>(
         kernel,
         method: Method::Tsph,
         allow_unstable: false,
+        limiter: Limiter::None,
     })
 }
 

@@ -24,6 +24,7 @@ use crate::error::{positive, Error, Result, Set};
 use crate::exec::{Exec, Serial};
 use crate::lanes::{self, Lane, LANES};
 use crate::lattice::Lattice;
+use crate::limiter::{Chars, Limiter, Waves};
 use crate::material::{Exhausted, Material, Moduli, Source};
 use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp};
 use crate::state::{stress_count, Fields};
@@ -84,6 +85,8 @@ pub struct Problem<T: Real, const D: usize> {
     pub method: Method,
     /// Accept a time step above the stability limit (see [`Problem::stability_limit`]).
     pub allow_unstable: bool,
+    /// Shock capturing of the half step ([`Limiter::None`]: the paper's scheme).
+    pub limiter: Limiter,
 }
 
 impl<T: Real, const D: usize> Problem<T, D> {
@@ -124,6 +127,16 @@ impl<T: Real, const D: usize> Problem<T, D> {
                     name: "jacobi_max_iterations",
                     requirement: "at least 1",
                 });
+            }
+        }
+        if self.limiter != Limiter::None {
+            if let Method::TaylorGalerkin { .. } = self.method {
+                if D != 1 {
+                    return Err(Error::OutOfRange {
+                        name: "limiter",
+                        requirement: "none for the Taylor-Galerkin method in 2D and 3D (the limiter needs one half-step value per lattice cell)",
+                    });
+                }
             }
         }
         let limit = self.stability_limit();
@@ -183,6 +196,11 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     /// one source index with equal weights; bit 1, the same for its step-2 rows (real target).
     /// Such targets are computed in lane groups ([`crate::lanes`]).
     shift: [u8; N],
+    /// Characteristic differences of each virtual particle at the half step (limiter only).
+    chars: [Chars<T, D>; N],
+    /// Per virtual particle: which lattice neighbours along each axis it has
+    /// ([`Waves::edges`]).
+    edges: [u8; N],
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
@@ -206,6 +224,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
             disp: [[T::ZERO; D]; N],
             faces: [0; N],
             shift: [0; N],
+            chars: [[[[T::ZERO; D]; D]; 2]; N],
+            edges: [0; N],
         }
     }
 }
@@ -368,6 +388,9 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             *m = lat.faces_of(i);
         }
         mark_shifted(ws, n_real, n_virt);
+        for (v, e) in ws.edges.iter_mut().take(n_virt).enumerate() {
+            *e = Waves::edges(&lat, v);
+        }
         for f in ws.virt.iter_mut().take(n_virt) {
             *f = Fields::ZERO;
         }
@@ -499,7 +522,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let per_particle = 2 * size_of::<Fields<T>>()
             + 2 * size_of::<Source<T>>()
             + D * size_of::<T>()
-            + 2 * size_of::<u8>()
+            + 3 * size_of::<u8>()
+            + size_of::<Chars<T, D>>()
             + 4 * size_of::<u32>()
             + 2 * D * size_of::<T>();
         let per_entry = 4 * size_of::<u32>() + 2 * size_of::<T>() + 2 * D * size_of::<T>();
@@ -618,10 +642,74 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             disp,
             faces,
             shift,
+            chars,
+            edges,
         } = &mut *self.ws;
 
+        let limiter = self.problem.limiter;
         // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
-        let speed_virt = {
+        let speed_virt = if limiter != Limiter::None {
+            let waves = Waves::new(&mat, &self.problem.lattice, &self.problem.boundary, dt);
+            let (real, real_src, shift) = (&*real, &*real_src, &*shift);
+            let full = FullStep {
+                mat: &mat,
+                moduli: &moduli,
+                inv_rho,
+                half,
+                dt,
+                step,
+                interp: r2v,
+                grad: r2v_grad,
+                real,
+                real_src,
+            };
+            // The paper's half-step values and their characteristic differences ...
+            exec.run(
+                (&mut virt[..nv], &mut chars[..nv]),
+                |off, (vs, cs)| {
+                    let n = vs.len().min(cs.len());
+                    let mut k = 0;
+                    while k < n {
+                        let v = off + k;
+                        if k + LANES <= n && group(shift, v, 1) {
+                            let (us, ws) = full.lanes_chars(v, &waves)?;
+                            for l in 0..LANES {
+                                if let (Some(a), Some(b), Some(u), Some(w)) = (vs.get_mut(k + l), cs.get_mut(k + l), us.get(l), ws.get(l)) {
+                                    *a = *u;
+                                    *b = *w;
+                                }
+                            }
+                            k += LANES;
+                            continue;
+                        }
+                        let (u, w) = full.one_chars(v, &waves);
+                        if let (Some(a), Some(b)) = (vs.get_mut(k), cs.get_mut(k)) {
+                            *a = u;
+                            *b = w;
+                        }
+                        k += 1;
+                    }
+                    Ok(())
+                },
+                |_, _| (),
+            )?;
+            // ... then limited, and their sources from the limited values.
+            let (chars, edges) = (&*chars, &*edges);
+            exec.run(
+                (&mut virt[..nv], &mut virt_src[..nv]),
+                |off, (vs, ss)| {
+                    let mut speed2 = T::ZERO;
+                    for (k, (u, s)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                        let v = off + k;
+                        waves.correct(limiter, v, edges.get(v).copied().unwrap_or(0), chars, u);
+                        *s = checked_source::<T, D>(&mat, &moduli, u, dt, step, Set::Virtual, v)?;
+                        speed2 = speed2.r_max(speed2_of::<T, D>(u));
+                    }
+                    Ok(speed2)
+                },
+                max_of,
+            )?
+        } else {
             let (real, real_src, shift) = (&*real, &*real_src, &*shift);
             let full = FullStep {
                 mat: &mat,
@@ -858,6 +946,47 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
             srcs[l] = self.finish(fs[l], v + l)?;
         }
         Ok((fs, srcs))
+    }
+
+    /// The paper's half-step value of virtual particle `v` (no source yet) and its
+    /// characteristic differences, for the limiter.
+    #[inline(always)]
+    fn one_chars(&self, v: usize, waves: &Waves<T, D>) -> (Fields<T>, Chars<T, D>) {
+        let (mut u, src) = interp_one::<T, D, N, E>(self.interp, v, self.real, self.real_src);
+        let (gv, gs) = gradients(self.grad, v, &u, self.real);
+        let rate = Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src);
+        u.add_scaled_in::<D>(self.half, &rate);
+        (u, waves.chars(&gv, &gs))
+    }
+
+    /// [`FullStep::one_chars`] for the lane group `v .. v + LANES`: per lane the scalar path's
+    /// operations.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn lanes_chars(&self, v: usize, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
+        let (mut u, ss, se) = interp_lanes::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
+        let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
+        let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
+        lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
+        let mut fs = [Fields::ZERO; LANES];
+        let mut cs = [[[[T::ZERO; D]; D]; 2]; LANES];
+        for l in 0..LANES {
+            fs[l] = lanes::lane::<T, D>(&u, l);
+            let mut gvl = [[T::ZERO; D]; D];
+            let mut gsl = [[T::ZERO; D]; 6];
+            for a in 0..D {
+                for k in 0..D {
+                    gvl[a][k] = gv[a][k].0[l];
+                }
+            }
+            for c in 0..6 {
+                for k in 0..D {
+                    gsl[c][k] = gs[c][k].0[l];
+                }
+            }
+            cs[l] = waves.chars(&gvl, &gsl);
+        }
+        Ok((fs, cs))
     }
 
     /// The finiteness check of virtual particle `v`'s new values, then its source.

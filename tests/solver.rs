@@ -248,6 +248,7 @@ fn f32_follows_f64() {
         kernel: Kernel::default(),
         method: Method::Tsph,
         allow_unstable: false,
+        limiter: tsph::Limiter::None,
     };
     let mut w64 = Box::new(Ws::<f64>::new());
     let mut w32 = Box::new(Ws::<f32>::new());

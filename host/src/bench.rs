@@ -164,6 +164,17 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, meth
     let mut out = Vec::new();
     let want = |name: &str| only.is_none_or(|o| o == name);
     let (tsph_on, tg_on) = (method.is_none_or(|m| m == "tsph"), method.is_none_or(|m| m == "tg"));
+    let mono_on = method.is_none_or(|m| m == "tsph-monotone");
+    // The monotone scheme (`scheme.limiter = "monotone"`) on the same workload.
+    let monotone = |s: &Setup| {
+        let mut s = s.clone();
+        s.limiter = tsph::Limiter::MONOTONE;
+        s
+    };
+    let relabel = |mut f: Figures| {
+        f.method = "tsph-monotone".into();
+        f
+    };
     let mut push = |f: Figures| {
         if progress {
             eprintln!(
@@ -178,6 +189,9 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, meth
         let bar = setup::prepare(&l)?;
         if tsph_on {
             push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
+        }
+        if mono_on {
+            push(relabel(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&monotone(&bar), "bar_1d", q(20_000))?));
         }
         if tg_on {
             let mut bar_tg = bar.clone();
@@ -202,6 +216,13 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, meth
             if crate::par::threads() > 1 {
                 let e = crate::par::host_exec();
                 push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, crate::par::threads())?);
+            }
+        }
+        if mono_on {
+            push(relabel(time::<f64, 2, NS, ES>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps))?));
+            if crate::par::threads() > 1 {
+                let e = crate::par::host_exec();
+                push(relabel(time_with::<f64, 2, NS, ES, _>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps), &e, crate::par::threads())?));
             }
         }
         if tg_on {

@@ -159,6 +159,16 @@ impl Default for KernelSection {
     }
 }
 
+/// `[scheme]`: the time-stepping scheme's options.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SchemeSection {
+    /// Shock capturing of the half step: `none` (the paper's scheme), `monotone` (the
+    /// recommended non-oscillatory scheme), or a named limiter `minmod`, `van_leer`, `mc`,
+    /// `superbee`. Default: `monotone` for `tsph`, `none` for `tg` and `newmark`.
+    pub limiter: Option<String>,
+}
+
 /// `[fem]`: Taylor-Galerkin options (`case.method = "tg"`).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -237,6 +247,9 @@ pub struct Case {
     pub output: OutputSection,
     /// `[fem]`
     pub fem: Option<FemSection>,
+    /// `[scheme]`
+    #[serde(default)]
+    pub scheme: SchemeSection,
     /// `[[probe]]`
     #[serde(default)]
     pub probe: Vec<ProbeSection>,

@@ -67,9 +67,10 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// Run only this workload (for instance `specimen_2d` under callgrind).
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
-        /// Run only this method's workloads: `tsph` or `tg` (for instance the TSPH step alone
+        /// Run only this method's workloads: `tsph` (the paper's scheme), `tsph-monotone` (the limited
+        /// scheme, `scheme.limiter = "monotone"`) or `tg` (for instance the TSPH step alone
         /// under callgrind).
-        #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tg"])]
+        #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tsph-monotone", "tg"])]
         method: Option<String>,
         /// Directory of the case files.
         #[arg(long, value_name = "DIR", default_value = "host/cases")]

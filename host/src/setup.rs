@@ -172,6 +172,8 @@ pub struct Setup {
     pub magnify: f64,
     /// `time.allow_unstable`.
     pub allow_unstable: bool,
+    /// `scheme.limiter`.
+    pub limiter: tsph::Limiter,
 }
 
 fn parse_field(name: &str, d: usize) -> Option<Field> {
@@ -500,6 +502,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             format!("must be between 0.5 and 4 (got {})", k.h_over_dx),
         ));
     }
+    let limiter = limiter(l, &c.scheme, method, d)?;
     let probes = probes(l, &geometry)?;
     let o = &c.output;
     let vtu_every = match (d, o.interval) {
@@ -542,7 +545,48 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         vtu_every,
         magnify,
         allow_unstable: t.allow_unstable,
+        limiter,
     })
+}
+
+/// `scheme.limiter`: the names, and where each may be used.
+fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize) -> Result<tsph::Limiter, InputError> {
+    use tsph::Limiter as L;
+    let Some(name) = s.limiter.as_deref() else {
+        // Default: the recommended scheme for TSPH; the baselines as the paper has them.
+        return Ok(if method == Method::Tsph { L::MONOTONE } else { L::None });
+    };
+    let lim = match name {
+        "none" => L::None,
+        "monotone" => L::MONOTONE,
+        "minmod" => L::Minmod,
+        "van_leer" => L::VanLeer,
+        "mc" => L::Mc,
+        "superbee" => L::Superbee,
+        other => {
+            return Err(l.error_at(
+                "scheme",
+                "limiter",
+                format!("is `{other}`; valid: `none`, `monotone`, `minmod`, `van_leer`, `mc`, `superbee`"),
+            ))
+        }
+    };
+    if lim != L::None {
+        match method {
+            Method::Newmark => {
+                return Err(l.error_at("scheme", "limiter", "must be `none` for the Newmark method (it has no half step to limit)".into()))
+            }
+            Method::Tg { .. } if d != 1 => {
+                return Err(l.error_at(
+                    "scheme",
+                    "limiter",
+                    "must be `none` for the Taylor-Galerkin method in 2D (the limiter is implemented for tsph, and for tg in 1D)".into(),
+                ))
+            }
+            _ => {}
+        }
+    }
+    Ok(lim)
 }
 
 fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError> {
@@ -682,6 +726,7 @@ impl Setup {
         }
         // Newmark is unconditionally stable; the TSPH/TG limit does not apply to it.
         p.allow_unstable = self.allow_unstable || self.method == Method::Newmark;
+        p.limiter = self.limiter;
         Ok(p)
     }
 }

@@ -1,0 +1,280 @@
+//! Shock capturing: the half-step values of the two-step scheme limited in the characteristic
+//! variables (a TVD Lax-Wendroff scheme in the form of Davis: Lax-Wendroff plus a limited
+//! dissipation).
+//!
+//! On the nearest-neighbour lattice (`h / dx = 0.6`) the 1D scheme is the staggered two-step
+//! Lax-Wendroff scheme: the virtual particle between real particles `i` and `i + 1` carries the
+//! interface state `U_I^{n+1/2}` whose flux the second step differences. Along a lattice axis `k`
+//! the stress-velocity equations split into waves: for the longitudinal wave (modulus `M`,
+//! impedance `Z = rho c`) the characteristic variables are `w- = sigma_kk - Z v_k`, carried
+//! towards `+x_k` at speed `c`, and `w+ = sigma_kk + Z v_k`, carried towards `-x_k`; for the shear
+//! wave in the plane `(k, t)` the same with `sigma_kt`, `v_t` and the shear modulus. Written in
+//! these variables, the half-step value of Lax-Wendroff is
+//! `w_I = upwind state + s/2 (1 - nu) Delta w_I`, where `s = +-1` is the direction of the wave,
+//! `nu` its Courant number `c dt / dx_k` and `Delta w_I` the difference of `w` across the
+//! interface. A flux-limited (Sweby) scheme multiplies that second-order part by `phi(r)`, with
+//! `r` the ratio of the upwind interface's difference to this one's:
+//!
+//! `w_I = w_I^LW - s/2 (1 - nu) (Delta w_I - B(Delta w_up, Delta w_I))`,  `B(a, b) = phi(a/b) b`.
+//!
+//! With `phi = 1` this is the paper's scheme, with `phi = 0` Godunov's upwind scheme, and with a
+//! TVD limiter a scheme that creates no new extrema in 1D. The correction vanishes where the
+//! solution is smooth (`B(a, b) = b` for `a = b`) and, whatever `phi`, at `nu = 1`: a 1D pulse at
+//! Courant number 1 is still transported exactly. The normal stresses across `k` (`sigma_tt`,
+//! and `sigma_zz` in plane strain) ride on the longitudinal wave with `lambda / M` of its stress
+//! jump and get that share of its correction. In 2D and 3D the corrections of the axes add
+//! (unsplit); the source terms are not limited (they enter the half step as in the paper).
+//!
+//! `Delta w_I` is `dx_k` times the gradient the first step computes anyway at the virtual
+//! particle; the upwind difference is that of the next virtual particle along the axis. At the
+//! first and last virtual particles along an axis that neighbour does not exist, and the wave
+//! entering there comes from the face. Its upwind difference is then the mirror image of the
+//! wave leaving through the face: where the face prescribes the velocity component of the wave
+//! (`v_k` for the longitudinal one, `v_t` for a shear one) a mirror that reverses the velocity
+//! gives `Delta w_up = -Delta w_out`; where it prescribes the stress (`sigma_kk`, `sigma_kt`) a
+//! mirror that reverses the stress gives `+Delta w_out` (exact for a fixed and a free end, and
+//! the usual ghost-cell reading for time-varying data); where it prescribes neither, the upwind
+//! difference is zero (a first-order upwind value at that particle).
+
+use crate::boundary::{stress_index, Boundary, Component};
+use crate::lattice::Lattice;
+use crate::material::Material;
+use crate::Real;
+use crate::error::Set;
+
+/// The limiter function `phi(r)` of the half-step values (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Limiter {
+    /// No limiter (`phi = 1`): the paper's scheme, two-step Lax-Wendroff, bit for bit.
+    #[default]
+    None,
+    /// Minmod, `phi = max(0, min(1, r))`: the most dissipative TVD limiter.
+    Minmod,
+    /// Van Leer's, `phi = (r + |r|) / (1 + |r|)`.
+    VanLeer,
+    /// Monotonised central, `phi = max(0, min(2 r, (1 + r) / 2, 2))`.
+    Mc,
+    /// Roe's superbee, `phi = max(0, min(2 r, 1), min(r, 2))`: the least dissipative TVD limiter.
+    Superbee,
+    /// The project's recommended scheme (`limiter = "monotone"`): superbee on the longitudinal
+    /// waves (the sharpest fronts at small Courant numbers), MC on the shear waves (superbee's
+    /// compression there left extrema of 1.2 % in a 2D plane wave, MC 0.8 %).
+    Monotone,
+}
+
+impl Limiter {
+    /// The project's recommended non-oscillatory scheme (`limiter = "monotone"` in case files).
+    pub const MONOTONE: Limiter = Limiter::Monotone;
+
+    /// The limiter applied to wave family `fam` (0 longitudinal, 1 shear).
+    #[inline(always)]
+    pub fn for_wave(self, fam: usize) -> Limiter {
+        match (self, fam) {
+            (Limiter::Monotone, 0) => Limiter::Superbee,
+            (Limiter::Monotone, _) => Limiter::Mc,
+            (other, _) => other,
+        }
+    }
+
+    /// `phi(a / b) b`: the limited second-order difference, from the upwind difference `a` and the
+    /// local one `b`; zero where they differ in sign (an extremum).
+    #[inline(always)]
+    pub fn limited<T: Real>(self, a: T, b: T) -> T {
+        if self == Limiter::None {
+            return b;
+        }
+        // Signs compared directly: `a * b` underflows to zero for tiny differences.
+        if !((a > T::ZERO && b > T::ZERO) || (a < T::ZERO && b < T::ZERO)) {
+            return T::ZERO;
+        }
+        let (aa, ab) = (a.r_abs(), b.r_abs());
+        let two = T::of(2.0);
+        let m = match self {
+            Limiter::None => ab,
+            Limiter::Minmod => aa.r_min(ab),
+            Limiter::Mc => (two * aa).r_min(two * ab).r_min(T::of(0.5) * (aa + ab)),
+            Limiter::Superbee | Limiter::Monotone => (two * aa).r_min(ab).r_max(aa.r_min(two * ab)),
+            // 2 a b / (a + b) for a, b of one sign, as |.| (in this order: no underflow).
+            Limiter::VanLeer => two * ab * (aa / (aa + ab)),
+        };
+        if b > T::ZERO {
+            m
+        } else {
+            -m
+        }
+    }
+}
+
+/// Characteristic differences at one virtual particle: `[sign][k][c]`, sign 0 for `w-` (carried
+/// towards `+x_k`), 1 for `w+`; `k` the axis; `c = k` the longitudinal wave, `c != k` the shear
+/// wave with velocity component `c`. Each is `dx_k` times the derivative along `k` [Pa].
+pub type Chars<T, const D: usize> = [[[T; D]; D]; 2];
+
+/// The wave constants of the limiter, computed once per run.
+#[derive(Debug, Clone, Copy)]
+pub struct Waves<T, const D: usize> {
+    /// Longitudinal and shear impedances `rho c` [Pa s/m].
+    z: [T; 2],
+    /// Their inverses.
+    inv_z: [T; 2],
+    /// `max(0, 1 - nu) / 2` per axis, longitudinal and shear.
+    damp: [[T; 2]; D],
+    /// Lattice spacing per axis [m].
+    dx: [T; D],
+    /// `lambda / M`: the share of a longitudinal stress jump in the other normal stresses.
+    lam_over_m: T,
+    /// Virtual-particle index stride per axis.
+    stride: [usize; D],
+    /// Mirror rule at the faces, `[axis][low, high][wave]`: 0 none (upwind), 1 velocity
+    /// prescribed (`-`), 2 stress prescribed (`+`).
+    mirror: [[[u8; D]; 2]; D],
+}
+
+impl<T: Real, const D: usize> Waves<T, D> {
+    /// The constants for `material` on `lattice` at time step `dt`.
+    pub fn new(material: &Material<T>, lattice: &Lattice<T, D>, boundary: &Boundary<T>, dt: T) -> Self {
+        let rho = material.density;
+        let m = material.p_modulus(D);
+        let g = material.shear_modulus();
+        let zp = (m * rho).r_sqrt();
+        let zs = (g * rho).r_sqrt();
+        let (cp, cs) = (zp / rho, zs / rho);
+        let dx = lattice.spacing();
+        let half = T::of(0.5);
+        let mut damp = [[T::ZERO; 2]; D];
+        for k in 0..D {
+            for (w, c) in [cp, cs].into_iter().enumerate() {
+                damp[k][w] = half * (T::ONE - c * dt / dx[k]).r_max(T::ZERO);
+            }
+        }
+        let counts = lattice.counts();
+        let mut stride = [0usize; D];
+        let mut s = 1usize;
+        for k in 0..D {
+            stride[k] = s;
+            s = s.saturating_mul(counts[k].saturating_sub(1));
+        }
+        let lam_over_m = if D == 1 { T::ZERO } else { material.lame() / m };
+        let mut mirror = [[[0u8; D]; 2]; D];
+        for cond in boundary.conditions() {
+            let k = cond.face.axis as usize;
+            let side = cond.face.high as usize;
+            let Some(rules) = mirror.get_mut(k).and_then(|m| m.get_mut(side)) else { continue };
+            match cond.component {
+                Component::Velocity(a) => {
+                    if let Some(r) = rules.get_mut(a as usize) {
+                        *r = 1;
+                    }
+                }
+                Component::Stress(i) => {
+                    for (c, r) in rules.iter_mut().enumerate() {
+                        if stress_index(k, c) == i as usize && *r == 0 {
+                            *r = 2;
+                        }
+                    }
+                }
+            }
+        }
+        Waves {
+            z: [zp, zs],
+            inv_z: [T::ONE / zp, if zs > T::ZERO { T::ONE / zs } else { T::ZERO }],
+            damp,
+            dx,
+            lam_over_m,
+            stride,
+            mirror,
+        }
+    }
+
+    /// The characteristic differences from the velocity gradient `gv[a][k] = dv_a/dx_k` and the
+    /// stress gradients `gs[c][k]`.
+    #[inline(always)]
+    pub fn chars(&self, gv: &[[T; D]; D], gs: &[[T; D]; 6]) -> Chars<T, D> {
+        let mut w = [[[T::ZERO; D]; D]; 2];
+        for k in 0..D {
+            for c in 0..D {
+                let (z, sc) = if c == k { (self.z[0], stress_index(k, k)) } else { (self.z[1], stress_index(k, c)) };
+                let ds = gs.get(sc).map_or(T::ZERO, |g| g[k]);
+                let zv = z * gv[c][k];
+                w[0][k][c] = self.dx[k] * (ds - zv);
+                w[1][k][c] = self.dx[k] * (ds + zv);
+            }
+        }
+        w
+    }
+
+    /// Edge mask of virtual particle `v`: bit `2 k` set when it has a neighbour at `-x_k`, bit
+    /// `2 k + 1` when at `+x_k`.
+    pub fn edges(lattice: &Lattice<T, D>, v: usize) -> u8 {
+        let m = lattice.multi_index(Set::Virtual, v);
+        let n = lattice.counts();
+        let mut e = 0u8;
+        for k in 0..D {
+            if m[k] > 0 {
+                e |= 1 << (2 * k);
+            }
+            if m[k] + 2 < n[k] {
+                e |= 1 << (2 * k + 1);
+            }
+        }
+        e
+    }
+
+    /// The upwind difference of the wave entering through face `(k, side)`, from the difference
+    /// `out` of the wave leaving through it (the mirror rule of the module docs).
+    #[inline(always)]
+    fn ghost(&self, k: usize, side: usize, c: usize, out: T) -> T {
+        match self.mirror.get(k).and_then(|m| m.get(side)).and_then(|r| r.get(c)) {
+            Some(1) => -out,
+            Some(2) => out,
+            _ => T::ZERO,
+        }
+    }
+
+    /// The correction of virtual particle `v`'s half-step value `u` (the components dimension
+    /// `D` uses), from the characteristic differences of all virtual particles.
+    #[inline(always)]
+    pub fn correct(&self, limiter: Limiter, v: usize, edges: u8, chars: &[Chars<T, D>], u: &mut crate::Fields<T>) {
+        let Some(own) = chars.get(v) else { return };
+        let half = T::of(0.5);
+        for k in 0..D {
+            let lo = if edges & (1 << (2 * k)) != 0 { v.checked_sub(self.stride[k]).and_then(|j| chars.get(j)) } else { None };
+            let hi = if edges & (1 << (2 * k + 1)) != 0 { v.checked_add(self.stride[k]).and_then(|j| chars.get(j)) } else { None };
+            for c in 0..D {
+                let fam = if c == k { 0 } else { 1 };
+                let damp = self.damp[k][fam];
+                // w-: carried towards +x_k, upwind neighbour at -x_k; s = +1.
+                let d0 = own[0][k][c];
+                let a0 = lo.map_or_else(|| self.ghost(k, 0, c, own[1][k][c]), |n| n[0][k][c]);
+                let lim = limiter.for_wave(fam);
+                let dm = -(damp * (d0 - lim.limited(a0, d0)));
+                // w+: carried towards -x_k, upwind neighbour at +x_k; s = -1.
+                let d1 = own[1][k][c];
+                let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
+                let dp = damp * (d1 - lim.limited(a1, d1));
+                let ds = half * (dp + dm);
+                let dv = half * (dp - dm) * self.inv_z[fam];
+                if c == k {
+                    if let Some(x) = u.s.get_mut(stress_index(k, k)) {
+                        *x += ds;
+                    }
+                    if D > 1 {
+                        let share = self.lam_over_m * ds;
+                        for t in 0..3 {
+                            if t != k {
+                                if let Some(x) = u.s.get_mut(t) {
+                                    *x += share;
+                                }
+                            }
+                        }
+                    }
+                } else if let Some(x) = u.s.get_mut(stress_index(k, c)) {
+                    *x += ds;
+                }
+                if let Some(x) = u.v.get_mut(c) {
+                    *x += dv;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,311 @@
+//! The limited (monotone) half step, `tsph::Limiter`: exact where the paper's scheme is exact,
+//! no new extrema at fronts, accurate at small Courant numbers, and the same bits with and
+//! without lane groups and with a chunked executor. Expected values come from the exact
+//! solutions of the 1D wave problems (d'Alembert, with reflections) and from the TVD conditions
+//! of the limiter functions, not from this code's output.
+
+use tsph::{cases, Boundary, Exec, Face, Kernel, Lattice, Limiter, Material, Method, Model, Parts, Perzyna, Problem, Result, Solver, TimeFunction, Workspace};
+
+const N: usize = 2048;
+const E: usize = 16384;
+
+/// Runs `f` on a thread with a stack large enough for the workspaces built there.
+fn big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
+}
+
+fn elastic(poisson: f64) -> Material<f64> {
+    Material { density: 2000.0, young: 8e7, poisson, model: Model::Elastic }
+}
+
+fn perzyna(exponent: f64) -> Material<f64> {
+    Material {
+        density: 2000.0,
+        young: 8e7,
+        poisson: 0.3,
+        model: Model::Perzyna(Perzyna { yield_stress: 5e5, hardening: -8e6, fluidity: 25.0, exponent, residual_yield: 1e5 }),
+    }
+}
+
+/// The laterally confined plane wave: the specimen's lattice, both x faces symmetric, bottom
+/// fixed, top pushed down at `v0` for `duration`. Every particle moves vertically and the problem
+/// is the 1D bar's with the P-wave modulus `M = E (1 - nu) / ((1 + nu)(1 - 2 nu))`.
+fn plane_wave(nx: usize, ny: usize, courant: f64, limiter: Limiter) -> Problem<f64, 2> {
+    let m = elastic(0.3);
+    let dy = 1.0 / (ny - 1) as f64;
+    let dt = courant * dy / m.wave_speed(2);
+    let duration = pulse(dt);
+    let mut b = Boundary::new();
+    b.symmetry(Face::low(0), 2).unwrap();
+    b.symmetry(Face::high(0), 2).unwrap();
+    b.velocity(Face::high(1), 1, TimeFunction::Pulse { value: -1.0, duration }).unwrap();
+    b.stress(Face::high(1), 3, TimeFunction::Constant(0.0)).unwrap();
+    b.fixed(Face::low(1), 2).unwrap();
+    Problem {
+        lattice: Lattice::new([nx, ny], [0.5, 1.0]).unwrap(),
+        material: m,
+        boundary: b,
+        dt,
+        kernel: Kernel::default(),
+        method: Method::Tsph,
+        allow_unstable: false,
+        limiter,
+    }
+}
+
+/// The pulse of about 2 ms, a whole number of steps `dt` long. (A pulse that ends inside a step
+/// leaves a blip of the opposite sign behind it with either scheme: the face particle's update
+/// uses the mean boundary velocity over that step; a boundary effect, not a front effect.)
+fn pulse(dt: f64) -> f64 {
+    (2e-3 / dt).round() * dt
+}
+
+/// Relative L1 error, overshoot and undershoot (beyond the exact solution's range, relative to
+/// its peak) of samples `(t, y)` against a piecewise-constant `exact(t)`; a sample on a jump is
+/// compared with the mean of the two sides.
+fn errors(samples: &[(f64, f64)], exact: impl Fn(f64) -> f64) -> (f64, f64, f64) {
+    let at = |t: f64| 0.5 * (exact(t - 1e-12) + exact(t + 1e-12));
+    let (mut num, mut den, mut lo, mut hi, mut ymin, mut ymax) = (0.0, 0.0, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for &(t, y) in samples {
+        let r = at(t);
+        num += (y - r).abs();
+        den += r.abs();
+        lo = lo.min(r);
+        hi = hi.max(r);
+        ymin = ymin.min(y);
+        ymax = ymax.max(y);
+    }
+    let peak = lo.abs().max(hi.abs());
+    (num / den, (lo - ymin).max(0.0) / peak, (ymax - hi).max(0.0) / peak)
+}
+
+/// Bottom stress `syy` at the bottom centre of the plane wave up to `end`.
+fn plane_wave_history(nx: usize, ny: usize, courant: f64, limiter: Limiter, end: f64) -> Vec<(f64, f64)> {
+    let p = plane_wave(nx, ny, courant, limiter);
+    let probe = p.lattice.linear_index(tsph::Set::Real, &[nx / 2, 0]);
+    let mut ws = Box::new(Workspace::<f64, 2, N, E>::new());
+    let mut s = Solver::new(p, &mut ws).unwrap();
+    let mut h = Vec::new();
+    while s.time() < end - 1e-12 {
+        let r = s.step().unwrap();
+        h.push((r.time, s.real()[probe].s[1]));
+    }
+    h
+}
+
+/// The exact bottom stress of the plane wave: the compressive pulse `rho c_p v0` doubled by the
+/// fixed bottom, from `H / c_p` for the pulse's duration (the next arrival is at `3 H / c_p`).
+fn plane_wave_exact(t: f64, duration: f64) -> f64 {
+    let m = elastic(0.3);
+    let cp = m.wave_speed(2);
+    let arrive = 1.0 / cp;
+    if t > arrive && t < arrive + duration {
+        -2.0 * m.density * cp * 1.0
+    } else {
+        0.0
+    }
+}
+
+#[test]
+fn plane_wave_2d_is_monotone_and_accurate() {
+    big_stack(|| {
+        // The paper's 2D time step is P-wave Courant number 0.37; 0.99 is near the exact case.
+        // Bounds: the acceptance figures of the shock-capturing issue (L1 <= 0.10 at C = 0.37,
+        // <= 0.06 at 0.99, no new extremum beyond 1 % of the peak).
+        for (courant, l1_max) in [(0.37, 0.10), (0.99, 0.06)] {
+            let d = pulse(courant * (1.0 / 40.0) / elastic(0.3).wave_speed(2));
+            let exact = |t| plane_wave_exact(t, d);
+            let h = plane_wave_history(21, 41, courant, Limiter::MONOTONE, 10e-3);
+            let (l1, over, under) = errors(&h, exact);
+            assert!(l1 <= l1_max, "C = {courant}: L1 {l1}");
+            assert!(over <= 0.01 && under <= 0.01, "C = {courant}: overshoot {over}, undershoot {under}");
+            // The paper's scheme rings here: the limiter is what removes it.
+            let (_, over_none, under_none) = errors(&plane_wave_history(21, 41, courant, Limiter::None, 10e-3), exact);
+            assert!(over_none.max(under_none) > 0.02, "C = {courant}: {over_none} {under_none}");
+        }
+    });
+}
+
+/// The exact wall stress of the paper's bar (`L = 1`, `c = 200 m/s`, pushed at 1 m/s for
+/// 2.5 ms, fixed at `x = L`): `-2 rho c v0` from `L / c` for the pulse's duration.
+fn bar_exact(t: f64) -> f64 {
+    if t > 5e-3 && t < 7.5e-3 {
+        -2.0 * 2000.0 * 200.0
+    } else {
+        0.0
+    }
+}
+
+fn bar_history(particles: usize, dt: f64, limiter: Limiter, material: Material<f64>) -> Vec<(f64, f64)> {
+    let mut p = cases::bar(1.0, particles, material, 1.0, 2.5e-3, dt, Kernel::default()).unwrap();
+    p.limiter = limiter;
+    let mut ws = Box::new(Workspace::<f64, 1, N, E>::new());
+    let mut s = Solver::new(p, &mut ws).unwrap();
+    let mut h = Vec::new();
+    while s.time() < 12e-3 - 1e-12 {
+        let r = s.step().unwrap();
+        h.push((r.time, s.real()[particles - 1].s[0]));
+    }
+    h
+}
+
+#[test]
+fn bar_at_courant_one_is_still_exact() {
+    big_stack(|| {
+        // At c dt = dx every limited correction carries the factor 1 - c dt / dx = 0: the pulse is
+        // transported exactly (to round-off), as by the paper's scheme.
+        let dt = (1.0 / 99.0) / 200.0;
+        let h = bar_history(100, dt, Limiter::MONOTONE, elastic(0.0));
+        let (l1, over, under) = errors(&h, bar_exact);
+        assert!(l1 < 1e-9 && over < 1e-9 && under < 1e-9, "{l1} {over} {under}");
+    });
+}
+
+#[test]
+fn bar_is_monotone_at_every_courant_number() {
+    big_stack(|| {
+        // Bounds: the acceptance figures of the shock-capturing issue on the paper's 100-particle
+        // bar against the exact solution.
+        for courant in [0.1, 0.2, 0.37, 0.5, 0.75, 0.9, 0.99] {
+            let h = bar_history(100, courant * (1.0 / 99.0) / 200.0, Limiter::MONOTONE, elastic(0.0));
+            let (l1, over, under) = errors(&h, bar_exact);
+            let l1_max = if courant >= 0.99 { 0.025 } else if courant >= 0.5 { 0.04 } else if courant >= 0.2 { 0.06 } else { 0.1 };
+            assert!(l1 <= l1_max, "C = {courant}: L1 {l1}");
+            assert!(over <= 0.01 && under <= 0.01, "C = {courant}: {over} {under}");
+        }
+    });
+}
+
+#[test]
+fn bar_refinement_converges_without_overshoot() {
+    big_stack(|| {
+        let mut last = f64::INFINITY;
+        for particles in [100, 199, 397, 793] {
+            let dt = 0.99 * (1.0 / (particles - 1) as f64) / 200.0;
+            let (l1, over, under) = errors(&bar_history(particles, dt, Limiter::MONOTONE, elastic(0.0)), bar_exact);
+            assert!(over <= 0.01 && under <= 0.01, "{particles}: {over} {under}");
+            assert!(l1 < last, "{particles}: L1 {l1} after {last}");
+            last = l1;
+        }
+    });
+}
+
+/// Sweby's TVD region for flux limiters: `0 <= phi(r) <= min(2 r, 2)` for `r > 0`, `phi = 0` for
+/// `r <= 0`, and `phi(1) = 1` (second order where the solution is smooth).
+#[test]
+fn limiter_functions_lie_in_the_tvd_region() {
+    for lim in [Limiter::Minmod, Limiter::VanLeer, Limiter::Mc, Limiter::Superbee, Limiter::Monotone] {
+        for b in [-3.0, -1e-3, 1e-300, 0.5, 2.0] {
+            assert_eq!(lim.limited(b, b), b, "{lim:?}: phi(1) = 1");
+            for r in [-2.0f64, -0.5, 0.0, 0.1, 0.5, 0.9, 1.5, 3.0, 100.0] {
+                let phi = lim.limited(r * b, b) / b;
+                assert!(phi >= 0.0, "{lim:?} r = {r}: {phi}");
+                assert!(phi <= (2.0 * r).max(0.0) * (1.0 + 1e-15) && phi <= 2.0, "{lim:?} r = {r}: {phi}");
+            }
+        }
+    }
+    assert_eq!(Limiter::None.limited(-1.0, 2.0), 2.0);
+}
+
+/// Runs the chunks of `size` targets last to first, as a parallel run may finish them.
+struct Reversed(usize);
+
+impl Exec for Reversed {
+    fn run<P: Parts, V: Send, F: Fn(usize, P) -> Result<V> + Sync>(&self, parts: P, f: F, join: fn(V, V) -> V) -> Result<V> {
+        let mut chunks = Vec::new();
+        let (mut rest, mut off) = (parts, 0);
+        while rest.len() > self.0 {
+            let (a, b) = rest.split_at(self.0);
+            chunks.push((off, a));
+            off += self.0;
+            rest = b;
+        }
+        chunks.push((off, rest));
+        let mut results: Vec<(usize, Result<V>)> = Vec::new();
+        while let Some((off, c)) = chunks.pop() {
+            results.push((off, f(off, c)));
+        }
+        results.sort_by_key(|r| r.0);
+        let mut it = results.into_iter().map(|r| r.1);
+        let first = it.next().expect("at least one chunk");
+        it.fold(first, |a, b| tsph::exec::join_results(a, b, join))
+    }
+}
+
+fn bits<const D: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
+    let mut b: Vec<u64> = Vec::new();
+    for f in s.real().iter().chain(s.virtual_fields().iter()) {
+        b.extend(f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()));
+    }
+    for d in s.displacement() {
+        b.extend(d.iter().map(|x| x.to_bits()));
+    }
+    b
+}
+
+/// Lane groups off, and a chunked executor run backwards, give the serial lane path's bits.
+fn same_bits<const D: usize>(problem: impl Fn() -> Problem<f64, D>, steps: usize) {
+    let mut w = [(); 3].map(|_| Box::new(Workspace::<f64, D, N, E>::new()));
+    let [wa, wb, wc] = &mut w;
+    let mut a = Solver::new(problem(), wa).unwrap();
+    let mut b = Solver::new(problem(), wb).unwrap();
+    let mut c = Solver::new(problem(), wc).unwrap();
+    assert!(a.lane_targets()[0] > 0, "lane groups used");
+    b.set_lane_groups(false);
+    for n in 0..steps {
+        let ra = a.step().unwrap();
+        let rb = b.step().unwrap();
+        let rc = c.step_with(&Reversed(37)).unwrap();
+        assert_eq!(ra.max_speed.to_bits(), rb.max_speed.to_bits(), "step {n}");
+        assert_eq!(ra.max_speed.to_bits(), rc.max_speed.to_bits(), "step {n}");
+    }
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(bits(&a), bits(&c));
+}
+
+#[test]
+fn limited_step_is_the_same_with_lanes_and_chunks() {
+    big_stack(|| {
+        for lim in [Limiter::MONOTONE, Limiter::Superbee, Limiter::VanLeer] {
+            // The shear band (plastic sources, softening) and the bar.
+            same_bits(
+                || {
+                    let mut p = cases::specimen(0.5, 1.0, 21, 41, perzyna(1.0), 1.0, 10e-3, 2e-5, Kernel::default()).unwrap();
+                    p.limiter = lim;
+                    p
+                },
+                400,
+            );
+            same_bits(
+                || {
+                    let mut p = cases::bar(1.0, 100, elastic(0.0), 1.0, 2.5e-3, 3e-5, Kernel::default()).unwrap();
+                    p.limiter = lim;
+                    p
+                },
+                300,
+            );
+        }
+    });
+}
+
+#[test]
+fn taylor_galerkin_in_2d_refuses_the_limiter() {
+    let mut p = cases::specimen(0.5, 1.0, 21, 41, perzyna(1.0), 1.0, 10e-3, 1e-5, Kernel::default()).unwrap();
+    p.limiter = Limiter::MONOTONE;
+    p.method = Method::TaylorGalerkin { mass: tsph::Mass::Lumped, diagonal: tsph::Diagonal::Up };
+    assert!(matches!(p.validate(), Err(tsph::Error::OutOfRange { name: "limiter", .. })));
+}
+
+#[test]
+#[ignore]
+fn print_plane_wave() {
+    big_stack(|| {
+        for lim in [Limiter::None, Limiter::Mc, Limiter::Superbee, Limiter::Monotone] {
+            for c in [0.37, 0.9, 0.99] {
+                let d = pulse(c * (1.0 / 40.0) / elastic(0.3).wave_speed(2));
+                let (l1, o, u) = errors(&plane_wave_history(21, 41, c, lim, 10e-3), |t| plane_wave_exact(t, d));
+                println!("{lim:?} C={c} L1={l1:.4} over={o:.4} under={u:.4}");
+            }
+        }
+    });
+}
