@@ -33,6 +33,7 @@ struct Done {
 
 fn label(s: &Setup) -> String {
     let m = match s.method {
+        setup::Method::Tsph if s.limiter != tsph::Limiter::None => "TSPH monotone".to_string(),
         setup::Method::Tsph => "TSPH".to_string(),
         setup::Method::Tg { mass: tsph::Mass::Lumped, .. } => "TG (lumped)".to_string(),
         setup::Method::Tg { .. } => "TG".to_string(),
@@ -102,14 +103,18 @@ pub fn paper(cases: &Path, out: &Path) -> Result<PathBuf, RunError> {
     std::fs::create_dir_all(out).map_err(run::io(out))?;
     let jobs = vec![
         job("bar_elastic_tsph", "bar_elastic.toml", &[]),
+        job("bar_elastic_monotone", "bar_elastic.toml", &["scheme.limiter=monotone"]),
         job("bar_elastic_newmark", "bar_elastic.toml", &["case.method=newmark", "time.dt=8e-6"]),
         job("bar_elastic_tg", "bar_elastic.toml", &["case.method=tg", "time.dt=1e-5"]),
         job("bar_n0_tsph", "bar_perzyna_n0.toml", &[]),
+        job("bar_n0_monotone", "bar_perzyna_n0.toml", &["scheme.limiter=monotone"]),
         job("bar_n0_tg", "bar_perzyna_n0.toml", &["case.method=tg", "time.dt=8e-6"]),
         job("bar_n0_newmark", "bar_perzyna_n0.toml", &["case.method=newmark", "time.dt=8e-6"]),
         job("bar_n2_tsph", "bar_perzyna_n2.toml", &[]),
+        job("bar_n2_monotone", "bar_perzyna_n2.toml", &["scheme.limiter=monotone"]),
         job("bar_n2_tg", "bar_perzyna_n2.toml", &["case.method=tg", "time.dt=8e-6"]),
         job("specimen_tsph", "specimen_2d.toml", &[]),
+        job("specimen_monotone", "specimen_2d.toml", &["scheme.limiter=monotone"]),
         job("specimen_tg", "specimen_2d.toml", &["case.method=tg", "time.dt=2e-5"]),
     ];
     let mut done = Vec::new();
@@ -133,14 +138,14 @@ pub fn paper(cases: &Path, out: &Path) -> Result<PathBuf, RunError> {
         runs: Vec<&'a Done>,
     }
     let figs = vec![
-        Fig { n: 3, what: "elastic bar, σ(L, t), TSPH", probe: "sigma_L", runs: vec![by("bar_elastic_tsph")] },
+        Fig { n: 3, what: "elastic bar, σ(L, t), TSPH: paper's scheme and monotone", probe: "sigma_L", runs: vec![by("bar_elastic_tsph"), by("bar_elastic_monotone")] },
         Fig { n: 4, what: "elastic bar, σ(L, t), Newmark (average acceleration)", probe: "sigma_L", runs: vec![by("bar_elastic_newmark")] },
         Fig { n: 5, what: "elastic bar, σ(L, t), Taylor-Galerkin", probe: "sigma_L", runs: vec![by("bar_elastic_tg")] },
-        Fig { n: 6, what: "elastic bar, v(L/2, t), TSPH", probe: "v_mid", runs: vec![by("bar_elastic_tsph")] },
+        Fig { n: 6, what: "elastic bar, v(L/2, t), TSPH: paper's scheme and monotone", probe: "v_mid", runs: vec![by("bar_elastic_tsph"), by("bar_elastic_monotone")] },
         Fig { n: 7, what: "elastic bar, v(L/2, t), Taylor-Galerkin", probe: "v_mid", runs: vec![by("bar_elastic_tg")] },
-        Fig { n: 8, what: "Perzyna N = 0, σ(L, t), TSPH vs eq. 38", probe: "sigma_L", runs: vec![by("bar_n0_tsph")] },
+        Fig { n: 8, what: "Perzyna N = 0, σ(L, t), TSPH (paper's scheme and monotone) vs eq. 38", probe: "sigma_L", runs: vec![by("bar_n0_tsph"), by("bar_n0_monotone")] },
         Fig { n: 9, what: "Perzyna N = 0, σ(L, t), TG and Newmark vs eq. 38", probe: "sigma_L", runs: vec![by("bar_n0_tg"), by("bar_n0_newmark")] },
-        Fig { n: 10, what: "Perzyna N = 2, σ(L, t), TSPH vs TG", probe: "sigma_L", runs: vec![by("bar_n2_tsph"), by("bar_n2_tg")] },
+        Fig { n: 10, what: "Perzyna N = 2, σ(L, t), TSPH (paper's scheme and monotone) vs TG", probe: "sigma_L", runs: vec![by("bar_n2_tsph"), by("bar_n2_monotone"), by("bar_n2_tg")] },
     ];
     let mut rep = String::new();
     let _ = writeln!(rep, "# The paper reproduced: Taylor-SPH vs Taylor-Galerkin vs Newmark\n");
@@ -195,12 +200,15 @@ pub fn paper(cases: &Path, out: &Path) -> Result<PathBuf, RunError> {
     // The 2D specimen: Fig. 13-17.
     let _ = writeln!(rep, "\n## Figures 13-17: the specimen (21 x 41 nodes)\n");
     let sp_t = by("specimen_tsph");
+    let sp_m = by("specimen_monotone");
     let sp_g = by("specimen_tg");
     for (fig, d, file) in [
-        (13, sp_t, "evp.svg"),
-        (14, sp_t, "deformed.svg"),
-        (16, sp_g, "evp.svg"),
-        (17, sp_g, "deformed.svg"),
+        ("13", sp_t, "evp.svg"),
+        ("14", sp_t, "deformed.svg"),
+        ("13_monotone", sp_m, "evp.svg"),
+        ("14_monotone", sp_m, "deformed.svg"),
+        ("16", sp_g, "evp.svg"),
+        ("17", sp_g, "deformed.svg"),
     ] {
         let from = out.join("runs").join(&d.setup.name).join(file);
         let to = out.join(format!("fig{fig}.svg"));
@@ -210,14 +218,15 @@ pub fn paper(cases: &Path, out: &Path) -> Result<PathBuf, RunError> {
     crate::output::write_atomic(&p, crate::specimen::mesh_svg(21, 41, 0.5, 1.0).as_bytes()).map_err(run::io(&p))?;
     let _ = writeln!(
         rep,
-        "Viscoplastic strain: [Fig. 13](fig13.svg) (TSPH), [Fig. 16](fig16.svg) (TG); deformed \
-         configuration: [Fig. 14](fig14.svg), [Fig. 17](fig17.svg); the T3 mesh: [Fig. 15](fig15.svg) \
+        "Viscoplastic strain: [Fig. 13](fig13.svg) (TSPH), [Fig. 13, monotone](fig13_monotone.svg) \
+         (TSPH with `limiter = \"monotone\"`), [Fig. 16](fig16.svg) (TG); deformed configuration: \
+         [Fig. 14](fig14.svg), [Fig. 14, monotone](fig14_monotone.svg), [Fig. 17](fig17.svg); the T3 mesh: [Fig. 15](fig15.svg) \
          (each cell split along its \"/\" diagonal, from lower left to upper right: the band from A \
          runs across the diagonals, not along them).\n"
     );
     let _ = writeln!(rep, "| method | dt [s] | steps | band angle [deg] | contrast | width at y = 0.25 m | evp max | max speed [m/s] | first yield [ms] | wall [s] |");
     let _ = writeln!(rep, "|---|---|---|---|---|---|---|---|---|---|");
-    for d in [sp_t, sp_g] {
+    for d in [sp_t, sp_m, sp_g] {
         let s = &d.outcome.summary;
         if let Some(b) = &s.band {
             let _ = writeln!(
@@ -330,8 +339,9 @@ fn bar_point(cases: &Path, out: &Path, id: &str, method: &[&str], particles: usi
 
 fn work_precision(cases: &Path, out: &Path) -> Result<Vec<Point>, RunError> {
     let mut pts = Vec::new();
-    let methods: [(&str, &[&str], &[f64]); 3] = [
+    let methods: [(&str, &[&str], &[f64]); 4] = [
         ("tsph", &[], &[0.99, 0.5]),
+        ("monotone", &["scheme.limiter=monotone"], &[0.99, 0.5, 0.25]),
         ("tg", &["case.method=tg"], &[0.198, 0.5]),
         ("newmark", &["case.method=newmark"], &[0.158, 0.5, 1.0]),
     ];
@@ -350,13 +360,16 @@ fn work_precision(cases: &Path, out: &Path) -> Result<Vec<Point>, RunError> {
 
 fn courant_sweep(cases: &Path, out: &Path) -> Result<Vec<Point>, RunError> {
     let mut pts = Vec::new();
-    let methods: [(&str, &[&str]); 3] = [
+    let methods: [(&str, &[&str]); 4] = [
         ("tsph", &[]),
+        ("monotone", &["scheme.limiter=monotone"]),
         ("tg", &["case.method=tg"]),
         ("tgl", &["case.method=tg", "fem.mass=lumped"]),
     ];
     for (m, set) in methods {
-        for c in [0.25, 0.4, 0.5, 0.577, 0.6, 0.75, 0.9, 0.99, 1.0] {
+        // The limited scheme also at the small Courant numbers it is meant for.
+        let low: &[f64] = if m == "monotone" { &[0.1, 0.2, 0.37] } else { &[] };
+        for &c in low.iter().chain([0.25, 0.4, 0.5, 0.577, 0.6, 0.75, 0.9, 0.99, 1.0].iter()) {
             let id = format!("cs_{m}_{c}");
             pts.push(bar_point(cases, out, &id, set, 100, c)?);
         }
@@ -434,7 +447,7 @@ fn write_studies(rep: &mut String, out: &Path, wp: &[Point], cs: &[Point], done:
             .iter()
             .filter(|p| p.l1.is_some_and(|l| l <= target) && p.wall.is_finite())
             .min_by(|a, b| a.wall.total_cmp(&b.wall));
-        let per_method: Vec<String> = ["TSPH", "TG", "Newmark"]
+        let per_method: Vec<String> = ["TSPH", "TSPH monotone", "TG", "Newmark"]
             .iter()
             .map(|m| {
                 wp.iter()
@@ -473,7 +486,7 @@ fn write_studies(rep: &mut String, out: &Path, wp: &[Point], cs: &[Point], done:
         );
     }
     let mut series = Vec::new();
-    for (k, m) in ["TSPH", "TG", "TG (lumped)"].iter().enumerate() {
+    for (k, m) in ["TSPH", "TG", "TG (lumped)", "TSPH monotone"].iter().enumerate() {
         for (what, dashed) in [("L1", false), ("overshoot", true)] {
             series.push(Series {
                 label: format!("{m}: {what}"),
@@ -566,8 +579,22 @@ fn findings(rep: &mut String, wp: &[Point], cs: &[Point], done: &[Done]) {
         opt(cs.iter().find(|p| p.method == "TSPH" && (p.courant - 0.99).abs() < 1e-9).and_then(|p| p.overshoot), true),
         pct(below)
     );
+    // The limited scheme.
+    let mono: Vec<&Point> = cs.iter().filter(|p| p.method == "TSPH monotone" && p.l1.is_some()).collect();
+    if let (Some(first), Some(last)) = (mono.first(), mono.last()) {
+        let worst = mono.iter().filter_map(|p| p.overshoot).fold(0.0_f64, f64::max);
+        let l1s: Vec<String> = mono.iter().map(|p| format!("{:.4} (C = {})", p.l1.unwrap_or(f64::NAN), p.courant)).collect();
+        let _ = writeln!(
+            rep,
+            "- **The monotone scheme** (`limiter = \"monotone\"`, TVD-limited half step) from C = {} to {}: largest overshoot {}; L1 {}.",
+            first.courant,
+            last.courant,
+            pct(worst),
+            l1s.join(", ")
+        );
+    }
     // Convergence.
-    for m in ["TSPH", "TG", "Newmark"] {
+    for m in ["TSPH", "TSPH monotone", "TG", "Newmark"] {
         let mut v: Vec<&Point> = wp.iter().filter(|p| p.method == m && p.l1.is_some()).collect();
         v.sort_by_key(|p| p.particles);
         let c0 = v.first().map(|p| p.courant).unwrap_or(0.0);
