@@ -55,6 +55,34 @@ impl<T: Real> TimeFunction<T> {
         }
     }
 
+    /// Value just before time `t` (the left limit: differs from [`TimeFunction::at`] only at a
+    /// jump, such as a pulse's end).
+    #[inline]
+    pub fn before(&self, t: T) -> T {
+        match *self {
+            TimeFunction::Constant(v) => v,
+            TimeFunction::Pulse { value, duration } => {
+                if t <= duration * T::of(1.0 + 1e-9) {
+                    value
+                } else {
+                    T::ZERO
+                }
+            }
+        }
+    }
+
+    /// The half-step boundary datum of the limited scheme over `[t0, t1]`: the mean of the value
+    /// just after `t0` and the value just before `t1`. It equals [`TimeFunction::mean`] for data
+    /// constant over the step; a jump inside the step counts as half the step, as at its middle.
+    /// (With the mean, a pulse ending inside a step leaves a blip of the opposite sign behind it:
+    /// the face particle's stress is updated through the half-cell difference with a velocity
+    /// already partly switched off while its own velocity at `t^n` still had the full value; the
+    /// blip is a new extremum, which the limited scheme must not create.)
+    #[inline]
+    pub fn inner_mean(&self, t0: T, t1: T) -> T {
+        T::of(0.5) * (self.at(t0) + self.before(t1))
+    }
+
     /// Mean value over `[t0, t1]` (`t0 < t1`).
     ///
     /// The half step of the scheme uses the boundary data as the value at `t^{n+1/2}`, which

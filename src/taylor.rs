@@ -628,7 +628,11 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let boundary = &self.problem.boundary;
         // The boundary data of the step: their mean over the step for the half-step own values,
         // their values at t^{n+1} for the new state.
-        let mean = boundary.values(|f| f.mean(t, t + dt));
+        let mean = if self.problem.limiter == Limiter::None {
+            boundary.values(|f| f.mean(t, t + dt))
+        } else {
+            boundary.values(|f| f.inner_mean(t, t + dt))
+        };
         let at_end = boundary.values(|f| f.at(t + dt));
         let Workspace {
             r2v,

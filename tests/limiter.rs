@@ -53,9 +53,10 @@ fn plane_wave(nx: usize, ny: usize, courant: f64, limiter: Limiter) -> Problem<f
     }
 }
 
-/// The pulse of about 2 ms, a whole number of steps `dt` long. (A pulse that ends inside a step
-/// leaves a blip of the opposite sign behind it with either scheme: the face particle's update
-/// uses the mean boundary velocity over that step; a boundary effect, not a front effect.)
+/// The pulse of about 2 ms, a whole number of steps `dt` long, so that the front's error is
+/// measured alone: a pulse ending inside a step ends, in the limited scheme, at the middle of that
+/// step (`TimeFunction::inner_mean`), which adds up to half a step of pulse length to the L1
+/// error (tested on the bar below).
 fn pulse(dt: f64) -> f64 {
     (2e-3 / dt).round() * dt
 }
@@ -172,6 +173,23 @@ fn bar_is_monotone_at_every_courant_number() {
             let l1_max = if courant >= 0.99 { 0.025 } else if courant >= 0.5 { 0.04 } else if courant >= 0.2 { 0.06 } else { 0.1 };
             assert!(l1 <= l1_max, "C = {courant}: L1 {l1}");
             assert!(over <= 0.01 && under <= 0.01, "C = {courant}: {over} {under}");
+        }
+    });
+}
+
+/// Lattices and time steps where the pulse ends and the front arrives inside a step (41 and 150
+/// particles): still no new extremum (the paper's scheme: 3.6 % and 11.5 % at 41 particles).
+#[test]
+fn bar_with_a_pulse_ending_inside_a_step_is_monotone() {
+    big_stack(|| {
+        for particles in [41, 150] {
+            for courant in [0.3, 0.73, 0.99] {
+                let dt = courant * (1.0 / (particles - 1) as f64) / 200.0;
+                let steps = 2.5e-3 / dt;
+                assert!((steps - steps.round()).abs() > 0.05, "{particles} {courant}: the pulse should end inside a step");
+                let (_, over, under) = errors(&bar_history(particles, dt, Limiter::MONOTONE, elastic(0.0)), bar_exact);
+                assert!(over <= 0.01 && under <= 0.01, "{particles} particles, C = {courant}: {over} {under}");
+            }
         }
     });
 }
