@@ -42,14 +42,22 @@ function parseCase(text) {
 const { instance } = await WebAssembly.instantiate(readFileSync(wasmPath), {});
 const w = instance.exports;
 let ok = true;
-for (const name of ["bar_elastic", "bar_perzyna_n0"]) {
-  const c = parseCase(readFileSync(join(root, "host", "cases", `${name}.toml`), "utf8"));
+// Each case as its file says (the paper's scheme), and with `scheme.limiter = "monotone"`
+// (host run: `tsph run host/cases/<file>.toml --set scheme.limiter=monotone --out HOST_OUT/<name>`).
+for (const [name, file, monotone] of [
+  ["bar_elastic", "bar_elastic", 0],
+  ["bar_perzyna_n0", "bar_perzyna_n0", 0],
+  ["bar_elastic_monotone", "bar_elastic", 1],
+  ["bar_perzyna_n0_monotone", "bar_perzyna_n0", 1],
+]) {
+  const c = parseCase(readFileSync(join(root, "host", "cases", `${file}.toml`), "utf8"));
+  if (!monotone && c.scheme?.limiter !== "none") throw new Error(`${file}: expected limiter = "none"`);
   const m = c.material;
   const perzyna = m.model === "perzyna";
   const rc = w.tsph_run_bar(
     c.geometry.length, c.geometry.particles, m.density, m.young, perzyna ? 1 : 0,
     m.yield_stress ?? 0, m.hardening ?? 0, m.fluidity ?? 0, m.exponent ?? 0, m.residual_yield ?? 0,
-    c.loading.velocity, c.loading.duration, c.time.dt, c.time.end, c.kernel?.h_over_dx ?? 0.6,
+    c.loading.velocity, c.loading.duration, c.time.dt, c.time.end, c.kernel?.h_over_dx ?? 0.6, monotone,
   );
   if (rc !== 0) {
     console.log(`case=${name} error code ${rc}`);

@@ -33,6 +33,8 @@ pub struct Case {
     dt: f64,
     end: f64,
     h_over_dx: f64,
+    /// The limited scheme (`Limiter::MONOTONE`) instead of the paper's.
+    monotone: bool,
     expected: u64,
 }
 
@@ -87,7 +89,7 @@ fn run<T: Real>(c: &Case, ws: &mut Ws<T>, wall: &mut [f64; MAX_ROWS]) -> Result<
         h_over_dx: T::of(c.h_over_dx),
         ..Kernel::default()
     };
-    let problem = tsph::cases::bar(
+    let mut problem = tsph::cases::bar(
         T::of(c.length),
         c.particles,
         material,
@@ -96,6 +98,7 @@ fn run<T: Real>(c: &Case, ws: &mut Ws<T>, wall: &mut [f64; MAX_ROWS]) -> Result<
         T::of(c.dt),
         kernel,
     )?;
+    problem.limiter = if c.monotone { tsph::Limiter::MONOTONE } else { tsph::Limiter::None };
     let h0 = problem.h0();
     let lat = problem.lattice;
     let steps = tsph::cases::steps_for(c.end, c.dt)?;

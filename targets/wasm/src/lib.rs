@@ -2,8 +2,9 @@
 //!
 //! ```text
 //! tsph_run_bar(length, particles, density, young, perzyna, yield_stress, hardening, fluidity,
-//!              exponent, residual_yield, v0, duration, dt, end, h_over_dx) -> i32
-//!     runs the bar of section 4.1 (pushed at x = 0 with v0 for t < duration, fixed at x = L);
+//!              exponent, residual_yield, v0, duration, dt, end, h_over_dx, monotone) -> i32
+//!     runs the bar of section 4.1 (pushed at x = 0 with v0 for t < duration, fixed at x = L),
+//!     with the paper's scheme (monotone = 0) or the limited one (monotone = 1, `Limiter::MONOTONE`);
 //!     0 on success, a negative code on error (see `code`)
 //! tsph_checksum() -> u64         history checksum (FNV-1a 64, as summary.json), a BigInt in JS
 //! tsph_steps() -> u64            steps taken
@@ -78,6 +79,7 @@ fn run(
     dt: f64,
     end: f64,
     h_over_dx: f64,
+    limiter: tsph::Limiter,
 ) -> Result<(), Error> {
     s.len = 0;
     s.steps = 0;
@@ -85,7 +87,8 @@ fn run(
         h_over_dx,
         ..Kernel::default()
     };
-    let problem = tsph::cases::bar(length, particles as usize, material, v0, duration, dt, kernel)?;
+    let mut problem = tsph::cases::bar(length, particles as usize, material, v0, duration, dt, kernel)?;
+    problem.limiter = limiter;
     let steps = tsph::cases::steps_for(end, dt)?;
     if 2 * (steps as usize + 1) > H {
         return Err(Error::Capacity {
@@ -148,6 +151,7 @@ pub extern "C" fn tsph_run_bar(
     dt: f64,
     end: f64,
     h_over_dx: f64,
+    monotone: u32,
 ) -> i32 {
     let model = if perzyna != 0 {
         Model::Perzyna(Perzyna {
@@ -166,7 +170,8 @@ pub extern "C" fn tsph_run_bar(
         poisson: 0.0,
         model,
     };
-    match run(state(), length, particles, material, v0, duration, dt, end, h_over_dx) {
+    let limiter = if monotone != 0 { tsph::Limiter::MONOTONE } else { tsph::Limiter::None };
+    match run(state(), length, particles, material, v0, duration, dt, end, h_over_dx, limiter) {
         Ok(()) => 0,
         Err(e) => code(e),
     }
