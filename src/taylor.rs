@@ -130,11 +130,19 @@ impl<T: Real, const D: usize> Problem<T, D> {
             }
         }
         if self.limiter != Limiter::None {
-            if let Method::TaylorGalerkin { .. } = self.method {
+            if let Method::TaylorGalerkin { mass, .. } = self.method {
                 if D != 1 {
                     return Err(Error::OutOfRange {
                         name: "limiter",
                         requirement: "none for the Taylor-Galerkin method in 2D and 3D (the limiter needs one half-step value per lattice cell)",
+                    });
+                }
+                if let crate::fem::Mass::Consistent { .. } = mass {
+                    // The consistent-mass solve after the limited step is anti-diffusive again
+                    // (measured: 31 % overshoot on the paper's bar at C = 0.198).
+                    return Err(Error::OutOfRange {
+                        name: "limiter",
+                        requirement: "none for the consistent-mass Taylor-Galerkin method (use fem.mass = lumped)",
                     });
                 }
             }

@@ -580,7 +580,14 @@ fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize)
                 return Err(l.error_at(
                     "scheme",
                     "limiter",
-                    "must be `none` for the Taylor-Galerkin method in 2D (the limiter is implemented for tsph, and for tg in 1D)".into(),
+                    "must be `none` for the Taylor-Galerkin method in 2D (the limiter is implemented for tsph, and for tg in 1D with a lumped mass)".into(),
+                ))
+            }
+            Method::Tg { mass: tsph::Mass::Consistent { .. }, .. } => {
+                return Err(l.error_at(
+                    "scheme",
+                    "limiter",
+                    "must be `none` for the consistent-mass Taylor-Galerkin method (its mass solve undoes the limiting); use `fem.mass = \"lumped\"`".into(),
                 ))
             }
             _ => {}
