@@ -177,7 +177,7 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, meth
     };
     let mut push = |f: Figures| {
         if progress {
-            eprintln!(
+            note!(
                 "{:<20} {:<5} {:>7} particles {:>6} steps {:>8.1} ns/particle-step ({} thread{})",
                 f.name, f.method, f.particles, f.steps, f.ns_per_particle_step, f.threads, if f.threads == 1 { "" } else { "s" }
             );

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tsph_host::case;
+use tsph_host::{note, say};
 use tsph_host::run::{self, RunError};
 use tsph_host::setup;
 
@@ -47,6 +48,10 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// continues from it after a crash or a kill, with byte-identical outputs.
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
+        /// Replace the outputs of an earlier run in DIR. Without it, a DIR that holds any is
+        /// refused. Files tsph does not write are never deleted: a DIR holding any is refused.
+        #[arg(long)]
+        force: bool,
     },
     /// Continue a run that was killed, from DIR/checkpoint.bin (written by `run
     /// --checkpoint-every N`). The case is rebuilt from the checkpoint, not from the case file as
@@ -100,16 +105,16 @@ fn main() -> ExitCode {
         Command::Bench { json, quick, only, method, cases } => match tsph_host::bench::bench(&cases, quick, !json, only.as_deref(), method.as_deref()) {
             Ok(r) => {
                 if json {
-                    println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+                    say!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
                 } else {
-                    println!("machine: {}", r.machine);
-                    println!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::bench::BATCHES);
-                    println!(
+                    say!("machine: {}", r.machine);
+                    say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::bench::BATCHES);
+                    say!(
                         "{:<20} {:<5} {:>9} {:>7} {:>10} {:>10} {:>12} {:>10} {:>9} {:>7}  checksum",
                         "workload", "meth", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads"
                     );
                     for w in &r.workloads {
-                        println!(
+                        say!(
                             "{:<20} {:<5} {:>9} {:>7} {:>10.1} {:>10.1} {:>12.3e} {:>10.0} {:>9.4} {:>7}  {}",
                             w.name,
                             w.method,
@@ -138,9 +143,11 @@ fn main() -> ExitCode {
             out,
             set,
             checkpoint_every,
+            force,
         } => {
+            install_signals();
             if checkpoint_every == Some(0) {
-                eprintln!("error: --checkpoint-every must be at least 1");
+                note!("error: --checkpoint-every must be at least 1");
                 return ExitCode::from(2);
             }
             let result = case::load(&case, &set).map_err(RunError::Input).and_then(|l| {
@@ -151,12 +158,14 @@ fn main() -> ExitCode {
                     case_text: l.text.clone(),
                     overrides: l.overrides.clone(),
                     resume: None,
+                    force,
                 };
                 run::run_with(&s, &out, &c)
             });
             report(result, &out)
         }
         Command::Resume { dir } => {
+            install_signals();
             let result = tsph_host::checkpoint::Checkpoint::load(&dir)
                 .map_err(|m| {
                     RunError::Input(case::InputError {
@@ -169,11 +178,12 @@ fn main() -> ExitCode {
                         .map_err(RunError::Input)?;
                     let s = setup::prepare(&l).map_err(RunError::Input)?;
                     let c = run::Control {
-                        checkpoint_every: Some(k.every),
+                        checkpoint_every: (k.every > 0).then_some(k.every),
                         case_file: k.case_file.clone(),
                         case_text: k.case_text.clone(),
                         overrides: k.overrides.clone(),
                         resume: Some(k),
+                        force: false,
                     };
                     run::run_with(&s, &dir, &c)
                 });
@@ -186,28 +196,37 @@ fn report(result: Result<run::Outcome, RunError>, out: &std::path::Path) -> Exit
     match result {
         Ok(o) => {
             let s = &o.summary;
-            println!(
+            say!(
                 "{}: {} steps of {:e} s, {} real + {} virtual particles, {:.3} s",
                 s.case, s.steps, s.dt, s.n_real, s.n_virtual, s.wall_seconds
             );
             for (probe, m) in &s.metrics {
-                println!(
+                say!(
                     "  {probe}: L1 {:.4}, plateau {:.4}, overshoot {:.4}, undershoot {:.4} (vs {})",
                     m.metrics.l1, m.metrics.plateau, m.metrics.overshoot, m.metrics.undershoot, m.reference
                 );
             }
-            println!("  checksum {}  -> {}", s.checksum, out.display());
+            say!("  checksum {}  -> {}", s.checksum, out.display());
             ExitCode::SUCCESS
         }
         Err(e) => failure(e),
     }
 }
 
-/// Prints the error and gives its exit code: 2 for bad input, 1 otherwise.
+/// Prints the error and gives its exit code: 2 for bad input, 130 or 143 for an interrupt, 1
+/// otherwise.
 fn failure(e: RunError) -> ExitCode {
-    eprintln!("error: {e}");
+    note!("error: {e}");
     match e {
         RunError::Input(_) => ExitCode::from(2),
+        RunError::Interrupted(sig, _) => ExitCode::from(sig.exit_code()),
         _ => ExitCode::from(1),
+    }
+}
+
+/// SIGINT and SIGTERM stop a run after the current step, with its work kept.
+fn install_signals() {
+    if let Err(e) = tsph_host::signals::install() {
+        note!("warning: cannot install the SIGINT/SIGTERM handlers ({e}): an interrupt ends the run without a checkpoint");
     }
 }

@@ -5,20 +5,37 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// Writes one line to `w`, ignoring a failure (a closed pipe): see [`say!`](crate::say).
+pub fn line(w: &mut dyn Write, args: std::fmt::Arguments<'_>) {
+    let _ = w.write_fmt(args).and_then(|()| w.write_all(b"\n"));
+}
+
 fn part(path: &Path) -> PathBuf {
     let mut p = path.as_os_str().to_owned();
     p.push(".part");
     PathBuf::from(p)
 }
 
+/// Creates `path.part` exclusively: a `.part` file left by a killed run (or a link planted in its
+/// place) is removed first, never written through, and the new one is created with `O_EXCL`, so
+/// the write never follows a link to a file outside the folder.
+fn create_part(path: &Path) -> std::io::Result<(File, PathBuf)> {
+    let tmp = part(path);
+    match std::fs::remove_file(&tmp) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
+    }
+    let f = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+    Ok((f, tmp))
+}
+
 /// Writes `bytes` to `path` atomically (temporary file, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = part(path);
-    {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
+    let (mut f, tmp) = create_part(path)?;
+    f.write_all(bytes)?;
+    f.sync_all()?;
+    drop(f);
     std::fs::rename(&tmp, path)
 }
 
@@ -33,8 +50,8 @@ pub struct HistoryWriter {
 impl HistoryWriter {
     /// Opens `path.part` and writes the header.
     pub fn create(path: &Path, names: &[&str]) -> std::io::Result<Self> {
-        let tmp = part(path);
-        let mut w = BufWriter::new(File::create(&tmp)?);
+        let (f, tmp) = create_part(path)?;
+        let mut w = BufWriter::new(f);
         write!(w, "t")?;
         for n in names {
             write!(w, ",{n}")?;

@@ -120,7 +120,7 @@ pub fn paper(cases: &Path, out: &Path) -> Result<PathBuf, RunError> {
     let mut done = Vec::new();
     for j in &jobs {
         let d = execute(cases, out, j)?;
-        println!(
+        say!(
             "[{:5.1} s] {:<22} {:>6} steps, {:.3} s",
             t0.elapsed().as_secs_f64(),
             j.id,
@@ -246,16 +246,16 @@ pub fn paper(cases: &Path, out: &Path) -> Result<PathBuf, RunError> {
         }
     }
     // Work-precision and Courant sweep on the elastic bar.
-    println!("[{:5.1} s] work-precision study", t0.elapsed().as_secs_f64());
+    say!("[{:5.1} s] work-precision study", t0.elapsed().as_secs_f64());
     let wp = work_precision(cases, out)?;
-    println!("[{:5.1} s] Courant-number sweep", t0.elapsed().as_secs_f64());
+    say!("[{:5.1} s] Courant-number sweep", t0.elapsed().as_secs_f64());
     let cs = courant_sweep(cases, out)?;
     write_studies(&mut rep, out, &wp, &cs, &done)?;
     let total = t0.elapsed().as_secs_f64();
     let rep = rep.replacen(" in 0 s (", &format!(" in {total:.0} s ("), 1);
     let path = out.join("report.md");
     crate::output::write_atomic(&path, rep.as_bytes()).map_err(run::io(&path))?;
-    println!("[{total:5.1} s] report: {}", path.display());
+    say!("[{total:5.1} s] report: {}", path.display());
     Ok(path)
 }
 

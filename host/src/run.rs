@@ -27,13 +27,16 @@ pub enum RunError {
     Numerical(String),
     /// An output could not be written (exit code 1).
     Io(String),
+    /// Stopped by SIGINT or SIGTERM after a checkpoint and every output were written (exit code
+    /// 130 or 143).
+    Interrupted(crate::signals::Signal, String),
 }
 
 impl std::fmt::Display for RunError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RunError::Input(e) => write!(f, "{e}"),
-            RunError::Numerical(m) | RunError::Io(m) => write!(f, "{m}"),
+            RunError::Numerical(m) | RunError::Io(m) | RunError::Interrupted(_, m) => write!(f, "{m}"),
         }
     }
 }
@@ -60,6 +63,9 @@ fn setup_error(what: &str, e: tsph::Error) -> RunError {
 pub struct Summary {
     /// Case name.
     pub case: String,
+    /// Case hash (of the case text and the `--set` overrides, 16 hex digits): a checkpoint in
+    /// this folder must carry the same.
+    pub case_hash: String,
     /// Case kind.
     pub kind: String,
     /// Method.
@@ -83,7 +89,7 @@ pub struct Summary {
     pub h_over_dx: f64,
     /// Courant number `c dt / dx` of the fastest wave.
     pub courant: f64,
-    /// Wall-clock seconds of the time loop.
+    /// Wall-clock seconds of the time loop (all pieces of a resumed run).
     pub wall_seconds: f64,
     /// Largest `|v|` over all particles and steps [m/s].
     pub max_speed: f64,
@@ -102,6 +108,8 @@ pub struct Summary {
     pub complete: bool,
     /// Why it stopped early.
     pub failure: Option<String>,
+    /// The outputs of a complete run that this folder lacks (empty if complete).
+    pub missing: Vec<String>,
 }
 
 /// The state of the real particles at one time, in f64.
@@ -178,16 +186,67 @@ pub struct Control {
     pub overrides: Vec<String>,
     /// Continue from this checkpoint.
     pub resume: Option<Checkpoint>,
+    /// Replace the outputs of an earlier run in the folder (else such a folder is refused).
+    pub force: bool,
 }
 
-/// Runs a validated case and writes its outputs into `out`.
+/// Runs a validated case and writes its outputs into `out`, replacing those of an earlier run.
 pub fn run(s: &Setup, out: &Path) -> Result<Outcome, RunError> {
-    run_with(s, out, &Control::default())
+    run_with(s, out, &Control { force: true, ..Control::default() })
 }
 
-/// As [`run`], with checkpoints and restart.
+/// The `summary.json` written before anything else of a run (or of a resumed piece): whatever
+/// happens next, the folder never holds a summary that calls it complete before it is.
+fn write_placeholder(s: &Setup, out: &Path, hash: u64) -> Result<(), RunError> {
+    let v = serde_json::json!({
+        "case": s.name,
+        "case_hash": format!("{hash:016x}"),
+        "complete": false,
+        "failure": "the run has not finished: it is running (it holds tsph.lock) or was killed; `tsph resume DIR` continues it from checkpoint.bin if there is one",
+        "missing": ["summary"],
+    });
+    let path = out.join("summary.json");
+    let json = serde_json::to_string_pretty(&v).map_err(|e| RunError::Io(e.to_string()))?;
+    write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))
+}
+
+/// Refuses a checkpoint of another run than the one the folder's `summary.json` names.
+fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
+    let p = out.join("summary.json");
+    let bad = |m: String| RunError::Input(InputError { location: p.display().to_string(), message: m });
+    let text = std::fs::read_to_string(&p).map_err(|e| bad(format!("cannot read it ({e}): cannot tell which run the folder holds")))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
+    let mine = format!("{:016x}", crate::checkpoint::case_hash(&k.case_text, &k.overrides));
+    match v.get("case_hash").and_then(|h| h.as_str()) {
+        Some(h) if h == mine => Ok(()),
+        Some(h) => Err(bad(format!(
+            "the folder holds a run of case hash {h} (`{}`), checkpoint.bin one of case hash {mine} (`{}`): it is another run's checkpoint; refusing to resume",
+            v.get("case").and_then(|c| c.as_str()).unwrap_or("?"),
+            k.case_file
+        ))),
+        None => Err(bad("it names no case_hash: cannot tell which run the folder holds".into())),
+    }
+}
+
+/// As [`run`], with checkpoints, restart and the folder rules of [`crate::folder`].
 pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError> {
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    let _lock = crate::folder::Lock::acquire(out)?;
+    let hash = crate::checkpoint::case_hash(&c.case_text, &c.overrides);
+    match &c.resume {
+        Some(k) => {
+            check_resume(out, k)?;
+            if k.step > s.steps {
+                return Err(RunError::Input(InputError {
+                    location: crate::checkpoint::FILE.into(),
+                    message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
+                }));
+            }
+            crate::folder::prune(out, &k.vtu)?;
+            note!("resuming {} ({}) from step {} of {}", out.display(), s.name, k.step, s.steps);
+        }
+        None => crate::folder::claim(out, c.force)?,
+    }
+    write_placeholder(s, out, hash)?;
     let raw = match (s.geometry.dim(), s.precision == "f32") {
         _ if s.method == Method::Newmark && s.precision == "f32" => drive_newmark::<f32>(s, out, c),
         _ if s.method == Method::Newmark => drive_newmark::<f64>(s, out, c),
@@ -196,7 +255,7 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
         (_, true) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
         (_, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
     }?;
-    finish(s, out, raw)
+    finish(s, out, raw, hash)
 }
 
 /// A zeroed workspace on the heap. Pages the run never touches are never committed.
@@ -217,11 +276,11 @@ pub(crate) fn zeroed<W>() -> Box<W> {
 
 struct Raw {
     history: Vec<(f64, Vec<f64>)>,
-    checksum: u64,
     max_speed: f64,
     steps: u64,
     wall: f64,
     failure: Option<String>,
+    interrupted: Option<crate::signals::Signal>,
     last: Option<Snapshot>,
     vtu: Vec<(f64, String)>,
     first_yield: Option<f64>,
@@ -399,7 +458,6 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
     let path = out.join("history.csv");
     let mut writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
-    let mut checksum = tsph::Checksum::new();
     let mut history = Vec::with_capacity(s.steps as usize + 1);
     let mut max_speed = run.speed_now();
     let mut first_yield = None;
@@ -408,13 +466,8 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     let every = c.resume.as_ref().map(|k| k.every).or(c.checkpoint_every).filter(|&n| n > 0);
     // A test hook that simulates `kill -9` after a given step: abort, no cleanup, no flush.
     let abort_after: Option<u64> = std::env::var("TSPH_TEST_ABORT_AFTER_STEP").ok().and_then(|v| v.parse().ok());
+    let mut wall_before = 0.0;
     if let Some(k) = &c.resume {
-        if k.step > s.steps {
-            return Err(RunError::Input(InputError {
-                location: crate::checkpoint::FILE.into(),
-                message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
-            }));
-        }
         run.restore(k.step, &k.state).map_err(|e| {
             RunError::Input(InputError {
                 location: crate::checkpoint::FILE.into(),
@@ -431,18 +484,15 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             writer.row(*t, row).map_err(io(&path))?;
         }
         history = k.rows.clone();
-        checksum = tsph::Checksum::resume(k.checksum);
         max_speed = k.max_speed;
+        wall_before = k.wall;
         first_yield = k.first_yield;
         iterations = k.iterations;
         vtu = k.vtu.clone();
     }
-    let mut record = |run: &dyn Stepper, history: &mut Vec<(f64, Vec<f64>)>, writer: &mut HistoryWriter| -> Result<(), RunError> {
+    let record = |run: &dyn Stepper, history: &mut Vec<(f64, Vec<f64>)>, writer: &mut HistoryWriter| -> Result<(), RunError> {
         let t = run.steps() as f64 * s.dt;
         let row = run.sample();
-        for &x in &row {
-            checksum.push(x);
-        }
         writer.row(t, &row).map_err(io(&path))?;
         history.push((t, row));
         Ok(())
@@ -464,20 +514,21 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                 max_speed: f64,
                 first_yield: Option<f64>,
                 iterations: u32,
+                wall: f64,
                 vtu: &[(f64, String)]|
      -> Result<(), RunError> {
-        let Some(e) = every else { return Ok(()) };
         let k = Checkpoint {
             case_file: c.case_file.clone(),
             case_text: c.case_text.clone(),
             overrides: c.overrides.clone(),
-            every: e,
+            every: every.unwrap_or(0),
             step: run.steps(),
             rows: history.to_vec(),
             checksum: checksum_of(history),
             max_speed,
             first_yield,
             iterations,
+            wall,
             vtu: vtu.to_vec(),
             state: run.save(),
         };
@@ -490,10 +541,13 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             snap(run, &mut vtu)?;
         }
         // A first checkpoint at step 0, so that a run killed early resumes too.
-        save(run, &history, max_speed, first_yield, iterations, &vtu)?;
+        if every.is_some() {
+            save(run, &history, max_speed, first_yield, iterations, 0.0, &vtu)?;
+        }
     }
     let start = Instant::now();
     let mut failure = None;
+    let mut interrupted = None;
     let first = run.steps();
     for _ in first..s.steps {
         match run.step() {
@@ -510,11 +564,18 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                 }
                 if let Some(e) = every {
                     if n.is_multiple_of(e) && n < s.steps {
-                        save(run, &history, max_speed, first_yield, iterations, &vtu)?;
+                        save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
                     }
                 }
                 if abort_after == Some(n) {
                     std::process::abort();
+                }
+                if n < s.steps {
+                    if let Some(sig) = crate::signals::pending() {
+                        save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
+                        interrupted = Some(sig);
+                        break;
+                    }
                 }
             }
             Err(e) => {
@@ -527,15 +588,15 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             }
         }
     }
-    let wall = start.elapsed().as_secs_f64();
+    let wall = wall_before + start.elapsed().as_secs_f64();
     writer.finish().map_err(io(&path))?;
     Ok(Raw {
         history,
-        checksum: checksum.value(),
         max_speed,
         steps: run.steps(),
         wall,
         failure,
+        interrupted,
         last: run.snapshot(),
         vtu,
         first_yield,
@@ -543,19 +604,11 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     })
 }
 
-/// The history checksum of `rows` (the checksum is a pure function of the samples, so it is
-/// recomputed here rather than threaded through the recording closure).
 fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
-    let mut h = tsph::Checksum::new();
-    for (_, r) in rows {
-        for &x in r {
-            h.push(x);
-        }
-    }
-    h.value()
+    crate::checkpoint::rows_checksum(rows)
 }
 
-fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
+fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError> {
     let (metrics, plots) = bar::analyse(s, &r.history);
     for (name, plot) in plots {
         let path = out.join(name);
@@ -563,6 +616,8 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
     }
     let errors = metrics.iter().map(|(k, m)| (k.clone(), m.metrics.l1)).collect();
     // After a failure the state is that of an incomplete step: field outputs are not written.
+    // After an interrupt it is that of the last step taken: they are (the resumed run replaces
+    // them).
     let band = match s.geometry {
         Geometry::Specimen { .. } if r.failure.is_none() => match &r.last {
             Some(last) => Some(specimen::finish(s, out, last, &r.vtu, r.first_yield)?),
@@ -574,8 +629,28 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
         specimen::write_pvd(s, out, &r.vtu)?;
     }
     let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
+    let mut missing = Vec::new();
+    let mut failure = r.failure.clone();
+    if r.failure.is_some() {
+        if matches!(s.geometry, Geometry::Specimen { .. }) {
+            missing.extend(["fields.csv", "evp.svg", "deformed.svg"].map(String::from));
+        }
+        missing.push(format!("history.csv after step {}", r.steps));
+    }
+    if let Some(sig) = r.interrupted {
+        missing.push(format!("history.csv after step {}", r.steps));
+        failure = Some(format!(
+            "interrupted by {} at step {} of {}; `tsph resume {}` continues it",
+            sig.name(),
+            r.steps,
+            s.steps,
+            out.display()
+        ));
+    }
+    let checksum = checksum_of(&r.history);
     let summary = Summary {
         case: s.name.clone(),
+        case_hash: format!("{hash:016x}"),
         kind: s.geometry.kind().into(),
         method: s.method.name().into(),
         jacobi_iterations_max: (r.iterations > 0).then_some(r.iterations),
@@ -589,17 +664,21 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
         courant: s.material.wave_speed(s.geometry.dim()) * s.dt / s.geometry.min_spacing(),
         wall_seconds: r.wall,
         max_speed: r.max_speed,
-        checksum: format!("{:016x}", r.checksum),
+        checksum: format!("{checksum:016x}"),
         errors,
         metrics,
         first_yield_time: r.first_yield,
         band,
-        complete: r.failure.is_none(),
-        failure: r.failure.clone(),
+        complete: failure.is_none(),
+        failure: failure.clone(),
+        missing,
     };
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io(e.to_string()))?;
     write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))?;
+    if let (Some(sig), Some(f)) = (r.interrupted, failure) {
+        return Err(RunError::Interrupted(sig, f));
+    }
     if let Some(f) = r.failure {
         return Err(RunError::Numerical(format!(
             "numerical failure: {f}; outputs up to step {} are in {}",
