@@ -1,7 +1,6 @@
 //! `tsph bench`: fixed, deterministic workloads timed per particle-step, with a checksum of the
 //! result so that a benchmark computing the wrong thing is caught.
 
-use crate::case;
 use crate::run::{zeroed, RunError};
 use crate::setup::{self, Method, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
 use serde::Serialize;
@@ -144,7 +143,7 @@ pub fn machine() -> String {
 
 /// Runs the fixed workloads. `quick` shortens them (for tests); `only` and `method` select the
 /// workloads of one name and of one method (`tsph`, `tg`).
-pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, method: Option<&str>) -> Result<Report, RunError> {
+pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&str>, method: Option<&str>) -> Result<Report, RunError> {
     let spec = |nx: usize, ny: usize, method: &str| -> Result<Setup, RunError> {
         let dt = 4e-5 * 20.0 / (nx - 1) as f64;
         let mut set = vec![
@@ -157,7 +156,7 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, meth
             set.push("case.method=tg".into());
             set.push(format!("time.dt={:e}", dt / 2.0));
         }
-        let l = case::load(&cases.join("specimen_2d.toml"), &set)?;
+        let l = crate::shipped::load(cases, "specimen_2d.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
     let q = |n: u64| if quick { (n / 20).max(2) } else { n };
@@ -185,7 +184,7 @@ pub fn bench(cases: &Path, quick: bool, progress: bool, only: Option<&str>, meth
         out.push(f);
     };
     if want("bar_1d") {
-        let l = case::load(&cases.join("bar_elastic.toml"), &["time.end=1.0".into()])?;
+        let l = crate::shipped::load(cases, "bar_elastic.toml", &["time.end=1.0".into()])?;
         let bar = setup::prepare(&l)?;
         if tsph_on {
             push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);

@@ -199,3 +199,15 @@ pub fn prune(dir: &Path, keep: &[(f64, String)]) -> Result<(), RunError> {
     }
     Ok(())
 }
+
+/// After a run refused its input before computing anything: removes what it wrote (the
+/// placeholder summary, `.part` files, the lock) and the folder itself if the run created it, so a
+/// failing command leaves no empty folder behind.
+pub fn discard(dir: &Path, lock: Lock, created: bool) {
+    let _ = claim(dir, true);
+    drop(lock);
+    let _ = std::fs::remove_file(dir.join(LOCK));
+    if created {
+        let _ = std::fs::remove_dir(dir);
+    }
+}

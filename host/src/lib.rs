@@ -25,6 +25,7 @@ pub mod paper;
 pub mod par;
 pub mod run;
 pub mod setup;
+pub mod shipped;
 pub mod signals;
 pub mod specimen;
 pub mod svg;

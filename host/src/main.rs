@@ -77,9 +77,9 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// under callgrind).
         #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tsph-monotone", "tg"])]
         method: Option<String>,
-        /// Directory of the case files.
-        #[arg(long, value_name = "DIR", default_value = "host/cases")]
-        cases: PathBuf,
+        /// Read the case files from DIR (default: the paper's cases built into tsph).
+        #[arg(long, value_name = "DIR")]
+        cases: Option<PathBuf>,
     },
     /// Reproduce the paper: every case with the paper's time steps, the counterparts of Fig. 3-10
     /// and 13-17, a work-precision study and a Courant-number sweep, and DIR/report.md.
@@ -93,16 +93,16 @@ progress as it goes.")]
         /// Output directory (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Directory of the case files.
-        #[arg(long, value_name = "DIR", default_value = "host/cases")]
-        cases: PathBuf,
+        /// Read the case files from DIR (default: the paper's cases built into tsph).
+        #[arg(long, value_name = "DIR")]
+        cases: Option<PathBuf>,
     },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench { json, quick, only, method, cases } => match tsph_host::bench::bench(&cases, quick, !json, only.as_deref(), method.as_deref()) {
+        Command::Bench { json, quick, only, method, cases } => match tsph_host::bench::bench(cases.as_deref(), quick, !json, only.as_deref(), method.as_deref()) {
             Ok(r) => {
                 if json {
                     say!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
@@ -134,10 +134,18 @@ fn main() -> ExitCode {
             }
             Err(e) => failure(e),
         },
-        Command::Paper { out, cases } => match tsph_host::paper::paper(&cases, &out) {
-            Ok(_) => ExitCode::SUCCESS,
-            Err(e) => failure(e),
-        },
+        Command::Paper { out, cases } => {
+            let existed = out.exists();
+            match tsph_host::paper::paper(cases.as_deref(), &out) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => {
+                    if !existed {
+                        remove_if_empty(&out);
+                    }
+                    failure(e)
+                }
+            }
+        }
         Command::Run {
             case,
             out,
@@ -222,6 +230,12 @@ fn failure(e: RunError) -> ExitCode {
         RunError::Interrupted(sig, _) => ExitCode::from(sig.exit_code()),
         _ => ExitCode::from(1),
     }
+}
+
+/// Removes `dir` (and its `runs/` folder) if a failing command left them empty.
+fn remove_if_empty(dir: &std::path::Path) {
+    let _ = std::fs::remove_dir(dir.join("runs"));
+    let _ = std::fs::remove_dir(dir);
 }
 
 /// SIGINT and SIGTERM stop a run after the current step, with its work kept.

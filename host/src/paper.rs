@@ -1,7 +1,6 @@
 //! `tsph paper`: every case of the paper with the paper's time steps, the counterparts of
 //! Fig. 3-10 and 13-17, a work-precision study and a Courant-number sweep, and `report.md`.
 
-use crate::case;
 use crate::run::{self, Outcome, RunError};
 use crate::setup::{self, Setup};
 use crate::svg::{Plot, Series};
@@ -42,8 +41,8 @@ fn label(s: &Setup) -> String {
     format!("{m}, dt = {:e} s", s.dt)
 }
 
-fn execute(cases: &Path, out: &Path, j: &Job) -> Result<Done, RunError> {
-    let l = case::load(&cases.join(j.case), &j.set)?;
+fn execute(cases: Option<&Path>, out: &Path, j: &Job) -> Result<Done, RunError> {
+    let l = crate::shipped::load(cases, j.case, &j.set)?;
     let mut setup = setup::prepare(&l)?;
     setup.name = j.id.to_string();
     let outcome = run::run(&setup, &out.join("runs").join(j.id))?;
@@ -98,7 +97,7 @@ fn pct(x: f64) -> String {
 }
 
 /// Runs everything and writes `out/report.md` and the figures.
-pub fn paper(cases: &Path, out: &Path) -> Result<PathBuf, RunError> {
+pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
     let t0 = Instant::now();
     std::fs::create_dir_all(out).map_err(run::io(out))?;
     let jobs = vec![
@@ -282,14 +281,14 @@ struct Point {
     note: String,
 }
 
-fn bar_point(cases: &Path, out: &Path, id: &str, method: &[&str], particles: usize, courant: f64) -> Result<Point, RunError> {
+fn bar_point(cases: Option<&Path>, out: &Path, id: &str, method: &[&str], particles: usize, courant: f64) -> Result<Point, RunError> {
     // c = 200 m/s for the paper's material; dx = L / (particles - 1).
     let dt = courant * (1.0 / (particles - 1) as f64) / 200.0;
     let mut set: Vec<String> = method.iter().map(|s| s.to_string()).collect();
     set.push(format!("geometry.particles={particles}"));
     set.push(format!("time.dt={dt:e}"));
     set.push("time.allow_unstable=true".into());
-    let l = case::load(&cases.join("bar_elastic.toml"), &set)?;
+    let l = crate::shipped::load(cases, "bar_elastic.toml", &set)?;
     let mut s = setup::prepare(&l)?;
     s.name = id.to_string();
     let name = label(&s).split(',').next().unwrap_or("").to_string();
@@ -337,7 +336,7 @@ fn bar_point(cases: &Path, out: &Path, id: &str, method: &[&str], particles: usi
     }
 }
 
-fn work_precision(cases: &Path, out: &Path) -> Result<Vec<Point>, RunError> {
+fn work_precision(cases: Option<&Path>, out: &Path) -> Result<Vec<Point>, RunError> {
     let mut pts = Vec::new();
     let methods: [(&str, &[&str], &[f64]); 4] = [
         ("tsph", &[], &[0.99, 0.5]),
@@ -358,7 +357,7 @@ fn work_precision(cases: &Path, out: &Path) -> Result<Vec<Point>, RunError> {
     Ok(pts)
 }
 
-fn courant_sweep(cases: &Path, out: &Path) -> Result<Vec<Point>, RunError> {
+fn courant_sweep(cases: Option<&Path>, out: &Path) -> Result<Vec<Point>, RunError> {
     let mut pts = Vec::new();
     let methods: [(&str, &[&str]); 4] = [
         ("tsph", &[]),

@@ -230,7 +230,8 @@ fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
 
 /// As [`run`], with checkpoints, restart and the folder rules of [`crate::folder`].
 pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError> {
-    let _lock = crate::folder::Lock::acquire(out)?;
+    let created = !out.exists();
+    let lock = crate::folder::Lock::acquire(out)?;
     let hash = crate::checkpoint::case_hash(&c.case_text, &c.overrides);
     match &c.resume {
         Some(k) => {
@@ -254,8 +255,17 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
         (1, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
         (_, true) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
         (_, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
-    }?;
-    finish(s, out, raw, hash)
+    };
+    let raw = match raw {
+        Err(RunError::Input(e)) if c.resume.is_none() => {
+            crate::folder::discard(out, lock, created);
+            return Err(RunError::Input(e));
+        }
+        r => r?,
+    };
+    let o = finish(s, out, raw, hash);
+    drop(lock);
+    o
 }
 
 /// A zeroed workspace on the heap. Pages the run never touches are never committed.

@@ -297,3 +297,53 @@ fn a_closed_pipe_ends_quietly() {
     assert!(!err(&o).contains("panicked") && err(&o).is_empty(), "{}", err(&o));
     assert_eq!(summary(&d)["complete"], true);
 }
+
+/// `bench` and `paper` carry the paper's cases inside the binary: they work from a directory
+/// with no `host/cases` in it.
+#[test]
+fn bench_and_paper_run_from_another_directory() {
+    use std::io::Read as _;
+    let cwd = tmp("elsewhere");
+    std::fs::create_dir_all(&cwd).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+        .args(["bench", "--quick", "--json", "--only", "bar_1d", "--method", "tsph"])
+        .current_dir(&cwd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["workloads"][0]["name"], "bar_1d");
+    // paper: its first run completes (then the rest is not waited for).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tsph"))
+        .args(["paper", "--out", "p"])
+        .current_dir(&cwd)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = cwd.join("p/runs/bar_elastic_tsph/summary.json");
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(&first).is_ok_and(|s| s.contains("\"complete\": true")) {
+        if let Some(st) = child.try_wait().unwrap() {
+            let mut e = String::new();
+            child.stderr.take().unwrap().read_to_string(&mut e).unwrap();
+            panic!("paper ended early ({st}): {e}");
+        }
+        assert!(t0.elapsed() < Duration::from_secs(120), "paper never completed its first run");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
+
+/// A failing command leaves no empty output folder behind.
+#[test]
+fn a_failing_command_leaves_no_empty_folder() {
+    let out = tmp("nofolder");
+    let o = tsph(&["paper", "--out", out.to_str().unwrap(), "--cases", "/nonexistent/cases"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(!out.exists(), "paper left {}", out.display());
+    let o = run(&case("bar_elastic.toml"), &out, &["time.dt=1"], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(!out.exists(), "run left {}", out.display());
+}

@@ -1,0 +1,28 @@
+//! The paper's case files, built into the binary so that `tsph paper` and `tsph bench` work from
+//! any directory (after `cargo install --path host` too). `--cases DIR` reads them from DIR
+//! instead.
+
+use crate::case::{self, InputError, Loaded};
+use std::path::Path;
+
+/// The shipped case files: name and text.
+pub const CASES: [(&str, &str); 4] = [
+    ("bar_elastic.toml", include_str!("../cases/bar_elastic.toml")),
+    ("bar_perzyna_n0.toml", include_str!("../cases/bar_perzyna_n0.toml")),
+    ("bar_perzyna_n2.toml", include_str!("../cases/bar_perzyna_n2.toml")),
+    ("specimen_2d.toml", include_str!("../cases/specimen_2d.toml")),
+];
+
+/// Loads case `name` from `dir`, or the built-in copy when `dir` is `None`.
+pub fn load(dir: Option<&Path>, name: &str, overrides: &[String]) -> Result<Loaded, InputError> {
+    if let Some(d) = dir {
+        return case::load(&d.join(name), overrides);
+    }
+    match CASES.iter().find(|(n, _)| *n == name) {
+        Some((n, text)) => case::parse(format!("{n} (built in)"), text.to_string(), overrides),
+        None => Err(InputError {
+            location: name.into(),
+            message: "no such built-in case".into(),
+        }),
+    }
+}
