@@ -22,6 +22,7 @@ pub mod folder;
 pub mod metrics;
 pub mod output;
 pub mod paper;
+pub mod progress;
 pub mod par;
 pub mod run;
 pub mod setup;

@@ -52,6 +52,9 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// refused. Files tsph does not write are never deleted: a DIR holding any is refused.
         #[arg(long)]
         force: bool,
+        /// No progress on stderr (errors are still printed).
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Continue a run that was killed, from DIR/checkpoint.bin (written by `run
     /// --checkpoint-every N`). The case is rebuilt from the checkpoint, not from the case file as
@@ -59,6 +62,9 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
     Resume {
         /// The output directory of the interrupted run.
         dir: PathBuf,
+        /// No progress on stderr (errors are still printed).
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Deterministic benchmark: fixed workloads (1D bar, 2D specimen and scaled lattices, TSPH
     /// and Taylor-Galerkin), timed per particle-step, with a checksum of each result.
@@ -152,6 +158,7 @@ fn main() -> ExitCode {
             set,
             checkpoint_every,
             force,
+            quiet,
         } => {
             install_signals();
             if checkpoint_every == Some(0) {
@@ -167,12 +174,13 @@ fn main() -> ExitCode {
                     overrides: l.overrides.clone(),
                     resume: None,
                     force,
+                    progress: !quiet,
                 };
                 run::run_with(&s, &out, &c)
             });
             report(result, &out)
         }
-        Command::Resume { dir } => {
+        Command::Resume { dir, quiet } => {
             install_signals();
             let result = tsph_host::checkpoint::Checkpoint::load(&dir)
                 .map_err(|m| {
@@ -192,6 +200,7 @@ fn main() -> ExitCode {
                         overrides: k.overrides.clone(),
                         resume: Some(k),
                         force: false,
+                        progress: !quiet,
                     };
                     run::run_with(&s, &dir, &c)
                 });

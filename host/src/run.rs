@@ -188,6 +188,8 @@ pub struct Control {
     pub resume: Option<Checkpoint>,
     /// Replace the outputs of an earlier run in the folder (else such a folder is refused).
     pub force: bool,
+    /// Show progress on stderr (see [`crate::progress`]).
+    pub progress: bool,
 }
 
 /// Runs a validated case and writes its outputs into `out`, replacing those of an earlier run.
@@ -559,6 +561,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     let mut failure = None;
     let mut interrupted = None;
     let first = run.steps();
+    let mut progress = crate::progress::Progress::new(s.steps, first, s.dt, !c.progress);
     for _ in first..s.steps {
         match run.step() {
             Ok((speed, it)) => {
@@ -580,6 +583,9 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                 if abort_after == Some(n) {
                     std::process::abort();
                 }
+                if let Some(p) = progress.as_mut() {
+                    p.step(n);
+                }
                 if n < s.steps {
                     if let Some(sig) = crate::signals::pending() {
                         save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
@@ -598,6 +604,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             }
         }
     }
+    drop(progress);
     let wall = wall_before + start.elapsed().as_secs_f64();
     writer.finish().map_err(io(&path))?;
     Ok(Raw {

@@ -218,10 +218,18 @@ fn a_planted_part_link_is_not_followed() {
 
 /// Signals `sig` mid-run, checks the interrupted folder (exit code, summary, checkpoint, every
 /// output), then resumes it and compares every output with an uninterrupted run byte for byte.
-fn interrupt_and_resume(sig: &str, code: i32, name: &str) {
+fn interrupt_and_resume(sig: &str, code: i32, name: &str, quiet: bool) {
     let full = tmp(&format!("{name}-full"));
-    let o = run(&case("specimen_2d.toml"), &full, &LONG, &[]);
+    let o = run(&case("specimen_2d.toml"), &full, &LONG, if quiet { &["--quiet"] } else { &[] });
     assert!(o.status.success(), "{}", err(&o));
+    // Progress (stderr is not a terminal here): a line per 10 % once the run has lasted a second
+    // (this one lasts some seconds), none with --quiet; nothing of it in the data files.
+    let lines = err(&o).lines().filter(|l| l.starts_with("progress:")).count();
+    if quiet {
+        assert_eq!(lines, 0, "{}", err(&o));
+    } else {
+        assert!((1..=9).contains(&lines), "{}", err(&o));
+    }
     let total = summary(&full)["steps"].as_u64().unwrap();
     let cut = tmp(&format!("{name}-cut"));
     // No --checkpoint-every: the checkpoint is written at the interrupt.
@@ -262,12 +270,12 @@ fn interrupt_and_resume(sig: &str, code: i32, name: &str) {
 
 #[test]
 fn sigint_keeps_the_work_and_resume_completes_it() {
-    interrupt_and_resume("-INT", 130, "int");
+    interrupt_and_resume("-INT", 130, "int", false);
 }
 
 #[test]
 fn sigterm_keeps_the_work_and_resume_completes_it() {
-    interrupt_and_resume("-TERM", 143, "term");
+    interrupt_and_resume("-TERM", 143, "term", true);
 }
 
 /// A second Ctrl-C does not wait for the step: the process ends at once with 130, and the
