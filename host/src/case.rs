@@ -74,6 +74,8 @@ pub struct OutputSection {
     pub interval: Option<f64>,
     /// Displacement magnification of the deformed-configuration plot (default 10).
     pub magnify: Option<f64>,
+    /// VTU encoding: `"binary"` (zlib-compressed, appended; the default) or `"ascii"`.
+    pub vtu: Option<String>,
 }
 
 /// `[material]`

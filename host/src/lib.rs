@@ -23,6 +23,7 @@ pub mod metrics;
 pub mod output;
 pub mod paper;
 pub mod progress;
+pub mod raster;
 pub mod par;
 pub mod run;
 pub mod setup;

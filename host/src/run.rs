@@ -317,6 +317,19 @@ trait Stepper {
     fn save(&self) -> Vec<Vec<f64>>;
     /// Restores a state saved by `save` at step `step`.
     fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error>;
+    /// The reference position [m] of the particle an error names, if it names one.
+    fn locate(&self, _e: &tsph::Error) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+/// The particle an error names: its set and index.
+fn named_particle(e: &tsph::Error) -> Option<(Set, usize)> {
+    match *e {
+        tsph::Error::NonFiniteState { set, particle, .. } | tsph::Error::YieldExhausted { set, particle, .. } => Some((set, particle)),
+        tsph::Error::IllConditioned { set, particle } => Some((set, particle)),
+        _ => None,
+    }
 }
 
 const BAD_STATE: tsph::Error = tsph::Error::Invalid {
@@ -378,6 +391,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             .collect();
         let disp: Vec<[T; D]> = d.chunks_exact(D).map(|c| core::array::from_fn(|k| T::of(c[k]))).collect();
         self.solver.restore(step, &real, &disp)
+    }
+    fn locate(&self, e: &tsph::Error) -> Option<Vec<f64>> {
+        let (set, i) = named_particle(e)?;
+        let lat = self.solver.problem().lattice;
+        (i < lat.len(set)).then(|| lat.position(set, i).iter().map(|x| x.f64()).collect())
     }
 }
 
@@ -514,9 +532,10 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     }
     let snap = |run: &dyn Stepper, vtu: &mut Vec<(f64, String)>| -> Result<(), RunError> {
         if let Some(sn) = run.snapshot() {
-            let name = format!("vtu/{}_{:06}.vtu", s.name, run.steps());
+            let name = vtu_name(s, run.steps());
             let p = out.join(&name);
-            write_atomic(&p, specimen::vtu(&sn).as_bytes()).map_err(io(&p))?;
+            let bytes = if s.vtu_ascii { specimen::vtu(&sn).into_bytes() } else { specimen::vtu_binary(&sn) };
+            write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
         Ok(())
@@ -595,8 +614,13 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                 }
             }
             Err(e) => {
+                let at = match run.locate(&e).as_deref() {
+                    Some([x]) => format!(", at x = {x:.6e} m"),
+                    Some([x, y]) => format!(", at (x, y) = ({x:.6e}, {y:.6e}) m"),
+                    _ => String::new(),
+                };
                 failure = Some(format!(
-                    "{e} (t = {:.6e} s); the last good step is {}",
+                    "{e}{at} (t = {:.6e} s); the last good step is {}",
                     (run.steps() + 1) as f64 * s.dt,
                     run.steps()
                 ));
@@ -642,8 +666,21 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         },
         _ => None,
     };
-    if r.failure.is_some() && !r.vtu.is_empty() {
-        specimen::write_pvd(s, out, &r.vtu)?;
+    let mut vtu = r.vtu.clone();
+    if r.failure.is_some() && matches!(s.geometry, Geometry::Specimen { .. }) && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
+        // The solver's state is that of the failed step: the last good one is computed again
+        // (runs are deterministic: the same steps give the same bits) and written as a snapshot.
+        note!("writing the last good state (step {}): replaying the run up to it", r.steps);
+        if let Some(sn) = replay(s, r.steps)? {
+            let name = vtu_name(s, r.steps);
+            let p = out.join(&name);
+            let bytes = if s.vtu_ascii { specimen::vtu(&sn).into_bytes() } else { specimen::vtu_binary(&sn) };
+            write_atomic(&p, &bytes).map_err(io(&p))?;
+            vtu.push((sn.t, name));
+        }
+    }
+    if r.failure.is_some() && !vtu.is_empty() {
+        specimen::write_pvd(s, out, &vtu)?;
     }
     let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
     let mut missing = Vec::new();
@@ -708,6 +745,45 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         history: r.history,
         last: r.last,
     })
+}
+
+/// The file name of the VTU snapshot at `step`, relative to the output folder.
+fn vtu_name(s: &Setup, step: u64) -> String {
+    format!("vtu/{}_{:06}.vtu", s.name, step)
+}
+
+/// The real particles after `steps` steps of a validated SPH case, computed again from the
+/// start (for the last good state of a failed run); `None` for Newmark.
+fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
+    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
+        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
+        let mut ws = workspace::<T, D, N, E>();
+        let consistent = matches!(
+            problem.method,
+            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
+        );
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut solver = match fem.as_deref_mut() {
+            Some(f) => Solver::with_fem(problem, &mut ws, f),
+            None => Solver::new(problem, &mut ws),
+        }
+        .map_err(|e| setup_error("setting up the particles failed", e))?;
+        for _ in 0..steps {
+            solver
+                .step_with(&crate::par::host_exec())
+                .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
+        }
+        Ok(Some(Snapshot::of(&solver)))
+    }
+    if s.method == Method::Newmark {
+        return Ok(None);
+    }
+    match (s.geometry.dim(), s.precision == "f32") {
+        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
+        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
+        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
+        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
+    }
 }
 
 /// Runs at most `max_steps` steps of a validated case without writing anything, and checks that

@@ -170,6 +170,8 @@ pub struct Setup {
     pub vtu_every: u64,
     /// Displacement magnification of the deformed plot.
     pub magnify: f64,
+    /// Write VTU snapshots as ASCII (`output.vtu = "ascii"`) instead of binary.
+    pub vtu_ascii: bool,
     /// `time.allow_unstable`.
     pub allow_unstable: bool,
     /// `scheme.limiter`.
@@ -520,6 +522,11 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         Some(mg) => mg,
         None => 10.0,
     };
+    let vtu_ascii = match o.vtu.as_deref() {
+        None | Some("binary") => false,
+        Some("ascii") => true,
+        Some(v) => return Err(l.error_at("output", "vtu", format!("must be \"binary\" or \"ascii\" (got {v:?})"))),
+    };
     let name = c.case.name.clone().unwrap_or_else(|| {
         Path::new(&l.file)
             .file_stem()
@@ -544,6 +551,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         method,
         vtu_every,
         magnify,
+        vtu_ascii,
         allow_unstable: t.allow_unstable,
         limiter,
     })

@@ -108,6 +108,83 @@ pub fn vtu(s: &Snapshot) -> String {
     o
 }
 
+/// The VTU of a snapshot in binary form: the same arrays as [`vtu`], appended raw after the XML
+/// header, each one zlib-compressed as one block (VTK's `vtkZLibDataCompressor`, `header_type`
+/// `UInt64`: block count 1, uncompressed size twice, compressed size, then the deflate stream).
+/// ParaView and meshio read it natively; values are bit for bit those of `fields.csv`.
+pub fn vtu_binary(s: &Snapshot) -> Vec<u8> {
+    use flate2::{write::ZlibEncoder, Compression};
+    use std::io::Write as _;
+    let [nx, ny] = s.dims;
+    let n = s.reference.len();
+    let cells = (nx.saturating_sub(1)) * (ny.saturating_sub(1));
+    let f64s = |it: &mut dyn Iterator<Item = f64>| -> Vec<u8> { it.flat_map(|x| x.to_le_bytes()).collect() };
+    let vec3 = |f: &dyn Fn(usize) -> [f64; 2]| f64s(&mut (0..n).flat_map(|i| {
+        let v = f(i);
+        [v[0], v[1], 0.0]
+    }));
+    let mut conn = Vec::with_capacity(32 * cells);
+    for j in 0..ny.saturating_sub(1) {
+        for i in 0..nx.saturating_sub(1) {
+            let a = (i + nx * j) as i64;
+            for q in [a, a + 1, a + 1 + nx as i64, a + nx as i64] {
+                conn.extend_from_slice(&q.to_le_bytes());
+            }
+        }
+    }
+    let arrays: Vec<(&str, &str, usize, Vec<u8>)> = vec![
+        ("Points", "Float64", 3, vec3(&|i| s.reference[i])),
+        ("connectivity", "Int64", 1, conn),
+        ("offsets", "Int64", 1, (0..cells).flat_map(|c| (4 * (c as i64 + 1)).to_le_bytes()).collect()),
+        ("types", "UInt8", 1, vec![9u8; cells]),
+        ("velocity", "Float64", 3, vec3(&|i| [s.fields[i].v[0], s.fields[i].v[1]])),
+        ("displacement", "Float64", 3, vec3(&|i| s.disp[i])),
+        ("evp", "Float64", 1, f64s(&mut (0..n).map(|i| s.fields[i].evp))),
+        ("sxx", "Float64", 1, f64s(&mut (0..n).map(|i| s.fields[i].s[0]))),
+        ("syy", "Float64", 1, f64s(&mut (0..n).map(|i| s.fields[i].s[1]))),
+        ("szz", "Float64", 1, f64s(&mut (0..n).map(|i| s.fields[i].s[2]))),
+        ("sxy", "Float64", 1, f64s(&mut (0..n).map(|i| s.fields[i].s[3]))),
+    ];
+    let mut blob = Vec::new();
+    let mut offsets = Vec::new();
+    for (_, _, _, raw) in &arrays {
+        offsets.push(blob.len());
+        let mut z = ZlibEncoder::new(Vec::new(), Compression::default());
+        let _ = z.write_all(raw);
+        let packed = z.finish().unwrap_or_default();
+        for h in [1u64, raw.len() as u64, raw.len() as u64, packed.len() as u64] {
+            blob.extend_from_slice(&h.to_le_bytes());
+        }
+        blob.extend_from_slice(&packed);
+    }
+    let da = |k: usize| {
+        let (name, ty, nc, _) = &arrays[k];
+        let comps = if *nc > 1 { format!(r#" NumberOfComponents="{nc}""#) } else { String::new() };
+        let name = if *name == "Points" { String::new() } else { format!(r#" Name="{name}""#) };
+        format!(r#"<DataArray type="{ty}"{name}{comps} format="appended" offset="{}"/>"#, offsets[k])
+    };
+    let mut o = String::new();
+    let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
+    let _ = writeln!(o, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64" compressor="vtkZLibDataCompressor">"#);
+    let _ = writeln!(o, "<UnstructuredGrid>");
+    let _ = writeln!(o, r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{:e}</DataArray></FieldData>"#, s.t);
+    let _ = writeln!(o, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{cells}">"#);
+    let _ = writeln!(o, "<Points>{}</Points>", da(0));
+    let _ = writeln!(o, "<Cells>{}{}{}</Cells>", da(1), da(2), da(3));
+    let _ = writeln!(o, r#"<PointData Scalars="evp" Vectors="velocity">"#);
+    for k in 4..arrays.len() {
+        let _ = writeln!(o, "{}", da(k));
+    }
+    let _ = writeln!(o, "</PointData>");
+    let _ = writeln!(o, "</Piece></UnstructuredGrid>");
+    let _ = write!(o, r#"<AppendedData encoding="raw">"#);
+    o.push('_');
+    let mut b = o.into_bytes();
+    b.extend_from_slice(&blob);
+    b.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+    b
+}
+
 /// Writes `DIR/<case>.pvd`, the ParaView collection of the VTU snapshots.
 pub fn write_pvd(s: &Setup, out: &Path, vtu: &[(f64, String)]) -> Result<(), RunError> {
     let mut o = String::new();
@@ -270,8 +347,19 @@ pub fn finish(
     Ok(report)
 }
 
-/// Viridis-like colour map on [0, 1].
+/// Viridis-like colour map on [0, 1], as `#rrggbb`.
 fn colour(t: f64) -> String {
+    let c = rgb(t);
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+/// Maps of lattices with more real particles than this are drawn from a raster (an embedded
+/// PNG, one pixel per particle for the evp map) instead of one SVG element per particle, so that
+/// a 401 x 801 map stays a few MB.
+pub const RASTER_ABOVE: usize = 20_000;
+
+/// Viridis-like colour map on [0, 1].
+fn rgb(t: f64) -> [u8; 3] {
     const STOPS: [[f64; 3]; 6] = [
         [68.0, 1.0, 84.0],
         [65.0, 68.0, 135.0],
@@ -284,10 +372,7 @@ fn colour(t: f64) -> String {
     let x = t * 5.0;
     let k = (x.floor() as usize).min(4);
     let a = x - k as f64;
-    let c: Vec<u8> = (0..3)
-        .map(|q| (STOPS[k][q] * (1.0 - a) + STOPS[k + 1][q] * a).round() as u8)
-        .collect();
-    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+    core::array::from_fn(|q| (STOPS[k][q] * (1.0 - a) + STOPS[k + 1][q] * a).round() as u8)
 }
 
 /// Map of evp on the reference particles (Fig. 13), or the deformed particles (Fig. 14).
@@ -326,7 +411,28 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
         r.width_at_quarter_height,
         r.width_row_y
     );
+    let raster = last.fields.len() > RASTER_ABOVE;
+    if raster && !deformed {
+        let mut cv = crate::raster::Canvas::new(nx, ny);
+        for (i, f) in last.fields.iter().enumerate() {
+            cv.set((i % nx) as i64, (ny - 1 - i / nx) as i64, rgb(f.evp / emax));
+        }
+        let _ = writeln!(o, "{}", cv.svg_image(px(0.0), py(height), width * sc, height * sc));
+    } else if raster {
+        const K: f64 = 2.0; // pixels per SVG unit
+        let mut cv = crate::raster::Canvas::new((pw * K).ceil() as usize, (ph * K).ceil() as usize);
+        let rad = 0.3 * h[0] * sc * K;
+        for (i, f) in last.fields.iter().enumerate() {
+            let (p, u) = (last.reference[i], last.disp[i]);
+            let (x, y) = (p[0] + s.magnify * u[0], p[1] + s.magnify * u[1]);
+            cv.disc(px(x) * K, py(y) * K, rad, rgb(f.evp / emax));
+        }
+        let _ = writeln!(o, "{}", cv.svg_image(0.0, 0.0, cv.w as f64 / K, cv.h as f64 / K));
+    }
     for (i, f) in last.fields.iter().enumerate() {
+        if raster {
+            break;
+        }
         let p = last.reference[i];
         let c = colour(f.evp / emax);
         if deformed {

@@ -355,3 +355,26 @@ fn a_failing_command_leaves_no_empty_folder() {
     assert_eq!(o.status.code(), Some(2), "{}", err(&o));
     assert!(!out.exists(), "run left {}", out.display());
 }
+
+/// On a numerical failure the last good state is written as a snapshot, listed in the PVD, and
+/// the message gives the failing particle's position. Expected snapshot: the one an identical
+/// run writes at that step in the ordinary way (snapshots every 25 steps include step 175), byte
+/// for byte (runs are deterministic).
+#[test]
+fn a_failure_writes_the_last_good_state() {
+    let (a, b) = (tmp("fail-25"), tmp("fail-30"));
+    let o = run(&case("specimen_2d.toml"), &a, &["material.residual_yield=0", "output.interval=1e-3"], &[]);
+    assert_eq!(o.status.code(), Some(1));
+    let o = run(&case("specimen_2d.toml"), &b, &["material.residual_yield=0", "output.interval=1.2e-3"], &[]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err(&o).contains("the last good step is 175"), "{}", err(&o));
+    // Particle 20 of the 21 x 41 lattice is corner A, (0.5, 0).
+    assert!(err(&o).contains("at (x, y) = (5.000000e-1, 0.000000e0) m"), "{}", err(&o));
+    let f = "vtu/specimen_2d_000175.vtu";
+    assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "the last good state differs");
+    assert_eq!(pvd_files(&b, "specimen_2d"), vtu_files(&b));
+    assert!(pvd_files(&b, "specimen_2d").contains(&f.to_string()));
+    let s = summary(&b);
+    assert_eq!(s["complete"], false);
+    assert!(s["missing"].as_array().unwrap().iter().any(|m| m == "fields.csv"), "{s}");
+}

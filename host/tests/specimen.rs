@@ -66,7 +66,7 @@ fn shipped_specimen_forms_the_band() {
     let files: Vec<&str> = pvd.lines().filter_map(|l| l.split("file=\"").nth(1)).map(|r| r.trim_end_matches("\"/>")).collect();
     assert_eq!(files.len(), 11, "snapshots at 0, 1, ..., 10 ms: {pvd}");
     for fl in files {
-        let v = std::fs::read_to_string(out.join(fl)).unwrap();
+        let v = String::from_utf8_lossy(&std::fs::read(out.join(fl)).unwrap()).into_owned();
         assert!(v.contains(r#"NumberOfPoints="861" NumberOfCells="800""#));
         assert!(v.trim_end().ends_with("</VTKFile>"));
     }
