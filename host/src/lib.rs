@@ -17,6 +17,7 @@ pub mod analytic;
 pub mod bar;
 pub mod bench;
 pub mod case;
+pub mod check;
 pub mod checkpoint;
 pub mod folder;
 pub mod metrics;

@@ -56,6 +56,16 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Dry run: validate a case (as `run` does, the particles set up too) and print its Courant
+    /// numbers, stability limit, particle counts, steps, memory, output volume and a run time
+    /// estimated from a few timed steps. Writes nothing.
+    Check {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Override a case-file key, as for `run`.
+        #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Continue a run that was killed, from DIR/checkpoint.bin (written by `run
     /// --checkpoint-every N`). The case is rebuilt from the checkpoint, not from the case file as
     /// it may be now; history.csv and fields.csv come out byte-identical to an uninterrupted run.
@@ -179,6 +189,19 @@ fn main() -> ExitCode {
                 run::run_with(&s, &out, &c)
             });
             report(result, &out)
+        }
+        Command::Check { case, set } => {
+            let r = case::load(&case, &set)
+                .map_err(RunError::Input)
+                .and_then(|l| setup::prepare(&l).map_err(RunError::Input))
+                .and_then(|s| tsph_host::check::check(&s));
+            match r {
+                Ok(text) => {
+                    say!("{}", text.trim_end());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => failure(e),
+            }
         }
         Command::Resume { dir, quiet } => {
             install_signals();

@@ -786,6 +786,73 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
     }
 }
 
+/// For `tsph check`: sets a validated case up (as a run does, so the core's own refusals show)
+/// and times a few steps (at most 200, or about half a second). Returns the solver's memory in
+/// bytes (0 for Newmark), the seconds per step, and the steps timed.
+pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
+    const BUDGET: f64 = 0.5;
+    const MAX: u64 = 200;
+    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup) -> Result<(usize, f64, u64), RunError> {
+        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
+        let h0 = problem.h0();
+        let lat = problem.lattice;
+        let mut ws = workspace::<T, D, N, E>();
+        let consistent = matches!(
+            problem.method,
+            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
+        );
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut solver = match fem.as_deref_mut() {
+            Some(f) => Solver::with_fem(problem, &mut ws, f),
+            None => Solver::new(problem, &mut ws),
+        }
+        .map_err(|e| setup_error("setting up the particles failed", e))?;
+        for p in &s.probes {
+            let x: [T; D] = core::array::from_fn(|k| T::of(p.x[k]));
+            Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))?;
+        }
+        let t0 = Instant::now();
+        let mut n = 0;
+        while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
+            if solver.step_with(&crate::par::host_exec()).is_err() {
+                break;
+            }
+            n += 1;
+        }
+        Ok((solver.used_bytes(), t0.elapsed().as_secs_f64() / n.max(1) as f64, n))
+    }
+    if s.method == Method::Newmark {
+        let Geometry::Bar { length, particles } = s.geometry else {
+            return Err(setup_error("newmark", tsph::Error::Invalid { what: "Newmark runs the bar only" }));
+        };
+        let m = s.problem::<f64, 1>().map_err(|e| setup_error("building the problem", e))?.material;
+        let bar = tsph::NewmarkBar {
+            length,
+            nodes: particles,
+            material: m,
+            loading: tsph::TimeFunction::Pulse { value: s.v0, duration: s.duration },
+            dt: s.dt,
+        };
+        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>();
+        let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
+        let t0 = Instant::now();
+        let mut n = 0;
+        while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
+            if nm.step().is_err() {
+                break;
+            }
+            n += 1;
+        }
+        return Ok((0, t0.elapsed().as_secs_f64() / n.max(1) as f64, n));
+    }
+    match (s.geometry.dim(), s.precision == "f32") {
+        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
+        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
+        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
+        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
+    }
+}
+
 /// Runs at most `max_steps` steps of a validated case without writing anything, and checks that
 /// every unknown stays finite: for fuzzing and property tests. Returns the largest speed.
 pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {

@@ -378,3 +378,25 @@ fn a_failure_writes_the_last_good_state() {
     assert_eq!(s["complete"], false);
     assert!(s["missing"].as_array().unwrap().iter().any(|m| m == "fields.csv"), "{s}");
 }
+
+/// `tsph check`: the dry run prints the Courant number and the stability limit (for the elastic
+/// bar: c = sqrt(E / rho) = 200 m/s, dx = 1/99 m, dt = 5e-5 s, so c dt / dx = 0.99 and the limit
+/// dx / c = 5.050505e-5 s), the particle counts and steps, and writes nothing; a bad case exits 2.
+#[test]
+fn check_is_a_dry_run() {
+    let cwd = tmp("check");
+    std::fs::create_dir_all(&cwd).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).args(["check", &case("bar_elastic.toml")]).current_dir(&cwd).output().unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    let t = String::from_utf8_lossy(&o.stdout);
+    for w in ["c dt / dx = 0.9900", "5.050505e-5 s: stable", "100 real + 99 virtual", "240 steps", "run time", "output", "memory"] {
+        assert!(t.contains(w), "{w:?} not in {t}");
+    }
+    assert_eq!(std::fs::read_dir(&cwd).unwrap().count(), 0, "check wrote something");
+    let o = tsph(&["check", &case("specimen_2d.toml"), "--set", "geometry.nx=41", "--set", "geometry.ny=81"]);
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(t.contains("3321 real + 3200 virtual") && t.contains("c dt / dy"), "{t}");
+    let o = tsph(&["check", &case("bar_elastic.toml"), "--set", "time.dt=1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err(&o).contains("stability limit"), "{}", err(&o));
+}

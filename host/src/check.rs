@@ -1,0 +1,100 @@
+//! `tsph check`: a dry run. Validates a case as `tsph run` does (the particles are set up too, so
+//! a lattice the core refuses is caught), then prints what the run would be: Courant numbers and
+//! the stability limit, particle counts, steps, memory, output volume, and a run time estimated
+//! from a few timed steps. Writes nothing.
+
+use crate::run::RunError;
+use crate::setup::{Geometry, Method, Setup};
+use std::fmt::Write as _;
+
+/// Bytes per real particle and snapshot of a binary VTU, measured on the 81 x 161 specimen
+/// (9.36 MB for 11 snapshots of 13 041 particles); ASCII: 228 bytes.
+const VTU_BINARY_BYTES: f64 = 65.0;
+const VTU_ASCII_BYTES: f64 = 228.0;
+/// Bytes per particle of `fields.csv` (11 numbers in shortest round-trip form).
+const FIELDS_BYTES: f64 = 250.0;
+/// Bytes per sample in `history.csv`.
+const SAMPLE_BYTES: f64 = 23.0;
+
+fn size(b: f64) -> String {
+    match b {
+        b if b >= 1e9 => format!("{:.2} GB", b / 1e9),
+        b if b >= 1e6 => format!("{:.1} MB", b / 1e6),
+        b if b >= 1e3 => format!("{:.0} kB", b / 1e3),
+        b => format!("{b:.0} B"),
+    }
+}
+
+fn duration(s: f64) -> String {
+    match s {
+        s if s >= 3600.0 => format!("{:.1} h", s / 3600.0),
+        s if s >= 60.0 => format!("{:.1} min", s / 60.0),
+        s if s >= 1.0 => format!("{s:.2} s"),
+        s if s >= 1e-3 => format!("{:.2} ms", s * 1e3),
+        s => format!("{:.2} us", s * 1e6),
+    }
+}
+
+/// The report of a valid case (the case is set up and a few steps timed).
+pub fn check(s: &Setup) -> Result<String, RunError> {
+    let d = s.geometry.dim();
+    let (nr, nv) = s.geometry.counts_for(&s.method);
+    let c = s.material.wave_speed(d);
+    let mut o = String::new();
+    let _ = writeln!(o, "{}: {} case, method {}, {}", s.name, s.geometry.kind(), s.method.name(), s.precision);
+    let _ = writeln!(o, "  particles      {nr} real + {nv} virtual");
+    let _ = writeln!(o, "  time           {} steps of dt = {:e} s to t = {:e} s", s.steps, s.dt, s.steps as f64 * s.dt);
+    let spacing: Vec<(&str, f64)> = match s.geometry {
+        Geometry::Bar { length, particles } => vec![("dx", length / (particles - 1) as f64)],
+        Geometry::Specimen { width, height, nx, ny } => {
+            vec![("dx", width / (nx - 1) as f64), ("dy", height / (ny - 1) as f64)]
+        }
+    };
+    let _ = writeln!(o, "  wave speed     c = {c:.2} m/s (fastest, P wave)");
+    for (axis, h) in &spacing {
+        let _ = writeln!(o, "  Courant        c dt / {axis} = {:.4} ({axis} = {h:.4e} m)", c * s.dt / h);
+    }
+    match s.method.courant_limit() {
+        Some(cmax) => {
+            let limit = cmax * s.geometry.min_spacing() / c;
+            let verdict = if s.dt <= limit * (1.0 + 1e-12) { "stable" } else { "UNSTABLE (time.allow_unstable)" };
+            let _ = writeln!(o, "  stability      dt <= {cmax:.4} min(dx)/c = {limit:.6e} s: {verdict}");
+        }
+        None => {
+            let _ = writeln!(o, "  stability      {} is unconditionally stable", s.method.name());
+        }
+    }
+    let (used, per_step, timed) = crate::run::estimate(s)?;
+    let history = (s.steps + 1) as f64 * (s.probes.len() + 1) as f64;
+    let _ = writeln!(
+        o,
+        "  memory         {} solver + {} history in memory",
+        if used > 0 { size(used as f64) } else { "(not measured for Newmark)".into() },
+        size(8.0 * history + 24.0 * (s.steps + 1) as f64)
+    );
+    let mut files = vec![("history.csv".to_string(), SAMPLE_BYTES * history)];
+    if let Geometry::Specimen { .. } = s.geometry {
+        let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
+        let per = if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES };
+        files.push((format!("{snaps} VTU snapshots ({})", if s.vtu_ascii { "ascii" } else { "binary" }), snaps as f64 * per * nr as f64));
+        files.push(("fields.csv".into(), FIELDS_BYTES * nr as f64));
+        let maps = if nr > crate::specimen::RASTER_ABOVE { 2.0e6 } else { 2.0 * 75.0 * nr as f64 };
+        files.push(("evp.svg, deformed.svg".into(), maps));
+    }
+    let total: f64 = files.iter().map(|f| f.1).sum();
+    let _ = writeln!(o, "  output         about {} in all:", size(total));
+    for (f, b) in &files {
+        let _ = writeln!(o, "                   {f}: about {}", size(*b));
+    }
+    let method = match s.method {
+        Method::Newmark => "Newmark",
+        _ => "the step",
+    };
+    let _ = writeln!(
+        o,
+        "  run time       about {} ({} per step, {method} timed over {timed} steps on this machine)",
+        duration(per_step * s.steps as f64),
+        duration(per_step)
+    );
+    Ok(o)
+}
