@@ -32,6 +32,12 @@ fn create_part(path: &Path) -> std::io::Result<(File, PathBuf)> {
 
 /// Writes `bytes` to `path` atomically (temporary file, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    // A test hook that simulates a full disk when writing the file of this name.
+    if let Ok(name) = std::env::var("TSPH_TEST_FAIL_WRITE") {
+        if path.file_name().is_some_and(|n| n.to_string_lossy() == name) {
+            return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, "no space left on device (injected)"));
+        }
+    }
     let (mut f, tmp) = create_part(path)?;
     f.write_all(bytes)?;
     f.sync_all()?;

@@ -212,6 +212,33 @@ fn write_placeholder(s: &Setup, out: &Path, hash: u64) -> Result<(), RunError> {
     write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))
 }
 
+/// The outputs a complete run of `s` leaves in its folder.
+fn expected_outputs(s: &Setup) -> Vec<String> {
+    let mut v = vec!["history.csv".to_string()];
+    v.extend(s.probes.iter().map(|p| format!("{}.svg", p.name)));
+    if matches!(s.geometry, Geometry::Specimen { .. }) {
+        v.extend(["fields.csv".to_string(), "evp.svg".into(), "deformed.svg".into(), format!("{}.pvd", s.name)]);
+    }
+    v
+}
+
+/// After an output failed to be written: a summary with `complete: false`, the reason, and the
+/// outputs missing (the folder was emptied when the run began, so what is there is this run's).
+fn write_incomplete(s: &Setup, out: &Path, hash: u64, why: &str) {
+    let mut missing: Vec<String> = expected_outputs(s).into_iter().filter(|f| !out.join(f).exists()).collect();
+    missing.push("summary".into());
+    let v = serde_json::json!({
+        "case": s.name,
+        "case_hash": format!("{hash:016x}"),
+        "complete": false,
+        "failure": why,
+        "missing": missing,
+    });
+    if let Ok(json) = serde_json::to_string_pretty(&v) {
+        let _ = write_atomic(&out.join("summary.json"), format!("{json}\n").as_bytes());
+    }
+}
+
 /// Refuses a checkpoint of another run than the one the folder's `summary.json` names.
 fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
     let p = out.join("summary.json");
@@ -266,6 +293,10 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
         r => r?,
     };
     let o = finish(s, out, raw, hash);
+    if let Err(RunError::Io(m)) = &o {
+        // An output could not be written: the summary says so and names what is missing.
+        write_incomplete(s, out, hash, m);
+    }
     drop(lock);
     o
 }

@@ -400,3 +400,25 @@ fn check_is_a_dry_run() {
     assert_eq!(o.status.code(), Some(2));
     assert!(err(&o).contains("stability limit"), "{}", err(&o));
 }
+
+/// A disk that fills up while the maps are written (injected: the write of `evp.svg` fails):
+/// exit 1, and summary.json, written after, says the run is not complete and names what is
+/// missing; no summary of an earlier run survives (the folder was emptied first).
+#[test]
+fn a_failed_write_leaves_a_consistent_folder() {
+    let d = tmp("diskfull");
+    let o = run(&case("specimen_2d.toml"), &d, &[], &[]);
+    assert!(o.status.success());
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+        .args(run_args(&case("specimen_2d.toml"), &d, &[], &["--force"]))
+        .env("TSPH_TEST_FAIL_WRITE", "evp.svg")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert!(err(&o).contains("evp.svg") && err(&o).contains("no space"), "{}", err(&o));
+    let s = summary(&d);
+    assert_eq!(s["complete"], false);
+    let missing: Vec<&str> = s["missing"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
+    assert!(missing.contains(&"evp.svg") && missing.contains(&"deformed.svg") && !missing.contains(&"fields.csv"), "{missing:?}");
+    assert!(!d.join("evp.svg").exists());
+}
