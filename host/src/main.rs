@@ -17,7 +17,10 @@ use tsph_host::setup;
 corrected Lagrangian SPH on two particle sets, for stress-velocity elastodynamics with Perzyna \
 viscoplasticity.\n\nUnits are SI throughout (m, s, kg, Pa); stress is tension positive.\n\n\
 Exit codes: 0 success, 1 numerical failure or an output that could not be written (outputs up \
-to the last good step are kept), 2 bad input (the message names the file, key and line)."
+to the last good step are kept), 2 bad input (the message names the file, key and line; also a \
+folder holding another run's files or in use by another run), 130 stopped by SIGINT and 143 by \
+SIGTERM (checkpoint and outputs written; `tsph resume DIR` continues). A closed stdout is not an \
+error. See docs/outputs.md."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -32,7 +35,10 @@ enum Command {
 case, method, steps, dt, n_real, n_virtual, wall_seconds, max_speed, checksum (FNV-1a 64 of \
 the probe samples), errors (L1 error of each probe with an analytical solution) and more\n  \
 <probe>.svg   the probe against time, with the analytical solution where there is one\n\n\
-Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
+Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.\n\nDIR must be new \
+or empty: a DIR holding another run's outputs is refused unless --force replaces them; a second \
+run into a DIR in use fails at once (DIR/tsph.lock). Ctrl-C or SIGTERM ends the current step and \
+keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
     Run {
         /// The case file (TOML).
         case: PathBuf,
