@@ -18,8 +18,8 @@ corrected Lagrangian SPH on two particle sets, for stress-velocity elastodynamic
 viscoplasticity.\n\nUnits are SI throughout (m, s, kg, Pa); stress is tension positive.\n\n\
 Exit codes: 0 success, 1 numerical failure or an output that could not be written (outputs up \
 to the last good step are kept), 2 bad input (the message names the file, key and line; also a \
-folder holding another run's files or in use by another run), 130 stopped by SIGINT and 143 by \
-SIGTERM (checkpoint and outputs written; `tsph resume DIR` continues). A closed stdout is not an \
+folder holding another run's files or in use by another run), 130 stopped by SIGINT, 143 by \
+SIGTERM and 129 by SIGHUP (checkpoint and outputs written; `tsph resume DIR` continues). A closed stdout is not an \
 error. See docs/outputs.md."
 )]
 struct Cli {
@@ -276,7 +276,7 @@ fn remove_if_empty(dir: &std::path::Path) {
     let _ = std::fs::remove_dir(dir);
 }
 
-/// SIGINT and SIGTERM stop a run after the current step, with its work kept.
+/// SIGINT, SIGTERM and SIGHUP stop a run after the current step, with its work kept.
 fn install_signals() {
     if let Err(e) = tsph_host::signals::install() {
         note!("warning: cannot install the SIGINT/SIGTERM handlers ({e}): an interrupt ends the run without a checkpoint");

@@ -27,8 +27,8 @@ pub enum RunError {
     Numerical(String),
     /// An output could not be written (exit code 1).
     Io(String),
-    /// Stopped by SIGINT or SIGTERM after a checkpoint and every output were written (exit code
-    /// 130 or 143).
+    /// Stopped by SIGINT, SIGTERM or SIGHUP after a checkpoint and every output were written
+    /// (exit code 130, 143 or 129).
     Interrupted(crate::signals::Signal, String),
 }
 

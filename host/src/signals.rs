@@ -1,6 +1,7 @@
-//! SIGINT and SIGTERM: the first asks the run to stop after the current step and keep its work
-//! (checkpoint, outputs, `summary.json` with `complete: false`); a second one of either kind ends
-//! the process at once with the exit code of the signal received (130 for INT, 143 for TERM).
+//! SIGINT, SIGTERM and SIGHUP (a closed terminal): the first asks the run to stop after the
+//! current step and keep its work (checkpoint, outputs, `summary.json` with `complete: false`); a
+//! second one of any of them ends the process at once with the exit code of the signal received
+//! (130 for INT, 143 for TERM, 129 for HUP).
 //!
 //! [`install`] is called by the `tsph` binary only: a library user who never calls it keeps the
 //! default dispositions, and [`pending`] then never reports a signal.
@@ -15,6 +16,8 @@ pub enum Signal {
     Int,
     /// SIGTERM: exit code 143.
     Term,
+    /// SIGHUP: exit code 129.
+    Hup,
 }
 
 impl Signal {
@@ -23,6 +26,7 @@ impl Signal {
         match self {
             Signal::Int => "SIGINT",
             Signal::Term => "SIGTERM",
+            Signal::Hup => "SIGHUP",
         }
     }
     /// The exit code of a process that stopped on this signal (128 + signal number).
@@ -30,41 +34,41 @@ impl Signal {
         match self {
             Signal::Int => 130,
             Signal::Term => 143,
+            Signal::Hup => 129,
         }
     }
 }
 
-static FLAGS: OnceLock<(Arc<AtomicBool>, Arc<AtomicBool>)> = OnceLock::new();
+static FLAGS: OnceLock<[(Signal, Arc<AtomicBool>); 3]> = OnceLock::new();
 
 /// Installs the handlers (once; later calls do nothing).
 pub fn install() -> std::io::Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     use signal_hook::flag;
     if FLAGS.get().is_some() {
         return Ok(());
     }
-    let int = Arc::new(AtomicBool::new(false));
-    let term = Arc::new(AtomicBool::new(false));
-    for (sig, code) in [(SIGINT, 130), (SIGTERM, 143)] {
+    let flags = [Signal::Int, Signal::Term, Signal::Hup].map(|s| (s, Arc::new(AtomicBool::new(false))));
+    let number = |s: Signal| match s {
+        Signal::Int => SIGINT,
+        Signal::Term => SIGTERM,
+        Signal::Hup => SIGHUP,
+    };
+    for (sig, _) in &flags {
         // Registered first, so they see the flags as the earlier signals left them: nothing on
         // the first signal, an immediate exit on the second.
-        flag::register_conditional_shutdown(sig, code, Arc::clone(&int))?;
-        flag::register_conditional_shutdown(sig, code, Arc::clone(&term))?;
+        for (_, f) in &flags {
+            flag::register_conditional_shutdown(number(*sig), i32::from(sig.exit_code()), Arc::clone(f))?;
+        }
     }
-    flag::register(SIGINT, Arc::clone(&int))?;
-    flag::register(SIGTERM, Arc::clone(&term))?;
-    let _ = FLAGS.set((int, term));
+    for (sig, f) in &flags {
+        flag::register(number(*sig), Arc::clone(f))?;
+    }
+    let _ = FLAGS.set(flags);
     Ok(())
 }
 
 /// The first stop request received, if any.
 pub fn pending() -> Option<Signal> {
-    let (int, term) = FLAGS.get()?;
-    if int.load(Ordering::Relaxed) {
-        Some(Signal::Int)
-    } else if term.load(Ordering::Relaxed) {
-        Some(Signal::Term)
-    } else {
-        None
-    }
+    FLAGS.get()?.iter().find(|(_, f)| f.load(Ordering::Relaxed)).map(|(s, _)| *s)
 }

@@ -273,6 +273,12 @@ fn sigint_keeps_the_work_and_resume_completes_it() {
     interrupt_and_resume("-INT", 130, "int", false);
 }
 
+/// SIGHUP (the terminal went away) is treated as SIGTERM, with its own exit code, 129.
+#[test]
+fn sighup_keeps_the_work_and_resume_completes_it() {
+    interrupt_and_resume("-HUP", 129, "hup", true);
+}
+
 #[test]
 fn sigterm_keeps_the_work_and_resume_completes_it() {
     interrupt_and_resume("-TERM", 143, "term", true);
