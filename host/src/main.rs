@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tsph_host::case;
+use tsph_host::{note, say};
 use tsph_host::run::{self, RunError};
 use tsph_host::setup;
 
@@ -16,7 +17,10 @@ use tsph_host::setup;
 corrected Lagrangian SPH on two particle sets, for stress-velocity elastodynamics with Perzyna \
 viscoplasticity.\n\nUnits are SI throughout (m, s, kg, Pa); stress is tension positive.\n\n\
 Exit codes: 0 success, 1 numerical failure or an output that could not be written (outputs up \
-to the last good step are kept), 2 bad input (the message names the file, key and line)."
+to the last good step are kept), 2 bad input (the message names the file, key and line; also a \
+folder holding another run's files or in use by another run), 130 stopped by SIGINT, 143 by \
+SIGTERM and 129 by SIGHUP (checkpoint and outputs written; `tsph resume DIR` continues). A closed stdout is not an \
+error. See docs/outputs.md."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -31,7 +35,10 @@ enum Command {
 case, method, steps, dt, n_real, n_virtual, wall_seconds, max_speed, checksum (FNV-1a 64 of \
 the probe samples), errors (L1 error of each probe with an analytical solution) and more\n  \
 <probe>.svg   the probe against time, with the analytical solution where there is one\n\n\
-Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
+Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.\n\nDIR must be new \
+or empty: a DIR holding another run's outputs is refused unless --force replaces them; a second \
+run into a DIR in use fails at once (DIR/tsph.lock). Ctrl-C or SIGTERM ends the current step and \
+keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
     Run {
         /// The case file (TOML).
         case: PathBuf,
@@ -47,6 +54,23 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// continues from it after a crash or a kill, with byte-identical outputs.
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
+        /// Replace the outputs of an earlier run in DIR. Without it, a DIR that holds any is
+        /// refused. Files tsph does not write are never deleted: a DIR holding any is refused.
+        #[arg(long)]
+        force: bool,
+        /// No progress on stderr (errors are still printed).
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Dry run: validate a case (as `run` does, the particles set up too) and print its Courant
+    /// numbers, stability limit, particle counts, steps, memory, output volume and a run time
+    /// estimated from a few timed steps. Writes nothing.
+    Check {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Override a case-file key, as for `run`.
+        #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Continue a run that was killed, from DIR/checkpoint.bin (written by `run
     /// --checkpoint-every N`). The case is rebuilt from the checkpoint, not from the case file as
@@ -54,6 +78,9 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
     Resume {
         /// The output directory of the interrupted run.
         dir: PathBuf,
+        /// No progress on stderr (errors are still printed).
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Deterministic benchmark: fixed workloads (1D bar, 2D specimen and scaled lattices, TSPH
     /// and Taylor-Galerkin), timed per particle-step, with a checksum of each result.
@@ -72,9 +99,9 @@ Case files are TOML; see host/cases/ for the keys. Unknown keys are errors.")]
         /// under callgrind).
         #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tsph-monotone", "tg"])]
         method: Option<String>,
-        /// Directory of the case files.
-        #[arg(long, value_name = "DIR", default_value = "host/cases")]
-        cases: PathBuf,
+        /// Read the case files from DIR (default: the paper's cases built into tsph).
+        #[arg(long, value_name = "DIR")]
+        cases: Option<PathBuf>,
     },
     /// Reproduce the paper: every case with the paper's time steps, the counterparts of Fig. 3-10
     /// and 13-17, a work-precision study and a Courant-number sweep, and DIR/report.md.
@@ -88,28 +115,28 @@ progress as it goes.")]
         /// Output directory (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Directory of the case files.
-        #[arg(long, value_name = "DIR", default_value = "host/cases")]
-        cases: PathBuf,
+        /// Read the case files from DIR (default: the paper's cases built into tsph).
+        #[arg(long, value_name = "DIR")]
+        cases: Option<PathBuf>,
     },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench { json, quick, only, method, cases } => match tsph_host::bench::bench(&cases, quick, !json, only.as_deref(), method.as_deref()) {
+        Command::Bench { json, quick, only, method, cases } => match tsph_host::bench::bench(cases.as_deref(), quick, !json, only.as_deref(), method.as_deref()) {
             Ok(r) => {
                 if json {
-                    println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+                    say!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
                 } else {
-                    println!("machine: {}", r.machine);
-                    println!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::bench::BATCHES);
-                    println!(
+                    say!("machine: {}", r.machine);
+                    say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::bench::BATCHES);
+                    say!(
                         "{:<20} {:<5} {:>9} {:>7} {:>10} {:>10} {:>12} {:>10} {:>9} {:>7}  checksum",
                         "workload", "meth", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads"
                     );
                     for w in &r.workloads {
-                        println!(
+                        say!(
                             "{:<20} {:<5} {:>9} {:>7} {:>10.1} {:>10.1} {:>12.3e} {:>10.0} {:>9.4} {:>7}  {}",
                             w.name,
                             w.method,
@@ -129,18 +156,29 @@ fn main() -> ExitCode {
             }
             Err(e) => failure(e),
         },
-        Command::Paper { out, cases } => match tsph_host::paper::paper(&cases, &out) {
-            Ok(_) => ExitCode::SUCCESS,
-            Err(e) => failure(e),
-        },
+        Command::Paper { out, cases } => {
+            let existed = out.exists();
+            match tsph_host::paper::paper(cases.as_deref(), &out) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => {
+                    if !existed {
+                        remove_if_empty(&out);
+                    }
+                    failure(e)
+                }
+            }
+        }
         Command::Run {
             case,
             out,
             set,
             checkpoint_every,
+            force,
+            quiet,
         } => {
+            install_signals();
             if checkpoint_every == Some(0) {
-                eprintln!("error: --checkpoint-every must be at least 1");
+                note!("error: --checkpoint-every must be at least 1");
                 return ExitCode::from(2);
             }
             let result = case::load(&case, &set).map_err(RunError::Input).and_then(|l| {
@@ -151,12 +189,28 @@ fn main() -> ExitCode {
                     case_text: l.text.clone(),
                     overrides: l.overrides.clone(),
                     resume: None,
+                    force,
+                    progress: !quiet,
                 };
                 run::run_with(&s, &out, &c)
             });
             report(result, &out)
         }
-        Command::Resume { dir } => {
+        Command::Check { case, set } => {
+            let r = case::load(&case, &set)
+                .map_err(RunError::Input)
+                .and_then(|l| setup::prepare(&l).map_err(RunError::Input))
+                .and_then(|s| tsph_host::check::check(&s));
+            match r {
+                Ok(text) => {
+                    say!("{}", text.trim_end());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => failure(e),
+            }
+        }
+        Command::Resume { dir, quiet } => {
+            install_signals();
             let result = tsph_host::checkpoint::Checkpoint::load(&dir)
                 .map_err(|m| {
                     RunError::Input(case::InputError {
@@ -169,11 +223,13 @@ fn main() -> ExitCode {
                         .map_err(RunError::Input)?;
                     let s = setup::prepare(&l).map_err(RunError::Input)?;
                     let c = run::Control {
-                        checkpoint_every: Some(k.every),
+                        checkpoint_every: (k.every > 0).then_some(k.every),
                         case_file: k.case_file.clone(),
                         case_text: k.case_text.clone(),
                         overrides: k.overrides.clone(),
                         resume: Some(k),
+                        force: false,
+                        progress: !quiet,
                     };
                     run::run_with(&s, &dir, &c)
                 });
@@ -186,28 +242,43 @@ fn report(result: Result<run::Outcome, RunError>, out: &std::path::Path) -> Exit
     match result {
         Ok(o) => {
             let s = &o.summary;
-            println!(
+            say!(
                 "{}: {} steps of {:e} s, {} real + {} virtual particles, {:.3} s",
                 s.case, s.steps, s.dt, s.n_real, s.n_virtual, s.wall_seconds
             );
             for (probe, m) in &s.metrics {
-                println!(
+                say!(
                     "  {probe}: L1 {:.4}, plateau {:.4}, overshoot {:.4}, undershoot {:.4} (vs {})",
                     m.metrics.l1, m.metrics.plateau, m.metrics.overshoot, m.metrics.undershoot, m.reference
                 );
             }
-            println!("  checksum {}  -> {}", s.checksum, out.display());
+            say!("  checksum {}  -> {}", s.checksum, out.display());
             ExitCode::SUCCESS
         }
         Err(e) => failure(e),
     }
 }
 
-/// Prints the error and gives its exit code: 2 for bad input, 1 otherwise.
+/// Prints the error and gives its exit code: 2 for bad input, 130 or 143 for an interrupt, 1
+/// otherwise.
 fn failure(e: RunError) -> ExitCode {
-    eprintln!("error: {e}");
+    note!("error: {e}");
     match e {
         RunError::Input(_) => ExitCode::from(2),
+        RunError::Interrupted(sig, _) => ExitCode::from(sig.exit_code()),
         _ => ExitCode::from(1),
+    }
+}
+
+/// Removes `dir` (and its `runs/` folder) if a failing command left them empty.
+fn remove_if_empty(dir: &std::path::Path) {
+    let _ = std::fs::remove_dir(dir.join("runs"));
+    let _ = std::fs::remove_dir(dir);
+}
+
+/// SIGINT, SIGTERM and SIGHUP stop a run after the current step, with its work kept.
+fn install_signals() {
+    if let Err(e) = tsph_host::signals::install() {
+        note!("warning: cannot install the SIGINT/SIGTERM handlers ({e}): an interrupt ends the run without a checkpoint");
     }
 }

@@ -27,13 +27,16 @@ pub enum RunError {
     Numerical(String),
     /// An output could not be written (exit code 1).
     Io(String),
+    /// Stopped by SIGINT, SIGTERM or SIGHUP after a checkpoint and every output were written
+    /// (exit code 130, 143 or 129).
+    Interrupted(crate::signals::Signal, String),
 }
 
 impl std::fmt::Display for RunError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RunError::Input(e) => write!(f, "{e}"),
-            RunError::Numerical(m) | RunError::Io(m) => write!(f, "{m}"),
+            RunError::Numerical(m) | RunError::Io(m) | RunError::Interrupted(_, m) => write!(f, "{m}"),
         }
     }
 }
@@ -60,6 +63,9 @@ fn setup_error(what: &str, e: tsph::Error) -> RunError {
 pub struct Summary {
     /// Case name.
     pub case: String,
+    /// Case hash (of the case text and the `--set` overrides, 16 hex digits): a checkpoint in
+    /// this folder must carry the same.
+    pub case_hash: String,
     /// Case kind.
     pub kind: String,
     /// Method.
@@ -83,7 +89,7 @@ pub struct Summary {
     pub h_over_dx: f64,
     /// Courant number `c dt / dx` of the fastest wave.
     pub courant: f64,
-    /// Wall-clock seconds of the time loop.
+    /// Wall-clock seconds of the time loop (all pieces of a resumed run).
     pub wall_seconds: f64,
     /// Largest `|v|` over all particles and steps [m/s].
     pub max_speed: f64,
@@ -102,6 +108,8 @@ pub struct Summary {
     pub complete: bool,
     /// Why it stopped early.
     pub failure: Option<String>,
+    /// The outputs of a complete run that this folder lacks (empty if complete).
+    pub missing: Vec<String>,
 }
 
 /// The state of the real particles at one time, in f64.
@@ -178,16 +186,97 @@ pub struct Control {
     pub overrides: Vec<String>,
     /// Continue from this checkpoint.
     pub resume: Option<Checkpoint>,
+    /// Replace the outputs of an earlier run in the folder (else such a folder is refused).
+    pub force: bool,
+    /// Show progress on stderr (see [`crate::progress`]).
+    pub progress: bool,
 }
 
-/// Runs a validated case and writes its outputs into `out`.
+/// Runs a validated case and writes its outputs into `out`, replacing those of an earlier run.
 pub fn run(s: &Setup, out: &Path) -> Result<Outcome, RunError> {
-    run_with(s, out, &Control::default())
+    run_with(s, out, &Control { force: true, ..Control::default() })
 }
 
-/// As [`run`], with checkpoints and restart.
+/// The `summary.json` written before anything else of a run (or of a resumed piece): whatever
+/// happens next, the folder never holds a summary that calls it complete before it is.
+fn write_placeholder(s: &Setup, out: &Path, hash: u64) -> Result<(), RunError> {
+    let v = serde_json::json!({
+        "case": s.name,
+        "case_hash": format!("{hash:016x}"),
+        "complete": false,
+        "failure": "the run has not finished: it is running (it holds tsph.lock) or was killed; `tsph resume DIR` continues it from checkpoint.bin if there is one",
+        "missing": ["summary"],
+    });
+    let path = out.join("summary.json");
+    let json = serde_json::to_string_pretty(&v).map_err(|e| RunError::Io(e.to_string()))?;
+    write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))
+}
+
+/// The outputs a complete run of `s` leaves in its folder.
+fn expected_outputs(s: &Setup) -> Vec<String> {
+    let mut v = vec!["history.csv".to_string()];
+    v.extend(s.probes.iter().map(|p| format!("{}.svg", p.name)));
+    if matches!(s.geometry, Geometry::Specimen { .. }) {
+        v.extend(["fields.csv".to_string(), "evp.svg".into(), "deformed.svg".into(), format!("{}.pvd", s.name)]);
+    }
+    v
+}
+
+/// After an output failed to be written: a summary with `complete: false`, the reason, and the
+/// outputs missing (the folder was emptied when the run began, so what is there is this run's).
+fn write_incomplete(s: &Setup, out: &Path, hash: u64, why: &str) {
+    let mut missing: Vec<String> = expected_outputs(s).into_iter().filter(|f| !out.join(f).exists()).collect();
+    missing.push("summary".into());
+    let v = serde_json::json!({
+        "case": s.name,
+        "case_hash": format!("{hash:016x}"),
+        "complete": false,
+        "failure": why,
+        "missing": missing,
+    });
+    if let Ok(json) = serde_json::to_string_pretty(&v) {
+        let _ = write_atomic(&out.join("summary.json"), format!("{json}\n").as_bytes());
+    }
+}
+
+/// Refuses a checkpoint of another run than the one the folder's `summary.json` names.
+fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
+    let p = out.join("summary.json");
+    let bad = |m: String| RunError::Input(InputError { location: p.display().to_string(), message: m });
+    let text = std::fs::read_to_string(&p).map_err(|e| bad(format!("cannot read it ({e}): cannot tell which run the folder holds")))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
+    let mine = format!("{:016x}", crate::checkpoint::case_hash(&k.case_text, &k.overrides));
+    match v.get("case_hash").and_then(|h| h.as_str()) {
+        Some(h) if h == mine => Ok(()),
+        Some(h) => Err(bad(format!(
+            "the folder holds a run of case hash {h} (`{}`), checkpoint.bin one of case hash {mine} (`{}`): it is another run's checkpoint; refusing to resume",
+            v.get("case").and_then(|c| c.as_str()).unwrap_or("?"),
+            k.case_file
+        ))),
+        None => Err(bad("it names no case_hash: cannot tell which run the folder holds".into())),
+    }
+}
+
+/// As [`run`], with checkpoints, restart and the folder rules of [`crate::folder`].
 pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError> {
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    let created = !out.exists();
+    let lock = crate::folder::Lock::acquire(out)?;
+    let hash = crate::checkpoint::case_hash(&c.case_text, &c.overrides);
+    match &c.resume {
+        Some(k) => {
+            check_resume(out, k)?;
+            if k.step > s.steps {
+                return Err(RunError::Input(InputError {
+                    location: crate::checkpoint::FILE.into(),
+                    message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
+                }));
+            }
+            crate::folder::prune(out, &k.vtu)?;
+            note!("resuming {} ({}) from step {} of {}", out.display(), s.name, k.step, s.steps);
+        }
+        None => crate::folder::claim(out, c.force)?,
+    }
+    write_placeholder(s, out, hash)?;
     let raw = match (s.geometry.dim(), s.precision == "f32") {
         _ if s.method == Method::Newmark && s.precision == "f32" => drive_newmark::<f32>(s, out, c),
         _ if s.method == Method::Newmark => drive_newmark::<f64>(s, out, c),
@@ -195,8 +284,21 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
         (1, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
         (_, true) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
         (_, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
-    }?;
-    finish(s, out, raw)
+    };
+    let raw = match raw {
+        Err(RunError::Input(e)) if c.resume.is_none() => {
+            crate::folder::discard(out, lock, created);
+            return Err(RunError::Input(e));
+        }
+        r => r?,
+    };
+    let o = finish(s, out, raw, hash);
+    if let Err(RunError::Io(m)) = &o {
+        // An output could not be written: the summary says so and names what is missing.
+        write_incomplete(s, out, hash, m);
+    }
+    drop(lock);
+    o
 }
 
 /// A zeroed workspace on the heap. Pages the run never touches are never committed.
@@ -217,11 +319,11 @@ pub(crate) fn zeroed<W>() -> Box<W> {
 
 struct Raw {
     history: Vec<(f64, Vec<f64>)>,
-    checksum: u64,
     max_speed: f64,
     steps: u64,
     wall: f64,
     failure: Option<String>,
+    interrupted: Option<crate::signals::Signal>,
     last: Option<Snapshot>,
     vtu: Vec<(f64, String)>,
     first_yield: Option<f64>,
@@ -246,6 +348,19 @@ trait Stepper {
     fn save(&self) -> Vec<Vec<f64>>;
     /// Restores a state saved by `save` at step `step`.
     fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error>;
+    /// The reference position [m] of the particle an error names, if it names one.
+    fn locate(&self, _e: &tsph::Error) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+/// The particle an error names: its set and index.
+fn named_particle(e: &tsph::Error) -> Option<(Set, usize)> {
+    match *e {
+        tsph::Error::NonFiniteState { set, particle, .. } | tsph::Error::YieldExhausted { set, particle, .. } => Some((set, particle)),
+        tsph::Error::IllConditioned { set, particle } => Some((set, particle)),
+        _ => None,
+    }
 }
 
 const BAD_STATE: tsph::Error = tsph::Error::Invalid {
@@ -307,6 +422,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             .collect();
         let disp: Vec<[T; D]> = d.chunks_exact(D).map(|c| core::array::from_fn(|k| T::of(c[k]))).collect();
         self.solver.restore(step, &real, &disp)
+    }
+    fn locate(&self, e: &tsph::Error) -> Option<Vec<f64>> {
+        let (set, i) = named_particle(e)?;
+        let lat = self.solver.problem().lattice;
+        (i < lat.len(set)).then(|| lat.position(set, i).iter().map(|x| x.f64()).collect())
     }
 }
 
@@ -399,7 +519,6 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
     let path = out.join("history.csv");
     let mut writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
-    let mut checksum = tsph::Checksum::new();
     let mut history = Vec::with_capacity(s.steps as usize + 1);
     let mut max_speed = run.speed_now();
     let mut first_yield = None;
@@ -408,13 +527,8 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     let every = c.resume.as_ref().map(|k| k.every).or(c.checkpoint_every).filter(|&n| n > 0);
     // A test hook that simulates `kill -9` after a given step: abort, no cleanup, no flush.
     let abort_after: Option<u64> = std::env::var("TSPH_TEST_ABORT_AFTER_STEP").ok().and_then(|v| v.parse().ok());
+    let mut wall_before = 0.0;
     if let Some(k) = &c.resume {
-        if k.step > s.steps {
-            return Err(RunError::Input(InputError {
-                location: crate::checkpoint::FILE.into(),
-                message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
-            }));
-        }
         run.restore(k.step, &k.state).map_err(|e| {
             RunError::Input(InputError {
                 location: crate::checkpoint::FILE.into(),
@@ -431,18 +545,15 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             writer.row(*t, row).map_err(io(&path))?;
         }
         history = k.rows.clone();
-        checksum = tsph::Checksum::resume(k.checksum);
         max_speed = k.max_speed;
+        wall_before = k.wall;
         first_yield = k.first_yield;
         iterations = k.iterations;
         vtu = k.vtu.clone();
     }
-    let mut record = |run: &dyn Stepper, history: &mut Vec<(f64, Vec<f64>)>, writer: &mut HistoryWriter| -> Result<(), RunError> {
+    let record = |run: &dyn Stepper, history: &mut Vec<(f64, Vec<f64>)>, writer: &mut HistoryWriter| -> Result<(), RunError> {
         let t = run.steps() as f64 * s.dt;
         let row = run.sample();
-        for &x in &row {
-            checksum.push(x);
-        }
         writer.row(t, &row).map_err(io(&path))?;
         history.push((t, row));
         Ok(())
@@ -452,9 +563,10 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     }
     let snap = |run: &dyn Stepper, vtu: &mut Vec<(f64, String)>| -> Result<(), RunError> {
         if let Some(sn) = run.snapshot() {
-            let name = format!("vtu/{}_{:06}.vtu", s.name, run.steps());
+            let name = vtu_name(s, run.steps());
             let p = out.join(&name);
-            write_atomic(&p, specimen::vtu(&sn).as_bytes()).map_err(io(&p))?;
+            let bytes = if s.vtu_ascii { specimen::vtu(&sn).into_bytes() } else { specimen::vtu_binary(&sn) };
+            write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
         Ok(())
@@ -464,20 +576,21 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                 max_speed: f64,
                 first_yield: Option<f64>,
                 iterations: u32,
+                wall: f64,
                 vtu: &[(f64, String)]|
      -> Result<(), RunError> {
-        let Some(e) = every else { return Ok(()) };
         let k = Checkpoint {
             case_file: c.case_file.clone(),
             case_text: c.case_text.clone(),
             overrides: c.overrides.clone(),
-            every: e,
+            every: every.unwrap_or(0),
             step: run.steps(),
             rows: history.to_vec(),
             checksum: checksum_of(history),
             max_speed,
             first_yield,
             iterations,
+            wall,
             vtu: vtu.to_vec(),
             state: run.save(),
         };
@@ -490,11 +603,15 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             snap(run, &mut vtu)?;
         }
         // A first checkpoint at step 0, so that a run killed early resumes too.
-        save(run, &history, max_speed, first_yield, iterations, &vtu)?;
+        if every.is_some() {
+            save(run, &history, max_speed, first_yield, iterations, 0.0, &vtu)?;
+        }
     }
     let start = Instant::now();
     let mut failure = None;
+    let mut interrupted = None;
     let first = run.steps();
+    let mut progress = crate::progress::Progress::new(s.steps, first, s.dt, !c.progress);
     for _ in first..s.steps {
         match run.step() {
             Ok((speed, it)) => {
@@ -510,16 +627,31 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                 }
                 if let Some(e) = every {
                     if n.is_multiple_of(e) && n < s.steps {
-                        save(run, &history, max_speed, first_yield, iterations, &vtu)?;
+                        save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
                     }
                 }
                 if abort_after == Some(n) {
                     std::process::abort();
                 }
+                if let Some(p) = progress.as_mut() {
+                    p.step(n);
+                }
+                if n < s.steps {
+                    if let Some(sig) = crate::signals::pending() {
+                        save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
+                        interrupted = Some(sig);
+                        break;
+                    }
+                }
             }
             Err(e) => {
+                let at = match run.locate(&e).as_deref() {
+                    Some([x]) => format!(", at x = {x:.6e} m"),
+                    Some([x, y]) => format!(", at (x, y) = ({x:.6e}, {y:.6e}) m"),
+                    _ => String::new(),
+                };
                 failure = Some(format!(
-                    "{e} (t = {:.6e} s); the last good step is {}",
+                    "{e}{at} (t = {:.6e} s); the last good step is {}",
                     (run.steps() + 1) as f64 * s.dt,
                     run.steps()
                 ));
@@ -527,15 +659,16 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             }
         }
     }
-    let wall = start.elapsed().as_secs_f64();
+    drop(progress);
+    let wall = wall_before + start.elapsed().as_secs_f64();
     writer.finish().map_err(io(&path))?;
     Ok(Raw {
         history,
-        checksum: checksum.value(),
         max_speed,
         steps: run.steps(),
         wall,
         failure,
+        interrupted,
         last: run.snapshot(),
         vtu,
         first_yield,
@@ -543,19 +676,11 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     })
 }
 
-/// The history checksum of `rows` (the checksum is a pure function of the samples, so it is
-/// recomputed here rather than threaded through the recording closure).
 fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
-    let mut h = tsph::Checksum::new();
-    for (_, r) in rows {
-        for &x in r {
-            h.push(x);
-        }
-    }
-    h.value()
+    crate::checkpoint::rows_checksum(rows)
 }
 
-fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
+fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError> {
     let (metrics, plots) = bar::analyse(s, &r.history);
     for (name, plot) in plots {
         let path = out.join(name);
@@ -563,6 +688,8 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
     }
     let errors = metrics.iter().map(|(k, m)| (k.clone(), m.metrics.l1)).collect();
     // After a failure the state is that of an incomplete step: field outputs are not written.
+    // After an interrupt it is that of the last step taken: they are (the resumed run replaces
+    // them).
     let band = match s.geometry {
         Geometry::Specimen { .. } if r.failure.is_none() => match &r.last {
             Some(last) => Some(specimen::finish(s, out, last, &r.vtu, r.first_yield)?),
@@ -570,12 +697,45 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
         },
         _ => None,
     };
-    if r.failure.is_some() && !r.vtu.is_empty() {
-        specimen::write_pvd(s, out, &r.vtu)?;
+    let mut vtu = r.vtu.clone();
+    if r.failure.is_some() && matches!(s.geometry, Geometry::Specimen { .. }) && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
+        // The solver's state is that of the failed step: the last good one is computed again
+        // (runs are deterministic: the same steps give the same bits) and written as a snapshot.
+        note!("writing the last good state (step {}): replaying the run up to it", r.steps);
+        if let Some(sn) = replay(s, r.steps)? {
+            let name = vtu_name(s, r.steps);
+            let p = out.join(&name);
+            let bytes = if s.vtu_ascii { specimen::vtu(&sn).into_bytes() } else { specimen::vtu_binary(&sn) };
+            write_atomic(&p, &bytes).map_err(io(&p))?;
+            vtu.push((sn.t, name));
+        }
+    }
+    if r.failure.is_some() && !vtu.is_empty() {
+        specimen::write_pvd(s, out, &vtu)?;
     }
     let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
+    let mut missing = Vec::new();
+    let mut failure = r.failure.clone();
+    if r.failure.is_some() {
+        if matches!(s.geometry, Geometry::Specimen { .. }) {
+            missing.extend(["fields.csv", "evp.svg", "deformed.svg"].map(String::from));
+        }
+        missing.push(format!("history.csv after step {}", r.steps));
+    }
+    if let Some(sig) = r.interrupted {
+        missing.push(format!("history.csv after step {}", r.steps));
+        failure = Some(format!(
+            "interrupted by {} at step {} of {}; `tsph resume {}` continues it",
+            sig.name(),
+            r.steps,
+            s.steps,
+            out.display()
+        ));
+    }
+    let checksum = checksum_of(&r.history);
     let summary = Summary {
         case: s.name.clone(),
+        case_hash: format!("{hash:016x}"),
         kind: s.geometry.kind().into(),
         method: s.method.name().into(),
         jacobi_iterations_max: (r.iterations > 0).then_some(r.iterations),
@@ -589,17 +749,21 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
         courant: s.material.wave_speed(s.geometry.dim()) * s.dt / s.geometry.min_spacing(),
         wall_seconds: r.wall,
         max_speed: r.max_speed,
-        checksum: format!("{:016x}", r.checksum),
+        checksum: format!("{checksum:016x}"),
         errors,
         metrics,
         first_yield_time: r.first_yield,
         band,
-        complete: r.failure.is_none(),
-        failure: r.failure.clone(),
+        complete: failure.is_none(),
+        failure: failure.clone(),
+        missing,
     };
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io(e.to_string()))?;
     write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))?;
+    if let (Some(sig), Some(f)) = (r.interrupted, failure) {
+        return Err(RunError::Interrupted(sig, f));
+    }
     if let Some(f) = r.failure {
         return Err(RunError::Numerical(format!(
             "numerical failure: {f}; outputs up to step {} are in {}",
@@ -612,6 +776,112 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
         history: r.history,
         last: r.last,
     })
+}
+
+/// The file name of the VTU snapshot at `step`, relative to the output folder.
+fn vtu_name(s: &Setup, step: u64) -> String {
+    format!("vtu/{}_{:06}.vtu", s.name, step)
+}
+
+/// The real particles after `steps` steps of a validated SPH case, computed again from the
+/// start (for the last good state of a failed run); `None` for Newmark.
+fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
+    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
+        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
+        let mut ws = workspace::<T, D, N, E>();
+        let consistent = matches!(
+            problem.method,
+            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
+        );
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut solver = match fem.as_deref_mut() {
+            Some(f) => Solver::with_fem(problem, &mut ws, f),
+            None => Solver::new(problem, &mut ws),
+        }
+        .map_err(|e| setup_error("setting up the particles failed", e))?;
+        for _ in 0..steps {
+            solver
+                .step_with(&crate::par::host_exec())
+                .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
+        }
+        Ok(Some(Snapshot::of(&solver)))
+    }
+    if s.method == Method::Newmark {
+        return Ok(None);
+    }
+    match (s.geometry.dim(), s.precision == "f32") {
+        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
+        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
+        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
+        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
+    }
+}
+
+/// For `tsph check`: sets a validated case up (as a run does, so the core's own refusals show)
+/// and times a few steps (at most 200, or about half a second). Returns the solver's memory in
+/// bytes (0 for Newmark), the seconds per step, and the steps timed.
+pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
+    const BUDGET: f64 = 0.5;
+    const MAX: u64 = 200;
+    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup) -> Result<(usize, f64, u64), RunError> {
+        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
+        let h0 = problem.h0();
+        let lat = problem.lattice;
+        let mut ws = workspace::<T, D, N, E>();
+        let consistent = matches!(
+            problem.method,
+            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
+        );
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut solver = match fem.as_deref_mut() {
+            Some(f) => Solver::with_fem(problem, &mut ws, f),
+            None => Solver::new(problem, &mut ws),
+        }
+        .map_err(|e| setup_error("setting up the particles failed", e))?;
+        for p in &s.probes {
+            let x: [T; D] = core::array::from_fn(|k| T::of(p.x[k]));
+            Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))?;
+        }
+        let t0 = Instant::now();
+        let mut n = 0;
+        while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
+            if solver.step_with(&crate::par::host_exec()).is_err() {
+                break;
+            }
+            n += 1;
+        }
+        Ok((solver.used_bytes(), t0.elapsed().as_secs_f64() / n.max(1) as f64, n))
+    }
+    if s.method == Method::Newmark {
+        let Geometry::Bar { length, particles } = s.geometry else {
+            return Err(setup_error("newmark", tsph::Error::Invalid { what: "Newmark runs the bar only" }));
+        };
+        let m = s.problem::<f64, 1>().map_err(|e| setup_error("building the problem", e))?.material;
+        let bar = tsph::NewmarkBar {
+            length,
+            nodes: particles,
+            material: m,
+            loading: tsph::TimeFunction::Pulse { value: s.v0, duration: s.duration },
+            dt: s.dt,
+        };
+        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>();
+        let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
+        let t0 = Instant::now();
+        let mut n = 0;
+        while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
+            if nm.step().is_err() {
+                break;
+            }
+            n += 1;
+        }
+        return Ok((0, t0.elapsed().as_secs_f64() / n.max(1) as f64, n));
+    }
+    match (s.geometry.dim(), s.precision == "f32") {
+        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
+        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
+        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
+        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
+    }
 }
 
 /// Runs at most `max_steps` steps of a validated case without writing anything, and checks that
