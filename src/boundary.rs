@@ -1,19 +1,28 @@
 //! Boundary conditions on real particles: prescribed velocity or stress components on the faces of
-//! the lattice, with time functions (section 4).
+//! the lattice, or on part of a face, with time functions (section 4); and the characteristic
+//! (absorbing) condition of a non-reflecting face.
 //!
-//! A condition overwrites one component on every real particle of one face, after every update of
-//! the real particles (with its value at `t^{n+1}`) and on their own values at `t^{n+1/2}` used by
-//! the difference gradient (design notes, item 2; with its mean over the step, see
-//! [`TimeFunction::mean`]). Conditions apply in the order they were added, so where two
+//! A condition overwrites one component on every real particle of its face (within its
+//! [`Condition::range`]), after every update of the real particles (with its value at `t^{n+1}`)
+//! and on their own values at `t^{n+1/2}` used by the difference gradient (with its mean over the
+//! step, see [`TimeFunction::mean`]). Conditions apply in the order they were added, so where two
 //! set the same component on a shared edge or corner, the last one wins.
+//!
+//! An absorbing condition ([`Component::Absorbing`]) does not overwrite a component with data: it
+//! keeps the outgoing characteristic of the particle's own state and sets the incoming one to zero,
+//! so that the traction and velocity satisfy `t_b = -Z v_b` (`Z = rho c_p` for the normal pair,
+//! `rho c_s` for a shear pair). See [`Boundary::absorbing`].
 
-use crate::error::{finite, Error, Result};
+use crate::error::{finite, positive, Error, Result};
 use crate::lattice::{Face, Lattice};
 use crate::state::Fields;
-use crate::Real;
+use crate::{Real, Set};
 
-/// Most conditions one problem may hold.
-pub const MAX_CONDITIONS: usize = 24;
+/// Most conditions one problem may hold (one bit each in a particle's condition mask).
+pub const MAX_CONDITIONS: usize = 32;
+
+/// Most points of a [`TimeFunction::Table`].
+pub const TABLE_POINTS: usize = 16;
 
 /// A prescribed value as a function of time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,6 +46,42 @@ pub enum TimeFunction<T> {
         /// End of the pulse [s].
         duration: T,
     },
+    /// `value * min(t / rise, 1)` for `t >= 0`: a linear rise to `value` over `rise`, then held.
+    Ramp {
+        /// Value reached at `t = rise` and held after.
+        value: T,
+        /// Rise time [s], positive.
+        rise: T,
+    },
+    /// Piecewise linear through `(t[k], value[k])`, `k < len`; the first value before `t[0]`,
+    /// the last one after `t[len - 1]`.
+    Table {
+        /// Points in use (1 to [`TABLE_POINTS`]).
+        len: u8,
+        /// Times [s], strictly increasing.
+        t: [T; TABLE_POINTS],
+        /// Values at those times.
+        value: [T; TABLE_POINTS],
+    },
+    /// Ricker wavelet `amplitude (1 - 2 a) exp(-a)`, `a = (pi frequency (t - delay))^2`: peak
+    /// `amplitude` at `t = delay`, peak frequency `frequency` of its spectrum.
+    Ricker {
+        /// Value at the peak.
+        amplitude: T,
+        /// Peak frequency [Hz], positive.
+        frequency: T,
+        /// Time of the peak [s].
+        delay: T,
+    },
+    /// `amplitude sin(2 pi frequency t)` for `0 <= t < cycles / frequency`, then 0.
+    Sine {
+        /// Amplitude.
+        amplitude: T,
+        /// Frequency [Hz], positive.
+        frequency: T,
+        /// Number of periods, positive (need not be whole).
+        cycles: T,
+    },
 }
 
 impl<T: Real> TimeFunction<T> {
@@ -51,6 +96,150 @@ impl<T: Real> TimeFunction<T> {
                 } else {
                     T::ZERO
                 }
+            }
+            _ => T::of(self.value_f64(t.f64())),
+        }
+    }
+
+    /// The value of the shapes other than `Constant` and `Pulse`, in f64 (libm).
+    fn value_f64(&self, t: f64) -> f64 {
+        use core::f64::consts::PI;
+        match *self {
+            TimeFunction::Constant(v) => v.f64(),
+            TimeFunction::Pulse { .. } => self.at(T::of(t)).f64(),
+            TimeFunction::Ramp { value, rise } => {
+                let r = rise.f64();
+                let x = if r > 0.0 { (t / r).clamp(0.0, 1.0) } else { 1.0 };
+                value.f64() * x
+            }
+            TimeFunction::Table { len, t: ts, value } => {
+                let n = (len as usize).min(TABLE_POINTS);
+                let (Some(first), Some(last)) = (ts.first(), ts.get(n.wrapping_sub(1))) else {
+                    return 0.0;
+                };
+                if n == 0 {
+                    return 0.0;
+                }
+                if t <= first.f64() {
+                    return value.first().map_or(0.0, |v| v.f64());
+                }
+                if t >= last.f64() {
+                    return value.get(n - 1).map_or(0.0, |v| v.f64());
+                }
+                for k in 1..n {
+                    let (Some(&t0), Some(&t1), Some(&v0), Some(&v1)) =
+                        (ts.get(k - 1), ts.get(k), value.get(k - 1), value.get(k))
+                    else {
+                        break;
+                    };
+                    let (t0, t1) = (t0.f64(), t1.f64());
+                    if t < t1 && t1 > t0 {
+                        let a = (t - t0) / (t1 - t0);
+                        return v0.f64() + a * (v1.f64() - v0.f64());
+                    }
+                }
+                0.0
+            }
+            TimeFunction::Ricker {
+                amplitude,
+                frequency,
+                delay,
+            } => {
+                let x = PI * frequency.f64() * (t - delay.f64());
+                let a = x * x;
+                amplitude.f64() * (1.0 - 2.0 * a) * libm::exp(-a)
+            }
+            TimeFunction::Sine {
+                amplitude,
+                frequency,
+                cycles,
+            } => {
+                let f = frequency.f64();
+                if t >= 0.0 && f > 0.0 && t < cycles.f64() / f {
+                    amplitude.f64() * libm::sin(2.0 * PI * f * t)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// An antiderivative `F` of the value (`F' = f` for `t >= 0`), in f64, for the means of the
+    /// shapes other than `Constant` and `Pulse` and for Newmark's displacement loading.
+    pub(crate) fn antiderivative(&self, t: f64) -> f64 {
+        use core::f64::consts::PI;
+        match *self {
+            TimeFunction::Constant(v) => v.f64() * t,
+            TimeFunction::Pulse { value, duration } => {
+                let d = duration.f64();
+                value.f64() * t.clamp(0.0, d.max(0.0))
+            }
+            TimeFunction::Ramp { value, rise } => {
+                let (v, r) = (value.f64(), rise.f64());
+                if t <= 0.0 {
+                    0.0
+                } else if r <= 0.0 {
+                    v * t
+                } else if t <= r {
+                    v * t * t / (2.0 * r)
+                } else {
+                    v * (0.5 * r + (t - r))
+                }
+            }
+            TimeFunction::Table { len, t: ts, value } => {
+                // Integral from t[0], exact for the piecewise linear function.
+                let n = (len as usize).min(TABLE_POINTS);
+                let (Some(t0), Some(v0)) = (ts.first(), value.first()) else {
+                    return 0.0;
+                };
+                if n == 0 {
+                    return 0.0;
+                }
+                let (t0, v0) = (t0.f64(), v0.f64());
+                if t <= t0 {
+                    return v0 * (t - t0);
+                }
+                let mut sum = 0.0;
+                for k in 1..n {
+                    let (Some(&a), Some(&b), Some(&va), Some(&vb)) =
+                        (ts.get(k - 1), ts.get(k), value.get(k - 1), value.get(k))
+                    else {
+                        break;
+                    };
+                    let (a, b, va, vb) = (a.f64(), b.f64(), va.f64(), vb.f64());
+                    if t <= b {
+                        let len = t - a;
+                        let vt = if b > a { va + (vb - va) * len / (b - a) } else { va };
+                        return sum + 0.5 * (va + vt) * len;
+                    }
+                    sum += 0.5 * (va + vb) * (b - a);
+                }
+                let (Some(tl), Some(vl)) = (ts.get(n - 1), value.get(n - 1)) else {
+                    return sum;
+                };
+                sum + vl.f64() * (t - tl.f64())
+            }
+            TimeFunction::Ricker {
+                amplitude,
+                frequency,
+                delay,
+            } => {
+                // d/dtau [tau exp(-(pi f tau)^2)] = (1 - 2 (pi f tau)^2) exp(-(pi f tau)^2).
+                let tau = t - delay.f64();
+                let x = PI * frequency.f64() * tau;
+                amplitude.f64() * tau * libm::exp(-x * x)
+            }
+            TimeFunction::Sine {
+                amplitude,
+                frequency,
+                cycles,
+            } => {
+                let f = frequency.f64();
+                if f <= 0.0 {
+                    return 0.0;
+                }
+                let te = t.clamp(0.0, (cycles.f64() / f).max(0.0));
+                amplitude.f64() * (1.0 - libm::cos(2.0 * PI * f * te)) / (2.0 * PI * f)
             }
         }
     }
@@ -68,6 +257,8 @@ impl<T: Real> TimeFunction<T> {
                     T::ZERO
                 }
             }
+            // The other shapes are continuous.
+            _ => self.at(t),
         }
     }
 
@@ -90,7 +281,7 @@ impl<T: Real> TimeFunction<T> {
     /// sample keeps a jump inside a step consistent with the values at `t^n` and `t^{n+1}`. For
     /// data that are constant over the step (every step of a pulse whose duration is a whole number
     /// of steps) the mean is the point value. A jump within 1e-9 (relative) of `t0` or `t1` is
-    /// taken to be at it.
+    /// taken to be at it. The smooth shapes use their exact integral over the step.
     #[inline]
     pub fn mean(&self, t0: T, t1: T) -> T {
         match *self {
@@ -112,16 +303,105 @@ impl<T: Real> TimeFunction<T> {
                     self.at(t0)
                 }
             }
+            _ => {
+                let (a, b) = (t0.f64(), t1.f64());
+                if b > a {
+                    T::of((self.antiderivative(b) - self.antiderivative(a)) / (b - a))
+                } else {
+                    self.at(t0)
+                }
+            }
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Checks the parameters; the error names the bad one.
+    pub fn validate(&self) -> Result<()> {
         match *self {
             TimeFunction::Constant(v) => finite("boundary value", v).map(|_| ()),
             TimeFunction::Pulse { value, duration } => {
                 finite("loading.velocity", value)?;
                 crate::error::non_negative("loading.duration", duration).map(|_| ())
             }
+            TimeFunction::Ramp { value, rise } => {
+                finite("time.value", value)?;
+                positive("time.rise", rise).map(|_| ())
+            }
+            TimeFunction::Table { len, t, value } => {
+                let n = len as usize;
+                if n == 0 || n > TABLE_POINTS {
+                    return Err(Error::OutOfRange {
+                        name: "time.t",
+                        requirement: "1 to 16 points",
+                    });
+                }
+                for k in 0..n {
+                    let (Some(&tk), Some(&vk)) = (t.get(k), value.get(k)) else {
+                        break;
+                    };
+                    finite("time.t", tk)?;
+                    finite("time.value", vk)?;
+                    if k > 0 && !t.get(k - 1).is_some_and(|&p| tk > p) {
+                        return Err(Error::OutOfRange {
+                            name: "time.t",
+                            requirement: "strictly increasing",
+                        });
+                    }
+                }
+                Ok(())
+            }
+            TimeFunction::Ricker {
+                amplitude,
+                frequency,
+                delay,
+            } => {
+                finite("time.value", amplitude)?;
+                positive("time.frequency", frequency)?;
+                finite("time.delay", delay).map(|_| ())
+            }
+            TimeFunction::Sine {
+                amplitude,
+                frequency,
+                cycles,
+            } => {
+                finite("time.value", amplitude)?;
+                positive("time.frequency", frequency)?;
+                positive("time.cycles", cycles).map(|_| ())
+            }
+        }
+    }
+
+    /// The same shape with every value multiplied by `k` (the amplitude of a unit shape).
+    pub fn scaled(&self, k: T) -> Self {
+        match *self {
+            TimeFunction::Constant(v) => TimeFunction::Constant(v * k),
+            TimeFunction::Pulse { value, duration } => TimeFunction::Pulse {
+                value: value * k,
+                duration,
+            },
+            TimeFunction::Ramp { value, rise } => TimeFunction::Ramp { value: value * k, rise },
+            TimeFunction::Table { len, t, value } => TimeFunction::Table {
+                len,
+                t,
+                value: value.map(|v| v * k),
+            },
+            TimeFunction::Ricker {
+                amplitude,
+                frequency,
+                delay,
+            } => TimeFunction::Ricker {
+                amplitude: amplitude * k,
+                frequency,
+                delay,
+            },
+            TimeFunction::Sine {
+                amplitude,
+                frequency,
+                cycles,
+            } => TimeFunction::Sine {
+                amplitude: amplitude * k,
+                frequency,
+                cycles,
+            },
         }
     }
 }
@@ -133,6 +413,13 @@ pub enum Component {
     Velocity(u8),
     /// Stress component `k` in the layout `xx, yy, zz, xy, yz, zx` [Pa], tension positive.
     Stress(u8),
+    /// The characteristic (absorbing) condition of the pair velocity `v_b` / traction
+    /// `t_b = n sigma_ab` (`a` the face's axis, `n = +-1` its outward normal, `b` this axis):
+    /// the outgoing characteristic `w = t_b - Z v_b` of the particle's own state is kept and the
+    /// incoming one `t_b + Z v_b` set to zero, i.e. `t_b = w / 2`, `v_b = -w / (2 Z)`. The
+    /// condition's value is the impedance `Z` [Pa s/m] (a positive constant): `rho c_p` for
+    /// `b = a`, `rho c_s` for a shear pair.
+    Absorbing(u8),
 }
 
 /// Index in the stress layout of the component `sigma_ab`.
@@ -147,7 +434,7 @@ pub const fn stress_index(a: usize, b: usize) -> usize {
     }
 }
 
-/// One prescribed component on one face.
+/// One prescribed component on one face, or on part of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Condition<T> {
     /// The face whose real particles are constrained.
@@ -156,6 +443,54 @@ pub struct Condition<T> {
     pub component: Component,
     /// Its value in time.
     pub value: TimeFunction<T>,
+    /// The part of the face: `[lo, hi]` (reference coordinates [m], ends included) along the
+    /// face's first and second other axis in increasing order (for a face of axis 1 in 3D: x,
+    /// then z). Unused entries and the whole face: `[-inf, inf]`. A particle is inside when its
+    /// coordinate is within `1e-6` spacings of the interval.
+    pub range: [[T; 2]; 2],
+    /// A fill condition applies only on the particles of its face that no other (non-fill)
+    /// condition of the same face reaches: the rest of a partly loaded face (a host's implicit
+    /// free faces).
+    pub fill: bool,
+}
+
+impl<T: Real> Condition<T> {
+    /// A condition on the whole face.
+    pub fn new(face: Face, component: Component, value: TimeFunction<T>) -> Self {
+        let inf = T::of(f64::INFINITY);
+        Condition {
+            face,
+            component,
+            value,
+            range: [[-inf, inf]; 2],
+            fill: false,
+        }
+    }
+
+    /// `true` if real particle `i` of `lat` is on this condition's face and within its range.
+    pub fn reaches<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> bool {
+        if !lat.on_face(i, self.face) {
+            return false;
+        }
+        let x = lat.position(Set::Real, i);
+        let h = lat.spacing();
+        let a = self.face.axis as usize;
+        let mut slot = 0;
+        for j in 0..D {
+            if j == a {
+                continue;
+            }
+            let Some(&[lo, hi]) = self.range.get(slot) else {
+                break;
+            };
+            let tol = T::of(1e-6) * h[j];
+            if !(x[j] >= lo - tol && x[j] <= hi + tol) {
+                return false;
+            }
+            slot += 1;
+        }
+        true
+    }
 }
 
 /// The boundary conditions of a problem.
@@ -182,6 +517,26 @@ impl<T: Real> Boundary<T> {
     /// Adds one condition.
     pub fn push(&mut self, c: Condition<T>) -> Result<&mut Self> {
         c.value.validate()?;
+        if let Component::Absorbing(_) = c.component {
+            match c.value {
+                TimeFunction::Constant(z) => {
+                    positive("impedance", z)?;
+                }
+                _ => {
+                    return Err(Error::Invalid {
+                        what: "an absorbing condition's value is its impedance, a constant",
+                    })
+                }
+            }
+        }
+        for r in c.range.iter() {
+            if !(r[0] <= r[1]) {
+                return Err(Error::OutOfRange {
+                    name: "range",
+                    requirement: "an interval [lo, hi] with lo <= hi",
+                });
+            }
+        }
         self.conditions.push(c).map_err(|_| Error::Capacity {
             what: "boundary conditions",
             needed: MAX_CONDITIONS + 1,
@@ -192,20 +547,12 @@ impl<T: Real> Boundary<T> {
 
     /// Prescribes velocity component `axis` on `face`.
     pub fn velocity(&mut self, face: Face, axis: u8, value: TimeFunction<T>) -> Result<&mut Self> {
-        self.push(Condition {
-            face,
-            component: Component::Velocity(axis),
-            value,
-        })
+        self.push(Condition::new(face, Component::Velocity(axis), value))
     }
 
     /// Prescribes stress component `index` (layout `xx, yy, zz, xy, yz, zx`) on `face`.
     pub fn stress(&mut self, face: Face, index: u8, value: TimeFunction<T>) -> Result<&mut Self> {
-        self.push(Condition {
-            face,
-            component: Component::Stress(index),
-            value,
-        })
+        self.push(Condition::new(face, Component::Stress(index), value))
     }
 
     /// Fixed face: every velocity component is zero (`d` = dimension).
@@ -235,6 +582,28 @@ impl<T: Real> Boundary<T> {
         Ok(self)
     }
 
+    /// Absorbing (non-reflecting) face of a body of `material` in dimension `d`: the
+    /// characteristic condition `sigma_n = -rho c_p v_n`, `tau = -rho c_s v_t` (`n` the outward
+    /// normal), imposed by keeping the outgoing characteristics of each face particle's own state
+    /// ([`Component::Absorbing`]). `c_p` is the longitudinal speed of the dimension
+    /// ([`crate::Material::wave_speed`]; `sqrt(E / rho)` in 1D), `c_s = sqrt(G / rho)`.
+    ///
+    /// For a plane wave hitting the face at normal incidence this is exact: the wave leaves with
+    /// no reflection. At oblique incidence the condition is the first-order (Lysmer-Kuhlemeyer)
+    /// viscous boundary: a P or S wave arriving at angle `theta` from the normal is partly
+    /// reflected (and converted), by an amount that grows with `theta` (small below about 30
+    /// degrees, total at grazing incidence); surface waves are not absorbed exactly.
+    pub fn absorbing(&mut self, face: Face, d: usize, material: &crate::Material<T>) -> Result<&mut Self> {
+        let zp = material.density * material.wave_speed(d);
+        let zs = (material.density * material.shear_modulus()).r_sqrt();
+        let a = face.axis as usize;
+        for b in 0..d {
+            let z = if b == a { zp } else { zs };
+            self.push(Condition::new(face, Component::Absorbing(b as u8), TimeFunction::Constant(z)))?;
+        }
+        Ok(self)
+    }
+
     /// The conditions, in the order they apply.
     pub fn conditions(&self) -> &[Condition<T>] {
         &self.conditions
@@ -249,7 +618,7 @@ impl<T: Real> Boundary<T> {
                 });
             }
             let ok = match c.component {
-                Component::Velocity(k) => (k as usize) < D,
+                Component::Velocity(k) | Component::Absorbing(k) => (k as usize) < D,
                 Component::Stress(k) => (k as usize) < crate::state::stress_count(D),
             };
             if !ok {
@@ -261,10 +630,38 @@ impl<T: Real> Boundary<T> {
         Ok(())
     }
 
+    /// The conditions that act on real particle `i` of `lat`, one bit per condition (bit `k`:
+    /// [`Boundary::conditions`]`[k]`); 0 for a particle no condition reaches.
+    pub fn mask_of<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> u32 {
+        if lat.faces_of(i) == 0 {
+            return 0;
+        }
+        let mut mask = 0u32;
+        let mut covered = 0u8;
+        for (k, c) in self.conditions.iter().enumerate() {
+            if !c.fill && c.reaches(lat, i) {
+                mask |= 1 << k;
+                covered |= c.face.bit();
+            }
+        }
+        for (k, c) in self.conditions.iter().enumerate() {
+            if c.fill && covered & c.face.bit() == 0 && c.reaches(lat, i) {
+                mask |= 1 << k;
+            }
+        }
+        mask
+    }
+
     /// Overwrites the prescribed components at time `t` in `fields` (indexed like the real
     /// particles of `lat`).
     pub fn apply<const D: usize>(&self, lat: &Lattice<T, D>, t: T, fields: &mut [Fields<T>]) {
-        self.apply_with(lat, fields, |f| f.at(t));
+        if self.conditions.is_empty() {
+            return;
+        }
+        let values = self.values(|f| f.at(t));
+        for (i, f) in fields.iter_mut().enumerate() {
+            self.apply_faces(self.mask_of(lat, i), &values, f);
+        }
     }
 
     /// The value of every condition (in order) from `value_of`, for [`Boundary::apply_faces`].
@@ -276,50 +673,46 @@ impl<T: Real> Boundary<T> {
         v
     }
 
-    /// Overwrites the prescribed components of one particle lying on the faces `faces` (a mask of
-    /// [`Face::bit`]s) with `values` (from [`Boundary::values`]): the same result, particle by
-    /// particle, as [`Boundary::apply`] over the whole set (conditions in order, a later one on
-    /// the same component wins).
+    /// Applies the conditions of `mask` (from [`Boundary::mask_of`]) to one particle with
+    /// `values` (from [`Boundary::values`]): the same result, particle by particle, as
+    /// [`Boundary::apply`] over the whole set (conditions in order, a later one on the same
+    /// component wins).
     #[inline]
-    pub(crate) fn apply_faces(&self, faces: u8, values: &[T; MAX_CONDITIONS], f: &mut Fields<T>) {
-        if faces == 0 {
+    pub(crate) fn apply_faces(&self, mask: u32, values: &[T; MAX_CONDITIONS], f: &mut Fields<T>) {
+        if mask == 0 {
             return;
         }
-        for (c, &value) in self.conditions.iter().zip(values.iter()) {
-            if faces & c.face.bit() == 0 {
+        for (k, (c, &value)) in self.conditions.iter().zip(values.iter()).enumerate() {
+            if mask & (1u32 << (k as u32 & 31)) == 0 {
                 continue;
             }
-            let slot = match c.component {
-                Component::Velocity(a) => f.v.get_mut(a as usize),
-                Component::Stress(s) => f.s.get_mut(s as usize),
-            };
-            if let Some(x) = slot {
-                *x = value;
-            }
-        }
-    }
-
-    fn apply_with<const D: usize>(
-        &self,
-        lat: &Lattice<T, D>,
-        fields: &mut [Fields<T>],
-        value_of: impl Fn(&TimeFunction<T>) -> T,
-    ) {
-        for c in self.conditions.iter() {
-            let value = value_of(&c.value);
-            for k in 0..lat.face_len(c.face) {
-                let Some(i) = lat.face_particle(c.face, k) else {
-                    continue;
-                };
-                let Some(f) = fields.get_mut(i) else {
-                    continue;
-                };
-                let slot = match c.component {
-                    Component::Velocity(a) => f.v.get_mut(a as usize),
-                    Component::Stress(s) => f.s.get_mut(s as usize),
-                };
-                if let Some(x) = slot {
-                    *x = value;
+            match c.component {
+                Component::Velocity(a) => {
+                    if let Some(x) = f.v.get_mut(a as usize) {
+                        *x = value;
+                    }
+                }
+                Component::Stress(s) => {
+                    if let Some(x) = f.s.get_mut(s as usize) {
+                        *x = value;
+                    }
+                }
+                Component::Absorbing(b) => {
+                    let a = c.face.axis as usize;
+                    let n = if c.face.high { T::ONE } else { -T::ONE };
+                    let si = stress_index(a, b as usize);
+                    let (Some(&s), Some(&v)) = (f.s.get(si), f.v.get(b as usize)) else {
+                        continue;
+                    };
+                    // Outgoing characteristic of the own state; the incoming one set to zero.
+                    let w = n * s - value * v;
+                    let half = T::of(0.5);
+                    if let Some(x) = f.s.get_mut(si) {
+                        *x = n * half * w;
+                    }
+                    if let Some(x) = f.v.get_mut(b as usize) {
+                        *x = -half * w / value;
+                    }
                 }
             }
         }
@@ -367,12 +760,98 @@ mod tests {
         b.apply(&lat, 0.5, &mut whole[..n]);
         let values = b.values(|f| f.at(0.5));
         for (i, f) in each.iter_mut().enumerate().take(n) {
-            b.apply_faces(lat.faces_of(i), &values, f);
+            b.apply_faces(b.mask_of(&lat, i), &values, f);
         }
         assert_eq!(whole, each);
         // And the data did act: the corner (0, 0) has the later xy condition, the last low-y one.
         assert_eq!(each[0].s[3], 7.0);
         assert_eq!(each[0].v[0], 0.25);
         assert_eq!(each[n - 1].v[1], -2.0);
+    }
+
+    /// Expected: each shape's definition at chosen points, and its step mean equal to a fine
+    /// midpoint-rule integral of the point values (the mean is the exact integral over the step;
+    /// the midpoint rule is within 1e-4 here, the pulse's jump included).
+    #[test]
+    fn shapes_values_and_means() {
+        let mut t = [0.0; TABLE_POINTS];
+        let mut v = [0.0; TABLE_POINTS];
+        t[..3].copy_from_slice(&[1.0, 2.0, 4.0]);
+        v[..3].copy_from_slice(&[0.0, 2.0, -2.0]);
+        let table = TimeFunction::Table { len: 3, t, value: v };
+        assert_eq!(table.at(0.5), 0.0);
+        assert_eq!(table.at(1.5), 1.0);
+        assert_eq!(table.at(3.0), 0.0);
+        assert_eq!(table.at(9.0), -2.0);
+        let ramp = TimeFunction::Ramp { value: 4.0, rise: 2.0 };
+        assert_eq!(ramp.at(1.0), 2.0);
+        assert_eq!(ramp.at(3.0), 4.0);
+        let ricker = TimeFunction::Ricker { amplitude: 3.0_f64, frequency: 10.0, delay: 0.1 };
+        assert!((ricker.at(0.1) - 3.0).abs() < 1e-15);
+        // Zeros of (1 - 2 a): a = 1/2, tau = 1 / (pi f sqrt 2).
+        let tz = 0.1 + 1.0 / (core::f64::consts::PI * 10.0 * 2f64.sqrt());
+        assert!(ricker.at(tz).abs() < 1e-12);
+        let sine = TimeFunction::Sine { amplitude: 2.0_f64, frequency: 5.0, cycles: 1.5 };
+        assert!((sine.at(0.05) - 2.0).abs() < 1e-12);
+        assert_eq!(sine.at(0.31), 0.0);
+        for f in [table, ramp, ricker, sine, TimeFunction::Pulse { value: 2.0, duration: 0.25 }] {
+            for &(a, b) in &[(0.0, 0.3), (0.7, 1.9), (1.2, 3.3), (0.05, 0.12), (3.9, 4.6)] {
+                let n = 20000;
+                let h = (b - a) / n as f64;
+                let num: f64 = (0..n).map(|k| f.at(a + (k as f64 + 0.5) * h)).sum::<f64>() / n as f64;
+                assert!((f.mean(a, b) - num).abs() < 1e-4, "{f:?} on [{a}, {b}]: {} vs {num}", f.mean(a, b));
+            }
+        }
+        assert!(TimeFunction::Ricker { amplitude: 1.0, frequency: 0.0, delay: 0.0 }.validate().is_err());
+        let mut bad = t;
+        bad[2] = 1.5;
+        assert!(TimeFunction::Table { len: 3, t: bad, value: v }.validate().is_err());
+    }
+
+    /// Expected: a condition with a range reaches exactly the face particles inside it (ends
+    /// included), and a fill condition only the face particles no other condition of its face
+    /// reaches.
+    #[test]
+    fn ranges_and_fill() {
+        let lat = Lattice::<f64, 2>::new([5, 3], [1.0, 0.5]).unwrap();
+        let mut b = Boundary::new();
+        let mut fill = Condition::new(Face::high(1), Component::Stress(1), TimeFunction::Constant(0.0));
+        fill.fill = true;
+        b.push(fill).unwrap();
+        let mut load = Condition::new(Face::high(1), Component::Stress(1), TimeFunction::Constant(-1.0));
+        load.range[0] = [0.0, 0.5];
+        b.push(load).unwrap();
+        // Top row: particles 10..15 at x = 0, 0.25, 0.5, 0.75, 1.
+        let masks: heapless::Vec<u32, 5> = (10..15).map(|i| b.mask_of(&lat, i)).collect();
+        assert_eq!(&masks[..], &[2, 2, 2, 1, 1]);
+        assert_eq!(b.mask_of(&lat, 7), 0);
+        let mut bad = Condition::new(Face::high(1), Component::Stress(1), TimeFunction::Constant(0.0));
+        bad.range[0] = [0.6, 0.2];
+        assert!(b.push(bad).is_err());
+    }
+
+    /// Expected: the absorbing projection keeps the outgoing characteristic `t - Z v` and makes
+    /// the incoming one `t + Z v` zero; a state that is already a pure outgoing wave is unchanged.
+    #[test]
+    fn absorbing_projection() {
+        let lat = Lattice::<f64, 1>::new([3], [1.0]).unwrap();
+        let m = crate::Material { density: 2.0, young: 8.0, poisson: 0.0, model: crate::Model::Elastic };
+        let z = 2.0 * 2.0; // rho c, c = sqrt(8 / 2) = 2
+        let mut b = Boundary::new();
+        b.absorbing(Face::high(0), 1, &m).unwrap();
+        b.absorbing(Face::low(0), 1, &m).unwrap();
+        let mut f = [Fields::<f64>::ZERO; 3];
+        // Right end: a right-going wave has sigma = -Z v: unchanged.
+        f[2].v[0] = 0.5;
+        f[2].s[0] = -z * 0.5;
+        // Left end: any state; afterwards sigma = +Z v (left-going), t - Z v kept (t = -sigma).
+        f[0].v[0] = 0.3;
+        f[0].s[0] = 0.7;
+        let w = -0.7 - z * 0.3;
+        b.apply(&lat, 0.0, &mut f);
+        assert_eq!(f[2].v[0], 0.5);
+        assert_eq!(f[2].s[0], -z * 0.5);
+        assert!((f[0].s[0] - z * f[0].v[0]).abs() < 1e-15);
+        assert!((-f[0].s[0] - z * f[0].v[0] - w).abs() < 1e-15);
     }
 }

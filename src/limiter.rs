@@ -173,6 +173,8 @@ impl<T: Real, const D: usize> Waves<T, D> {
                         }
                     }
                 }
+                // An absorbing face keeps the upwind rule (no mirror): nothing comes back in.
+                Component::Absorbing(_) => {}
             }
         }
         Waves {

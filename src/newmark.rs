@@ -100,6 +100,7 @@ impl<T: Real> TimeFunction<T> {
                 let on = if t < duration * T::of(1.0 - 1e-9) { t } else { duration };
                 value * on.r_max(T::ZERO)
             }
+            _ => T::of(self.antiderivative(t.f64()) - self.antiderivative(0.0)),
         }
     }
 }

@@ -198,8 +198,9 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     virt: [Fields<T>; N],
     virt_src: [Source<T>; N],
     disp: [[T; D]; N],
-    /// Faces each real particle lies on (mask of [`crate::Face::bit`]s), for the boundary data.
-    faces: [u8; N],
+    /// The boundary conditions acting on each real particle (mask of condition indices,
+    /// [`Boundary::mask_of`]), for the boundary data.
+    faces: [u32; N],
     /// Per target: bit 0, its step-1 rows (virtual target) are the previous target's moved by
     /// one source index with equal weights; bit 1, the same for its step-2 rows (real target).
     /// Such targets are computed in lane groups ([`crate::lanes`]).
@@ -393,7 +394,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             *f = Fields::ZERO;
         }
         for (i, m) in ws.faces.iter_mut().take(n_real).enumerate() {
-            *m = lat.faces_of(i);
+            *m = problem.boundary.mask_of(&lat, i);
         }
         mark_shifted(ws, n_real, n_virt);
         for (v, e) in ws.edges.iter_mut().take(n_virt).enumerate() {
@@ -889,7 +890,7 @@ struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     grad: &'a GradientOp<T, D, N, E>,
     virt: &'a [Fields<T>],
     virt_src: &'a [Source<T>],
-    faces: &'a [u8],
+    faces: &'a [u32],
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D, N, E> {

@@ -26,6 +26,10 @@ pub fn reference(s: &Setup, p: &ProbeSpec) -> Option<(RefFn, f64, &'static str)>
     let Geometry::Bar { length, .. } = s.geometry else {
         return None;
     };
+    // The references below are those of the paper's bar ([loading], at rest).
+    if s.boundary.is_some() || s.initial.is_some() {
+        return None;
+    }
     let bar = ElasticBar {
         length,
         density: s.material.density,

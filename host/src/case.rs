@@ -225,6 +225,72 @@ pub struct ProbeSection {
     pub y: Option<f64>,
 }
 
+/// `[[boundary]]`: one condition on one face, or on part of it (docs/case-files.md).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySection {
+    /// `x-`, `x+` (all kinds), `y-`, `y+` (2D kinds).
+    pub face: String,
+    /// `free`, `fixed`, `symmetry`, `velocity`, `traction` or `absorbing`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Normal component: velocity along the outward normal [m/s] or normal traction, tension
+    /// positive [Pa]; times the time function.
+    pub normal: Option<f64>,
+    /// Tangential component along the positive other axis: velocity [m/s] or traction [Pa].
+    pub shear: Option<f64>,
+    /// Time function (default: constant).
+    pub time: Option<TimeSection>,
+    /// Part of the face: `[lo, hi]` along the other axis [m] (2D kinds).
+    pub range: Option<Vec<f64>>,
+}
+
+/// A time function, `time = { shape = ..., ... }`: a dimensionless factor of the values.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSection {
+    /// `constant`, `pulse`, `ramp`, `table`, `ricker` or `sine`.
+    pub shape: String,
+    /// s (pulse)
+    pub duration: Option<f64>,
+    /// s (ramp)
+    pub rise: Option<f64>,
+    /// s (table)
+    pub t: Option<Vec<f64>>,
+    /// factors at `t` (table)
+    pub value: Option<Vec<f64>>,
+    /// Hz (ricker, sine)
+    pub frequency: Option<f64>,
+    /// s (ricker)
+    pub delay: Option<f64>,
+    /// periods (sine, default 1)
+    pub cycles: Option<f64>,
+}
+
+/// `[initial]`: a uniform initial state.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    /// m/s, one component per axis.
+    pub velocity: Option<Vec<f64>>,
+    /// Pa, tension positive.
+    pub stress: Option<StressSection>,
+}
+
+/// `stress = { xx = ..., yy = ..., zz = ..., xy = ... }` [Pa], tension positive; missing: 0.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StressSection {
+    /// Pa
+    pub xx: Option<f64>,
+    /// Pa (2D)
+    pub yy: Option<f64>,
+    /// Pa (2D, plane strain out-of-plane stress)
+    pub zz: Option<f64>,
+    /// Pa (2D)
+    pub xy: Option<f64>,
+}
+
 /// A whole case file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -235,8 +301,13 @@ pub struct Case {
     pub geometry: Geometry,
     /// `[material]`
     pub material: MaterialSection,
-    /// `[loading]`
-    pub loading: Loading,
+    /// `[loading]`: shorthand for the kind's paper conditions (needed unless `[[boundary]]`).
+    pub loading: Option<Loading>,
+    /// `[[boundary]]`
+    #[serde(default)]
+    pub boundary: Vec<BoundarySection>,
+    /// `[initial]`
+    pub initial: Option<InitialSection>,
     /// `[time]`
     pub time: Time,
     /// `[kernel]`
@@ -310,6 +381,37 @@ pub fn locate(text: &str, section: &str, key: &str) -> Option<usize> {
     None
 }
 
+/// 1-based line of `key` inside the `index`-th (0-based) `[[section]]` of `text`, or of that
+/// header when the key is not written there.
+pub fn locate_entry(text: &str, section: &str, index: usize, key: &str) -> Option<usize> {
+    let mut seen = 0usize;
+    let mut header = None;
+    for (n, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            if header.is_some() {
+                break;
+            }
+            let name = l.trim_start_matches('[').trim_end_matches(']').trim();
+            if l.starts_with("[[") && name == section {
+                if seen == index {
+                    header = Some(n + 1);
+                }
+                seen += 1;
+            }
+            continue;
+        }
+        if header.is_some() {
+            if let Some((k, _)) = l.split_once('=') {
+                if k.trim() == key {
+                    return Some(n + 1);
+                }
+            }
+        }
+    }
+    header
+}
+
 /// A case read from a file, with the text kept for error locations.
 #[derive(Debug, Clone)]
 pub struct Loaded {
@@ -341,6 +443,20 @@ impl Loaded {
         InputError {
             location,
             message: format!("`{section}.{key}` {message}"),
+        }
+    }
+}
+
+impl Loaded {
+    /// An error at `key` of the `index`-th (0-based) `[[section]]` entry, located in the file.
+    pub fn error_in(&self, section: &str, index: usize, key: &str, message: String) -> InputError {
+        let location = match locate_entry(&self.text, section, index, key) {
+            Some(line) => format!("{}:{line}", self.file),
+            None => self.file.clone(),
+        };
+        InputError {
+            location,
+            message: format!("`{section}.{key}` (entry {} of [[{section}]]) {message}", index + 1),
         }
     }
 }

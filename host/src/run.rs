@@ -358,11 +358,12 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
         tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
     );
     let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
-    let solver = match fem.as_deref_mut() {
+    let mut solver = match fem.as_deref_mut() {
         Some(f) => Solver::with_fem(problem, &mut ws, f),
         None => Solver::new(problem, &mut ws),
     }
     .map_err(|e| setup_error("setting up the particles failed", e))?;
+    set_initial(s, &mut solver)?;
     let probes: Vec<Probe<T>> = s
         .probes
         .iter()
@@ -372,6 +373,15 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
         })
         .collect::<Result<_, _>>()?;
     run_loop(s, out, &mut SphRun { solver, probes }, D == 2, c)
+}
+
+/// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.
+fn set_initial<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, solver: &mut Solver<T, D, N, E>) -> Result<(), RunError> {
+    let Some(init) = &s.initial else { return Ok(()) };
+    let p = solver.problem();
+    let real = init.fields(&p.lattice, &p.boundary);
+    let disp = vec![[T::ZERO; D]; real.len()];
+    solver.restore(0, &real, &disp).map_err(|e| setup_error("setting the initial state failed", e))
 }
 
 fn drive_newmark<T: Real>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
@@ -630,6 +640,7 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
             None => Solver::new(problem, &mut ws),
         }
         .map_err(|e| setup_error("setting up the particles failed", e))?;
+        set_initial(s, &mut solver)?;
         let mut vmax = 0.0_f64;
         for _ in 0..s.steps.min(max_steps) {
             let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;

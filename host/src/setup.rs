@@ -174,6 +174,11 @@ pub struct Setup {
     pub allow_unstable: bool,
     /// `scheme.limiter`.
     pub limiter: tsph::Limiter,
+    /// `[[boundary]]` entries, replacing the kind's paper conditions (`[loading]`); `None`: the
+    /// paper's conditions with `v0` and `duration`.
+    pub boundary: Option<Vec<crate::faces::FaceSpec>>,
+    /// `[initial]` state, if given (otherwise at rest and unstressed).
+    pub initial: Option<crate::faces::Initial>,
 }
 
 fn parse_field(name: &str, d: usize) -> Option<Field> {
@@ -423,15 +428,54 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         model,
     };
     material.validate().map_err(|e| core_input_error(l, e))?;
-    let ld = &c.loading;
-    if !ld.velocity.is_finite() {
-        return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
-    }
-    if !(ld.duration.is_finite() && ld.duration >= 0.0) {
+    let (v0, duration) = match (&c.loading, c.boundary.is_empty()) {
+        (Some(ld), true) => {
+            if !ld.velocity.is_finite() {
+                return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
+            }
+            if !(ld.duration.is_finite() && ld.duration >= 0.0) {
+                return Err(l.error_at(
+                    "loading",
+                    "duration",
+                    format!("must be zero or positive (got {})", ld.duration),
+                ));
+            }
+            (ld.velocity, ld.duration)
+        }
+        (Some(_), false) => {
+            return Err(l.error_at(
+                "loading",
+                "velocity",
+                "cannot be combined with [[boundary]] entries ([loading] is shorthand for the kind's paper conditions, \
+                 see docs/case-files.md); write the loaded face as a [[boundary]] entry instead"
+                    .into(),
+            ))
+        }
+        (None, true) => {
+            return Err(InputError {
+                location: l.file.clone(),
+                message: format!(
+                    "a {kind} case needs either a [loading] section (the paper's conditions) or [[boundary]] entries"
+                ),
+            })
+        }
+        (None, false) => (0.0, 0.0),
+    };
+    let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match geometry {
+        Geometry::Bar { length, particles } => (vec![length], vec![particles]),
+        Geometry::Specimen { width, height, nx, ny } => (vec![width, height], vec![nx, ny]),
+    };
+    let boundary = if c.boundary.is_empty() {
+        None
+    } else {
+        Some(crate::faces::entries(l, d, &extent, &lattice_counts)?)
+    };
+    let initial = crate::faces::initial(l, d)?;
+    if method == Method::Newmark && (boundary.is_some() || initial.is_some()) {
         return Err(l.error_at(
-            "loading",
-            "duration",
-            format!("must be zero or positive (got {})", ld.duration),
+            "case",
+            "method",
+            "`newmark` runs the paper's bar only ([loading], at rest); [[boundary]] and [initial] need `tsph` or `tg`".into(),
         ));
     }
     let t = &c.time;
@@ -531,8 +575,8 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         precision: c.case.precision.clone(),
         geometry,
         material,
-        v0: ld.velocity,
-        duration: ld.duration,
+        v0,
+        duration,
         dt: t.dt,
         steps,
         kernel: Kernel {
@@ -546,6 +590,8 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         magnify,
         allow_unstable: t.allow_unstable,
         limiter,
+        boundary,
+        initial,
     })
 }
 
@@ -728,6 +774,9 @@ impl Setup {
         let mut p = p.ok_or(CoreError::Invalid {
             what: "dimension does not match the case kind",
         })?;
+        if let Some(entries) = &self.boundary {
+            p.boundary = crate::faces::boundary(entries, D, &p.material)?;
+        }
         if let Method::Tg { mass, diagonal } = self.method {
             p.method = tsph::Method::TaylorGalerkin { mass, diagonal };
         }

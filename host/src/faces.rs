@@ -1,0 +1,535 @@
+//! `[[boundary]]` and `[initial]`: face conditions and the initial state from the case file,
+//! validated and resolved into the core's [`tsph::Boundary`] (docs/case-files.md).
+//!
+//! Every face of the kind carries the conditions of its entries; a face, or the part of a face,
+//! that no entry reaches is free (zero traction). Where two entries reach the same particle (a
+//! corner, or the shared end of two ranges) both apply, in the order of their types' precedence
+//! (lowest first, a later one wins on a component both prescribe):
+//! `absorbing` < `free` < `traction` < `symmetry` < `velocity` < `fixed`. Two `velocity` or two
+//! `traction` entries that prescribe the same component there with different values are an error
+//! naming both.
+
+use crate::case::{BoundarySection, InitialSection, Loaded, TimeSection};
+use crate::case::InputError;
+use tsph::boundary::{stress_index, TABLE_POINTS};
+use tsph::{Boundary, Component, Condition, Face, Fields, Lattice, Material, Real, TimeFunction};
+
+/// The type of a `[[boundary]]` entry, in increasing precedence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Kind {
+    /// Characteristic, non-reflecting condition.
+    Absorbing,
+    /// Zero traction.
+    Free,
+    /// Prescribed traction.
+    Traction,
+    /// Zero normal velocity and shear traction.
+    Symmetry,
+    /// Prescribed velocity (and zero shear traction unless `shear` is given).
+    Velocity,
+    /// Zero velocity.
+    Fixed,
+}
+
+impl Kind {
+    /// Name as written in case files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kind::Absorbing => "absorbing",
+            Kind::Free => "free",
+            Kind::Traction => "traction",
+            Kind::Symmetry => "symmetry",
+            Kind::Velocity => "velocity",
+            Kind::Fixed => "fixed",
+        }
+    }
+}
+
+/// One validated `[[boundary]]` entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceSpec {
+    /// Index of the entry in the file (0-based).
+    pub entry: usize,
+    /// The face as written (`x-`, ...).
+    pub name: String,
+    /// The face.
+    pub face: Face,
+    /// Type.
+    pub kind: Kind,
+    /// Normal value times the time function (velocity along the outward normal, or normal
+    /// traction, tension positive).
+    pub normal: TimeFunction<f64>,
+    /// Tangential value times the time function, along the positive other axis (2D), if given.
+    pub shear: Option<TimeFunction<f64>>,
+    /// Part of the face along the other axis [m], if not all of it.
+    pub range: Option<[f64; 2]>,
+}
+
+/// A validated `[initial]` state: uniform velocity and stress.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Initial {
+    /// m/s
+    pub velocity: [f64; 3],
+    /// Pa, layout `xx, yy, zz, xy, yz, zx`, tension positive.
+    pub stress: [f64; 6],
+}
+
+const FACES: [(&str, Face); 6] = [
+    ("x-", Face::low(0)),
+    ("x+", Face::high(0)),
+    ("y-", Face::low(1)),
+    ("y+", Face::high(1)),
+    ("z-", Face::low(2)),
+    ("z+", Face::high(2)),
+];
+
+fn face_names(d: usize) -> String {
+    FACES[..2 * d].iter().map(|f| format!("`{}`", f.0)).collect::<Vec<_>>().join(", ")
+}
+
+/// Validates one `time = { ... }` table: the unit shape (value 1) it describes.
+pub fn time_function(l: &Loaded, k: usize, t: Option<&TimeSection>) -> Result<TimeFunction<f64>, InputError> {
+    let Some(t) = t else {
+        return Ok(TimeFunction::Constant(1.0));
+    };
+    let err = |m: String| l.error_in("boundary", k, "time", m);
+    let used: &[&str] = match t.shape.as_str() {
+        "constant" => &[],
+        "pulse" => &["duration"],
+        "ramp" => &["rise"],
+        "table" => &["t", "value"],
+        "ricker" => &["frequency", "delay"],
+        "sine" => &["frequency", "cycles"],
+        other => {
+            return Err(err(format!(
+                "has shape `{other}`; valid shapes: `constant`, `pulse`, `ramp`, `table`, `ricker`, `sine`"
+            )))
+        }
+    };
+    let given = [
+        ("duration", t.duration.is_some()),
+        ("rise", t.rise.is_some()),
+        ("t", t.t.is_some()),
+        ("value", t.value.is_some()),
+        ("frequency", t.frequency.is_some()),
+        ("delay", t.delay.is_some()),
+        ("cycles", t.cycles.is_some()),
+    ];
+    for (key, present) in given {
+        if present && !used.contains(&key) {
+            return Err(err(format!(
+                "key `{key}` is not used by shape `{}`; it takes {}",
+                t.shape,
+                if used.is_empty() { "no other key".to_string() } else { used.iter().map(|u| format!("`{u}`")).collect::<Vec<_>>().join(", ") }
+            )));
+        }
+    }
+    let need = |key: &str, v: Option<f64>| v.ok_or_else(|| err(format!("shape `{}` needs `{key}`", t.shape)));
+    let positive = |key: &str, v: f64, unit: &str| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(err(format!("`{key}` must be positive [{unit}] (got {v})")))
+        }
+    };
+    Ok(match t.shape.as_str() {
+        "constant" => TimeFunction::Constant(1.0),
+        "pulse" => TimeFunction::Pulse {
+            value: 1.0,
+            duration: positive("duration", need("duration", t.duration)?, "s")?,
+        },
+        "ramp" => TimeFunction::Ramp {
+            value: 1.0,
+            rise: positive("rise", need("rise", t.rise)?, "s")?,
+        },
+        "table" => {
+            let (Some(ts), Some(vs)) = (&t.t, &t.value) else {
+                return Err(err("shape `table` needs `t = [...]` and `value = [...]`".into()));
+            };
+            if ts.len() != vs.len() || ts.is_empty() || ts.len() > TABLE_POINTS {
+                return Err(err(format!(
+                    "`t` and `value` must have the same length, 1 to {TABLE_POINTS} points (got {} and {})",
+                    ts.len(),
+                    vs.len()
+                )));
+            }
+            if let Some(x) = ts.iter().chain(vs.iter()).find(|x| !x.is_finite()) {
+                return Err(err(format!("table entries must be finite numbers (got {x})")));
+            }
+            if let Some(w) = ts.windows(2).find(|w| !(w[1] > w[0])) {
+                return Err(err(format!("`t` must be strictly increasing (got {} then {})", w[0], w[1])));
+            }
+            let mut tt = [0.0; TABLE_POINTS];
+            let mut vv = [0.0; TABLE_POINTS];
+            tt[..ts.len()].copy_from_slice(ts);
+            vv[..vs.len()].copy_from_slice(vs);
+            TimeFunction::Table { len: ts.len() as u8, t: tt, value: vv }
+        }
+        "ricker" => {
+            let delay = need("delay", t.delay)?;
+            if !(delay.is_finite() && delay >= 0.0) {
+                return Err(err(format!("`delay` must be zero or positive [s] (got {delay})")));
+            }
+            TimeFunction::Ricker {
+                amplitude: 1.0,
+                frequency: positive("frequency", need("frequency", t.frequency)?, "Hz")?,
+                delay,
+            }
+        }
+        _ => TimeFunction::Sine {
+            amplitude: 1.0,
+            frequency: positive("frequency", need("frequency", t.frequency)?, "Hz")?,
+            cycles: positive("cycles", t.cycles.unwrap_or(1.0), "periods")?,
+        },
+    })
+}
+
+/// Validates the `[[boundary]]` entries of a case of dimension `d` on the box `[0, extent]`
+/// with `counts` real particles per axis.
+pub fn entries(l: &Loaded, d: usize, extent: &[f64], counts: &[usize]) -> Result<Vec<FaceSpec>, InputError> {
+    let kind_name = l.case.case.kind.as_str();
+    let mut out: Vec<FaceSpec> = Vec::new();
+    for (k, b) in l.case.boundary.iter().enumerate() {
+        out.push(entry(l, k, b, d, extent, counts, kind_name)?);
+    }
+    // Entries on the same face must not overlap (they may touch at a range end).
+    for (i, a) in out.iter().enumerate() {
+        for b in out.iter().skip(i + 1) {
+            if a.face != b.face {
+                continue;
+            }
+            let ra = a.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+            let rb = b.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+            if ra[0].max(rb[0]) < ra[1].min(rb[1]) {
+                return Err(l.error_in(
+                    "boundary",
+                    b.entry,
+                    "range",
+                    format!(
+                        "overlaps entry {} on face `{}` ({} and {}); entries on one face need disjoint `range`s",
+                        a.entry + 1,
+                        a.name,
+                        describe_range(a.range),
+                        describe_range(b.range)
+                    ),
+                ));
+            }
+        }
+    }
+    conflicts(l, &out, d, extent, counts)?;
+    Ok(out)
+}
+
+fn describe_range(r: Option<[f64; 2]>) -> String {
+    match r {
+        Some([a, b]) => format!("[{a}, {b}]"),
+        None => "the whole face".into(),
+    }
+}
+
+fn entry(
+    l: &Loaded,
+    k: usize,
+    b: &BoundarySection,
+    d: usize,
+    extent: &[f64],
+    counts: &[usize],
+    kind_name: &str,
+) -> Result<FaceSpec, InputError> {
+    let err = |key: &str, m: String| l.error_in("boundary", k, key, m);
+    let Some(&(name, face)) = FACES[..2 * d].iter().find(|f| f.0 == b.face) else {
+        return Err(err("face", format!("is `{}`; a {kind_name} case has the faces {}", b.face, face_names(d))));
+    };
+    let kind = match b.kind.as_str() {
+        "free" => Kind::Free,
+        "fixed" => Kind::Fixed,
+        "symmetry" => Kind::Symmetry,
+        "velocity" => Kind::Velocity,
+        "traction" => Kind::Traction,
+        "absorbing" => Kind::Absorbing,
+        other => {
+            return Err(err(
+                "type",
+                format!("is `{other}`; valid types: `free`, `fixed`, `symmetry`, `velocity`, `traction`, `absorbing`"),
+            ))
+        }
+    };
+    let valued = matches!(kind, Kind::Velocity | Kind::Traction);
+    if !valued {
+        for (key, present) in [("normal", b.normal.is_some()), ("shear", b.shear.is_some()), ("time", b.time.is_some())] {
+            if present {
+                return Err(err(key, format!("is not used by type `{}` (only `velocity` and `traction` take values); remove it", kind.name())));
+            }
+        }
+    }
+    let unit = if kind == Kind::Velocity { "m/s" } else { "Pa" };
+    let shape = time_function(l, k, b.time.as_ref())?;
+    let (normal, shear) = if valued {
+        let n = b.normal.ok_or_else(|| {
+            err("normal", format!("is required for type `{}` ({unit}; 0 for none)", kind.name()))
+        })?;
+        if !n.is_finite() {
+            return Err(err("normal", format!("must be a finite number [{unit}] (got {n})")));
+        }
+        let s = match b.shear {
+            Some(_) if d == 1 => return Err(err("shear", format!("is not used by a {kind_name} case (no tangential direction); remove it"))),
+            Some(s) if !s.is_finite() => return Err(err("shear", format!("must be a finite number [{unit}] (got {s})"))),
+            Some(s) => Some(shape.scaled(s)),
+            None => None,
+        };
+        (shape.scaled(n), s)
+    } else {
+        (TimeFunction::Constant(0.0), None)
+    };
+    let range = match &b.range {
+        None => None,
+        Some(_) if d == 1 => return Err(err("range", format!("is not used by a {kind_name} case (a face is one particle); remove it"))),
+        Some(r) => {
+            let other = if face.axis == 0 { 1 } else { 0 };
+            let len = extent[other];
+            let axis = ["x", "y", "z"][other];
+            let [lo, hi] = r[..] else {
+                return Err(err("range", format!("must be `[lo, hi]` along {axis} [m] (got {} numbers)", r.len())));
+            };
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(err("range", format!("must be `[lo, hi]` with lo < hi [m] (got [{lo}, {hi}])")));
+            }
+            let tol = 1e-9 * len;
+            if lo < -tol || hi > len + tol {
+                return Err(err("range", format!("[{lo}, {hi}] is outside face `{name}`, which spans {axis} = 0 to {len} m")));
+            }
+            let h = len / (counts[other] - 1) as f64;
+            let first = (lo / h - 1e-6).ceil();
+            let last = (hi / h + 1e-6).floor();
+            if first > last {
+                return Err(err("range", format!("[{lo}, {hi}] contains no particle of face `{name}` (spacing {h} m along {axis})")));
+            }
+            Some([lo, hi])
+        }
+    };
+    Ok(FaceSpec {
+        entry: k,
+        name: name.into(),
+        face,
+        kind,
+        normal,
+        shear,
+        range,
+    })
+}
+
+/// The core conditions of one entry in dimension `d` (`density`, `material` for `absorbing`).
+fn conditions_of<T: Real>(f: &FaceSpec, d: usize, material: &Material<T>) -> Vec<Condition<T>> {
+    let a = f.face.axis as usize;
+    let n = if f.face.high { 1.0 } else { -1.0 };
+    let zero = TimeFunction::Constant(T::ZERO);
+    let mut out = Vec::new();
+    let mut push = |component: Component, value: TimeFunction<T>| {
+        let mut c = Condition::new(f.face, component, value);
+        if let Some([lo, hi]) = f.range {
+            c.range[0] = [T::of(lo), T::of(hi)];
+        }
+        out.push(c);
+    };
+    let others: Vec<usize> = (0..d).filter(|&b| b != a).collect();
+    let s = |p: usize, q: usize| Component::Stress(stress_index(p, q) as u8);
+    match f.kind {
+        Kind::Free => {
+            push(s(a, a), zero);
+            for &b in &others {
+                push(s(a, b), zero);
+            }
+        }
+        Kind::Fixed => {
+            for b in 0..d {
+                push(Component::Velocity(b as u8), zero);
+            }
+        }
+        Kind::Symmetry => {
+            push(Component::Velocity(a as u8), zero);
+            for &b in &others {
+                push(s(a, b), zero);
+            }
+        }
+        Kind::Velocity => {
+            push(Component::Velocity(a as u8), convert(&f.normal.scaled(n)));
+            for &b in &others {
+                match &f.shear {
+                    Some(sh) => push(Component::Velocity(b as u8), convert(sh)),
+                    None => push(s(a, b), zero),
+                }
+            }
+        }
+        Kind::Traction => {
+            push(s(a, a), convert(&f.normal));
+            for &b in &others {
+                // Traction t_b = n sigma_ab: the shear value is the traction along +b.
+                let sh = f.shear.map(|x| x.scaled(n)).unwrap_or(TimeFunction::Constant(0.0));
+                push(s(a, b), convert(&sh));
+            }
+        }
+        Kind::Absorbing => {
+            let mut b = Boundary::<T>::new();
+            if b.absorbing(f.face, d, material).is_ok() {
+                for c in b.conditions() {
+                    push(c.component, c.value);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A time function in another scalar type.
+pub fn convert<T: Real>(f: &TimeFunction<f64>) -> TimeFunction<T> {
+    match *f {
+        TimeFunction::Constant(v) => TimeFunction::Constant(T::of(v)),
+        TimeFunction::Pulse { value, duration } => TimeFunction::Pulse { value: T::of(value), duration: T::of(duration) },
+        TimeFunction::Ramp { value, rise } => TimeFunction::Ramp { value: T::of(value), rise: T::of(rise) },
+        TimeFunction::Table { len, t, value } => TimeFunction::Table { len, t: t.map(T::of), value: value.map(T::of) },
+        TimeFunction::Ricker { amplitude, frequency, delay } => TimeFunction::Ricker {
+            amplitude: T::of(amplitude),
+            frequency: T::of(frequency),
+            delay: T::of(delay),
+        },
+        TimeFunction::Sine { amplitude, frequency, cycles } => TimeFunction::Sine {
+            amplitude: T::of(amplitude),
+            frequency: T::of(frequency),
+            cycles: T::of(cycles),
+        },
+    }
+}
+
+/// The core boundary of `entries` in dimension `d`: the implicit free conditions (fill) of every
+/// face not wholly covered by one entry, then the entries in increasing precedence.
+pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &Material<T>) -> Result<Boundary<T>, tsph::Error> {
+    let mut b = Boundary::new();
+    for &(name, face) in &FACES[..2 * d] {
+        if entries.iter().any(|e| e.face == face && e.range.is_none()) {
+            continue;
+        }
+        let free = FaceSpec {
+            entry: usize::MAX,
+            name: name.into(),
+            face,
+            kind: Kind::Free,
+            normal: TimeFunction::Constant(0.0),
+            shear: None,
+            range: None,
+        };
+        for mut c in conditions_of(&free, d, material) {
+            c.fill = true;
+            b.push(c)?;
+        }
+    }
+    let mut sorted: Vec<&FaceSpec> = entries.iter().collect();
+    sorted.sort_by_key(|e| (e.kind, e.entry));
+    for e in sorted {
+        for c in conditions_of(e, d, material) {
+            b.push(c)?;
+        }
+    }
+    Ok(b)
+}
+
+/// Two `velocity` or two `traction` entries that prescribe one component of one particle with
+/// different values are an error naming both.
+fn conflicts(l: &Loaded, entries: &[FaceSpec], d: usize, extent: &[f64], counts: &[usize]) -> Result<(), InputError> {
+    if d != 2 {
+        return Ok(());
+    }
+    let Ok(lat) = Lattice::<f64, 2>::new([counts[0], counts[1]], [extent[0], extent[1]]) else {
+        return Ok(());
+    };
+    let m = Material { density: 1.0, young: 1.0, poisson: 0.0, model: tsph::Model::Elastic };
+    let conds: Vec<Vec<Condition<f64>>> = entries.iter().map(|e| conditions_of(e, d, &m)).collect();
+    for (i, a) in entries.iter().enumerate() {
+        for (j, b) in entries.iter().enumerate().skip(i + 1) {
+            if a.kind != b.kind || !matches!(a.kind, Kind::Velocity | Kind::Traction) || a.face == b.face && a.range.is_none() {
+                continue;
+            }
+            for ca in &conds[i] {
+                for cb in &conds[j] {
+                    if ca.component != cb.component || ca.value == cb.value {
+                        continue;
+                    }
+                    let n = lat.len(tsph::Set::Real);
+                    if let Some(p) = (0..n).find(|&p| ca.reaches(&lat, p) && cb.reaches(&lat, p)) {
+                        let x = lat.position(tsph::Set::Real, p);
+                        let what = match ca.component {
+                            Component::Velocity(k) => ["vx", "vy", "vz"][k as usize % 3],
+                            Component::Stress(k) => ["sxx", "syy", "szz", "sxy", "syz", "szx"][k as usize % 6],
+                            Component::Absorbing(_) => "the characteristic",
+                        };
+                        return Err(l.error_in(
+                            "boundary",
+                            b.entry,
+                            "face",
+                            format!(
+                                "`{}` on face `{}` and entry {} (`{}` on face `{}`) both prescribe {what} at ({}, {}) m with different values; \
+                                 change one, or restrict one with `range`",
+                                b.kind.name(),
+                                b.name,
+                                a.entry + 1,
+                                a.kind.name(),
+                                a.name,
+                                x[0],
+                                x[1]
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Validates `[initial]` for dimension `d`.
+pub fn initial(l: &Loaded, d: usize) -> Result<Option<Initial>, InputError> {
+    let Some(s) = &l.case.initial else {
+        return Ok(None);
+    };
+    let InitialSection { velocity, stress } = s;
+    let mut out = Initial::default();
+    if let Some(v) = velocity {
+        if v.len() != d {
+            return Err(l.error_at("initial", "velocity", format!("must have {d} component(s) [m/s] for this kind (got {})", v.len())));
+        }
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(l.error_at("initial", "velocity", format!("must be finite numbers [m/s] (got {x})")));
+        }
+        out.velocity[..d].copy_from_slice(v);
+    }
+    if let Some(st) = stress {
+        let comps = [("xx", st.xx, 0), ("yy", st.yy, 1), ("zz", st.zz, 2), ("xy", st.xy, 3)];
+        for (name, v, idx) in comps {
+            let Some(v) = v else { continue };
+            if d == 1 && idx != 0 {
+                return Err(l.error_at("initial", "stress", format!("component `{name}` is not used by a bar1d case (only `xx`)")));
+            }
+            if !v.is_finite() {
+                return Err(l.error_at("initial", "stress", format!("component `{name}` must be a finite number [Pa] (got {v})")));
+            }
+            out.stress[idx] = v;
+        }
+    }
+    Ok(Some(out))
+}
+
+impl Initial {
+    /// The initial unknowns of every real particle of `lat`, with the boundary data at `t = 0`.
+    pub fn fields<T: Real, const D: usize>(&self, lat: &Lattice<T, D>, boundary: &Boundary<T>) -> Vec<Fields<T>> {
+        let ns = tsph::state::stress_count(D);
+        let mut f = Fields::ZERO;
+        for k in 0..ns {
+            f.s[k] = T::of(self.stress[k]);
+        }
+        for k in 0..D.min(3) {
+            f.v[k] = T::of(self.velocity[k]);
+        }
+        let mut all = vec![f; lat.len(tsph::Set::Real)];
+        boundary.apply(lat, T::ZERO, &mut all);
+        all
+    }
+}
