@@ -195,3 +195,188 @@ fn bad_boundaries_are_clear_errors() {
         }
     }
 }
+
+/// The elastic bar `[0, L]` pushed at `x = 0` with `v0` for `0 <= t < duration` (then held,
+/// `v = 0`), its far end reflecting the velocity with factor `r`: -1 fixed, +1 free, 0 absorbing.
+/// d'Alembert with every reflection (method of images): a right-going wave has `sigma = -Z v`, a
+/// left-going one `sigma = +Z v`; the pushed end reflects the velocity with factor -1.
+struct Bar {
+    length: f64,
+    c: f64,
+    z: f64,
+    v0: f64,
+    duration: f64,
+    r: f64,
+}
+
+impl Bar {
+    fn paper(duration: f64, r: f64) -> Self {
+        let (rho, e) = (2000.0, 8e7);
+        Bar { length: 1.0, c: (e / rho as f64).sqrt(), z: (rho * e).sqrt(), v0: 1.0, duration, r }
+    }
+    fn g(&self, t: f64) -> f64 {
+        if t >= 0.0 && t < self.duration { self.v0 } else { 0.0 }
+    }
+    /// (right-going, left-going) velocity sums at `(x, t)`.
+    fn waves(&self, x: f64, t: f64) -> (f64, f64) {
+        let (l, c) = (self.length, self.c);
+        let (mut right, mut left, mut k, mut f) = (0.0, 0.0, 0.0, 1.0);
+        while t - (2.0 * k * l + x) / c >= 0.0 {
+            right += f * self.g(t - (2.0 * k * l + x) / c);
+            left += f * self.r * self.g(t - (2.0 * (k + 1.0) * l - x) / c);
+            k += 1.0;
+            f *= -self.r;
+        }
+        (right, left)
+    }
+    fn stress(&self, x: f64, t: f64) -> f64 {
+        let (a, b) = self.waves(x, t);
+        self.z * (b - a)
+    }
+    fn velocity(&self, x: f64, t: f64) -> f64 {
+        let (a, b) = self.waves(x, t);
+        a + b
+    }
+}
+
+/// `bar_free_end.toml`: the compressive pulse `-Z v0` comes back from the free end as tension
+/// `+Z v0`, and the free end moves at `2 v0` while the pulse reflects (d'Alembert, above).
+#[test]
+fn bar_free_end_reflects_as_tension() {
+    let (s, names, rows) = run(&case("bar_free_end.toml"), "free", &[]);
+    assert_eq!(s["complete"], true);
+    let bar = Bar::paper(1e-3, 1.0);
+    let sig = column(&names, &rows, "sigma_mid");
+    let m = compare(&sig, 9e-3, |t| bar.stress(0.5, t)).unwrap();
+    let v = compare(&column(&names, &rows, "v_L"), 9e-3, |t| bar.velocity(1.0, t)).unwrap();
+    println!("bar_free_end: L1 sigma_mid {:.4}, v_L {:.4}; plateau {:.2e}", m.l1, v.l1, m.plateau);
+    assert!(m.l1 < 0.05 && v.l1 < 0.05, "{m:?} {v:?}");
+    // Tension of equal magnitude: mid-plateau (8 ms) the stress is +Z v0 within 1 %, as the
+    // compression was -Z v0 at 3 ms; every plateau sample is within 1 % of the peak.
+    let at = |t: f64| sig.iter().find(|p| (p.0 - t).abs() < 1e-9).unwrap().1;
+    assert!((at(8e-3) - bar.z).abs() < 0.01 * bar.z, "tension {}, Z v0 {}", at(8e-3), bar.z);
+    assert!((at(3e-3) + bar.z).abs() < 0.01 * bar.z, "compression {}", at(3e-3));
+    assert!(m.plateau < 0.01, "{m:?}");
+}
+
+/// `bar_impact.toml`: a bar at `v0` hits a fixed (bonded) wall at `t = 0`. Characteristics: the
+/// wall stops the bar behind a compression front, `sigma = -Z v0`; the front frees at the free
+/// end at `L / c` and comes back as an unloading wave (`v = -v0`, `sigma = 0`) reaching the wall at
+/// `2 L / c`, which then holds the bar in tension `+Z v0` until `4 L / c`.
+#[test]
+fn bar_impact_wall_stress_is_rho_c_v0() {
+    let (s, names, rows) = run(&case("bar_impact.toml"), "impact", &[]);
+    assert_eq!(s["complete"], true);
+    let (z, c, l) = (4e5, 200.0, 1.0);
+    let wall = |t: f64| if t <= 0.0 { 0.0 } else if t < 2.0 * l / c { -z } else { z };
+    let m = compare(&column(&names, &rows, "sigma_wall"), 15e-3, wall).unwrap();
+    // Until the unloading wave returns: every sample 0.25 ms from the impact within 1 %.
+    let first = compare(&column(&names, &rows, "sigma_wall"), 9.5e-3, wall).unwrap();
+    let vmid = |t: f64| {
+        let p = t * c / l; // time in units of L / c
+        if p < 0.5 { 1.0 } else if p < 1.5 { 0.0 } else if p < 2.5 { -1.0 } else { 0.0 }
+    };
+    let v = compare(&column(&names, &rows, "v_mid"), 15e-3, vmid).unwrap();
+    println!("bar_impact: L1 sigma_wall {:.4}, v_mid {:.4}; wall plateau {:.2e}", m.l1, v.l1, m.plateau);
+    assert!(m.l1 < 0.03 && v.l1 < 0.05, "{m:?} {v:?}");
+    assert!(first.plateau < 0.01, "{first:?}");
+}
+
+/// The largest left-going wave at `x = L/2`, `|sigma + Z v| / 2` (a right-going wave has
+/// `sigma = -Z v`), over the whole run, relative to the incident amplitude: what the far end sent
+/// back. The exact solution has none at all (the pushed end sends right-going waves only, and
+/// nothing comes back from an absorbing end); the scheme's own dispersive tail of the incident
+/// pulse is right-going and does not count.
+fn reflection(names: &[String], rows: &[Vec<f64>], z: f64, incident: f64) -> f64 {
+    let s = column(names, rows, "sigma_mid");
+    let v = column(names, rows, "v_mid");
+    s.iter().zip(v.iter()).map(|(a, b)| (0.5 * (a.1 + z * b.1)).abs()).fold(0.0, f64::max) / incident
+}
+
+/// `bar_absorbing.toml`: the pulse leaves through the absorbing end; the exact answer is no
+/// reflection at all. Checked below 1 % of the incident amplitude on the shipped case and on
+/// unseen ones: another Courant number, another length and material, a Ricker traction load.
+#[test]
+fn bar_absorbing_end_reflects_below_one_percent() {
+    let (s, names, rows) = run(&case("bar_absorbing.toml"), "abs", &[]);
+    assert_eq!(s["complete"], true);
+    let bar = Bar::paper(1e-3, 0.0);
+    // The incident pulse is past x = L/2 at 3.5 ms; 0.5 ms more for the scheme's own tail.
+    let r = reflection(&names, &rows, bar.z, bar.z);
+    let leaving = compare(&column(&names, &rows, "sigma_L"), 12e-3, |t| bar.stress(1.0, t)).unwrap();
+    println!("bar_absorbing: reflection {r:.2e} of the incident amplitude; L1 of sigma_L {:.4}", leaving.l1);
+    assert!(r < 0.01, "reflection {r}");
+    // The stress of the particle on the absorbing face: the pulse (20 steps long) passing with
+    // its fronts smeared over a few steps (measured L1 0.10).
+    assert!(leaving.l1 < 0.15, "{leaving:?}");
+    // Courant number 0.5 and 0.25.
+    for (dt, tag) in [("time.dt=2.5e-5", "abs-c05"), ("time.dt=1.25e-5", "abs-c025")] {
+        let (_, n, rws) = run(&case("bar_absorbing.toml"), tag, &[dt]);
+        let r = reflection(&n, &rws, bar.z, bar.z);
+        println!("bar_absorbing with {dt}: reflection {r:.2e}");
+        assert!(r < 0.01, "{dt}: reflection {r}");
+    }
+    // Another bar: 3 m, E = 2e8 Pa, rho = 7800 kg/m3 (c = 160 m/s), 301 particles.
+    let (_, n, rws) = run(
+        &case("bar_absorbing.toml"),
+        "abs-steel",
+        &["geometry.length=3.0", "geometry.particles=301", "material.young=2e8", "material.density=7800.0", "time.end=30e-3", "time.dt=5e-5"],
+    );
+    let z = (7800.0f64 * 2e8).sqrt();
+    let r = reflection(&n, &rws, z, z);
+    println!("bar_absorbing, 3 m steel-like bar: reflection {r:.2e}");
+    assert!(r < 0.01, "reflection {r}");
+    // A Ricker pressure wavelet (1 kHz, peak 1e5 Pa at 2 ms) on the free end: it passes
+    // x = L/2 by about 5.5 ms; a reflection would be back there at 9.5 ms.
+    let text = format!(
+        "{BAR}[[boundary]]\nface = \"x-\"\ntype = \"traction\"\nnormal = -1.0e5\n\
+         time = {{ shape = \"ricker\", frequency = 1000.0, delay = 2.0e-3 }}\n\
+         [[boundary]]\nface = \"x+\"\ntype = \"absorbing\"\n\
+         [[probe]]\nname = \"sigma_mid\"\nfield = \"sigma\"\nx = 0.5\n\
+         [[probe]]\nname = \"v_mid\"\nfield = \"v\"\nx = 0.5\n"
+    )
+    .replace("end = 4.0e-3", "end = 12.0e-3");
+    let dir = std::env::temp_dir().join(format!("tsph-bnd-{}-ricker", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("ricker.toml");
+    std::fs::write(&file, text).unwrap();
+    let (_, n, rws) = run(&file, "abs-ricker", &[]);
+    let peak = column(&n, &rws, "sigma_mid").iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+    let r = reflection(&n, &rws, 4e5, 1e5);
+    println!("bar_absorbing, Ricker traction: incident peak {peak:.4e} Pa, reflection {r:.2e}");
+    assert!((peak - 1e5).abs() < 0.05e5, "incident peak {peak}");
+    assert!(r < 0.01, "reflection {r}");
+    // The measure sees a reflection: the same wavelet on a free far end comes back whole.
+    let free = std::fs::read_to_string(&file).unwrap().replace("type = \"absorbing\"", "type = \"free\"");
+    std::fs::write(&file, free).unwrap();
+    let (_, n, rws) = run(&file, "abs-ricker-free", &[]);
+    let r = reflection(&n, &rws, 4e5, 1e5);
+    assert!(r > 0.9, "free end: reflection {r}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The absorbing condition in 2D at normal incidence: `plane_wave_2d.toml` with its bottom
+/// absorbing instead of fixed. The P wave going down has `syy = +Z_p vy`; an up-going reflection
+/// would show as `(syy - Z_p vy) / 2` at mid-height. Exact answer: none.
+#[test]
+fn absorbing_bottom_of_the_plane_wave_reflects_below_one_percent() {
+    let text = std::fs::read_to_string(case("plane_wave_2d.toml")).unwrap().replace(
+        "type = \"fixed\"          # vx = vy = 0",
+        "type = \"absorbing\"",
+    ) + "[[probe]]\nname = \"syy_mid\"\nfield = \"syy\"\nx = 0.25\ny = 0.5\n";
+    assert!(text.contains("absorbing"));
+    let dir = std::env::temp_dir().join(format!("tsph-bnd-{}-pwabs", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("pw_abs.toml");
+    std::fs::write(&file, text).unwrap();
+    let (_, names, rows) = run(&file, "pw-abs", &[]);
+    let _ = std::fs::remove_dir_all(&dir);
+    let z = (2000.0 * p_modulus(8e7, 0.3)).sqrt();
+    let s = column(&names, &rows, "syy_mid");
+    let v = column(&names, &rows, "vy_mid");
+    let up = s.iter().zip(v.iter()).map(|(a, b)| (0.5 * (a.1 - z * b.1)).abs()).fold(0.0, f64::max) / z;
+    let down = s.iter().zip(v.iter()).map(|(a, b)| (0.5 * (a.1 + z * b.1)).abs()).fold(0.0, f64::max) / z;
+    println!("plane wave, absorbing bottom: up-going (reflected) {up:.2e}, down-going (incident) {down:.3} of rho c_p v0");
+    assert!(down > 0.9, "incident {down}");
+    assert!(up < 0.01, "reflection {up}");
+}
