@@ -5,6 +5,7 @@ pub mod bar;
 pub mod bench;
 pub mod case;
 pub mod checkpoint;
+pub mod energy;
 pub mod faces;
 pub mod metrics;
 pub mod output;

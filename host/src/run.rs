@@ -95,6 +95,10 @@ pub struct Summary {
     pub metrics: BTreeMap<String, ProbeMetrics>,
     /// Time of the first viscoplastic flow at a real particle [s], if any.
     pub first_yield_time: Option<f64>,
+    /// Largest `|balance|` of `energy.csv` relative to the largest energy in play (TSPH and
+    /// Taylor-Galerkin runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_balance_error: Option<f64>,
     /// Shear band figures (specimen).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub band: Option<BandReport>,
@@ -226,6 +230,7 @@ struct Raw {
     vtu: Vec<(f64, String)>,
     first_yield: Option<f64>,
     iterations: u32,
+    energy: Option<crate::energy::Ledger>,
 }
 
 /// What the run loop needs of a method.
@@ -246,6 +251,10 @@ trait Stepper {
     fn save(&self) -> Vec<Vec<f64>>;
     /// Restores a state saved by `save` at step `step`.
     fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error>;
+    /// The energy ledger so far, where the method keeps one.
+    fn ledger(&self) -> Option<&crate::energy::Ledger> {
+        None
+    }
 }
 
 const BAD_STATE: tsph::Error = tsph::Error::Invalid {
@@ -255,13 +264,17 @@ const BAD_STATE: tsph::Error = tsph::Error::Invalid {
 struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     solver: Solver<'w, T, D, N, E>,
     probes: Vec<Probe<T>>,
+    ledger: crate::energy::Ledger,
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun<'_, T, D, N, E> {
     fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
-        self.solver
-            .step_with(&crate::par::host_exec())
-            .map(|r| (r.max_speed.f64(), r.iterations))
+        let r = self.solver.step_with(&crate::par::host_exec())?;
+        self.ledger.record(&self.solver);
+        Ok((r.max_speed.f64(), r.iterations))
+    }
+    fn ledger(&self) -> Option<&crate::energy::Ledger> {
+        Some(&self.ledger)
     }
     fn steps(&self) -> u64 {
         self.solver.steps()
@@ -306,7 +319,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             })
             .collect();
         let disp: Vec<[T; D]> = d.chunks_exact(D).map(|c| core::array::from_fn(|k| T::of(c[k]))).collect();
-        self.solver.restore(step, &real, &disp)
+        self.solver.restore(step, &real, &disp)?;
+        // The ledger of a resumed run starts at the restored state.
+        self.ledger = crate::energy::Ledger::default();
+        self.ledger.record(&self.solver);
+        Ok(())
     }
 }
 
@@ -372,7 +389,9 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
             Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))
         })
         .collect::<Result<_, _>>()?;
-    run_loop(s, out, &mut SphRun { solver, probes }, D == 2, c)
+    let mut ledger = crate::energy::Ledger::default();
+    ledger.record(&solver);
+    run_loop(s, out, &mut SphRun { solver, probes, ledger }, D == 2, c)
 }
 
 /// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.
@@ -550,6 +569,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         vtu,
         first_yield,
         iterations,
+        energy: run.ledger().cloned(),
     })
 }
 
@@ -583,6 +603,10 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
     if r.failure.is_some() && !r.vtu.is_empty() {
         specimen::write_pvd(s, out, &r.vtu)?;
     }
+    if let Some(e) = &r.energy {
+        let path = out.join("energy.csv");
+        write_atomic(&path, e.csv().as_bytes()).map_err(io(&path))?;
+    }
     let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
     let summary = Summary {
         case: s.name.clone(),
@@ -603,6 +627,7 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
         errors,
         metrics,
         first_yield_time: r.first_yield,
+        energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
         band,
         complete: r.failure.is_none(),
         failure: r.failure.clone(),

@@ -1,0 +1,57 @@
+//! `energy.csv` and `summary.json`'s `energy_balance_error`, against the energy of the exact
+//! solution and the balance (a conservation law: kinetic + elastic + dissipated = initial + work).
+
+use std::path::Path;
+use std::process::Command;
+
+fn run(case: &str, tag: &str) -> (serde_json::Value, Vec<Vec<f64>>) {
+    let out = std::env::temp_dir().join(format!("tsph-energy-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(case);
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("run").arg(file).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let text = std::fs::read_to_string(out.join("energy.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,kinetic,elastic,dissipated,work,balance"));
+    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let _ = std::fs::remove_dir_all(&out);
+    (s, rows)
+}
+
+/// The paper's elastic bar: the push does the work `Z v0^2 tf` (traction `Z v0` times velocity
+/// `v0` over the pulse), 1000 J/m^2; no dissipation; the energy stays in the bar.
+#[test]
+fn elastic_bar_energy_is_the_work_of_the_push() {
+    let (s, rows) = run("bar_elastic.toml", "elastic");
+    let last = rows.last().unwrap();
+    let exact = 4e5 * 1.0 * 2.5e-3;
+    println!("bar_elastic: work {:.1}, energy {:.1}, exact {exact}, balance error {}", last[4], last[1] + last[2], s["energy_balance_error"]);
+    assert!((last[4] - exact).abs() < 0.03 * exact, "work {}", last[4]);
+    assert!((last[1] + last[2] - exact).abs() < 0.03 * exact, "energy {}", last[1] + last[2]);
+    assert_eq!(last[3], 0.0);
+    assert!(s["energy_balance_error"].as_f64().unwrap() < 0.01, "{}", s["energy_balance_error"]);
+}
+
+/// The Perzyna bar dissipates (evp grows under stress): dissipation positive, balance within 1 %.
+#[test]
+fn perzyna_bar_dissipates_and_balances() {
+    let (s, rows) = run("bar_perzyna_n0.toml", "n0");
+    let last = rows.last().unwrap();
+    println!("bar_perzyna_n0: dissipated {:.1} of work {:.1}, balance error {}", last[3], last[4], s["energy_balance_error"]);
+    assert!(last[3] > 0.1 * last[4], "{last:?}");
+    assert!(s["energy_balance_error"].as_f64().unwrap() < 0.01, "{}", s["energy_balance_error"]);
+}
+
+/// An impact: no work (the wall does not move, the other end is free), the initial kinetic
+/// energy `rho L v0^2 / 2` = 1000 J/m^2 stays in the bar.
+#[test]
+fn impact_keeps_its_initial_energy() {
+    let (s, rows) = run("bar_impact.toml", "impact");
+    let first = &rows[0];
+    assert!((first[1] - 1000.0).abs() < 0.02 * 1000.0, "{first:?}");
+    for r in &rows {
+        assert!(r[4].abs() < 1e-9 * 1000.0, "work {r:?}");
+    }
+    assert!(s["energy_balance_error"].as_f64().unwrap() < 0.01, "{}", s["energy_balance_error"]);
+}
