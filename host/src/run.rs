@@ -391,7 +391,7 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
         .collect::<Result<_, _>>()?;
     let mut ledger = crate::energy::Ledger::default();
     ledger.record(&solver);
-    run_loop(s, out, &mut SphRun { solver, probes, ledger }, D == 2, c)
+    run_loop(s, out, &mut SphRun { solver, probes, ledger }, true, c)
 }
 
 /// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.
@@ -598,6 +598,12 @@ fn finish(s: &Setup, out: &Path, r: Raw) -> Result<Outcome, RunError> {
             Some(last) => Some(specimen::finish(s, out, last, &r.vtu, r.first_yield)?),
             None => None,
         },
+        Geometry::Bar { .. } if r.failure.is_none() => {
+            if let Some(last) = &r.last {
+                specimen::finish_bar(s, out, last, &r.vtu)?;
+            }
+            None
+        }
         _ => None,
     };
     if r.failure.is_some() && !r.vtu.is_empty() {

@@ -550,7 +550,6 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let probes = probes(l, &geometry)?;
     let o = &c.output;
     let vtu_every = match (d, o.interval) {
-        (1, Some(_)) => return Err(l.error_at("output", "interval", format!("is not used by a {kind} case; remove it"))),
         (_, Some(iv)) if !(iv.is_finite() && iv > 0.0) => {
             return Err(l.error_at("output", "interval", format!("must be positive (got {iv})")))
         }

@@ -46,11 +46,14 @@ pub struct BandReport {
 }
 
 /// The VTU (VTK XML unstructured grid, ASCII) of a snapshot: the real particles as points (reference
-/// positions, with the displacement as a vector to warp by), the lattice cells as quads.
+/// positions, with the displacement as a vector to warp by), the lattice cells as quads (2D) or
+/// lines (1D, `dims[1] == 1`).
 pub fn vtu(s: &Snapshot) -> String {
     let [nx, ny] = s.dims;
     let n = s.reference.len();
-    let cells = (nx.saturating_sub(1)) * (ny.saturating_sub(1));
+    let line = ny == 1;
+    let cells = if line { nx.saturating_sub(1) } else { (nx.saturating_sub(1)) * (ny.saturating_sub(1)) };
+    let (per_cell, cell_type) = if line { (2, 3) } else { (4, 9) };
     let mut o = String::with_capacity(200 * n);
     let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
     let _ = writeln!(o, r#"<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">"#);
@@ -64,6 +67,11 @@ pub fn vtu(s: &Snapshot) -> String {
     let _ = writeln!(o, "</DataArray></Points>");
     let _ = writeln!(o, "<Cells>");
     let _ = writeln!(o, r#"<DataArray type="Int64" Name="connectivity" format="ascii">"#);
+    if line {
+        for i in 0..nx.saturating_sub(1) {
+            let _ = writeln!(o, "{} {}", i, i + 1);
+        }
+    }
     for j in 0..ny.saturating_sub(1) {
         for i in 0..nx - 1 {
             let a = i + nx * j;
@@ -73,12 +81,12 @@ pub fn vtu(s: &Snapshot) -> String {
     let _ = writeln!(o, "</DataArray>");
     let _ = writeln!(o, r#"<DataArray type="Int64" Name="offsets" format="ascii">"#);
     for c in 0..cells {
-        let _ = writeln!(o, "{}", 4 * (c + 1));
+        let _ = writeln!(o, "{}", per_cell * (c + 1));
     }
     let _ = writeln!(o, "</DataArray>");
     let _ = writeln!(o, r#"<DataArray type="UInt8" Name="types" format="ascii">"#);
     for _ in 0..cells {
-        let _ = writeln!(o, "9");
+        let _ = writeln!(o, "{cell_type}");
     }
     let _ = writeln!(o, "</DataArray></Cells>");
     let _ = writeln!(o, r#"<PointData Scalars="evp" Vectors="velocity">"#);
@@ -106,6 +114,20 @@ pub fn vtu(s: &Snapshot) -> String {
     let _ = writeln!(o, "</PointData>");
     let _ = writeln!(o, "</Piece></UnstructuredGrid></VTKFile>");
     o
+}
+
+/// Writes the end-of-run outputs of a bar: `fields.csv` (reference position `X`, current
+/// position `x`, `sigma`, `v`, `evp`, displacement `u`) and the `.pvd` collection of its VTU
+/// snapshots.
+pub fn finish_bar(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> Result<(), RunError> {
+    let mut csv = String::from("X,x,sigma,v,evp,u\n");
+    for (i, f) in last.fields.iter().enumerate() {
+        let (p, u) = (last.reference[i][0], last.disp[i][0]);
+        let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e},{:e}", p, p + u, f.s[0], f.v[0], f.evp, u);
+    }
+    let path = out.join("fields.csv");
+    write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
+    write_pvd(s, out, vtu)
 }
 
 /// Writes `DIR/<case>.pvd`, the ParaView collection of the VTU snapshots.

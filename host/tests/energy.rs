@@ -55,3 +55,29 @@ fn impact_keeps_its_initial_energy() {
     }
     assert!(s["energy_balance_error"].as_f64().unwrap() < 0.01, "{}", s["energy_balance_error"]);
 }
+
+/// 1D outputs: `fields.csv` with one row per particle (the pushed end has moved `v0 tf` = 2.5 mm,
+/// the fixed end not at all: the boundary data integrated exactly), and VTU snapshots with line
+/// cells every output interval (default: end / 10).
+#[test]
+fn bar_writes_fields_and_line_vtu() {
+    let out = std::env::temp_dir().join(format!("tsph-energy-{}-fields", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/bar_elastic.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("run").arg(file).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("X,x,sigma,v,evp,u"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 100);
+    assert!(rows.iter().all(|r| r.len() == 6 && r.iter().all(|v| v.is_finite())));
+    assert!((rows[0][5] - 2.5e-3).abs() < 1e-12, "{:?}", rows[0]);
+    assert_eq!(rows[99][5], 0.0);
+    let vtu: Vec<_> = std::fs::read_dir(out.join("vtu")).unwrap().collect();
+    assert_eq!(vtu.len(), 11);
+    let last = std::fs::read_to_string(out.join("vtu/bar_elastic_000240.vtu")).unwrap();
+    assert!(last.contains(r#"NumberOfPoints="100" NumberOfCells="99""#));
+    assert!(std::fs::read_to_string(out.join("bar_elastic.pvd")).unwrap().contains("bar_elastic_000240.vtu"));
+    let _ = std::fs::remove_dir_all(&out);
+}
