@@ -116,10 +116,14 @@ pub fn probe_plot(
     samples: &[(f64, f64)],
     reference: Option<&dyn Fn(f64) -> f64>,
 ) -> Plot {
-    let (scale, unit, what) = match p.field {
+    let (scale, unit, what) = match (p.reaction, p.field) {
+        (Some((_, false)), _) if s.geometry.dim() == 2 => (1e-3, "kN/m", "normal force on the face (tension positive)"),
+        (Some(_), _) => (1e-3, "kPa", "normal traction on the face (tension positive)"),
+        (None, f) => match f {
         Field::Stress(_) => (1e-3, "kPa", "stress σ (tension positive)"),
         Field::Velocity(_) => (1.0, "m/s", "velocity v (along the axis)"),
         Field::Evp => (1.0, "-", "equivalent viscoplastic strain"),
+        },
     };
     let mut series = Vec::new();
     if let Some(f) = reference {
@@ -138,6 +142,7 @@ pub fn probe_plot(
         points: samples.iter().map(|&(t, y)| (t * 1e3, y * scale)).collect(),
     });
     let at = match s.geometry {
+        _ if p.reaction.is_some() => format!("face {:?}", p.reaction.map(|r| r.0)),
         Geometry::Bar { .. } => format!("x = {} m", p.x[0]),
         Geometry::Specimen { .. } => format!("(x, y) = ({}, {}) m", p.x[0], p.x[1]),
     };

@@ -223,6 +223,8 @@ pub struct ProbeSection {
     pub x: Option<f64>,
     /// Reference position along y [m] (specimen2d).
     pub y: Option<f64>,
+    /// Face of a reaction probe (`field = "force"` or `"traction"`), instead of a position.
+    pub face: Option<String>,
 }
 
 /// `[[boundary]]`: one condition on one face, or on part of it (docs/case-files.md).

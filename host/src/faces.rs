@@ -533,3 +533,49 @@ impl Initial {
         all
     }
 }
+
+/// Validates a reaction probe's `face` (with `field = "force"` or `"traction"`, no position):
+/// the face and whether the probe is the mean traction.
+pub fn reaction_probe(l: &Loaded, p: &crate::case::ProbeSection, face: &str, d: usize) -> Result<(Face, bool), InputError> {
+    let Some(&(_, f)) = FACES[..2 * d].iter().find(|f| f.0 == face) else {
+        return Err(l.error_at("probe", "face", format!("is `{face}` (probe `{}`); this kind has the faces {}", p.name, face_names(d))));
+    };
+    if p.x.is_some() || p.y.is_some() {
+        return Err(l.error_at("probe", "face", format!("probe `{}` is a reaction on a face: give `face` or a position (`x`, `y`), not both", p.name)));
+    }
+    match p.field.as_deref() {
+        Some("force") => Ok((f, false)),
+        Some("traction") => Ok((f, true)),
+        other => Err(l.error_at(
+            "probe",
+            "field",
+            format!(
+                "is {} for the reaction probe `{}` on face `{face}`; valid: `force` (total normal force on the face) or `traction` (its mean per unit area)",
+                other.map_or("missing".to_string(), |o| format!("`{o}`")),
+                p.name
+            ),
+        )),
+    }
+}
+
+/// The normal reaction on `face` now: `sum_i A_i sigma_aa` over its particles (tension
+/// positive, `A_i` the particle's share of the face), or that over the face's area if `mean`.
+pub fn reaction_of<T: Real, const D: usize, const N: usize, const E: usize>(solver: &tsph::Solver<T, D, N, E>, face: Face, mean: bool) -> f64 {
+    let lat = solver.problem().lattice;
+    let a = face.axis as usize;
+    let Some(&h) = lat.spacing().get(a) else { return 0.0 };
+    let real = solver.real();
+    let (mut force, mut area) = (0.0, 0.0);
+    for k in 0..lat.face_len(face) {
+        let Some(i) = lat.face_particle(face, k) else { continue };
+        let Some(f) = real.get(i) else { continue };
+        let w = lat.volume(tsph::Set::Real, i).f64() / (0.5 * h.f64());
+        force += w * f.s[stress_index(a, a)].f64();
+        area += w;
+    }
+    if mean && area > 0.0 {
+        force / area
+    } else {
+        force
+    }
+}

@@ -264,6 +264,8 @@ const BAD_STATE: tsph::Error = tsph::Error::Invalid {
 struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     solver: Solver<'w, T, D, N, E>,
     probes: Vec<Probe<T>>,
+    /// Per probe: a reaction on a face instead of a point value.
+    reactions: Vec<Option<(tsph::Face, bool)>>,
     ledger: crate::energy::Ledger,
 }
 
@@ -280,7 +282,14 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
         self.solver.steps()
     }
     fn sample(&self) -> Vec<f64> {
-        self.probes.iter().map(|p| p.sample(self.solver.real()).f64()).collect()
+        self.probes
+            .iter()
+            .zip(self.reactions.iter())
+            .map(|(p, r)| match r {
+                Some((face, mean)) => crate::faces::reaction_of(&self.solver, *face, *mean),
+                None => p.sample(self.solver.real()).f64(),
+            })
+            .collect()
     }
     fn speed_now(&self) -> f64 {
         self.solver
@@ -391,7 +400,8 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
         .collect::<Result<_, _>>()?;
     let mut ledger = crate::energy::Ledger::default();
     ledger.record(&solver);
-    run_loop(s, out, &mut SphRun { solver, probes, ledger }, true, c)
+    let reactions = s.probes.iter().map(|p| p.reaction).collect();
+    run_loop(s, out, &mut SphRun { solver, probes, reactions, ledger }, true, c)
 }
 
 /// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.

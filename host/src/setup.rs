@@ -139,6 +139,9 @@ pub struct ProbeSpec {
     pub field: Field,
     /// Reference position [m] (unused components zero).
     pub x: [f64; 3],
+    /// A reaction probe: the face, and `true` for the mean traction [Pa] instead of the total
+    /// force [N per unit thickness in 2D; Pa in 1D] (normal component, tension positive).
+    pub reaction: Option<(tsph::Face, bool)>,
 }
 
 /// A validated case.
@@ -548,6 +551,9 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     }
     let limiter = limiter(l, &c.scheme, method, d)?;
     let probes = probes(l, &geometry)?;
+    if method == Method::Newmark && probes.iter().any(|p| p.reaction.is_some()) {
+        return Err(l.error_at("case", "method", "`newmark` has no reaction probes (`face`); use `tsph` or `tg`".into()));
+    }
     let o = &c.output;
     let vtu_every = match (d, o.interval) {
         (_, Some(iv)) if !(iv.is_finite() && iv > 0.0) => {
@@ -655,6 +661,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
                 field: None,
                 x: None,
                 y: None,
+                face: None,
             })
             .collect()
     } else {
@@ -670,7 +677,12 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             (Geometry::Specimen { width, .. }, "evp_A") => Some((Field::Evp, [*width, 0.0, 0.0])),
             _ => None,
         };
+        let reaction = match &p.face {
+            Some(f) => Some(crate::faces::reaction_probe(l, p, f, d)?),
+            None => None,
+        };
         let (field, x) = match (&p.field, p.x, predefined) {
+            _ if reaction.is_some() => (Field::Stress(0), [0.0; 3]),
             (Some(f), Some(x), _) => {
                 let field = parse_field(f, d).ok_or_else(|| {
                     let valid = if d == 1 { "sigma, v, evp" } else { "sxx, syy, szz, sxy, vx, vy, evp" };
@@ -721,6 +733,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             name: p.name.clone(),
             field,
             x,
+            reaction,
         });
     }
     Ok(out)

@@ -89,6 +89,16 @@ fn plane_wave_2d_is_the_p_wave_bar() {
     let c = bar.c();
     let first = samples.iter().find(|p| p.1 < -0.5 * zp).unwrap().0;
     assert!((first - 1.0 / c).abs() <= 3.0 * 4e-5, "arrival {first} vs {}", 1.0 / c);
+    // The reaction of the fixed bottom: the mean traction has the same exact solution, and the
+    // total force is it times the width (0.5 m), to round-off.
+    let mean = column(&names, &rows, "bottom_traction");
+    let force = column(&names, &rows, "bottom_force");
+    let r = compare(&mean, 10e-3, |t| bar.stress(1.0, t)).unwrap();
+    println!("plane_wave_2d: L1 of the bottom's mean reaction traction {:.4}", r.l1);
+    assert!(r.l1 < 0.40, "{r:?}");
+    for (f, m) in force.iter().zip(mean.iter()) {
+        assert!((f.1 - 0.5 * m.1).abs() <= 1e-9 * zp, "{f:?} {m:?}");
+    }
 }
 
 /// The 2D plane wave and the 1D bar with `E = M` are one continuous problem: the two
@@ -186,6 +196,8 @@ fn bad_boundaries_are_clear_errors() {
             "[[boundary]]\nface = \"x+\"\ntype = \"velocity\"\nnormal = 1.0\n[[boundary]]\nface = \"y+\"\ntype = \"velocity\"\nnormal = 0.0\nshear = 2.0\n",
             &["entry 2", "entry 1", "both prescribe vx", "(0.5, 1)"],
         ),
+        (BLOCK, "[[boundary]]\nface = \"y-\"\ntype = \"fixed\"\n[[probe]]\nname = \"r\"\nfield = \"force\"\nface = \"z-\"\n", &["probe.face", "`z-`", "y+"]),
+        (BLOCK, "[[boundary]]\nface = \"y-\"\ntype = \"fixed\"\n[[probe]]\nname = \"r\"\nfield = \"syy\"\nface = \"y-\"\n", &["probe.field", "`force`", "`traction`"]),
     ];
     for (k, (base, extra, want)) in cases.iter().enumerate() {
         let (code, err) = run_text(&format!("bad{k}"), &format!("{base}{extra}"));
