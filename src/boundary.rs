@@ -109,7 +109,7 @@ impl<T: Real> TimeFunction<T> {
             TimeFunction::Pulse { .. } => self.at(T::of(t)).f64(),
             TimeFunction::Ramp { value, rise } => {
                 let r = rise.f64();
-                let x = if r > 0.0 { (t / r).clamp(0.0, 1.0) } else { 1.0 };
+                let x = if r > 0.0 { (t / r).max(0.0).min(1.0) } else { 1.0 };
                 value.f64() * x
             }
             TimeFunction::Table { len, t: ts, value } => {
@@ -172,7 +172,7 @@ impl<T: Real> TimeFunction<T> {
             TimeFunction::Constant(v) => v.f64() * t,
             TimeFunction::Pulse { value, duration } => {
                 let d = duration.f64();
-                value.f64() * t.clamp(0.0, d.max(0.0))
+                value.f64() * t.max(0.0).min(d.max(0.0))
             }
             TimeFunction::Ramp { value, rise } => {
                 let (v, r) = (value.f64(), rise.f64());
@@ -238,7 +238,7 @@ impl<T: Real> TimeFunction<T> {
                 if f <= 0.0 {
                     return 0.0;
                 }
-                let te = t.clamp(0.0, (cycles.f64() / f).max(0.0));
+                let te = t.max(0.0).min((cycles.f64() / f).max(0.0));
                 amplitude.f64() * (1.0 - libm::cos(2.0 * PI * f * te)) / (2.0 * PI * f)
             }
         }

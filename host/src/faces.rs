@@ -156,7 +156,7 @@ pub fn time_function(l: &Loaded, k: usize, t: Option<&TimeSection>) -> Result<Ti
             if let Some(x) = ts.iter().chain(vs.iter()).find(|x| !x.is_finite()) {
                 return Err(err(format!("table entries must be finite numbers (got {x})")));
             }
-            if let Some(w) = ts.windows(2).find(|w| !(w[1] > w[0])) {
+            if let Some(w) = ts.windows(2).find(|w| w[1] <= w[0]) {
                 return Err(err(format!("`t` must be strictly increasing (got {} then {})", w[0], w[1])));
             }
             let mut tt = [0.0; TABLE_POINTS];

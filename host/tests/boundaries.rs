@@ -223,8 +223,8 @@ struct Bar {
 
 impl Bar {
     fn paper(duration: f64, r: f64) -> Self {
-        let (rho, e) = (2000.0, 8e7);
-        Bar { length: 1.0, c: (e / rho as f64).sqrt(), z: (rho * e).sqrt(), v0: 1.0, duration, r }
+        let (rho, e): (f64, f64) = (2000.0, 8e7);
+        Bar { length: 1.0, c: (e / rho).sqrt(), z: (rho * e).sqrt(), v0: 1.0, duration, r }
     }
     fn g(&self, t: f64) -> f64 {
         if t >= 0.0 && t < self.duration { self.v0 } else { 0.0 }
