@@ -82,9 +82,9 @@ fn plane_wave_2d_is_the_p_wave_bar() {
     // Reflected at the fixed bottom: twice the incident amplitude rho c_p v0.
     let zp = (2000.0 * bar.young).sqrt();
     assert!((m.peak - 2.0 * zp).abs() < 1e-6 * zp, "peak {}", m.peak);
-    // The scheme as printed (no limiter) at C = 0.37: L1 measured 0.33; a failing bound here
-    // means the wave no longer arrives or has the wrong size.
-    assert!(m.l1 < 0.40, "L1 {}", m.l1);
+    // The default (limited) scheme at C = 0.37: L1 measured 0.092; a failing bound here means
+    // the wave no longer arrives or has the wrong size.
+    assert!(m.l1 < 0.15, "L1 {}", m.l1);
     // Arrival: the stress first passes half the incident amplitude within 3 steps of H / c_p.
     let c = bar.c();
     let first = samples.iter().find(|p| p.1 < -0.5 * zp).unwrap().0;
@@ -95,24 +95,29 @@ fn plane_wave_2d_is_the_p_wave_bar() {
     let force = column(&names, &rows, "bottom_force");
     let r = compare(&mean, 10e-3, |t| bar.stress(1.0, t)).unwrap();
     println!("plane_wave_2d: L1 of the bottom's mean reaction traction {:.4}", r.l1);
-    assert!(r.l1 < 0.40, "{r:?}");
+    assert!(r.l1 < 0.15, "{r:?}");
     for (f, m) in force.iter().zip(mean.iter()) {
         assert!((f.1 - 0.5 * m.1).abs() <= 1e-9 * zp, "{f:?} {m:?}");
     }
+    // The scheme as printed (no limiter): L1 measured 0.328.
+    let (_, names, rows) = run(&case("plane_wave_2d.toml"), "pw-none", &["scheme.limiter=none"]);
+    let m = compare(&column(&names, &rows, "syy_bottom"), 10e-3, |t| bar.stress(1.0, t)).unwrap();
+    println!("plane_wave_2d, scheme.limiter = none: L1 {:.4}, overshoot {:.4}", m.l1, m.overshoot);
+    assert!(m.l1 < 0.40, "L1 {}", m.l1);
 }
 
 /// The 2D plane wave and the 1D bar with `E = M` are one continuous problem: the two
-/// discretisations of it stay within 1 % of the peak of each other (measured 0.19 %; they are not
-/// the same discrete problem at the lattice's edges).
+/// discretisations of it (the scheme as printed) stay within 1 % of the peak of each other
+/// (measured 0.19 %; they are not the same discrete problem at the lattice's edges).
 #[test]
 fn plane_wave_2d_equals_the_1d_bar_with_the_p_wave_modulus() {
-    let (_, n2, r2) = run(&case("plane_wave_2d.toml"), "pw2", &[]);
+    let (_, n2, r2) = run(&case("plane_wave_2d.toml"), "pw2", &["scheme.limiter=none"]);
     let m = p_modulus(8e7, 0.3);
     let young = format!("material.young={m:e}");
     let (_, n1, r1) = run(
         &case("bar_elastic.toml"),
         "pw1",
-        &["geometry.particles=41", &young, "loading.duration=2e-3", "time.dt=4e-5", "time.end=10e-3"],
+        &["geometry.particles=41", &young, "loading.duration=2e-3", "time.dt=4e-5", "time.end=10e-3", "scheme.limiter=none"],
     );
     let a = column(&n2, &r2, "syy_bottom");
     let b = column(&n1, &r1, "sigma_L");
