@@ -102,6 +102,8 @@ impl<T: Real> TimeFunction<T> {
     }
 
     /// The value of the shapes other than `Constant` and `Pulse`, in f64 (libm).
+    // `max(..).min(..)` rather than `clamp`: clamp asserts its bounds, a panicking branch.
+    #[allow(clippy::manual_clamp)]
     fn value_f64(&self, t: f64) -> f64 {
         use core::f64::consts::PI;
         match *self {
@@ -166,6 +168,7 @@ impl<T: Real> TimeFunction<T> {
 
     /// An antiderivative `F` of the value (`F' = f` for `t >= 0`), in f64, for the means of the
     /// shapes other than `Constant` and `Pulse` and for Newmark's displacement loading.
+    #[allow(clippy::manual_clamp)]
     pub(crate) fn antiderivative(&self, t: f64) -> f64 {
         use core::f64::consts::PI;
         match *self {
