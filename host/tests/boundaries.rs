@@ -397,3 +397,39 @@ fn absorbing_bottom_of_the_plane_wave_reflects_below_one_percent() {
     assert!(down > 0.9, "incident {down}");
     assert!(up < 0.01, "reflection {up}");
 }
+
+/// Unseen bars for the free-end and impact examples: 2 m, `E = 2e8` Pa, `rho = 7800` kg/m^3
+/// (`c` = 160 m/s), 161 particles, Courant number 0.8. The probes of the files stay at
+/// x = 0.5 m (free end: `sigma_mid`) and x = 1 m (impact: `sigma_wall`, now inside the bar).
+#[test]
+fn free_end_and_impact_on_another_bar() {
+    let (rho, e, l): (f64, f64, f64) = (7800.0, 2e8, 2.0);
+    let (c, z) = ((e / rho).sqrt(), (rho * e).sqrt());
+    let dt = 0.8 * (l / 160.0) / c;
+    let dt_set = format!("time.dt={dt:e}");
+    let common = ["geometry.length=2.0", "geometry.particles=161", "material.young=2e8", "material.density=7800.0"];
+    // Free end: the pulse is back at x = 0.5 m as tension after (2 L - 0.5) / c.
+    let end = format!("time.end={:e}", (2.0 * l - 0.5) / c + 2e-3);
+    let mut set: Vec<&str> = common.to_vec();
+    set.push(&dt_set);
+    set.push(&end);
+    let (_, names, rows) = run(&case("bar_free_end.toml"), "free-steel", &set);
+    let bar = Bar { length: l, c, z, v0: 1.0, duration: 1e-3, r: 1.0 };
+    let m = compare(&column(&names, &rows, "sigma_mid"), f64::INFINITY, |t| bar.stress(0.5, t)).unwrap();
+    println!("free end, 2 m bar: L1 {:.4}, plateau {:.2e}", m.l1, m.plateau);
+    // A 16-step pulse whose fronts the limited scheme spreads over a few steps at C = 0.8
+    // (measured L1 0.098); the plateaus, tension included, are exact to 1 %.
+    assert!(m.l1 < 0.15 && m.plateau < 0.01, "{m:?}");
+    // Impact: at x = 1 m the compression -Z v0 holds from (L - x) / c until the unloading wave
+    // from the free end arrives at (L + x) / c; compared up to 2 L / c.
+    let end = format!("time.end={:e}", 2.0 * l / c);
+    let mut set: Vec<&str> = common.to_vec();
+    set.push(&dt_set);
+    set.push(&end);
+    let (_, names, rows) = run(&case("bar_impact.toml"), "impact-steel", &set);
+    let x = 1.0;
+    let exact = |t: f64| if t > (l - x) / c && t < (l + x) / c { -z } else { 0.0 };
+    let m = compare(&column(&names, &rows, "sigma_wall"), 2.0 * l / c, exact).unwrap();
+    println!("impact, 2 m bar, stress at x = 1 m: L1 {:.4}, plateau {:.2e}", m.l1, m.plateau);
+    assert!(m.l1 < 0.15 && m.plateau < 0.01, "{m:?}");
+}
