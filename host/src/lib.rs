@@ -20,6 +20,8 @@ pub mod case;
 pub mod check;
 pub mod checkpoint;
 pub mod folder;
+pub mod energy;
+pub mod faces;
 pub mod metrics;
 pub mod output;
 pub mod paper;

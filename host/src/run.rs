@@ -101,6 +101,10 @@ pub struct Summary {
     pub metrics: BTreeMap<String, ProbeMetrics>,
     /// Time of the first viscoplastic flow at a real particle [s], if any.
     pub first_yield_time: Option<f64>,
+    /// Largest `|balance|` of `energy.csv` relative to the largest energy in play (TSPH and
+    /// Taylor-Galerkin runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_balance_error: Option<f64>,
     /// Shear band figures (specimen).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub band: Option<BandReport>,
@@ -328,6 +332,7 @@ struct Raw {
     vtu: Vec<(f64, String)>,
     first_yield: Option<f64>,
     iterations: u32,
+    energy: Option<crate::energy::Ledger>,
 }
 
 /// What the run loop needs of a method.
@@ -352,6 +357,10 @@ trait Stepper {
     fn locate(&self, _e: &tsph::Error) -> Option<Vec<f64>> {
         None
     }
+    /// The energy ledger so far, where the method keeps one.
+    fn ledger(&self) -> Option<&crate::energy::Ledger> {
+        None
+    }
 }
 
 /// The particle an error names: its set and index.
@@ -370,19 +379,32 @@ const BAD_STATE: tsph::Error = tsph::Error::Invalid {
 struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     solver: Solver<'w, T, D, N, E>,
     probes: Vec<Probe<T>>,
+    /// Per probe: a reaction on a face instead of a point value.
+    reactions: Vec<Option<(tsph::Face, bool)>>,
+    ledger: crate::energy::Ledger,
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun<'_, T, D, N, E> {
     fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
-        self.solver
-            .step_with(&crate::par::host_exec())
-            .map(|r| (r.max_speed.f64(), r.iterations))
+        let r = self.solver.step_with(&crate::par::host_exec())?;
+        self.ledger.record(&self.solver);
+        Ok((r.max_speed.f64(), r.iterations))
+    }
+    fn ledger(&self) -> Option<&crate::energy::Ledger> {
+        Some(&self.ledger)
     }
     fn steps(&self) -> u64 {
         self.solver.steps()
     }
     fn sample(&self) -> Vec<f64> {
-        self.probes.iter().map(|p| p.sample(self.solver.real()).f64()).collect()
+        self.probes
+            .iter()
+            .zip(self.reactions.iter())
+            .map(|(p, r)| match r {
+                Some((face, mean)) => crate::faces::reaction_of(&self.solver, *face, *mean),
+                None => p.sample(self.solver.real()).f64(),
+            })
+            .collect()
     }
     fn speed_now(&self) -> f64 {
         self.solver
@@ -421,7 +443,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             })
             .collect();
         let disp: Vec<[T; D]> = d.chunks_exact(D).map(|c| core::array::from_fn(|k| T::of(c[k]))).collect();
-        self.solver.restore(step, &real, &disp)
+        self.solver.restore(step, &real, &disp)?;
+        // The ledger of a resumed run starts at the restored state.
+        self.ledger = crate::energy::Ledger::default();
+        self.ledger.record(&self.solver);
+        Ok(())
     }
     fn locate(&self, e: &tsph::Error) -> Option<Vec<f64>> {
         let (set, i) = named_particle(e)?;
@@ -478,11 +504,12 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
         tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
     );
     let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
-    let solver = match fem.as_deref_mut() {
+    let mut solver = match fem.as_deref_mut() {
         Some(f) => Solver::with_fem(problem, &mut ws, f),
         None => Solver::new(problem, &mut ws),
     }
     .map_err(|e| setup_error("setting up the particles failed", e))?;
+    set_initial(s, &mut solver)?;
     let probes: Vec<Probe<T>> = s
         .probes
         .iter()
@@ -491,7 +518,19 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
             Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))
         })
         .collect::<Result<_, _>>()?;
-    run_loop(s, out, &mut SphRun { solver, probes }, D == 2, c)
+    let mut ledger = crate::energy::Ledger::default();
+    ledger.record(&solver);
+    let reactions = s.probes.iter().map(|p| p.reaction).collect();
+    run_loop(s, out, &mut SphRun { solver, probes, reactions, ledger }, true, c)
+}
+
+/// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.
+fn set_initial<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, solver: &mut Solver<T, D, N, E>) -> Result<(), RunError> {
+    let Some(init) = &s.initial else { return Ok(()) };
+    let p = solver.problem();
+    let real = init.fields(&p.lattice, &p.boundary);
+    let disp = vec![[T::ZERO; D]; real.len()];
+    solver.restore(0, &real, &disp).map_err(|e| setup_error("setting the initial state failed", e))
 }
 
 fn drive_newmark<T: Real>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
@@ -673,6 +712,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         vtu,
         first_yield,
         iterations,
+        energy: run.ledger().cloned(),
     })
 }
 
@@ -695,6 +735,12 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
             Some(last) => Some(specimen::finish(s, out, last, &r.vtu, r.first_yield)?),
             None => None,
         },
+        Geometry::Bar { .. } if r.failure.is_none() => {
+            if let Some(last) = &r.last {
+                specimen::finish_bar(s, out, last, &r.vtu)?;
+            }
+            None
+        }
         _ => None,
     };
     let mut vtu = r.vtu.clone();
@@ -712,6 +758,10 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
     }
     if r.failure.is_some() && !vtu.is_empty() {
         specimen::write_pvd(s, out, &vtu)?;
+    }
+    if let Some(e) = &r.energy {
+        let path = out.join("energy.csv");
+        write_atomic(&path, e.csv().as_bytes()).map_err(io(&path))?;
     }
     let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
     let mut missing = Vec::new();
@@ -753,6 +803,7 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         errors,
         metrics,
         first_yield_time: r.first_yield,
+        energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
         band,
         complete: failure.is_none(),
         failure: failure.clone(),
@@ -900,6 +951,7 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
             None => Solver::new(problem, &mut ws),
         }
         .map_err(|e| setup_error("setting up the particles failed", e))?;
+        set_initial(s, &mut solver)?;
         let mut vmax = 0.0_f64;
         for _ in 0..s.steps.min(max_steps) {
             let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;

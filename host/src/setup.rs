@@ -139,6 +139,9 @@ pub struct ProbeSpec {
     pub field: Field,
     /// Reference position [m] (unused components zero).
     pub x: [f64; 3],
+    /// A reaction probe: the face, and `true` for the mean traction [Pa] instead of the total
+    /// force [N per unit thickness in 2D; Pa in 1D] (normal component, tension positive).
+    pub reaction: Option<(tsph::Face, bool)>,
 }
 
 /// A validated case.
@@ -176,6 +179,11 @@ pub struct Setup {
     pub allow_unstable: bool,
     /// `scheme.limiter`.
     pub limiter: tsph::Limiter,
+    /// `[[boundary]]` entries, replacing the kind's paper conditions (`[loading]`); `None`: the
+    /// paper's conditions with `v0` and `duration`.
+    pub boundary: Option<Vec<crate::faces::FaceSpec>>,
+    /// `[initial]` state, if given (otherwise at rest and unstressed).
+    pub initial: Option<crate::faces::Initial>,
 }
 
 fn parse_field(name: &str, d: usize) -> Option<Field> {
@@ -425,15 +433,54 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         model,
     };
     material.validate().map_err(|e| core_input_error(l, e))?;
-    let ld = &c.loading;
-    if !ld.velocity.is_finite() {
-        return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
-    }
-    if !(ld.duration.is_finite() && ld.duration >= 0.0) {
+    let (v0, duration) = match (&c.loading, c.boundary.is_empty()) {
+        (Some(ld), true) => {
+            if !ld.velocity.is_finite() {
+                return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
+            }
+            if !(ld.duration.is_finite() && ld.duration >= 0.0) {
+                return Err(l.error_at(
+                    "loading",
+                    "duration",
+                    format!("must be zero or positive (got {})", ld.duration),
+                ));
+            }
+            (ld.velocity, ld.duration)
+        }
+        (Some(_), false) => {
+            return Err(l.error_at(
+                "loading",
+                "velocity",
+                "cannot be combined with [[boundary]] entries ([loading] is shorthand for the kind's paper conditions, \
+                 see docs/case-files.md); write the loaded face as a [[boundary]] entry instead"
+                    .into(),
+            ))
+        }
+        (None, true) => {
+            return Err(InputError {
+                location: l.file.clone(),
+                message: format!(
+                    "a {kind} case needs either a [loading] section (the paper's conditions) or [[boundary]] entries"
+                ),
+            })
+        }
+        (None, false) => (0.0, 0.0),
+    };
+    let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match geometry {
+        Geometry::Bar { length, particles } => (vec![length], vec![particles]),
+        Geometry::Specimen { width, height, nx, ny } => (vec![width, height], vec![nx, ny]),
+    };
+    let boundary = if c.boundary.is_empty() {
+        None
+    } else {
+        Some(crate::faces::entries(l, d, &extent, &lattice_counts)?)
+    };
+    let initial = crate::faces::initial(l, d)?;
+    if method == Method::Newmark && (boundary.is_some() || initial.is_some()) {
         return Err(l.error_at(
-            "loading",
-            "duration",
-            format!("must be zero or positive (got {})", ld.duration),
+            "case",
+            "method",
+            "`newmark` runs the paper's bar only ([loading], at rest); [[boundary]] and [initial] need `tsph` or `tg`".into(),
         ));
     }
     let t = &c.time;
@@ -506,9 +553,11 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     }
     let limiter = limiter(l, &c.scheme, method, d)?;
     let probes = probes(l, &geometry)?;
+    if method == Method::Newmark && probes.iter().any(|p| p.reaction.is_some()) {
+        return Err(l.error_at("case", "method", "`newmark` has no reaction probes (`face`); use `tsph` or `tg`".into()));
+    }
     let o = &c.output;
     let vtu_every = match (d, o.interval) {
-        (1, Some(_)) => return Err(l.error_at("output", "interval", format!("is not used by a {kind} case; remove it"))),
         (_, Some(iv)) if !(iv.is_finite() && iv > 0.0) => {
             return Err(l.error_at("output", "interval", format!("must be positive (got {iv})")))
         }
@@ -538,8 +587,8 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         precision: c.case.precision.clone(),
         geometry,
         material,
-        v0: ld.velocity,
-        duration: ld.duration,
+        v0,
+        duration,
         dt: t.dt,
         steps,
         kernel: Kernel {
@@ -554,6 +603,8 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         vtu_ascii,
         allow_unstable: t.allow_unstable,
         limiter,
+        boundary,
+        initial,
     })
 }
 
@@ -618,6 +669,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
                 field: None,
                 x: None,
                 y: None,
+                face: None,
             })
             .collect()
     } else {
@@ -633,7 +685,12 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             (Geometry::Specimen { width, .. }, "evp_A") => Some((Field::Evp, [*width, 0.0, 0.0])),
             _ => None,
         };
+        let reaction = match &p.face {
+            Some(f) => Some(crate::faces::reaction_probe(l, p, f, d)?),
+            None => None,
+        };
         let (field, x) = match (&p.field, p.x, predefined) {
+            _ if reaction.is_some() => (Field::Stress(0), [0.0; 3]),
             (Some(f), Some(x), _) => {
                 let field = parse_field(f, d).ok_or_else(|| {
                     let valid = if d == 1 { "sigma, v, evp" } else { "sxx, syy, szz, sxy, vx, vy, evp" };
@@ -684,6 +741,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             name: p.name.clone(),
             field,
             x,
+            reaction,
         });
     }
     Ok(out)
@@ -736,6 +794,9 @@ impl Setup {
         let mut p = p.ok_or(CoreError::Invalid {
             what: "dimension does not match the case kind",
         })?;
+        if let Some(entries) = &self.boundary {
+            p.boundary = crate::faces::boundary(entries, D, &p.material)?;
+        }
         if let Method::Tg { mass, diagonal } = self.method {
             p.method = tsph::Method::TaylorGalerkin { mass, diagonal };
         }

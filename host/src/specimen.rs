@@ -46,11 +46,14 @@ pub struct BandReport {
 }
 
 /// The VTU (VTK XML unstructured grid, ASCII) of a snapshot: the real particles as points (reference
-/// positions, with the displacement as a vector to warp by), the lattice cells as quads.
+/// positions, with the displacement as a vector to warp by), the lattice cells as quads (2D) or
+/// lines (1D, `dims[1] == 1`).
 pub fn vtu(s: &Snapshot) -> String {
     let [nx, ny] = s.dims;
     let n = s.reference.len();
-    let cells = (nx.saturating_sub(1)) * (ny.saturating_sub(1));
+    let line = ny == 1;
+    let cells = if line { nx.saturating_sub(1) } else { (nx.saturating_sub(1)) * (ny.saturating_sub(1)) };
+    let (per_cell, cell_type) = if line { (2, 3) } else { (4, 9) };
     let mut o = String::with_capacity(200 * n);
     let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
     let _ = writeln!(o, r#"<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">"#);
@@ -64,6 +67,11 @@ pub fn vtu(s: &Snapshot) -> String {
     let _ = writeln!(o, "</DataArray></Points>");
     let _ = writeln!(o, "<Cells>");
     let _ = writeln!(o, r#"<DataArray type="Int64" Name="connectivity" format="ascii">"#);
+    if line {
+        for i in 0..nx.saturating_sub(1) {
+            let _ = writeln!(o, "{} {}", i, i + 1);
+        }
+    }
     for j in 0..ny.saturating_sub(1) {
         for i in 0..nx - 1 {
             let a = i + nx * j;
@@ -73,12 +81,12 @@ pub fn vtu(s: &Snapshot) -> String {
     let _ = writeln!(o, "</DataArray>");
     let _ = writeln!(o, r#"<DataArray type="Int64" Name="offsets" format="ascii">"#);
     for c in 0..cells {
-        let _ = writeln!(o, "{}", 4 * (c + 1));
+        let _ = writeln!(o, "{}", per_cell * (c + 1));
     }
     let _ = writeln!(o, "</DataArray>");
     let _ = writeln!(o, r#"<DataArray type="UInt8" Name="types" format="ascii">"#);
     for _ in 0..cells {
-        let _ = writeln!(o, "9");
+        let _ = writeln!(o, "{cell_type}");
     }
     let _ = writeln!(o, "</DataArray></Cells>");
     let _ = writeln!(o, r#"<PointData Scalars="evp" Vectors="velocity">"#);
@@ -117,13 +125,23 @@ pub fn vtu_binary(s: &Snapshot) -> Vec<u8> {
     use std::io::Write as _;
     let [nx, ny] = s.dims;
     let n = s.reference.len();
-    let cells = (nx.saturating_sub(1)) * (ny.saturating_sub(1));
+    // Quads in 2D, lines in 1D (`dims[1] == 1`), as in [`vtu`].
+    let line = ny == 1;
+    let cells = if line { nx.saturating_sub(1) } else { (nx.saturating_sub(1)) * (ny.saturating_sub(1)) };
+    let (per_cell, cell_type) = if line { (2i64, 3u8) } else { (4i64, 9u8) };
     let f64s = |it: &mut dyn Iterator<Item = f64>| -> Vec<u8> { it.flat_map(|x| x.to_le_bytes()).collect() };
     let vec3 = |f: &dyn Fn(usize) -> [f64; 2]| f64s(&mut (0..n).flat_map(|i| {
         let v = f(i);
         [v[0], v[1], 0.0]
     }));
     let mut conn = Vec::with_capacity(32 * cells);
+    if line {
+        for i in 0..nx.saturating_sub(1) {
+            for q in [i as i64, i as i64 + 1] {
+                conn.extend_from_slice(&q.to_le_bytes());
+            }
+        }
+    }
     for j in 0..ny.saturating_sub(1) {
         for i in 0..nx.saturating_sub(1) {
             let a = (i + nx * j) as i64;
@@ -135,8 +153,8 @@ pub fn vtu_binary(s: &Snapshot) -> Vec<u8> {
     let arrays: Vec<(&str, &str, usize, Vec<u8>)> = vec![
         ("Points", "Float64", 3, vec3(&|i| s.reference[i])),
         ("connectivity", "Int64", 1, conn),
-        ("offsets", "Int64", 1, (0..cells).flat_map(|c| (4 * (c as i64 + 1)).to_le_bytes()).collect()),
-        ("types", "UInt8", 1, vec![9u8; cells]),
+        ("offsets", "Int64", 1, (0..cells).flat_map(|c| (per_cell * (c as i64 + 1)).to_le_bytes()).collect()),
+        ("types", "UInt8", 1, vec![cell_type; cells]),
         ("velocity", "Float64", 3, vec3(&|i| [s.fields[i].v[0], s.fields[i].v[1]])),
         ("displacement", "Float64", 3, vec3(&|i| s.disp[i])),
         ("evp", "Float64", 1, f64s(&mut (0..n).map(|i| s.fields[i].evp))),
@@ -183,6 +201,20 @@ pub fn vtu_binary(s: &Snapshot) -> Vec<u8> {
     b.extend_from_slice(&blob);
     b.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
     b
+}
+
+/// Writes the end-of-run outputs of a bar: `fields.csv` (reference position `X`, current
+/// position `x`, `sigma`, `v`, `evp`, displacement `u`) and the `.pvd` collection of its VTU
+/// snapshots.
+pub fn finish_bar(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> Result<(), RunError> {
+    let mut csv = String::from("X,x,sigma,v,evp,u\n");
+    for (i, f) in last.fields.iter().enumerate() {
+        let (p, u) = (last.reference[i][0], last.disp[i][0]);
+        let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e},{:e}", p, p + u, f.s[0], f.v[0], f.evp, u);
+    }
+    let path = out.join("fields.csv");
+    write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
+    write_pvd(s, out, vtu)
 }
 
 /// Writes `DIR/<case>.pvd`, the ParaView collection of the VTU snapshots.
