@@ -76,7 +76,8 @@ fn bar_writes_fields_and_line_vtu() {
     assert_eq!(rows[99][5], 0.0);
     let vtu: Vec<_> = std::fs::read_dir(out.join("vtu")).unwrap().collect();
     assert_eq!(vtu.len(), 11);
-    let last = std::fs::read_to_string(out.join("vtu/bar_elastic_000240.vtu")).unwrap();
+    // Binary VTU by default: the XML header is text, the appended data not.
+    let last = String::from_utf8_lossy(&std::fs::read(out.join("vtu/bar_elastic_000240.vtu")).unwrap()).into_owned();
     assert!(last.contains(r#"NumberOfPoints="100" NumberOfCells="99""#));
     assert!(std::fs::read_to_string(out.join("bar_elastic.pvd")).unwrap().contains("bar_elastic_000240.vtu"));
     let _ = std::fs::remove_dir_all(&out);
