@@ -1,6 +1,6 @@
 //! Criterion benchmarks (wall time): time per step and setup time of the 1D bar, the 2D specimen
 //! and scaled lattices, for TSPH and Taylor-Galerkin. For instruction counts that do not depend
-//! on the machine's load, see the README ("Performance": `tsph bench` under callgrind).
+//! on the machine's load, see docs/performance.md (`tsph bench` under callgrind).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use tsph::{cases, Diagonal, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Problem, Solver, Workspace};

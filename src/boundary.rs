@@ -3,7 +3,7 @@
 //!
 //! A condition overwrites one component on every real particle of one face, after every update of
 //! the real particles (with its value at `t^{n+1}`) and on their own values at `t^{n+1/2}` used by
-//! the difference gradient (design notes, item 2; with its mean over the step, see
+//! the difference gradient (docs/method.md, "Gradient in difference form"; with its mean over the step, see
 //! [`TimeFunction::mean`]). Conditions apply in the order they were added, so where two
 //! set the same component on a shared edge or corner, the last one wins.
 

@@ -35,7 +35,7 @@ pub fn bar<T: Real>(
     })
 }
 
-/// The half specimen of section 4.2 (design notes, item 7): `[0, width] x [0, height]`, `x = 0`
+/// The half specimen of section 4.2 (as read in docs/method.md): `[0, width] x [0, height]`, `x = 0`
 /// symmetry axis (`vx = 0`, `sxy = 0`), `x = width` free (`sxx = sxy = 0`), `y = 0` fixed, `y =
 /// height` pressed down (`vy = -v0` for `0 <= t < duration`, `sxy = 0`). The fixed bottom is
 /// applied last, so it holds at the bottom corners.

@@ -16,7 +16,7 @@
 //! strain grows at `d evp/dt = gamma phi`. In 1D `F = |sigma|`, `m = sign(sigma)` and the source is
 //! `-E gamma phi sign(sigma)`. `F0 = sigma0 + H evp` (eq. 6).
 //!
-//! **Softening to zero** (design notes, item 6): `F0` never drops below `residual_yield`. If that
+//! **Softening to zero** (docs/method.md, "Viscoplasticity"): `F0` never drops below `residual_yield`. If that
 //! is zero and `F0` reaches zero, `phi` is undefined and the update returns an error naming the
 //! particle: never a NaN.
 

@@ -4,7 +4,7 @@
 //! is built once, as a compressed row list: for every target particle, its source neighbours and
 //! one weight each. A step is then a sparse gather over fixed weights.
 //!
-//! Two departures from the printed equations, both measured (design notes, section 2) and both
+//! Two departures from the printed equations, both measured (docs/method.md and docs/validation.md) and both
 //! selectable so the printed forms can still be run:
 //!
 //! * **Gradient, difference form.** Printed eq. 29 is `grad f_i = C_i sum_j f_j grad W_ij V_j`; it

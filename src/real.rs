@@ -5,7 +5,7 @@ use nalgebra::RealField;
 /// A floating-point scalar the solver can run in.
 ///
 /// Every transcendental the core uses goes through this trait and is implemented with [`libm`], so
-/// that the same input gives the same bits on every target (design notes, section 3). The methods
+/// that the same input gives the same bits on every target (docs/method.md, "Determinism"). The methods
 /// are named with a `r_` prefix so they never clash with the inherent `f64` methods or with
 /// [`RealField`]'s.
 pub trait Real: RealField + Copy + PartialOrd + Default + core::fmt::Debug + Send + Sync {

@@ -10,7 +10,7 @@
 //! `U_I^{n+1} = U_I^n + dt (S_I^{n+1/2} - (div F)_I^{n+1/2})`, with the interpolations and
 //! gradients taken from the virtual particles at `t^{n+1/2}`. The own value of the difference
 //! gradient is the interpolation of the virtual values at `t^{n+1/2}`, overwritten by the
-//! prescribed boundary values (design notes, item 2): their mean over the step, which is their
+//! prescribed boundary values (docs/method.md, "Gradient in difference form"): their mean over the step, which is their
 //! value at `t^{n+1/2}` unless a jump falls inside the step ([`crate::TimeFunction::mean`]).
 //!
 //! The flux of eq. 14 is linear in `U`, so `div F` is formed from the gradients of velocity and
@@ -34,7 +34,7 @@ use crate::Real;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kernel<T> {
     /// `h0 / dx` (dx: the smallest lattice spacing). Default 0.6: the support `2 h0 = 1.2 dx`
-    /// covers only the nearest particles of the other set (design notes, item 3).
+    /// covers only the nearest particles of the other set (docs/method.md, "Smoothing length").
     pub h_over_dx: T,
     /// Form of eq. 28.
     pub interpolation: Interpolation,

@@ -93,7 +93,7 @@ fn two_particle_bar_reproduces_constants() {
     assert!((g.apply(0, 1.0, |_| 2.0)[0] - 2.0).abs() < 1e-12);
 }
 
-/// Design notes, item 1: the printed eq. 29 is not first-order complete at boundary particles.
+/// docs/method.md, "Gradient in difference form": the printed eq. 29 is not first-order complete at boundary particles.
 /// Expected: interior particles get the exact slope, the end particles of a bar do not.
 #[test]
 fn printed_gradient_fails_only_at_the_boundary() {
@@ -114,7 +114,7 @@ fn printed_gradient_fails_only_at_the_boundary() {
     }
 }
 
-/// Design notes, item 4: Shepard (eq. 28 as printed) reproduces constants everywhere but weights
+/// docs/method.md, "Interpolation with a linear correction": Shepard (eq. 28 as printed) reproduces constants everywhere but weights
 /// the virtual particle next to a bar end 1 : 1/2 (the end particle owns half a cell), so a linear
 /// field is off there; in the interior it is exact.
 #[test]

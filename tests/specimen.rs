@@ -21,7 +21,7 @@ fn perzyna() -> Model<f64> {
     })
 }
 
-/// The paper's half specimen (design notes, item 7): x = 0 symmetry, x = W free, y = 0 fixed,
+/// The paper's half specimen (as read in docs/method.md): x = 0 symmetry, x = W free, y = 0 fixed,
 /// y = H pressed down at 1 m/s for 8 ms with sxy = 0.
 fn specimen(nx: usize, ny: usize, dt: f64, model: Model<f64>) -> Problem<f64, 2> {
     tsph::cases::specimen(0.5, 1.0, nx, ny, material(model), 1.0, 8e-3, dt, Kernel::default()).unwrap()

@@ -76,7 +76,7 @@ impl PerzynaN0Wall {
     /// Eq. 38 holds when the incident wave is elastic (`Z v0 <= sigma0`), the reflected one is
     /// viscoplastic (`2 Z v0 > sigma0`) and stays so over the whole pulse at the wall
     /// (`2 Z v0 - E gamma tf / 2 > sigma0 + H gamma tf`, and `F0 > 0`), and the pulse has left
-    /// `x = 0` before the reflected wave returns (`tf <= 2 t0`) (design notes, item 8). Returns
+    /// `x = 0` before the reflected wave returns (`tf <= 2 t0`) (docs/method.md, "Conventions"). Returns
     /// the model and the end of its time window, `3 t0` (when the first re-reflection arrives).
     pub fn new(bar: ElasticBar, yield_stress: f64, hardening: f64, fluidity: f64) -> Option<(Self, f64)> {
         let z = bar.density * bar.c();

@@ -27,7 +27,7 @@ pub enum Geometry {
         /// Real particles.
         particles: usize,
     },
-    /// Plane-strain half specimen on `[0, width] x [0, height]` (section 4.2, design notes item 7):
+    /// Plane-strain half specimen on `[0, width] x [0, height]` (section 4.2, as read in docs/method.md):
     /// `x = 0` symmetry axis, `x = width` free, `y = 0` fixed, `y = height` pressed down.
     Specimen {
         /// Width along x [m].

@@ -140,7 +140,7 @@ fn similar_bars_give_the_same_figures() {
 /// L1 figures meet the same bounds as the paper case. (Overshoot and plateau error are reported,
 /// not bounded here: at a fixed Courant number below 1 the dispersive ripple of this
 /// Lax-Wendroff-type scheme grows with the number of cells a front has crossed, 5.7 % after 99
-/// cells, 6.8 % after 150; see the README.)
+/// cells, 6.8 % after 150; see docs/validation.md.)
 #[test]
 fn other_parameters_meet_the_l1_bounds() {
     let set = [
@@ -158,7 +158,7 @@ fn other_parameters_meet_the_l1_bounds() {
     assert!(metric(&r, "sigma_L", "l1") <= 0.05, "{}", r.summary);
     assert!(metric(&r, "v_mid", "l1") <= 0.05, "{}", r.summary);
     // Perzyna N = 0 with gamma = 0.3 1/s, H = -E/10 and a yield stress between one and two
-    // incident amplitudes (Z v0 = 353553 Pa): eq. 38 applies (design notes, item 8; the
+    // incident amplitudes (Z v0 = 353553 Pa): eq. 38 applies (docs/method.md, "Conventions"; the
     // relaxation over the pulse, E gamma tf / 2 = 1.2e5 Pa, leaves the wall above yield).
     let mut p = set.to_vec();
     p.extend(["material.fluidity=0.3", "material.yield_stress=5.0e5", "material.hardening=-2.0e7"]);

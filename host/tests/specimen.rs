@@ -99,7 +99,7 @@ fn other_resolution_and_fluidity_form_the_band() {
 /// Stability of the elastic specimen to 40 ms. The energy criterion is in the core's tests
 /// (tests/specimen.rs). Here: the speed stays bounded by twice the loading velocity (a free
 /// surface doubles the particle velocity of a wave reflected there, so the exact solution may
-/// reach 2 m/s; see the README for why the speed is not bounded by 1.5 m/s), and no checkerboard
+/// reach 2 m/s; see docs/validation.md for why the speed is not bounded by 1.5 m/s), and no checkerboard
 /// grows: its share of the velocity field stays below 5 % at 20 and at 40 ms.
 #[test]
 fn elastic_specimen_is_stable_to_40_ms() {
@@ -115,7 +115,7 @@ fn elastic_specimen_is_stable_to_40_ms() {
 /// 232 m/s), nothing yields in the lower half of the specimen, where the band forms. (Near the
 /// top of the symmetry axis the converged elastic solution itself reaches the yield stress at
 /// about 4.0 ms and exceeds it by at most 6 % by 4.28 ms (5.30e5 Pa at 41 x 81 and 81 x 161, see
-/// the README), so the flow there is bounded by gamma phi dt = 25 * 0.06 * 0.3e-3 = 4.5e-4.)
+/// docs/validation.md), so the flow there is bounded by gamma phi dt = 25 * 0.06 * 0.3e-3 = 4.5e-4.)
 #[test]
 fn nothing_yields_low_before_the_reflection() {
     let (_, out) = run("early", &["time.end=4.28e-3"]);
