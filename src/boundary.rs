@@ -34,13 +34,13 @@ pub enum TimeFunction<T> {
     Pulse {
         /// Value during the pulse.
         value: T,
-        /// End of the pulse [s].
+        /// End of the pulse \[s\].
         duration: T,
     },
 }
 
 impl<T: Real> TimeFunction<T> {
-    /// Value at time `t` [s].
+    /// Value at time `t` \[s\].
     #[inline]
     pub fn at(&self, t: T) -> T {
         match *self {
@@ -131,7 +131,7 @@ impl<T: Real> TimeFunction<T> {
 pub enum Component {
     /// Velocity along axis `k` [m/s].
     Velocity(u8),
-    /// Stress component `k` in the layout `xx, yy, zz, xy, yz, zx` [Pa], tension positive.
+    /// Stress component `k` in the layout `xx, yy, zz, xy, yz, zx` \[Pa\], tension positive.
     Stress(u8),
 }
 
@@ -158,7 +158,29 @@ pub struct Condition<T> {
     pub value: TimeFunction<T>,
 }
 
-/// The boundary conditions of a problem.
+/// The boundary conditions of a problem: prescribed velocity and stress components on the
+/// lattice's faces, each a [`TimeFunction`]. Later conditions win where two prescribe the same
+/// component of the same particle.
+///
+/// # Examples
+///
+/// The paper's half specimen (section 4.2): symmetry axis at `x = 0`, free side at `x = width`,
+/// top pressed down with 1 m/s for 8 ms without shear, bottom fixed (last, so it holds at the
+/// bottom corners).
+///
+/// ```
+/// use tsph::{Boundary, Face, TimeFunction};
+///
+/// let mut b = Boundary::<f64>::new();
+/// b.symmetry(Face::low(0), 2)?
+///     .traction_free(Face::high(0), 2)?
+///     .velocity(Face::high(1), 1, TimeFunction::Pulse { value: -1.0, duration: 8e-3 })?
+///     .stress(Face::high(1), 3, TimeFunction::Constant(0.0))?
+///     .fixed(Face::low(1), 2)?;
+/// b.validate::<2>()?;
+/// assert_eq!(b.conditions().len(), 8);
+/// # Ok::<(), tsph::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Boundary<T> {
     conditions: heapless::Vec<Condition<T>, MAX_CONDITIONS>,
@@ -180,6 +202,12 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Adds one condition.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] or [`Error::OutOfRange`] if the time function's value or duration is
+    /// not finite (a pulse's duration must be zero or positive); [`Error::Capacity`] if the
+    /// boundary already holds `MAX_CONDITIONS` conditions.
     pub fn push(&mut self, c: Condition<T>) -> Result<&mut Self> {
         c.value.validate()?;
         self.conditions.push(c).map_err(|_| Error::Capacity {
@@ -191,6 +219,10 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Prescribes velocity component `axis` on `face`.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`].
     pub fn velocity(&mut self, face: Face, axis: u8, value: TimeFunction<T>) -> Result<&mut Self> {
         self.push(Condition {
             face,
@@ -200,6 +232,10 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Prescribes stress component `index` (layout `xx, yy, zz, xy, yz, zx`) on `face`.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`].
     pub fn stress(&mut self, face: Face, index: u8, value: TimeFunction<T>) -> Result<&mut Self> {
         self.push(Condition {
             face,
@@ -209,6 +245,10 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Fixed face: every velocity component is zero (`d` = dimension).
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`] (one condition per velocity component).
     pub fn fixed(&mut self, face: Face, d: usize) -> Result<&mut Self> {
         for a in 0..d {
             self.velocity(face, a as u8, TimeFunction::Constant(T::ZERO))?;
@@ -217,6 +257,10 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Symmetry plane: normal velocity and shear stresses on the face are zero.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`] (one condition for the normal velocity, one per shear stress).
     pub fn symmetry(&mut self, face: Face, d: usize) -> Result<&mut Self> {
         let a = face.axis as usize;
         self.velocity(face, face.axis, TimeFunction::Constant(T::ZERO))?;
@@ -227,6 +271,10 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Traction-free face: normal and shear stresses on the face are zero.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`] (one condition per stress component on the face).
     pub fn traction_free(&mut self, face: Face, d: usize) -> Result<&mut Self> {
         let a = face.axis as usize;
         for b in 0..d {
@@ -241,6 +289,11 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Checks the conditions against a lattice of dimension `D`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if a condition lies on an axis the lattice does not have or prescribes a
+    /// component the dimension does not have.
     pub fn validate<const D: usize>(&self) -> Result<()> {
         for c in self.conditions.iter() {
             if c.face.axis as usize >= D {

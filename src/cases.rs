@@ -11,6 +11,13 @@ use crate::Real;
 
 /// The 1D bar of section 4.1: `particles` real particles on `[0, length]`, pushed at `x = 0`
 /// with velocity `v0` for `0 <= t < duration`, fixed at `x = length`.
+///
+/// # Errors
+///
+/// [`Error::NonFinite`], [`Error::OutOfRange`] or [`Error::Capacity`] from the boundary
+/// conditions ([`Boundary::push`]) and the lattice ([`Lattice::new`]: fewer than 2 particles, a
+/// length that is not positive). The problem itself is validated later, by
+/// [`Solver::new`](crate::Solver::new).
 pub fn bar<T: Real>(
     length: T,
     particles: usize,
@@ -39,6 +46,10 @@ pub fn bar<T: Real>(
 /// symmetry axis (`vx = 0`, `sxy = 0`), `x = width` free (`sxx = sxy = 0`), `y = 0` fixed, `y =
 /// height` pressed down (`vy = -v0` for `0 <= t < duration`, `sxy = 0`). The fixed bottom is
 /// applied last, so it holds at the bottom corners.
+///
+/// # Errors
+///
+/// As [`bar`] (at least 2 particles along each axis).
 #[allow(clippy::too_many_arguments)]
 pub fn specimen<T: Real>(
     width: T,
@@ -71,6 +82,11 @@ pub fn specimen<T: Real>(
 
 /// Steps that reach `end` with step `dt`: `end / dt` when it is within 1e-6 of a whole number
 /// (so that 12e-3 / 5e-5 is 240 steps, not 241), else rounded up.
+///
+/// # Errors
+///
+/// [`Error::OutOfRange`] (`end`) if `end / dt` is not a positive finite number or exceeds
+/// 1e15 steps.
 pub fn steps_for(end: f64, dt: f64) -> Result<u64> {
     let r = end / dt;
     if !(r.is_finite() && r > 0.0 && dt > 0.0) {

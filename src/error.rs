@@ -44,6 +44,16 @@ impl fmt::Display for Field {
 }
 
 /// Everything that can go wrong in the core. `Copy`, no allocation; each variant names what was bad.
+///
+/// # Examples
+///
+/// ```
+/// use tsph::{Error, Lattice};
+///
+/// let e = Lattice::<f64, 1>::new([1], [1.0]).unwrap_err();
+/// assert_eq!(e, Error::OutOfRange { name: "particles", requirement: "at least 2 along every axis" });
+/// assert_eq!(e.to_string(), "parameter `particles` must be at least 2 along every axis");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Error {
     /// A parameter is outside its valid range: "parameter `name` must be `requirement`".

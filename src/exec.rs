@@ -61,6 +61,10 @@ pub trait Exec: Sync {
     /// `f(offset, parts of the range)` over `parts`, in ranges of its choice; the values of the
     /// ranges are combined with `join` in increasing order of offset. The error is that of the
     /// lowest range that failed.
+    ///
+    /// # Errors
+    ///
+    /// The error of the lowest range for which `f` failed.
     fn run<P: Parts, V: Send, F: Fn(usize, P) -> Result<V> + Sync>(&self, parts: P, f: F, join: fn(V, V) -> V) -> Result<V>;
 }
 
@@ -75,6 +79,10 @@ impl Exec for Serial {
 }
 
 /// Combines the results of two adjacent ranges, left first: the left error wins.
+///
+/// # Errors
+///
+/// The left error if `left` failed, else the right one if `right` failed.
 pub fn join_results<V>(left: Result<V>, right: Result<V>, join: fn(V, V) -> V) -> Result<V> {
     match (left, right) {
         (Err(e), _) => Err(e),

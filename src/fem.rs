@@ -157,6 +157,11 @@ fn elements_of<T: Real, const D: usize, F: FnMut(usize, usize) -> Result<()>>(
 }
 
 /// Builds the four Taylor-Galerkin operators (see the module docs) on the mesh of `lat`.
+///
+/// # Errors
+///
+/// [`Error::Capacity`] if the elements (Gauss points) or the nodes exceed `N`, or an operator
+/// needs more than `E` entries.
 pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
     lat: &Lattice<T, D>,
     diag: Diagonal,
@@ -223,6 +228,11 @@ pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
 
 /// Builds the consistent mass matrix `M_ij = int N_i N_j dV` row by row (neighbours in increasing
 /// element order, the diagonal included) and the lumped masses `m_i = sum_j M_ij`.
+///
+/// # Errors
+///
+/// [`Error::Capacity`] if the nodes exceed `N`, the matrix needs more than `E` entries, or one
+/// row has more than 32 neighbours.
 pub fn build_mass<T: Real, const D: usize, const N: usize, const E: usize>(
     lat: &Lattice<T, D>,
     diag: Diagonal,

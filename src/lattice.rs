@@ -42,6 +42,25 @@ impl Face {
 }
 
 /// A structured lattice of real particles with the virtual particles at its cell centroids.
+///
+/// Real particle `i` sits at a lattice node; virtual particle `I` at the centroid of a cell
+/// (Fig. 2). Volumes are the Voronoi volumes: a boundary node owns half a cell (a quarter at a
+/// 2D corner).
+///
+/// # Examples
+///
+/// The paper's specimen: 21 x 41 real particles on 0.5 m x 1 m.
+///
+/// ```
+/// use tsph::{Lattice, Set};
+///
+/// let lat = Lattice::<f64, 2>::new([21, 41], [0.5, 1.0])?;
+/// assert_eq!(lat.len(Set::Real), 861);
+/// assert_eq!(lat.len(Set::Virtual), 800);
+/// assert_eq!(lat.spacing(), [0.025, 0.025]);
+/// assert_eq!(lat.position(Set::Virtual, 0), [0.0125, 0.0125]);
+/// # Ok::<(), tsph::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lattice<T: Real, const D: usize> {
     n: [usize; D],
@@ -50,6 +69,12 @@ pub struct Lattice<T: Real, const D: usize> {
 
 impl<T: Real, const D: usize> Lattice<T, D> {
     /// A lattice of `n[k] >= 2` real particles along axis `k` covering `[0, extent[k]]`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if `D` is not 1, 2 or 3; [`Error::OutOfRange`] (`particles`) if an axis
+    /// has fewer than 2 particles or the total overflows; [`Error::NonFinite`] or
+    /// [`Error::OutOfRange`] (`extent`) if an extent is not finite and positive.
     pub fn new(n: [usize; D], extent: [T; D]) -> Result<Self> {
         if D == 0 || D > 3 {
             return Err(Error::Invalid {
@@ -88,12 +113,12 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         self.n
     }
 
-    /// Particle spacing per axis [m].
+    /// Particle spacing per axis \[m\].
     pub fn spacing(&self) -> [T; D] {
         self.dx
     }
 
-    /// Smallest spacing over the axes [m].
+    /// Smallest spacing over the axes \[m\].
     pub fn min_spacing(&self) -> T {
         let mut m = self.dx[0];
         for &d in &self.dx {
@@ -142,7 +167,7 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         i
     }
 
-    /// Reference position of particle `i` of `set` [m].
+    /// Reference position of particle `i` of `set` \[m\].
     pub fn position(&self, set: Set, i: usize) -> [T; D] {
         let m = self.multi_index(set, i);
         let off = if set == Set::Virtual {
@@ -233,6 +258,10 @@ impl<T: Real, const D: usize> Lattice<T, D> {
 
     /// Calls `f(j, x_j)` for every particle `j` of `set` with `|x_j - p| < radius`, in increasing
     /// index order (a fixed order: sums over neighbours are reproducible).
+    ///
+    /// # Errors
+    ///
+    /// The first error `f` returns; the search stops there.
     pub fn for_each_within<F>(&self, set: Set, p: &[T; D], radius: T, mut f: F) -> Result<()>
     where
         F: FnMut(usize, &[T; D]) -> Result<()>,

@@ -1,7 +1,98 @@
-#![doc = include_str!("../README.md")]
+//! Taylor-SPH for shock waves in elasto-viscoplastic solids: a `no_std`, allocation-free solver
+//! core.
+//!
+//! This crate implements the Taylor-SPH method of Mabssout & Herreros, *Taylor-SPH vs
+//! Taylor-Galerkin for shock waves in viscoplastic continua* (EJCM 20, 2011): the
+//! stress-velocity equations of elastodynamics with Perzyna viscoplasticity, integrated by a
+//! two-step Taylor scheme (eq. 31-34) on two particle sets, with corrected SPH operators
+//! (eq. 28-30). The paper's baselines, Taylor-Galerkin FEM and Newmark's method, run on the same
+//! storage model ([`fem`], [`newmark`]).
+//!
+//! The core knows nothing of files or clocks: it is `#![no_std]`, allocates nothing, never
+//! panics, and gives the same bits on x86_64, wasm32 and thumbv7em. Every fallible call
+//! returns a [`Result`] with a `Copy` [`Error`] that names the bad parameter or the particle.
+//!
+//! # Example: the paper's elastic bar
+//!
+//! A 1 m bar of 100 real particles, pushed at `x = 0` with 1 m/s for 2.5 ms and fixed at
+//! `x = L` (section 4.1.1). The reflected pulse doubles the stress at the wall to `-2 rho c v0 =
+//! -8e5 Pa` (compression is negative):
+//!
+//! ```
+//! use tsph::{Boundary, Face, Kernel, Lattice, Material, Method, Model, Problem, Solver, TimeFunction, Workspace};
+//!
+//! let mut boundary = Boundary::new();
+//! boundary.velocity(Face::low(0), 0, TimeFunction::Pulse { value: 1.0, duration: 2.5e-3 })?;
+//! boundary.fixed(Face::high(0), 1)?;
+//! let problem = Problem {
+//!     lattice: Lattice::new([100], [1.0])?,
+//!     material: Material { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic },
+//!     boundary,
+//!     dt: 5e-5,
+//!     kernel: Kernel::default(),
+//!     method: Method::Tsph,
+//!     allow_unstable: false,
+//! };
+//! // 100 particles per set, 256 neighbour pairs per operator (the bar needs 216).
+//! let mut ws = Workspace::<f64, 1, 100, 256>::new();
+//! let mut solver = Solver::new(problem, &mut ws)?;
+//! while solver.time() < 6e-3 { // on the reflected plateau
+//!     solver.step()?;
+//! }
+//! let wall = solver.real()[99].s[0];
+//! assert!((wall + 8e5).abs() < 0.02 * 8e5, "{wall}");
+//! # Ok::<(), tsph::Error>(())
+//! ```
+//!
+//! # Concepts
+//!
+//! Configuration is kept apart from the state a step changes:
+//!
+//! - A [`Problem`] is everything that defines a run and never changes: the [`Lattice`] (a
+//!   structured lattice of real particles with the virtual particles at its cell centroids), the
+//!   [`Material`] (elastic or [`Perzyna`]), the [`Boundary`] conditions on the lattice's
+//!   [`Face`]s (velocity or stress components as [`TimeFunction`]s), the time step, the
+//!   [`Kernel`] (smoothing length and the forms of eq. 28 and 29) and the [`Method`] (TSPH or
+//!   Taylor-Galerkin). [`cases`] builds the paper's problems.
+//! - A [`Workspace`] is the storage of a run: the four precomputed operators and the particles'
+//!   [`Fields`]. Its capacities are const generics (see below); it holds only numbers.
+//! - A [`Solver`] is a run: [`Solver::new`] validates the problem and builds the operators into
+//!   the workspace, [`Solver::step`] advances one time step, and [`Solver::real`],
+//!   [`Solver::virtual_fields`], [`Solver::displacement`] and [`Solver::energy`] read the
+//!   result. [`Solver::step_with`] runs the loops over particles on an executor ([`Exec`]),
+//!   for instance a thread pool, with bit-identical results.
+//! - [`Fields`] are one particle's unknowns: Cauchy stress `s` (`xx, yy, zz, xy, yz, zx`, Pa,
+//!   tension positive), velocity `v` (m/s) and the equivalent viscoplastic strain `evp`.
+//! - A [`Probe`] samples a field at a point; [`Checksum`] hashes a history to the bit.
+//!
+//! Units are SI throughout.
+//!
+//! # Capacities
+//!
+//! `Workspace<T, D, N, E>` is sized at compile time: `T` the scalar (`f64`, or `f32` for an
+//! FPU), `D` the dimension, `N` particles per set (at least the larger of the real and the
+//! virtual particle counts), `E` neighbour pairs per operator (at least the largest of the four
+//! operators). A problem that does not fit is refused by [`Solver::new`] with
+//! [`Error::Capacity`], which says what overflowed. The all-zero bit pattern is a valid, empty
+//! workspace, so a large one can live in zero-initialised memory (`.bss` in firmware), and
+//! [`Workspace::new`] is a `const fn` for a `static`.
+//!
+//! # Features
+//!
+//! - `std`: conveniences for hosts only; nothing numeric depends on it.
+//!
+//! # Further reading
+//!
+//! The repository's `docs/` folder: `docs/method.md` (the scheme and where it departs from the
+//! printed equations), `docs/validation.md` (every measured accuracy figure),
+//! `docs/performance.md`, `docs/embedding.md` (firmware and WASM, sizes) and `docs/guide.md`
+//! (the `tsph` command that drives this core from case files).
+
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+// Every fallible public function says how it fails.
+#![warn(clippy::missing_errors_doc)]
 // Numerical loops index several arrays in lockstep over component ranges; iterator chains would
 // hide the equations. Negated comparisons (`!(x > 0)`) are deliberate: they are true for NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
@@ -39,3 +130,8 @@ pub use state::Fields;
 pub use fem::{Diagonal, Mass};
 pub use exec::{Exec, Parts, Serial};
 pub use taylor::{Energy, FemWorkspace, Kernel, Method, Problem, Solver, StepReport, Workspace};
+
+/// The README's code blocks, compiled and run as doctests so that the README cannot drift.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -35,25 +35,49 @@ pub enum Model<T> {
 /// Perzyna parameters (eq. 3-6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Perzyna<T> {
-    /// Initial yield stress `sigma0` [Pa], > 0.
+    /// Initial yield stress `sigma0` \[Pa\], > 0.
     pub yield_stress: T,
-    /// Hardening (> 0) or softening (< 0) modulus `H` [Pa].
+    /// Hardening (> 0) or softening (< 0) modulus `H` \[Pa\].
     pub hardening: T,
     /// Fluidity `gamma` [1/s], >= 0.
     pub fluidity: T,
     /// Exponent `N` of `phi` [-], >= 0.
     pub exponent: T,
-    /// Floor of the softened yield stress [Pa], in `[0, yield_stress)`. Zero: softening to zero is
+    /// Floor of the softened yield stress \[Pa\], in `[0, yield_stress)`. Zero: softening to zero is
     /// an error.
     pub residual_yield: T,
 }
 
 /// Material: density, elastic constants and the constitutive model.
+///
+/// # Examples
+///
+/// The paper's viscoplastic bar material (section 4.1.2):
+///
+/// ```
+/// use tsph::{Material, Model, Perzyna};
+///
+/// let m = Material {
+///     density: 2000.0,
+///     young: 8e7,
+///     poisson: 0.0,
+///     model: Model::Perzyna(Perzyna {
+///         yield_stress: 4e5,
+///         hardening: -8e6, // H = -E/10: softening
+///         fluidity: 1.0,
+///         exponent: 0.0,
+///         residual_yield: 0.0,
+///     }),
+/// };
+/// m.validate()?;
+/// assert_eq!(m.wave_speed(1), 200.0); // sqrt(E / rho) in a bar
+/// # Ok::<(), tsph::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material<T> {
     /// Density `rho` [kg/m^3].
     pub density: T,
-    /// Young's modulus `E` [Pa].
+    /// Young's modulus `E` \[Pa\].
     pub young: T,
     /// Poisson's ratio `nu` [-] (not used in 1D).
     pub poisson: T,
@@ -64,9 +88,9 @@ pub struct Material<T> {
 /// Elastic constants derived from a [`Material`], computed once per step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Moduli<T> {
-    /// Shear modulus `G` [Pa].
+    /// Shear modulus `G` \[Pa\].
     pub g: T,
-    /// Lame's `lambda` [Pa].
+    /// Lame's `lambda` \[Pa\].
     pub lam: T,
 }
 
@@ -85,6 +109,13 @@ pub(crate) struct Exhausted;
 
 impl<T: Real> Material<T> {
     /// Checks every parameter; the error names the first bad one.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] or [`Error::OutOfRange`] naming the first bad parameter: `density`,
+    /// `young` (positive), `poisson` (in (-1, 0.5)), and for Perzyna `yield_stress` (positive),
+    /// `hardening` (finite), `fluidity`, `exponent`, `residual_yield` (zero or positive,
+    /// `residual_yield` below `yield_stress`).
     pub fn validate(&self) -> Result<()> {
         positive("density", self.density)?;
         positive("young", self.young)?;
@@ -111,12 +142,12 @@ impl<T: Real> Material<T> {
         Ok(())
     }
 
-    /// Shear modulus `G = E / (2 (1 + nu))` [Pa].
+    /// Shear modulus `G = E / (2 (1 + nu))` \[Pa\].
     pub fn shear_modulus(&self) -> T {
         self.young / (T::of(2.0) * (T::ONE + self.poisson))
     }
 
-    /// Lame's first parameter `lambda = E nu / ((1 + nu)(1 - 2 nu))` [Pa].
+    /// Lame's first parameter `lambda = E nu / ((1 + nu)(1 - 2 nu))` \[Pa\].
     pub fn lame(&self) -> T {
         self.young * self.poisson / ((T::ONE + self.poisson) * (T::ONE - T::of(2.0) * self.poisson))
     }

@@ -31,7 +31,7 @@ use crate::Real;
 /// `x = length`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewmarkBar<T> {
-    /// Length [m].
+    /// Length \[m\].
     pub length: T,
     /// Nodes (the real particles).
     pub nodes: usize,
@@ -39,7 +39,7 @@ pub struct NewmarkBar<T> {
     pub material: Material<T>,
     /// Velocity imposed at `x = 0` [m/s].
     pub loading: TimeFunction<T>,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: T,
 }
 
@@ -106,6 +106,12 @@ impl<T: Real> TimeFunction<T> {
 
 impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
     /// Validates the bar and sets the initial state (at rest, the loading velocity at `x = 0`).
+    ///
+    /// # Errors
+    ///
+    /// [`Material::validate`]'s errors; [`Error::NonFinite`] or [`Error::OutOfRange`] for `length`
+    /// and `dt`; [`Error::OutOfRange`] (`particles`) for fewer than 3 nodes; [`Error::Capacity`] if
+    /// the nodes exceed `N`.
     pub fn new(bar: NewmarkBar<T>, ws: &'w mut NewmarkWorkspace<T, N>) -> Result<Self> {
         bar.material.validate()?;
         positive("length", bar.length)?;
@@ -147,7 +153,7 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
         self.step
     }
 
-    /// Current time [s].
+    /// Current time \[s\].
     pub fn time(&self) -> T {
         T::of(self.step as f64) * self.bar.dt
     }
@@ -190,6 +196,10 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
     }
 
     /// Restores a state saved with [`Newmark::state`] at step `step`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if an array's length is not the bar's node count.
     pub fn restore(&mut self, step: u64, arrays: [&[T]; 7]) -> Result<()> {
         let n = self.bar.nodes.min(N);
         if arrays.iter().any(|a| a.len() != n) {
@@ -236,6 +246,12 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
     }
 
     /// One step `t^n -> t^{n+1}`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFiniteState`] if a value became non-finite, [`Error::YieldExhausted`] if the
+    /// yield stress softened to zero without a residual strength. After an error the solver stays
+    /// failed and returns the same error.
     pub fn step(&mut self) -> Result<T> {
         if let Some(e) = self.failed {
             return Err(e);

@@ -103,6 +103,11 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
     }
 
     /// Appends neighbour `j` with weight `w` to the current row.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if the stencil already holds `E` entries. (The operator builds report
+    /// the exact total needed; this counts one entry at a time.)
     pub fn push_entry(&mut self, j: usize, w: W) -> Result<()> {
         let e = self.entries;
         match (self.index.get_mut(e), self.weight.get_mut(e)) {
@@ -121,6 +126,10 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
     }
 
     /// Closes the current row: the next entries belong to the next target.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if the stencil already holds `N` rows.
     pub fn end_row(&mut self) -> Result<()> {
         let t = self.targets;
         let slot = self.end.get_mut(t).ok_or(Error::Capacity {
@@ -182,7 +191,7 @@ type Local<T, const D: usize> = heapless::Vec<(u32, [T; D], T), MAX_LOCAL>;
 /// same weights to the bit (the step's vector path relies on it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct At<T, const D: usize> {
-    /// Position [m].
+    /// Position \[m\].
     pub point: [T; D],
     /// Lattice coordinate of a particle of the lattice, `None` for an arbitrary point.
     pub lattice: Option<[T; D]>,
@@ -283,6 +292,12 @@ fn well_conditioned<T: Real>(n: T, ninv: T) -> bool {
 
 /// Interpolation weights at `at` from the particles of set `src` (eq. 28, in the chosen
 /// form), written to `out` as `(source index, weight)`. Returns the smoothing length used.
+///
+/// # Errors
+///
+/// [`Error::Capacity`] if the support holds more than [`MAX_LOCAL`] neighbours or `out` more
+/// than `M`; [`Error::IllConditioned`] if not even Shepard's weights exist with the largest
+/// support (no source particle within it).
 pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     lat: &Lattice<T, D>,
     src: Set,
@@ -406,6 +421,12 @@ fn basis<T: Real, const D: usize>(d: &[T; D], h: T) -> [T; 4] {
 
 /// Gradient weights at `at` from set `src` (eq. 29-30): `out` gets `(j, g_ij)`, the return
 /// value is the own weight `-sum_j g_ij` for the difference form (zero for the printed form).
+///
+/// # Errors
+///
+/// [`Error::Capacity`] if the support holds more than [`MAX_LOCAL`] neighbours or `out` more
+/// than `M`; [`Error::IllConditioned`] if the correction matrix of eq. 30 stays singular with the
+/// largest support.
 pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
     lat: &Lattice<T, D>,
     src: Set,
@@ -508,6 +529,12 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     }
 
     /// Builds the weights for every particle of `dst` from the particles of `src`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
+    /// entries; [`interpolation_weights`]'s errors, with
+    /// the target particle named.
     pub fn build<const D: usize>(
         &mut self,
         lat: &Lattice<T, D>,
@@ -568,6 +595,12 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     }
 
     /// Builds the weights for every particle of `dst` from the particles of `src`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
+    /// entries; [`gradient_weights`]'s errors, with the
+    /// target particle named.
     pub fn build(
         &mut self,
         lat: &Lattice<T, D>,

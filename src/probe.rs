@@ -22,6 +22,12 @@ pub struct Probe<T: Real> {
 
 impl<T: Real> Probe<T> {
     /// A probe of `field` at reference position `point`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if the dimension does not have `field` or the point lies outside the
+    /// body; the interpolation's errors ([`crate::operator::interpolation_weights`]) away from a
+    /// particle.
     pub fn new<const D: usize>(lat: &Lattice<T, D>, field: Field, point: &[T; D], h0: T) -> Result<Self> {
         match field {
             Field::Stress(c) if (c as usize) < stress_count(D) => {}

@@ -4,11 +4,11 @@ use crate::Real;
 
 /// Unknowns of one particle: the vector `U` of eq. 14 plus the equivalent viscoplastic strain.
 ///
-/// Stress layout `xx, yy, zz, xy, yz, zx` [Pa], tension positive; velocity [m/s]; unused
+/// Stress layout `xx, yy, zz, xy, yz, zx` \[Pa\], tension positive; velocity [m/s]; unused
 /// components (for instance all but `s[0]`, `v[0]` in 1D) stay zero.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Fields<T> {
-    /// Cauchy stress [Pa], tension positive.
+    /// Cauchy stress \[Pa\], tension positive.
     pub s: [T; 6],
     /// Velocity [m/s].
     pub v: [T; 3],

@@ -69,6 +69,21 @@ pub enum Method {
 }
 
 /// Everything that defines a run: configuration, never changed by a step.
+///
+/// # Examples
+///
+/// The paper's elastic bar from [`crate::cases::bar`], and what it says about its time step:
+///
+/// ```
+/// use tsph::{cases, Kernel, Material, Model};
+///
+/// let m = Material::<f64> { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
+/// let p = cases::bar(1.0, 100, m, 1.0, 2.5e-3, 5e-5, Kernel::default())?;
+/// p.validate()?;
+/// assert!((p.courant() - 0.99).abs() < 1e-9); // c dt / dx = 200 * 5e-5 * 99
+/// assert!((p.stability_limit() - 1.0 / 99.0 / 200.0).abs() < 1e-15);
+/// # Ok::<(), tsph::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem<T: Real, const D: usize> {
     /// Particle sets.
@@ -77,7 +92,7 @@ pub struct Problem<T: Real, const D: usize> {
     pub material: Material<T>,
     /// Boundary conditions.
     pub boundary: Boundary<T>,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: T,
     /// Kernel settings (TSPH).
     pub kernel: Kernel<T>,
@@ -91,6 +106,13 @@ pub struct Problem<T: Real, const D: usize> {
 
 impl<T: Real, const D: usize> Problem<T, D> {
     /// Checks every parameter; the error names the first bad one.
+    ///
+    /// # Errors
+    ///
+    /// [`Material::validate`]'s errors; [`Error::NonFinite`] or [`Error::OutOfRange`] for `dt`,
+    /// `h_over_dx` (0.5 to 4), `jacobi_tolerance` (in (0, 1)), `jacobi_max_iterations` (at least 1),
+    /// and `dt` above [`Problem::stability_limit`] unless `allow_unstable`; [`Boundary::validate`]'s
+    /// errors.
     pub fn validate(&self) -> Result<()> {
         self.material.validate()?;
         positive("dt", self.dt)?;
@@ -157,7 +179,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
         self.boundary.validate::<D>()
     }
 
-    /// Largest stable time step [s]: `C_max min(dx) / c` with `c` the fastest wave speed and
+    /// Largest stable time step \[s\]: `C_max min(dx) / c` with `c` the fastest wave speed and
     /// `C_max = 1` for TSPH and the lumped Taylor-Galerkin (von Neumann analysis of the two-step
     /// scheme with nearest-neighbour support, 1D and the 2D staggered lattice alike), `1/sqrt(3)`
     /// for the consistent-mass Taylor-Galerkin.
@@ -172,7 +194,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
         c_max * self.lattice.min_spacing() / self.material.wave_speed(D)
     }
 
-    /// Smoothing length `h0` [m].
+    /// Smoothing length `h0` \[m\].
     pub fn h0(&self) -> T {
         self.kernel.h_over_dx * self.lattice.min_spacing()
     }
@@ -247,14 +269,14 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Worksp
 /// Energy of the real particles (see [`Solver::energy`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Energy<T> {
-    /// Kinetic energy [J].
+    /// Kinetic energy \[J\].
     pub kinetic: T,
-    /// Elastic strain energy [J].
+    /// Elastic strain energy \[J\].
     pub strain: T,
 }
 
 impl<T: Real> Energy<T> {
-    /// Kinetic plus strain energy [J].
+    /// Kinetic plus strain energy \[J\].
     pub fn total(&self) -> T {
         self.kinetic + self.strain
     }
@@ -293,7 +315,7 @@ impl<T: Real, const N: usize, const E: usize> Default for FemWorkspace<T, N, E> 
 /// What one step reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport<T> {
-    /// Time reached [s].
+    /// Time reached \[s\].
     pub time: T,
     /// Largest speed `|v|` over the real particles at the new time and the virtual particles at
     /// the half step [m/s].
@@ -303,6 +325,27 @@ pub struct StepReport<T> {
 }
 
 /// A run: the problem, its workspace and the step counter.
+///
+/// # Examples
+///
+/// A few steps of the paper's specimen (section 4.2), then its energy:
+///
+/// ```
+/// use tsph::{cases, Kernel, Material, Model, Set, Solver, Workspace};
+///
+/// let m = Material { density: 2000.0, young: 8e7, poisson: 0.3, model: Model::Elastic };
+/// let p = cases::specimen(0.5, 1.0, 21, 41, m, 1.0, 8e-3, 4e-5, Kernel::default())?;
+/// let top = p.lattice.linear_index(Set::Real, &[0, 40]); // (0, height): on the axis, pressed
+/// let mut ws = Box::new(Workspace::<f64, 2, 861, 4096>::new());
+/// let mut solver = Solver::new(p, &mut ws)?;
+/// for _ in 0..10 {
+///     solver.step()?;
+/// }
+/// assert_eq!(solver.steps(), 10);
+/// assert_eq!(solver.real()[top].v[1], -1.0); // the prescribed velocity of the top face
+/// assert!(solver.energy().total() > 0.0); // the pressed top has done work
+/// # Ok::<(), tsph::Error>(())
+/// ```
 #[derive(Debug)]
 pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     problem: Problem<T, D>,
@@ -329,11 +372,24 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// unstressed, then the boundary values at `t = 0`.
     ///
     /// For [`Method::TaylorGalerkin`] with a consistent mass use [`Solver::with_fem`].
+    ///
+    /// # Errors
+    ///
+    /// [`Problem::validate`]'s errors; [`Error::Capacity`] if a particle set has more than `N`
+    /// particles or an operator needs more than `E` entries; [`Error::IllConditioned`] if a
+    /// correction matrix stays singular with the largest support; [`Error::Invalid`] for a
+    /// consistent-mass Taylor-Galerkin problem (use [`Solver::with_fem`]); an error of the initial
+    /// sources ([`Error::NonFiniteState`], [`Error::YieldExhausted`]).
     pub fn new(problem: Problem<T, D>, ws: &'w mut Workspace<T, D, N, E>) -> Result<Self> {
         Self::build(problem, ws, None)
     }
 
     /// As [`Solver::new`], with the extra storage of the consistent-mass Taylor-Galerkin method.
+    ///
+    /// # Errors
+    ///
+    /// As [`Solver::new`], and [`Error::Capacity`] if the consistent mass matrix needs more than
+    /// `E` entries.
     pub fn with_fem(
         problem: Problem<T, D>,
         ws: &'w mut Workspace<T, D, N, E>,
@@ -430,7 +486,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         self.step
     }
 
-    /// Current time `n dt` [s].
+    /// Current time `n dt` \[s\].
     pub fn time(&self) -> T {
         T::of(self.step as f64) * self.problem.dt
     }
@@ -445,7 +501,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         self.ws.virt.get(..self.n_virt).unwrap_or(&[])
     }
 
-    /// Displacement of the real particles [m].
+    /// Displacement of the real particles \[m\].
     pub fn displacement(&self) -> &[[T; D]] {
         self.ws.disp.get(..self.n_real).unwrap_or(&[])
     }
@@ -489,6 +545,12 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// unknowns and their displacements, as returned by [`Solver::steps`], [`Solver::real`] and
     /// [`Solver::displacement`]. The next step then gives the same bits as the run that was
     /// saved: the virtual particles and the sources are recomputed from these.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if the arrays do not have the problem's particle count or a state holds
+    /// non-zero components the dimension does not use; an error of the restored state's sources
+    /// ([`Error::NonFiniteState`], [`Error::YieldExhausted`]).
     pub fn restore(&mut self, step: u64, real: &[Fields<T>], disp: &[[T; D]]) -> Result<()> {
         if real.len() != self.n_real || disp.len() != self.n_real {
             return Err(Error::Invalid {
@@ -593,6 +655,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
 
     /// One full time step `t^n -> t^{n+1}` (both Taylor steps). After an error the solver stays
     /// failed: the state is that of an incomplete step and further calls return the same error.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFiniteState`] if a value became non-finite (naming the step, particle set,
+    /// particle and field), [`Error::YieldExhausted`] if the yield stress softened to zero without a
+    /// residual strength, [`Error::NotConverged`] if the consistent-mass Jacobi iterations did not
+    /// converge. After an error the solver stays failed and returns the same error.
     pub fn step(&mut self) -> Result<StepReport<T>> {
         self.step_with(&Serial)
     }
@@ -601,6 +670,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// parallel on a host). Every output is computed by the same code from the same inputs, and
     /// every sum runs in the same order, so the result is bit-identical with [`Serial`]; errors
     /// are those of the lowest particle index, as in the serial loop.
+    ///
+    /// # Errors
+    ///
+    /// As [`Solver::step`].
     pub fn step_with<X: Exec>(&mut self, exec: &X) -> Result<StepReport<T>> {
         if let Some(e) = self.failed {
             return Err(e);
