@@ -8,11 +8,9 @@ use tsph::{cases, Diagonal, FemWorkspace, Kernel, Mass, Material, Method, Model,
 const N: usize = 1 << 20;
 const E: usize = 8 * N;
 
-fn zeroed<W>() -> Box<W> {
-    let b = Box::<W>::new_zeroed();
-    // SAFETY: only the core's workspaces, which hold only integers and floats: all-zero is their
-    // valid empty value.
-    unsafe { b.assume_init() }
+/// A zeroed workspace directly on the heap (the core's `alloc` feature).
+fn zeroed<W: tsph::Zeroable>() -> Box<W> {
+    tsph::boxed_zeroed()
 }
 
 fn perzyna() -> Material<f64> {

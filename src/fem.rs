@@ -30,7 +30,7 @@
 
 use crate::error::{Error, Result, Set};
 use crate::lattice::Lattice;
-use crate::operator::{GradientOp, InterpolationOp, Stencil};
+use crate::operator::{fits, Filler, GradientOp, InterpolationOp, Stencil, ENTRIES};
 use crate::Real;
 
 /// The diagonal along which each lattice cell is split into two triangles (2D only). It biases a
@@ -161,7 +161,8 @@ fn elements_of<T: Real, const D: usize, F: FnMut(usize, usize) -> Result<()>>(
 /// # Errors
 ///
 /// [`Error::Capacity`] if the elements (Gauss points) or the nodes exceed `N`, or an operator
-/// needs more than `E` entries.
+/// needs more than `E` entries (the error names the exact number needed, see
+/// [`operator_entries`]).
 pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
     lat: &Lattice<T, D>,
     diag: Diagonal,
@@ -181,6 +182,8 @@ pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
             });
         }
     }
+    // Every element has D + 1 nodes: each operator has (D + 1) ne entries.
+    fits::<E>(ENTRIES, (D + 1) * ne)?;
     r2v.stencil.reset();
     r2v_grad.stencil.reset();
     v2r.stencil.reset();
@@ -231,16 +234,17 @@ pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
 ///
 /// # Errors
 ///
-/// [`Error::Capacity`] if the nodes exceed `N`, the matrix needs more than `E` entries, or one
-/// row has more than 32 neighbours.
+/// [`Error::Capacity`] if the nodes exceed `N`, the matrix needs more than `E` entries (the
+/// error names the exact number needed, see [`mass_entries`]), or one row has more than 32
+/// neighbours.
 pub fn build_mass<T: Real, const D: usize, const N: usize, const E: usize>(
     lat: &Lattice<T, D>,
     diag: Diagonal,
     mass: &mut Stencil<T, N, E>,
     lumped: &mut [T; N],
 ) -> Result<()> {
-    mass.reset();
     let nn = lat.len(Set::Real);
+    let mut fill = Filler::new(mass);
     // For a linear simplex: int N_i N_j = size (1 + delta_ij) / ((D + 1)(D + 2)).
     let denom = T::of(((D + 1) * (D + 2)) as f64);
     for i in 0..nn {
@@ -264,15 +268,48 @@ pub fn build_mass<T: Real, const D: usize, const N: usize, const E: usize>(
         })?;
         let mut sum = T::ZERO;
         for &(j, w) in row.iter() {
-            mass.push_entry(j, w)?;
+            fill.push(j, w);
             sum += w;
         }
-        mass.end_row()?;
+        fill.end_row()?;
         if let Some(l) = lumped.get_mut(i) {
             *l = sum;
         }
     }
-    Ok(())
+    fill.finish()
+}
+
+/// Entries of each of the four Taylor-Galerkin operators on the mesh of `lat`: every element has
+/// `D + 1` nodes, so `(D + 1)` times the element count.
+pub fn operator_entries<T: Real, const D: usize>(lat: &Lattice<T, D>) -> usize {
+    (D + 1) * element_count(lat)
+}
+
+/// Entries of the consistent mass matrix [`build_mass`] stores: per node, the distinct nodes of
+/// the elements that hold it (itself included).
+///
+/// # Errors
+///
+/// [`Error::Capacity`] if one row has more than 32 neighbours.
+pub fn mass_entries<T: Real, const D: usize>(lat: &Lattice<T, D>, diag: Diagonal) -> Result<usize> {
+    let mut total = 0;
+    for i in 0..lat.len(Set::Real) {
+        let mut row = heapless::Vec::<usize, 32>::new();
+        elements_of(lat, i, diag, |e, _| {
+            for j in element_nodes(lat, e, diag).iter().take(D + 1) {
+                if !row.contains(j) {
+                    row.push(*j).map_err(|_| Error::Capacity {
+                        what: "mass matrix row entries",
+                        needed: 33,
+                        capacity: 32,
+                    })?;
+                }
+            }
+            Ok(())
+        })?;
+        total += row.len();
+    }
+    Ok(total)
 }
 
 #[cfg(test)]

@@ -72,14 +72,34 @@
 //! `Workspace<T, D, N, E>` is sized at compile time: `T` the scalar (`f64`, or `f32` for an
 //! FPU), `D` the dimension, `N` particles per set (at least the larger of the real and the
 //! virtual particle counts), `E` neighbour pairs per operator (at least the largest of the four
-//! operators). A problem that does not fit is refused by [`Solver::new`] with
-//! [`Error::Capacity`], which says what overflowed. The all-zero bit pattern is a valid, empty
-//! workspace, so a large one can live in zero-initialised memory (`.bss` in firmware), and
-//! [`Workspace::new`] is a `const fn` for a `static`.
+//! operators). [`Problem::requirements`] computes both exactly before anything is built, and
+//! [`workspace_bytes`] (a `const fn`) what the workspace then takes; a problem that does not fit
+//! is refused by [`Solver::new`] with an [`Error::Capacity`] that names the exact number needed.
+//!
+//! ```
+//! # use tsph::{cases, workspace_bytes, Kernel, Material, Model};
+//! let m = Material::<f64> { density: 2000.0, young: 8e7, poisson: 0.3, model: Model::Elastic };
+//! let specimen = cases::specimen(0.5, 1.0, 21, 41, m, 1.0, 8e-3, 4e-5, Kernel::default())?;
+//! let need = specimen.requirements()?;
+//! assert_eq!((need.real, need.virtual_particles), (861, 800));
+//! assert!(need.fits::<861, 4096>());
+//! assert!(need.workspace_bytes::<f64, 2>() <= workspace_bytes::<f64, 2>(861, 4096));
+//! # Ok::<(), tsph::Error>(())
+//! ```
+//!
+//! The all-zero bit pattern is a valid, empty workspace (every storage type is [`Zeroable`]):
+//! firmware puts it in a `static` ([`Workspace::new`] is a `const fn`, and the zeroed value lands
+//! in `.bss`), a host allocates it zeroed on the heap with `Workspace::boxed()` (feature
+//! `alloc`), which never touches the stack.
 //!
 //! # Features
 //!
+//! - `alloc`: `Workspace::boxed()`, `FemWorkspace::boxed()`, `NewmarkWorkspace::boxed()` and
+//!   `boxed_zeroed()`: large workspaces on the heap, zeroed in place, without `unsafe`.
 //! - `std`: conveniences for hosts only; nothing numeric depends on it.
+//!
+//! Without features the crate needs neither `std` nor an allocator (it builds for
+//! `thumbv7em-none-eabihf`).
 //!
 //! # Further reading
 //!
@@ -96,11 +116,15 @@
 // Numerical loops index several arrays in lockstep over component ranges; iterator chains would
 // hide the equations. Negated comparisons (`!(x > 0)`) are deliberate: they are true for NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+// `derive(Zeroable)` repeats the generic bounds of the storage types in a where clause.
+#![allow(clippy::multiple_bound_locations)]
 
 #[cfg(any(feature = "std", test))]
 extern crate std;
 
 pub mod boundary;
+#[cfg(feature = "alloc")]
+pub mod boxed;
 pub mod cases;
 pub mod error;
 pub mod exec;
@@ -113,11 +137,17 @@ pub mod material;
 pub mod newmark;
 pub mod operator;
 pub mod probe;
+pub mod sizing;
 mod real;
 pub mod state;
 pub mod taylor;
 
 pub use boundary::{Boundary, Component, Condition, TimeFunction};
+#[cfg(feature = "alloc")]
+pub use boxed::boxed_zeroed;
+/// Types whose all-zero bit pattern is a valid value (from `bytemuck`): every scalar and every
+/// workspace type of the core.
+pub use bytemuck::Zeroable;
 pub use error::{Error, Field, Result, Set};
 pub use lattice::{Face, Lattice};
 pub use limiter::Limiter;
@@ -125,6 +155,7 @@ pub use material::{Material, Model, Perzyna};
 pub use newmark::{Newmark, NewmarkBar, NewmarkWorkspace};
 pub use operator::{Gradient, Interpolation};
 pub use probe::{Checksum, Probe};
+pub use sizing::{fem_workspace_bytes, workspace_bytes, Requirements};
 pub use real::Real;
 pub use state::Fields;
 pub use fem::{Diagonal, Mass};

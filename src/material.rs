@@ -95,7 +95,7 @@ pub struct Moduli<T> {
 }
 
 /// Viscoplastic source at one particle: stress rate (layout of the module docs) and `d evp/dt`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
 pub struct Source<T> {
     /// `-D^e d eps_vp/dt` [Pa/s].
     pub stress: [T; 6],

@@ -44,7 +44,7 @@ pub struct NewmarkBar<T> {
 }
 
 /// Fixed-capacity storage for up to `N` nodes. Only numbers: zero is a valid empty value.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct NewmarkWorkspace<T: Real, const N: usize> {
     u: [T; N],
     v: [T; N],

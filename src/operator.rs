@@ -65,7 +65,7 @@ pub enum Gradient {
 /// `W` is the weight type: a scalar for interpolation, a `D`-vector for gradients. Capacities are
 /// const generics: `N` targets, `E` entries in all. Size: `4 N + (4 + size_of::<W>()) E` bytes plus
 /// two words.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct Stencil<W: Copy, const N: usize, const E: usize> {
     targets: usize,
     entries: usize,
@@ -118,7 +118,7 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
                 Ok(())
             }
             _ => Err(Error::Capacity {
-                what: "operator entries (neighbour pairs)",
+                what: ENTRIES,
                 needed: e + 1,
                 capacity: E,
             }),
@@ -179,6 +179,55 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
             .max()
             .unwrap_or(0)
     }
+}
+
+/// Fills a stencil while its entries fit and counts every entry pushed, so that a build that
+/// overflows can name the exact number of entries it needs (not just "one more").
+pub(crate) struct Filler<'a, W: Copy, const N: usize, const E: usize> {
+    stencil: &'a mut Stencil<W, N, E>,
+    needed: usize,
+}
+
+impl<'a, W: Copy, const N: usize, const E: usize> Filler<'a, W, N, E> {
+    /// Empties `stencil` and starts counting.
+    pub(crate) fn new(stencil: &'a mut Stencil<W, N, E>) -> Self {
+        stencil.reset();
+        Filler { stencil, needed: 0 }
+    }
+
+    /// Appends `(j, w)` to the current row if it fits; counts it either way.
+    pub(crate) fn push(&mut self, j: usize, w: W) {
+        self.needed += 1;
+        if self.needed <= E {
+            // Cannot fail: there is room for entry `needed - 1`.
+            let _ = self.stencil.push_entry(j, w);
+        }
+    }
+
+    /// Closes the current row.
+    pub(crate) fn end_row(&mut self) -> Result<()> {
+        self.stencil.end_row()
+    }
+
+    /// `Ok` if every entry fitted, else the capacity error with the exact total.
+    pub(crate) fn finish(self) -> Result<()> {
+        fits::<E>(ENTRIES, self.needed)
+    }
+}
+
+/// What [`Error::Capacity`] calls an operator's entries.
+pub(crate) const ENTRIES: &str = "operator entries (neighbour pairs)";
+
+/// `Ok` if `needed` entries fit the capacity `E`.
+pub(crate) fn fits<const E: usize>(what: &'static str, needed: usize) -> Result<()> {
+    if needed > E {
+        return Err(Error::Capacity {
+            what,
+            needed,
+            capacity: E,
+        });
+    }
+    Ok(())
 }
 
 /// Scratch list of one target's neighbours: index, offset `x_j - x_i`, volume `V_j`.
@@ -514,7 +563,7 @@ fn neg<T: Real, const D: usize>(d: &[T; D]) -> [T; D] {
 }
 
 /// Precomputed interpolation from set `src` to the particles of set `dst`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct InterpolationOp<T: Real, const N: usize, const E: usize> {
     /// Neighbours and weights.
     pub stencil: Stencil<T, N, E>,
@@ -533,8 +582,8 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     /// # Errors
     ///
     /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
-    /// entries; [`interpolation_weights`]'s errors, with
-    /// the target particle named.
+    /// entries (the error names the exact number needed); [`interpolation_weights`]'s errors,
+    /// with the target particle named.
     pub fn build<const D: usize>(
         &mut self,
         lat: &Lattice<T, D>,
@@ -543,18 +592,41 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         h0: T,
         form: Interpolation,
     ) -> Result<()> {
-        self.stencil.reset();
         let n = targets::<N>(lat.len(dst))?;
+        let mut fill = Filler::new(&mut self.stencil);
         let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
         for i in 0..n {
             let p = At::particle(lat, dst, i);
             interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             for &(j, wj) in w.iter() {
-                self.stencil.push_entry(j as usize, wj)?;
+                fill.push(j as usize, wj);
             }
-            self.stencil.end_row()?;
+            fill.end_row()?;
         }
-        Ok(())
+        fill.finish()
+    }
+
+    /// The entries [`InterpolationOp::build`] stores for these arguments, without storing them
+    /// (the same weights are computed, so this costs as much as the build).
+    ///
+    /// # Errors
+    ///
+    /// [`interpolation_weights`]'s errors, with the target particle named.
+    pub fn entries_for<const D: usize>(
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Interpolation,
+    ) -> Result<usize> {
+        let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
+        let mut total = 0;
+        for i in 0..lat.len(dst) {
+            let p = At::particle(lat, dst, i);
+            interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+            total += w.len();
+        }
+        Ok(total)
     }
 
     /// `sum_j w_ij f(j)` for target `i`.
@@ -577,7 +649,7 @@ impl<T: Real, const N: usize, const E: usize> Default for InterpolationOp<T, N, 
 
 /// Precomputed gradient from set `src` to the particles of set `dst`:
 /// `grad f_i = sum_j g_ij f_j + own_i f_i`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct GradientOp<T: Real, const D: usize, const N: usize, const E: usize> {
     /// Neighbours and weight vectors `g_ij`.
     pub stencil: Stencil<[T; D], N, E>,
@@ -599,8 +671,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     /// # Errors
     ///
     /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
-    /// entries; [`gradient_weights`]'s errors, with the
-    /// target particle named.
+    /// entries (the error names the exact number needed); [`gradient_weights`]'s errors, with
+    /// the target particle named.
     pub fn build(
         &mut self,
         lat: &Lattice<T, D>,
@@ -609,8 +681,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         h0: T,
         form: Gradient,
     ) -> Result<()> {
-        self.stencil.reset();
         let n = targets::<N>(lat.len(dst))?;
+        let mut fill = Filler::new(&mut self.stencil);
         let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         for i in 0..n {
             let p = At::particle(lat, dst, i);
@@ -619,11 +691,28 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
                 *o = own;
             }
             for &(j, g) in w.iter() {
-                self.stencil.push_entry(j as usize, g)?;
+                fill.push(j as usize, g);
             }
-            self.stencil.end_row()?;
+            fill.end_row()?;
         }
-        Ok(())
+        fill.finish()
+    }
+
+    /// The entries [`GradientOp::build`] stores for these arguments, without storing them (the
+    /// same weights are computed, so this costs as much as the build).
+    ///
+    /// # Errors
+    ///
+    /// [`gradient_weights`]'s errors, with the target particle named.
+    pub fn entries_for(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<usize> {
+        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
+        let mut total = 0;
+        for i in 0..lat.len(dst) {
+            let p = At::particle(lat, dst, i);
+            gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+            total += w.len();
+        }
+        Ok(total)
     }
 
     /// Gradient at target `i` of the field `f`, given the target's own value `fi`.

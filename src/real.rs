@@ -8,7 +8,7 @@ use nalgebra::RealField;
 /// that the same input gives the same bits on every target (docs/method.md, "Determinism"). The methods
 /// are named with a `r_` prefix so they never clash with the inherent `f64` methods or with
 /// [`RealField`]'s.
-pub trait Real: RealField + Copy + PartialOrd + Default + core::fmt::Debug + Send + Sync {
+pub trait Real: RealField + Copy + PartialOrd + Default + core::fmt::Debug + Send + Sync + bytemuck::Zeroable {
     /// 0.
     const ZERO: Self;
     /// 1.

@@ -6,7 +6,7 @@ use crate::Real;
 ///
 /// Stress layout `xx, yy, zz, xy, yz, zx` \[Pa\], tension positive; velocity [m/s]; unused
 /// components (for instance all but `s[0]`, `v[0]` in 1D) stay zero.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
 pub struct Fields<T> {
     /// Cauchy stress \[Pa\], tension positive.
     pub s: [T; 6],

@@ -207,9 +207,37 @@ impl<T: Real, const D: usize> Problem<T, D> {
 
 /// The storage a run needs, sized at compile time: `N` particles per set, `E` operator entries
 /// (neighbour pairs) per operator. Only numbers: the all-zero bit pattern is a valid (empty)
-/// workspace, so a host may allocate a large one zeroed on the heap; firmware puts it in a
-/// `static` with [`Workspace::new`].
-#[derive(Debug, Clone)]
+/// workspace, so a host may allocate a large one zeroed on the heap (`Workspace::boxed()`,
+/// feature `alloc`); firmware puts it in a `static` with [`Workspace::new`].
+///
+/// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
+/// per particle slot the real and virtual [`Fields`] and sources, the displacement, two mask
+/// bytes, four row ends and two gradients' own weights; per entry slot four neighbour indices,
+/// two scalar and two `D`-vector weights. For `f64` that is `314 N + 48 E` bytes in 1D and
+/// `338 N + 64 E` in 2D, plus 64 bytes of counters (and rounding to 8). The numbers `N` and `E`
+/// a problem needs come from [`Problem::requirements`].
+///
+/// # Examples
+///
+/// The paper's bar in a workspace of exactly the size it needs:
+///
+/// ```
+/// use tsph::{cases, Kernel, Material, Model, Solver, Workspace};
+///
+/// let m = Material::<f64> { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
+/// let bar = cases::bar(1.0, 100, m, 1.0, 2.5e-3, 5e-5, Kernel::default())?;
+/// let need = bar.requirements()?;
+/// assert_eq!((need.particles, need.entries), (100, 200));
+/// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 200);
+/// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 200>>(), BYTES);
+/// assert_eq!(BYTES, 314 * 100 + 48 * 200 + 64);
+///
+/// let mut ws = Workspace::<f64, 1, 100, 200>::new();
+/// let solver = Solver::new(bar, &mut ws)?;
+/// assert_eq!(solver.operator_entries()[2], 200);
+/// # Ok::<(), tsph::Error>(())
+/// ```
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     r2v: InterpolationOp<T, N, E>,
     r2v_grad: GradientOp<T, D, N, E>,
@@ -284,7 +312,7 @@ impl<T: Real> Energy<T> {
 
 /// Extra storage of the Taylor-Galerkin method with a consistent mass: the mass matrix and the
 /// Jacobi iterates. Only numbers (zero is a valid empty value), like [`Workspace`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct FemWorkspace<T: Real, const N: usize, const E: usize> {
     mass: crate::operator::Stencil<T, N, E>,
     lumped: [T; N],
@@ -357,6 +385,28 @@ pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     failed: Option<Error>,
 }
 
+/// The first error of the operator builds; if it is a capacity error, with the largest number
+/// needed by any of them for the same capacity.
+fn largest_need(results: [Result<()>; 4]) -> Result<()> {
+    let mut first: Option<Error> = None;
+    for r in results {
+        match (r, &mut first) {
+            (Ok(()), _) => {}
+            (Err(e), None) => first = Some(e),
+            (
+                Err(Error::Capacity { what, needed, .. }),
+                Some(Error::Capacity {
+                    what: w0,
+                    needed: n0,
+                    ..
+                }),
+            ) if what == *w0 => *n0 = (*n0).max(needed),
+            (Err(_), Some(_)) => {}
+        }
+    }
+    first.map_or(Ok(()), Err)
+}
+
 /// Stress components whose gradient enters `div sigma` (both indices in-plane).
 fn in_plane(d: usize) -> &'static [usize] {
     match d {
@@ -376,7 +426,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// # Errors
     ///
     /// [`Problem::validate`]'s errors; [`Error::Capacity`] if a particle set has more than `N`
-    /// particles or an operator needs more than `E` entries; [`Error::IllConditioned`] if a
+    /// particles or an operator needs more than `E` entries (the error names the exact number
+    /// needed; [`Problem::requirements`] tells it before building); [`Error::IllConditioned`] if a
     /// correction matrix stays singular with the largest support; [`Error::Invalid`] for a
     /// consistent-mass Taylor-Galerkin problem (use [`Solver::with_fem`]); an error of the initial
     /// sources ([`Error::NonFiniteState`], [`Error::YieldExhausted`]).
@@ -417,10 +468,14 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             Method::Tsph => {
                 let h0 = problem.h0();
                 let k = problem.kernel;
-                ws.r2v.build(&lat, Set::Real, Set::Virtual, h0, k.interpolation)?;
-                ws.r2v_grad.build(&lat, Set::Real, Set::Virtual, h0, k.gradient)?;
-                ws.v2r.build(&lat, Set::Virtual, Set::Real, h0, k.interpolation)?;
-                ws.v2r_grad.build(&lat, Set::Virtual, Set::Real, h0, k.gradient)?;
+                // All four are built even when one overflows, so that a capacity error names the
+                // `E` that fits every operator.
+                largest_need([
+                    ws.r2v.build(&lat, Set::Real, Set::Virtual, h0, k.interpolation),
+                    ws.r2v_grad.build(&lat, Set::Real, Set::Virtual, h0, k.gradient),
+                    ws.v2r.build(&lat, Set::Virtual, Set::Real, h0, k.interpolation),
+                    ws.v2r_grad.build(&lat, Set::Virtual, Set::Real, h0, k.gradient),
+                ])?;
                 lat.len(Set::Virtual)
             }
             Method::TaylorGalerkin { mass, diagonal } => {

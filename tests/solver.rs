@@ -230,6 +230,62 @@ fn capacity_is_checked() {
     );
 }
 
+/// The capacities can be known before building, and the capacity error names the exact need.
+/// Expected: the 251-particle bar needs 502 entries in its virtual-to-real interpolation (each of
+/// the 249 interior real particles has two virtual neighbours, the ends grow their supports to
+/// reach two more: 2 * 249 + 2 * 2, found independently by bisection of `E` in the issue that
+/// asked for this), 500 in the other three (two neighbours per virtual particle); a workspace of
+/// exactly that size builds, one entry fewer is refused with the exact number, at every
+/// capacity below.
+#[test]
+fn requirements_are_exact_and_the_capacity_error_names_them() {
+    let p = bar(251, 1.5e-5, Model::Elastic);
+    let need = p.requirements().unwrap();
+    assert_eq!(need.operator_entries, [500, 500, 502, 500]);
+    assert_eq!((need.real, need.virtual_particles, need.particles, need.entries), (251, 250, 251, 502));
+    let mut ws = Box::new(Workspace::<f64, 1, 251, 502>::new());
+    let s = Solver::new(p.clone(), &mut ws).unwrap();
+    assert_eq!(s.operator_entries(), need.operator_entries);
+    let want = Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 502, capacity: 501 });
+    let mut ws = Box::new(Workspace::<f64, 1, 251, 501>::new());
+    assert_eq!(Solver::new(p.clone(), &mut ws).err(), want);
+    let mut ws = Box::new(Workspace::<f64, 1, 251, 300>::new());
+    assert_eq!(
+        Solver::new(p.clone(), &mut ws).err(),
+        Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 502, capacity: 300 })
+    );
+    let mut ws = Box::new(Workspace::<f64, 1, 250, 502>::new());
+    assert_eq!(
+        Solver::new(p, &mut ws).err(),
+        Some(Error::Capacity { what: "real particles", needed: 251, capacity: 250 })
+    );
+}
+
+/// Taylor-Galerkin: every operator has (D + 1) entries per element; the consistent mass matrix
+/// three per interior node and two per end node in 1D (tridiagonal). Expected values from that
+/// count; the solver agrees, and refuses one entry fewer with the exact number.
+#[test]
+fn taylor_galerkin_requirements_are_exact() {
+    let mut p = bar(100, 1e-5, Model::Elastic);
+    p.method = Method::TaylorGalerkin {
+        mass: tsph::Mass::Consistent { tolerance: 1e-10, max_iterations: 200 },
+        diagonal: tsph::Diagonal::Up,
+    };
+    let need = p.requirements().unwrap();
+    assert_eq!(need.operator_entries, [198; 4]);
+    assert_eq!(need.mass_entries, 3 * 98 + 2 * 2);
+    assert_eq!((need.particles, need.entries), (100, 298));
+    let mut ws = Box::new(Workspace::<f64, 1, 100, 298>::new());
+    let mut fem = Box::new(tsph::FemWorkspace::<f64, 100, 298>::new());
+    assert!(Solver::with_fem(p.clone(), &mut ws, &mut fem).is_ok());
+    let mut ws = Box::new(Workspace::<f64, 1, 100, 297>::new());
+    let mut fem = Box::new(tsph::FemWorkspace::<f64, 100, 297>::new());
+    assert_eq!(
+        Solver::with_fem(p, &mut ws, &mut fem).err(),
+        Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 298, capacity: 297 })
+    );
+}
+
 /// f32 (the Cortex-M4F's hardware type) follows f64 closely on the elastic bar: the wall stress
 /// differs by less than 1e-4 of its peak at every step (single precision carries ~7 digits; the
 /// scheme is linear and stable, so round-off does not grow).

@@ -306,15 +306,10 @@ fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Box<W
     zeroed()
 }
 
-/// A zeroed core storage type on the heap.
-///
-/// Only for the core's workspaces (`Workspace`, `FemWorkspace`, `NewmarkWorkspace`), which hold
-/// only integers and floats (documented in the core): for them the all-zero bit pattern is a
-/// valid, empty value.
-pub(crate) fn zeroed<W>() -> Box<W> {
-    let b = Box::<W>::new_zeroed();
-    // SAFETY: called only with the core's workspace types, for which all-zero is valid (above).
-    unsafe { b.assume_init() }
+/// A zeroed core storage type (`Workspace`, `FemWorkspace`, `NewmarkWorkspace`) allocated
+/// directly on the heap: the core's safe `boxed_zeroed`.
+pub(crate) fn zeroed<W: tsph::Zeroable>() -> Box<W> {
+    tsph::boxed_zeroed()
 }
 
 struct Raw {

@@ -1,0 +1,208 @@
+//! Capacities before building: what a [`Problem`] needs of a [`Workspace`], and how many bytes a
+//! workspace of given capacities takes.
+//!
+//! A workspace `Workspace<T, D, N, E>` fits a problem when `N` is at least the larger of its real
+//! and virtual particle counts and `E` at least the largest of its four operators' entries
+//! (neighbour pairs). [`Problem::requirements`] computes these numbers exactly, by running the
+//! operators' neighbour search and weight computation without storing anything (so it costs
+//! about as much as [`crate::Solver::new`]'s setup); [`workspace_bytes`] gives the size of the
+//! workspace that results, as a `const fn`.
+//!
+//! # Examples
+//!
+//! ```
+//! use tsph::{cases, workspace_bytes, Kernel, Material, Model, Workspace};
+//!
+//! let m = Material::<f64> { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
+//! let bar = cases::bar(1.0, 251, m, 1.0, 2.5e-3, 1.5e-5, Kernel::default())?;
+//! let need = bar.requirements()?;
+//! assert_eq!((need.real, need.virtual_particles), (251, 250));
+//! assert_eq!(need.operator_entries, [500, 500, 502, 500]);
+//! assert_eq!((need.particles, need.entries), (251, 502));
+//! assert!(need.fits::<251, 502>() && !need.fits::<251, 501>());
+//! // The bytes of a workspace sized exactly for it:
+//! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 502>>());
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 102_992);
+//! # Ok::<(), tsph::Error>(())
+//! ```
+
+use core::mem::size_of;
+
+use crate::error::{Result, Set};
+use crate::material::Source;
+use crate::operator::{GradientOp, InterpolationOp};
+use crate::state::Fields;
+use crate::taylor::{Method, Problem};
+use crate::Real;
+
+/// What a problem needs of a workspace, counted exactly ([`Problem::requirements`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Requirements {
+    /// Real particles (the lattice nodes).
+    pub real: usize,
+    /// Virtual particles (the cell centroids) for TSPH; elements (one Gauss point each) for
+    /// Taylor-Galerkin.
+    pub virtual_particles: usize,
+    /// The smallest capacity `N`: the larger of `real` and `virtual_particles`.
+    pub particles: usize,
+    /// Entries (neighbour pairs) of the four operators, in the order of
+    /// [`crate::Solver::operator_entries`]: real-to-virtual interpolation and gradient,
+    /// virtual-to-real interpolation and gradient.
+    pub operator_entries: [usize; 4],
+    /// Entries of the consistent mass matrix (Taylor-Galerkin with a consistent mass; else 0).
+    pub mass_entries: usize,
+    /// The smallest capacity `E`: the largest of `operator_entries` and `mass_entries`.
+    pub entries: usize,
+}
+
+impl Requirements {
+    /// True if a `Workspace<_, _, N, E>` (and, for a consistent mass, a
+    /// `FemWorkspace<_, N, E>`) holds the problem.
+    pub const fn fits<const N: usize, const E: usize>(&self) -> bool {
+        self.particles <= N && self.entries <= E
+    }
+
+    /// Bytes of a `Workspace<T, D, N, E>` sized exactly for the problem
+    /// (`N = particles`, `E = entries`): [`workspace_bytes`].
+    pub const fn workspace_bytes<T: Real, const D: usize>(&self) -> usize {
+        workspace_bytes::<T, D>(self.particles, self.entries)
+    }
+
+    /// Bytes of the `FemWorkspace<T, N, E>` sized exactly for the problem:
+    /// [`fem_workspace_bytes`]. Needed only for a consistent mass.
+    pub const fn fem_workspace_bytes<T: Real>(&self) -> usize {
+        fem_workspace_bytes::<T>(self.particles, self.entries)
+    }
+}
+
+impl<T: Real, const D: usize> Problem<T, D> {
+    /// The exact capacities the problem needs: particles per set and entries per operator, as
+    /// [`crate::Solver::new`] would store them, computed without a workspace (the weights are
+    /// computed and dropped, so this takes about as long as the solver's setup).
+    ///
+    /// # Errors
+    ///
+    /// [`Problem::validate`]'s errors; [`crate::Error::IllConditioned`] if a correction matrix
+    /// stays singular with the largest support; [`crate::Error::Capacity`] if one particle has more than
+    /// [`crate::operator::MAX_LOCAL`] neighbours (a support far wider than the default).
+    pub fn requirements(&self) -> Result<Requirements> {
+        self.validate()?;
+        let lat = &self.lattice;
+        let real = lat.len(Set::Real);
+        let (virtual_particles, operator_entries, mass_entries) = match self.method {
+            Method::Tsph => {
+                let (h0, k) = (self.h0(), self.kernel);
+                let ops = [
+                    InterpolationOp::<T, 0, 0>::entries_for(lat, Set::Real, Set::Virtual, h0, k.interpolation)?,
+                    GradientOp::<T, D, 0, 0>::entries_for(lat, Set::Real, Set::Virtual, h0, k.gradient)?,
+                    InterpolationOp::<T, 0, 0>::entries_for(lat, Set::Virtual, Set::Real, h0, k.interpolation)?,
+                    GradientOp::<T, D, 0, 0>::entries_for(lat, Set::Virtual, Set::Real, h0, k.gradient)?,
+                ];
+                (lat.len(Set::Virtual), ops, 0)
+            }
+            Method::TaylorGalerkin { mass, diagonal } => {
+                let e = crate::fem::operator_entries(lat);
+                let m = match mass {
+                    crate::fem::Mass::Consistent { .. } => crate::fem::mass_entries(lat, diagonal)?,
+                    crate::fem::Mass::Lumped => 0,
+                };
+                (crate::fem::element_count(lat), [e; 4], m)
+            }
+        };
+        let mut entries = mass_entries;
+        for e in operator_entries {
+            entries = entries.max(e);
+        }
+        Ok(Requirements {
+            real,
+            virtual_particles,
+            particles: real.max(virtual_particles),
+            operator_entries,
+            mass_entries,
+            entries,
+        })
+    }
+}
+
+/// `x` rounded up to a multiple of `a` (a power of two).
+const fn round_up(x: usize, a: usize) -> usize {
+    (x + a - 1) & !(a - 1)
+}
+
+/// Bytes of one operator's compressed row list with weights of `w` bytes: two counters, `n`
+/// row ends and `e` neighbour indices (`u32`), `e` weights.
+const fn stencil_bytes(n: usize, e: usize, w: usize) -> usize {
+    round_up(2 * size_of::<usize>() + 4 * n + 4 * e + w * e, align_of_stencil())
+}
+
+const fn align_of_stencil() -> usize {
+    core::mem::align_of::<usize>()
+}
+
+/// Bytes of a `Workspace<T, D, N, E>` with `N = n`, `E = e`: equal to
+/// `size_of::<Workspace<T, D, n, e>>()` (tested for both scalars, every dimension and odd and
+/// even capacities).
+///
+/// The formula, with `t = size_of::<T>()` and `F = 10 t` the bytes of one particle's
+/// [`Fields`]:
+///
+/// - per particle slot (`n`): the real and virtual [`Fields`] and sources (`2 F + 2 * 7 t`),
+///   the displacement (`D t`), two mask bytes, the four operators' row ends (`4 * 4`) and the
+///   two gradients' own weights (`2 D t`);
+/// - per entry slot (`e`): the four operators' neighbour indices (`4 * 4`), the two
+///   interpolations' weights (`2 t`) and the two gradients' weight vectors (`2 D t`);
+/// - four counters pairs (`4 * 2 * 8`), and each operator rounded up to 8 bytes.
+///
+/// For `f64` in 2D that is `338 n + 64 e` bytes plus at most a few words: about 600 bytes per
+/// particle with `E = 4 N`.
+pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usize {
+    let t = size_of::<T>();
+    let interp = stencil_bytes(n, e, t);
+    let grad = round_up(stencil_bytes(n, e, D * t) + D * t * n, align_of_stencil());
+    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + 2);
+    round_up(2 * interp + 2 * grad + particles, align_of_stencil())
+}
+
+/// Bytes of a `FemWorkspace<T, N, E>` with `N = n`, `E = e` (the consistent mass matrix, the
+/// lumped masses and three [`Fields`] per node for the Jacobi iterations): equal to its
+/// `size_of` (tested).
+pub const fn fem_workspace_bytes<T: Real>(n: usize, e: usize) -> usize {
+    let t = size_of::<T>();
+    round_up(stencil_bytes(n, e, t) + n * (t + 3 * size_of::<Fields<T>>()), align_of_stencil())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::taylor::{FemWorkspace, Workspace};
+
+    /// Expected: the formula equals the compiler's layout, for odd and even capacities, both
+    /// scalars and every dimension (an exact identity, checked with `size_of`).
+    #[test]
+    fn workspace_bytes_is_size_of() {
+        macro_rules! check {
+            ($t:ty, $d:literal, $n:literal, $e:literal) => {
+                assert_eq!(
+                    workspace_bytes::<$t, $d>($n, $e),
+                    size_of::<Workspace<$t, $d, $n, $e>>(),
+                    "Workspace<{}, {}, {}, {}>",
+                    stringify!($t),
+                    $d,
+                    $n,
+                    $e
+                );
+                assert_eq!(fem_workspace_bytes::<$t>($n, $e), size_of::<FemWorkspace<$t, $n, $e>>());
+            };
+        }
+        check!(f64, 1, 100, 216);
+        check!(f64, 1, 101, 217);
+        check!(f32, 1, 100, 216);
+        check!(f32, 1, 101, 217);
+        check!(f64, 2, 861, 4096);
+        check!(f32, 2, 861, 3665);
+        check!(f64, 3, 7, 9);
+        check!(f32, 3, 7, 9);
+        check!(f32, 2, 1, 1);
+        check!(f64, 2, 0, 0);
+    }
+}
