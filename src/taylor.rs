@@ -364,7 +364,7 @@ pub struct StepReport<T> {
 /// let m = Material { density: 2000.0, young: 8e7, poisson: 0.3, model: Model::Elastic };
 /// let p = cases::specimen(0.5, 1.0, 21, 41, m, 1.0, 8e-3, 4e-5, Kernel::default())?;
 /// let top = p.lattice.linear_index(Set::Real, &[0, 40]); // (0, height): on the axis, pressed
-/// let mut ws = Box::new(Workspace::<f64, 2, 861, 4096>::new());
+/// let mut ws = Workspace::<f64, 2, 861, 4096>::boxed();
 /// let mut solver = Solver::new(p, &mut ws)?;
 /// for _ in 0..10 {
 ///     solver.step()?;

@@ -53,8 +53,8 @@ fn chunked_runs_are_bit_identical() {
             p.method = method;
             p
         };
-        let (mut wa, mut wb) = (Box::new(Workspace::<f64, 2, 2048, 16384>::new()), Box::new(Workspace::<f64, 2, 2048, 16384>::new()));
-        let (mut fa, mut fb) = (Box::new(FemWorkspace::<f64, 2048, 16384>::new()), Box::new(FemWorkspace::<f64, 2048, 16384>::new()));
+        let (mut wa, mut wb) = (Workspace::<f64, 2, 2048, 16384>::boxed(), Workspace::<f64, 2, 2048, 16384>::boxed());
+        let (mut fa, mut fb) = (FemWorkspace::<f64, 2048, 16384>::boxed(), FemWorkspace::<f64, 2048, 16384>::boxed());
         let mut a = Solver::with_fem(p(), &mut wa, &mut fa).unwrap();
         let mut b = Solver::with_fem(p(), &mut wb, &mut fb).unwrap();
         for n in 0..500 {
@@ -73,7 +73,7 @@ fn chunked_runs_are_bit_identical() {
 fn chunked_runs_report_the_same_error() {
     let run = |chunked: bool| {
         let p = cases::specimen(0.5, 1.0, 21, 41, material(0.0), 1.0, 8e-3, 4e-5, Kernel::default()).unwrap();
-        let mut ws = Box::new(Workspace::<f64, 2, 2048, 16384>::new());
+        let mut ws = Workspace::<f64, 2, 2048, 16384>::boxed();
         let mut s = Solver::new(p, &mut ws).unwrap();
         loop {
             let r = if chunked { s.step_with(&Reversed(16)) } else { s.step() };

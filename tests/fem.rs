@@ -23,8 +23,8 @@ fn lumped_tg_is_tsph_on_the_elastic_bar() {
     let p = tsph::cases::bar(1.0, 100, elastic(0.0), 1.0, 2.5e-3, 5e-5, Kernel::default()).unwrap();
     let mut q = p.clone();
     q.method = tg(Mass::Lumped);
-    let mut wa = Box::new(Workspace::<f64, 1, N, E>::new());
-    let mut wb = Box::new(Workspace::<f64, 1, N, E>::new());
+    let mut wa = Workspace::<f64, 1, N, E>::boxed();
+    let mut wb = Workspace::<f64, 1, N, E>::boxed();
     let mut a = Solver::new(p, &mut wa).unwrap();
     let mut b = Solver::new(q, &mut wb).unwrap();
     for n in 0..240 {
@@ -45,8 +45,8 @@ fn tg_specimen_energy_does_not_grow() {
     for mass in [Mass::Lumped, Mass::Consistent { tolerance: 1e-10, max_iterations: 200 }] {
         let mut p = tsph::cases::specimen(0.5, 1.0, 21, 41, elastic(0.3), 1.0, 8e-3, 2e-5, Kernel::default()).unwrap();
         p.method = tg(mass);
-        let mut ws = Box::new(Workspace::<f64, 2, N, E>::new());
-        let mut fem = Box::new(FemWorkspace::<f64, N, E>::new());
+        let mut ws = Workspace::<f64, 2, N, E>::boxed();
+        let mut fem = FemWorkspace::<f64, N, E>::boxed();
         let mut s = Solver::with_fem(p, &mut ws, &mut fem).unwrap();
         for _ in 0..400 {
             s.step().unwrap();
@@ -65,6 +65,6 @@ fn tg_specimen_energy_does_not_grow() {
 fn consistent_mass_needs_its_workspace() {
     let mut p = tsph::cases::bar(1.0, 100, elastic(0.0), 1.0, 2.5e-3, 1e-5, Kernel::default()).unwrap();
     p.method = tg(Mass::Consistent { tolerance: 1e-10, max_iterations: 100 });
-    let mut ws = Box::new(Workspace::<f64, 1, N, E>::new());
+    let mut ws = Workspace::<f64, 1, N, E>::boxed();
     assert!(matches!(Solver::new(p, &mut ws).err(), Some(tsph::Error::Invalid { .. })));
 }

@@ -35,8 +35,8 @@ fn big_stack(f: impl FnOnce() + Send + 'static) {
 
 /// Runs `steps` steps with and without lane groups; returns the share of grouped targets.
 fn same_bits<const D: usize>(problem: impl Fn() -> Problem<f64, D>, steps: usize) -> f64 {
-    let (mut wa, mut wb) = (Box::new(Workspace::<f64, D, N, E>::new()), Box::new(Workspace::<f64, D, N, E>::new()));
-    let (mut fa, mut fb) = (Box::new(FemWorkspace::<f64, N, E>::new()), Box::new(FemWorkspace::<f64, N, E>::new()));
+    let (mut wa, mut wb) = (Workspace::<f64, D, N, E>::boxed(), Workspace::<f64, D, N, E>::boxed());
+    let (mut fa, mut fb) = (FemWorkspace::<f64, N, E>::boxed(), FemWorkspace::<f64, N, E>::boxed());
     let mut a = Solver::with_fem(problem(), &mut wa, &mut fa).unwrap();
     let mut b = Solver::with_fem(problem(), &mut wb, &mut fb).unwrap();
     let [l1, l2] = a.lane_targets();
@@ -81,8 +81,8 @@ fn specimen_failing_the_same_way_on_a_big_stack() {
     // with the same error (the lowest particle's).
     let p = || cases::specimen(0.5, 1.0, 21, 41, material(0.0, 1.0), 1.0, 10e-3, 4e-5, Kernel::default()).unwrap();
     same_bits(p, 400);
-    let mut wa = Box::new(Workspace::<f64, 2, N, E>::new());
-    let mut wb = Box::new(Workspace::<f64, 2, N, E>::new());
+    let mut wa = Workspace::<f64, 2, N, E>::boxed();
+    let mut wb = Workspace::<f64, 2, N, E>::boxed();
     let mut a = Solver::new(p(), &mut wa).unwrap();
     let mut b = Solver::new(p(), &mut wb).unwrap();
     b.set_lane_groups(false);
@@ -135,7 +135,7 @@ fn other_kernels_on_a_big_stack() {
 fn restore_keeps_unused_components_zero() {
     big_stack(|| {
         let p = || cases::specimen(0.5, 1.0, 21, 41, material(1e5, 1.0), 1.0, 10e-3, 2e-5, Kernel::default()).unwrap();
-        let mut w = Box::new(Workspace::<f64, 2, N, E>::new());
+        let mut w = Workspace::<f64, 2, N, E>::boxed();
         let mut s = Solver::new(p(), &mut w).unwrap();
         for _ in 0..10 {
             s.step().unwrap();

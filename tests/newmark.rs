@@ -19,7 +19,7 @@ fn bar(dt: f64) -> NewmarkBar<f64> {
 /// discretisation of the jumps (5 %).
 #[test]
 fn energy_is_conserved_after_the_pulse() {
-    let mut ws = Box::new(NewmarkWorkspace::<f64, 128>::new());
+    let mut ws = NewmarkWorkspace::<f64, 128>::boxed();
     let mut nm = Newmark::new(bar(8e-6), &mut ws).unwrap();
     let pulse_steps = (2.5e-3_f64 / 8e-6).round() as u64;
     let mut e0 = None;
@@ -39,10 +39,10 @@ fn energy_is_conserved_after_the_pulse() {
 
 #[test]
 fn too_few_nodes_or_capacity_is_an_error() {
-    let mut ws = Box::new(NewmarkWorkspace::<f64, 64>::new());
+    let mut ws = NewmarkWorkspace::<f64, 64>::boxed();
     assert!(matches!(Newmark::new(bar(8e-6), &mut ws).err(), Some(tsph::Error::Capacity { .. })));
     let mut b = bar(8e-6);
     b.nodes = 2;
-    let mut ws = Box::new(NewmarkWorkspace::<f64, 128>::new());
+    let mut ws = NewmarkWorkspace::<f64, 128>::boxed();
     assert!(matches!(Newmark::new(b, &mut ws).err(), Some(tsph::Error::OutOfRange { .. })));
 }

@@ -25,9 +25,9 @@ fn check_lattice<const D: usize>(lat: &Lattice<f64, D>, h_over_dx: f64) {
     let h0 = h_over_dx * lat.min_spacing();
     let c = [3.0, -1.7, 0.4];
     for (src, dst) in [(Set::Real, Set::Virtual), (Set::Virtual, Set::Real)] {
-        let mut interp = Box::new(InterpolationOp::<f64, N, E>::new());
+        let mut interp = tsph::boxed_zeroed::<InterpolationOp<f64, N, E>>();
         interp.build(lat, src, dst, h0, Interpolation::Linear).unwrap();
-        let mut grad = Box::new(GradientOp::<f64, D, N, E>::new());
+        let mut grad = tsph::boxed_zeroed::<GradientOp<f64, D, N, E>>();
         grad.build(lat, src, dst, h0, Gradient::Difference).unwrap();
         let fsrc: Vec<f64> = (0..lat.len(src)).map(|j| linear(&lat.position(src, j))).collect();
         let scale = fsrc.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -82,12 +82,12 @@ fn linear_fields_are_exact_in_2d_including_corners() {
 #[test]
 fn two_particle_bar_reproduces_constants() {
     let lat = Lattice::<f64, 1>::new([2], [1.0]).unwrap();
-    let mut op = Box::new(InterpolationOp::<f64, N, E>::new());
+    let mut op = tsph::boxed_zeroed::<InterpolationOp<f64, N, E>>();
     op.build(&lat, Set::Virtual, Set::Real, 0.6, Interpolation::Linear).unwrap();
     for i in 0..2 {
         assert!((op.apply(i, |_| 7.0) - 7.0).abs() < 1e-12);
     }
-    let mut g = Box::new(GradientOp::<f64, 1, N, E>::new());
+    let mut g = tsph::boxed_zeroed::<GradientOp<f64, 1, N, E>>();
     g.build(&lat, Set::Virtual, Set::Real, 0.6, Gradient::Difference).unwrap();
     // One neighbour at +-dx/2: the difference gradient is (f_v - f_i) / (x_v - x_i).
     assert!((g.apply(0, 1.0, |_| 2.0)[0] - 2.0).abs() < 1e-12);
@@ -99,7 +99,7 @@ fn two_particle_bar_reproduces_constants() {
 fn printed_gradient_fails_only_at_the_boundary() {
     let lat = Lattice::<f64, 1>::new([10], [1.0]).unwrap();
     let h0 = 0.6 * lat.min_spacing();
-    let mut grad = Box::new(GradientOp::<f64, 1, N, E>::new());
+    let mut grad = tsph::boxed_zeroed::<GradientOp<f64, 1, N, E>>();
     grad.build(&lat, Set::Virtual, Set::Real, h0, Gradient::Printed).unwrap();
     let f: Vec<f64> = (0..lat.len(Set::Virtual))
         .map(|j| linear(&lat.position(Set::Virtual, j)))
@@ -121,7 +121,7 @@ fn printed_gradient_fails_only_at_the_boundary() {
 fn shepard_is_biased_next_to_the_end() {
     let lat = Lattice::<f64, 1>::new([10], [9.0]).unwrap();
     let h0 = 0.6;
-    let mut op = Box::new(InterpolationOp::<f64, N, E>::new());
+    let mut op = tsph::boxed_zeroed::<InterpolationOp<f64, N, E>>();
     op.build(&lat, Set::Real, Set::Virtual, h0, Interpolation::Shepard).unwrap();
     let f = |j: usize| j as f64; // f(x) = x on the real particles at x = 0, 1, ..., 9
     let first = op.apply(0, f);
@@ -133,10 +133,10 @@ fn shepard_is_biased_next_to_the_end() {
 #[test]
 fn capacity_overflow_is_an_error() {
     let lat = Lattice::<f64, 1>::new([50], [1.0]).unwrap();
-    let mut small = Box::new(InterpolationOp::<f64, 16, 1024>::new());
+    let mut small = tsph::boxed_zeroed::<InterpolationOp<f64, 16, 1024>>();
     let e = small.build(&lat, Set::Real, Set::Virtual, 0.6 / 49.0, Interpolation::Linear);
     assert!(matches!(e, Err(tsph::Error::Capacity { .. })), "{e:?}");
-    let mut few = Box::new(InterpolationOp::<f64, 64, 20>::new());
+    let mut few = tsph::boxed_zeroed::<InterpolationOp<f64, 64, 20>>();
     let e = few.build(&lat, Set::Real, Set::Virtual, 0.6 / 49.0, Interpolation::Linear);
     assert!(matches!(e, Err(tsph::Error::Capacity { .. })), "{e:?}");
 }

@@ -37,7 +37,7 @@ fn bar(particles: usize, dt: f64, model: Model<f64>) -> Problem<f64, 1> {
 /// Each prescribed component holds exactly after every step.
 #[test]
 fn boundary_values_hold_after_every_step() {
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let mut s = Solver::new(bar(100, 5e-5, perzyna(2.0, 2.0, -8e6, 0.0)), &mut ws).unwrap();
     for _ in 0..240 {
         s.step().unwrap();
@@ -60,7 +60,7 @@ fn symmetric_load_gives_a_mirror_symmetric_solution() {
     b.velocity(Face::high(0), 0, TimeFunction::Pulse { value: -1.0, duration: 2.5e-3 })
         .unwrap();
     p.boundary = b;
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let mut s = Solver::new(p, &mut ws).unwrap();
     let mut yielded = false;
     for _ in 0..300 {
@@ -81,7 +81,7 @@ fn symmetric_load_gives_a_mirror_symmetric_solution() {
 #[test]
 fn runs_are_bit_identical() {
     let run = || {
-        let mut ws = Box::new(Ws::<f64>::new());
+        let mut ws = Ws::<f64>::boxed();
         let mut s = Solver::new(bar(100, 5e-5, perzyna(2.0, 2.0, -8e6, 0.0)), &mut ws).unwrap();
         for _ in 0..240 {
             s.step().unwrap();
@@ -98,7 +98,7 @@ fn runs_are_bit_identical() {
 #[test]
 fn courant_one_transports_the_pulse_exactly() {
     // dx = 1/100 m, c = 200 m/s: dt = dx/c = 5e-5 s.
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let p = bar(101, 5e-5, Model::Elastic);
     assert!((p.courant() - 1.0).abs() < 1e-12);
     let mut s = Solver::new(p, &mut ws).unwrap();
@@ -124,7 +124,7 @@ fn courant_one_transports_the_pulse_exactly() {
 /// -8e5 Pa from step 100 to 148, 0 from step 149 (step 99 sits on the front's jump).
 #[test]
 fn courant_one_with_a_pulse_ending_mid_step() {
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let p = bar(100, (1.0 / 99.0) / 200.0, Model::Elastic);
     assert!((p.courant() - 1.0).abs() < 1e-12);
     let mut s = Solver::new(p, &mut ws).unwrap();
@@ -151,7 +151,7 @@ fn courant_one_with_a_pulse_ending_mid_step() {
 /// 12 ms.
 #[test]
 fn elastic_bar_energy_balance() {
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let mut s = Solver::new(bar(100, 5e-5, Model::Elastic), &mut ws).unwrap();
     let z = 2000.0 * 200.0;
     for n in 1..=50 {
@@ -175,7 +175,7 @@ fn elastic_bar_energy_balance() {
 fn softening_to_zero() {
     // H = -4e8: the yield stress 4e5 reaches zero at evp = 1e-3, i.e. after 1 ms of flow at
     // gamma = 1 (N = 0).
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let mut s = Solver::new(bar(100, 5e-5, perzyna(0.0, 1.0, -4e8, 0.0)), &mut ws).unwrap();
     let mut err = None;
     for _ in 0..240 {
@@ -187,7 +187,7 @@ fn softening_to_zero() {
     assert!(matches!(err, Some(Error::YieldExhausted { .. })), "{err:?}");
     // The failed solver keeps failing with the same error.
     assert_eq!(s.step().err(), err);
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let mut s = Solver::new(bar(100, 5e-5, perzyna(0.0, 1.0, -4e8, 8e4)), &mut ws).unwrap();
     for _ in 0..240 {
         s.step().unwrap();
@@ -199,7 +199,7 @@ fn softening_to_zero() {
 /// a particle instead of returning NaNs.
 #[test]
 fn blow_up_is_reported() {
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     let mut p = bar(100, 1e-4, Model::Elastic);
     // Without the flag the core refuses the time step (it is twice the stability limit).
     assert!(matches!(Solver::new(p.clone(), &mut ws).err(), Some(Error::OutOfRange { name: "dt", .. })));
@@ -218,12 +218,12 @@ fn blow_up_is_reported() {
 /// Too many particles for the compiled capacity is an error.
 #[test]
 fn capacity_is_checked() {
-    let mut ws = Box::new(Workspace::<f64, 1, 64, 256>::new());
+    let mut ws = Workspace::<f64, 1, 64, 256>::boxed();
     let e = Solver::new(bar(100, 5e-5, Model::Elastic), &mut ws).err();
     assert!(matches!(e, Some(Error::Capacity { .. })), "{e:?}");
     let mut p = bar(100, 5e-5, Model::Elastic);
     p.dt = -1.0;
-    let mut ws = Box::new(Ws::<f64>::new());
+    let mut ws = Ws::<f64>::boxed();
     assert_eq!(
         Solver::new(p, &mut ws).err(),
         Some(Error::OutOfRange { name: "dt", requirement: "positive" })
@@ -243,18 +243,18 @@ fn requirements_are_exact_and_the_capacity_error_names_them() {
     let need = p.requirements().unwrap();
     assert_eq!(need.operator_entries, [500, 500, 502, 500]);
     assert_eq!((need.real, need.virtual_particles, need.particles, need.entries), (251, 250, 251, 502));
-    let mut ws = Box::new(Workspace::<f64, 1, 251, 502>::new());
+    let mut ws = Workspace::<f64, 1, 251, 502>::boxed();
     let s = Solver::new(p.clone(), &mut ws).unwrap();
     assert_eq!(s.operator_entries(), need.operator_entries);
     let want = Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 502, capacity: 501 });
-    let mut ws = Box::new(Workspace::<f64, 1, 251, 501>::new());
+    let mut ws = Workspace::<f64, 1, 251, 501>::boxed();
     assert_eq!(Solver::new(p.clone(), &mut ws).err(), want);
-    let mut ws = Box::new(Workspace::<f64, 1, 251, 300>::new());
+    let mut ws = Workspace::<f64, 1, 251, 300>::boxed();
     assert_eq!(
         Solver::new(p.clone(), &mut ws).err(),
         Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 502, capacity: 300 })
     );
-    let mut ws = Box::new(Workspace::<f64, 1, 250, 502>::new());
+    let mut ws = Workspace::<f64, 1, 250, 502>::boxed();
     assert_eq!(
         Solver::new(p, &mut ws).err(),
         Some(Error::Capacity { what: "real particles", needed: 251, capacity: 250 })
@@ -275,11 +275,11 @@ fn taylor_galerkin_requirements_are_exact() {
     assert_eq!(need.operator_entries, [198; 4]);
     assert_eq!(need.mass_entries, 3 * 98 + 2 * 2);
     assert_eq!((need.particles, need.entries), (100, 298));
-    let mut ws = Box::new(Workspace::<f64, 1, 100, 298>::new());
-    let mut fem = Box::new(tsph::FemWorkspace::<f64, 100, 298>::new());
+    let mut ws = Workspace::<f64, 1, 100, 298>::boxed();
+    let mut fem = tsph::FemWorkspace::<f64, 100, 298>::boxed();
     assert!(Solver::with_fem(p.clone(), &mut ws, &mut fem).is_ok());
-    let mut ws = Box::new(Workspace::<f64, 1, 100, 297>::new());
-    let mut fem = Box::new(tsph::FemWorkspace::<f64, 100, 297>::new());
+    let mut ws = Workspace::<f64, 1, 100, 297>::boxed();
+    let mut fem = tsph::FemWorkspace::<f64, 100, 297>::boxed();
     assert_eq!(
         Solver::with_fem(p, &mut ws, &mut fem).err(),
         Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 298, capacity: 297 })
@@ -306,8 +306,8 @@ fn f32_follows_f64() {
         allow_unstable: false,
         limiter: tsph::Limiter::None,
     };
-    let mut w64 = Box::new(Ws::<f64>::new());
-    let mut w32 = Box::new(Ws::<f32>::new());
+    let mut w64 = Ws::<f64>::boxed();
+    let mut w32 = Ws::<f32>::boxed();
     let mut a = Solver::new(p64, &mut w64).unwrap();
     let mut c = Solver::new(p32, &mut w32).unwrap();
     for _ in 0..240 {

@@ -30,7 +30,7 @@ fn specimen(nx: usize, ny: usize, dt: f64, model: Model<f64>) -> Problem<f64, 2>
 /// Each prescribed component holds exactly after every step, corners included.
 #[test]
 fn boundary_values_hold_after_every_step() {
-    let mut ws = Box::new(Ws::new());
+    let mut ws = Ws::boxed();
     let mut s = Solver::new(specimen(21, 41, 4e-5, perzyna()), &mut ws).unwrap();
     let (nx, ny) = (21, 41);
     for _ in 0..250 {
@@ -70,7 +70,7 @@ fn full_specimen_is_mirror_symmetric() {
     b.stress(Face::high(1), 3, TimeFunction::Constant(0.0)).unwrap();
     b.fixed(Face::low(1), 2).unwrap();
     p.boundary = b;
-    let mut ws = Box::new(Ws::new());
+    let mut ws = Ws::boxed();
     let mut s = Solver::new(p, &mut ws).unwrap();
     let mut yielded = false;
     for _ in 0..250 {
@@ -101,7 +101,7 @@ fn full_specimen_is_mirror_symmetric() {
 /// it loses less than 10 % in 32 ms (it is not smothered by dissipation either).
 #[test]
 fn elastic_energy_does_not_grow() {
-    let mut ws = Box::new(Ws::new());
+    let mut ws = Ws::boxed();
     let mut s = Solver::new(specimen(21, 41, 4e-5, Model::Elastic), &mut ws).unwrap();
     for _ in 0..200 {
         s.step().unwrap();
@@ -120,7 +120,7 @@ fn elastic_energy_does_not_grow() {
 /// and runs on the smallest lattice that can carry gradients, 3 x 3.
 #[test]
 fn smallest_lattice_runs() {
-    let mut ws = Box::new(Ws::new());
+    let mut ws = Ws::boxed();
     let mut s = Solver::new(specimen(3, 3, 1e-4, perzyna()), &mut ws).unwrap();
     for _ in 0..50 {
         s.step().unwrap();
