@@ -1,4 +1,4 @@
-//! Capacities before building: what a [`Problem`] needs of a [`Workspace`], and how many bytes a
+//! Capacities before building: what a [`Problem`] needs of a [`Workspace`](crate::Workspace), and how many bytes a
 //! workspace of given capacities takes.
 //!
 //! A workspace `Workspace<T, D, N, E>` fits a problem when `N` is at least the larger of its real
