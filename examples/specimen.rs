@@ -17,7 +17,7 @@
 use tsph::{cases, Kernel, Material, Model, Perzyna, Set, Solver, Workspace};
 
 /// Capacities: room for the 201 x 401 lattice (80 601 particles, four neighbour pairs per
-/// particle and operator: about 48 MB, on the heap).
+/// particle and operator: about 53 MB, on the heap).
 const N: usize = 201 * 401;
 const E: usize = 4 * N;
 

@@ -1,7 +1,7 @@
 //! Workspaces on the heap, zeroed in place (feature `alloc`).
 //!
 //! `Box::new(Workspace::new())` builds the workspace on the stack and then moves it: for a large
-//! problem (a 201 x 401 specimen's workspace is about 48 MB) that overflows the stack, in debug and
+//! problem (a 201 x 401 specimen's workspace is about 53 MB) that overflows the stack, in debug and
 //! release builds alike. The functions here allocate zeroed memory directly on the heap, without
 //! `unsafe` in the caller: every workspace type is [`Zeroable`] (it holds only integers and
 //! floats, checked at compile time by the derive), so the all-zero bit pattern is a valid, empty
@@ -31,7 +31,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
     /// # Examples
     ///
     /// A workspace for the 201 x 401 specimen: 80 601 particles, four neighbour pairs per
-    /// particle and operator, about 48 MB (on the stack it would overflow):
+    /// particle and operator, about 53 MB (on the stack it would overflow):
     ///
     /// ```
     /// use tsph::{workspace_bytes, Workspace};

@@ -19,7 +19,7 @@
 //! -8e5 Pa` (compression is negative):
 //!
 //! ```
-//! use tsph::{Boundary, Face, Kernel, Lattice, Material, Method, Model, Problem, Solver, TimeFunction, Workspace};
+//! use tsph::{Boundary, Face, Kernel, Lattice, Limiter, Material, Method, Model, Problem, Solver, TimeFunction, Workspace};
 //!
 //! let mut boundary = Boundary::new();
 //! boundary.velocity(Face::low(0), 0, TimeFunction::Pulse { value: 1.0, duration: 2.5e-3 })?;
@@ -32,6 +32,7 @@
 //!     kernel: Kernel::default(),
 //!     method: Method::Tsph,
 //!     allow_unstable: false,
+//!     limiter: Limiter::None, // the paper's scheme; `Limiter::MONOTONE` captures shocks
 //! };
 //! // 100 particles per set, 256 neighbour pairs per operator (the bar needs 216).
 //! let mut ws = Workspace::<f64, 1, 100, 256>::new();

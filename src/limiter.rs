@@ -107,7 +107,7 @@ impl Limiter {
 
 /// Characteristic differences at one virtual particle: `[sign][k][c]`, sign 0 for `w-` (carried
 /// towards `+x_k`), 1 for `w+`; `k` the axis; `c = k` the longitudinal wave, `c != k` the shear
-/// wave with velocity component `c`. Each is `dx_k` times the derivative along `k` [Pa].
+/// wave with velocity component `c`. Each is `dx_k` times the derivative along `k` \[Pa\].
 pub type Chars<T, const D: usize> = [[[T; D]; D]; 2];
 
 /// The wave constants of the limiter, computed once per run.
@@ -119,7 +119,7 @@ pub struct Waves<T, const D: usize> {
     inv_z: [T; 2],
     /// `max(0, 1 - nu) / 2` per axis, longitudinal and shear.
     damp: [[T; 2]; D],
-    /// Lattice spacing per axis [m].
+    /// Lattice spacing per axis \[m\].
     dx: [T; D],
     /// `lambda / M`: the share of a longitudinal stress jump in the other normal stresses.
     lam_over_m: T,

@@ -22,7 +22,7 @@
 //! assert!(need.fits::<251, 502>() && !need.fits::<251, 501>());
 //! // The bytes of a workspace sized exactly for it:
 //! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 502>>());
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 102_992);
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 107_264);
 //! # Ok::<(), tsph::Error>(())
 //! ```
 
@@ -147,19 +147,21 @@ const fn align_of_stencil() -> usize {
 /// [`Fields`]:
 ///
 /// - per particle slot (`n`): the real and virtual [`Fields`] and sources (`2 F + 2 * 7 t`),
-///   the displacement (`D t`), two mask bytes, the four operators' row ends (`4 * 4`) and the
-///   two gradients' own weights (`2 D t`);
+///   the displacement (`D t`), the limiter's characteristic differences (`2 D D t`), three mask
+///   bytes, the four operators' row ends (`4 * 4`) and the two gradients' own weights (`2 D t`);
 /// - per entry slot (`e`): the four operators' neighbour indices (`4 * 4`), the two
 ///   interpolations' weights (`2 t`) and the two gradients' weight vectors (`2 D t`);
 /// - four counters pairs (`4 * 2 * 8`), and each operator rounded up to 8 bytes.
 ///
-/// For `f64` in 2D that is `338 n + 64 e` bytes plus at most a few words: about 600 bytes per
+/// For `f64` in 2D that is `403 n + 64 e` bytes plus at most a few words: about 660 bytes per
 /// particle with `E = 4 N`.
 pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usize {
     let t = size_of::<T>();
     let interp = stencil_bytes(n, e, t);
     let grad = round_up(stencil_bytes(n, e, D * t) + D * t * n, align_of_stencil());
-    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + 2);
+    // Fields and sources of both sets, displacement, the limiter's characteristic differences
+    // (2 D D scalars), three mask bytes (faces, lane shifts, limiter edges).
+    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + 2 * D * D * t + 3);
     round_up(2 * interp + 2 * grad + particles, align_of_stencil())
 }
 

@@ -211,10 +211,11 @@ impl<T: Real, const D: usize> Problem<T, D> {
 /// feature `alloc`); firmware puts it in a `static` with [`Workspace::new`].
 ///
 /// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
-/// per particle slot the real and virtual [`Fields`] and sources, the displacement, two mask
-/// bytes, four row ends and two gradients' own weights; per entry slot four neighbour indices,
-/// two scalar and two `D`-vector weights. For `f64` that is `314 N + 48 E` bytes in 1D and
-/// `338 N + 64 E` in 2D, plus 64 bytes of counters (and rounding to 8). The numbers `N` and `E`
+/// per particle slot the real and virtual [`Fields`] and sources, the displacement, the
+/// limiter's characteristic differences, three mask bytes, four row ends and two gradients' own
+/// weights; per entry slot four neighbour indices, two scalar and two `D`-vector weights. For
+/// `f64` on a 64-bit target that is `331 N + 48 E` bytes in 1D and `403 N + 64 E` in 2D, plus 64
+/// bytes of counters, rounded up to 8. The numbers `N` and `E`
 /// a problem needs come from [`Problem::requirements`].
 ///
 /// # Examples
@@ -230,7 +231,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
 /// assert_eq!((need.particles, need.entries), (100, 200));
 /// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 200);
 /// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 200>>(), BYTES);
-/// assert_eq!(BYTES, 314 * 100 + 48 * 200 + 64);
+/// assert_eq!(BYTES, 42_768); // 331 N + 48 E + 64, rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 200>::new();
 /// let solver = Solver::new(bar, &mut ws)?;
