@@ -84,7 +84,7 @@ fn errors(samples: &[(f64, f64)], exact: impl Fn(f64) -> f64) -> (f64, f64, f64)
 fn plane_wave_history(nx: usize, ny: usize, courant: f64, limiter: Limiter, end: f64) -> Vec<(f64, f64)> {
     let p = plane_wave(nx, ny, courant, limiter);
     let probe = p.lattice.linear_index(tsph::Set::Real, &[nx / 2, 0]);
-    let mut ws = Box::new(Workspace::<f64, 2, N, E>::new());
+    let mut ws = Workspace::<f64, 2, N, E>::boxed();
     let mut s = Solver::new(p, &mut ws).unwrap();
     let mut h = Vec::new();
     while s.time() < end - 1e-12 {
@@ -140,7 +140,7 @@ fn bar_exact(t: f64) -> f64 {
 fn bar_history(particles: usize, dt: f64, limiter: Limiter, material: Material<f64>) -> Vec<(f64, f64)> {
     let mut p = cases::bar(1.0, particles, material, 1.0, 2.5e-3, dt, Kernel::default()).unwrap();
     p.limiter = limiter;
-    let mut ws = Box::new(Workspace::<f64, 1, N, E>::new());
+    let mut ws = Workspace::<f64, 1, N, E>::boxed();
     let mut s = Solver::new(p, &mut ws).unwrap();
     let mut h = Vec::new();
     while s.time() < 12e-3 - 1e-12 {
@@ -263,7 +263,7 @@ fn bits<const D: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
 
 /// Lane groups off, and a chunked executor run backwards, give the serial lane path's bits.
 fn same_bits<const D: usize>(problem: impl Fn() -> Problem<f64, D>, steps: usize) {
-    let mut w = [(); 3].map(|_| Box::new(Workspace::<f64, D, N, E>::new()));
+    let mut w = [(); 3].map(|_| Workspace::<f64, D, N, E>::boxed());
     let [wa, wb, wc] = &mut w;
     let mut a = Solver::new(problem(), wa).unwrap();
     let mut b = Solver::new(problem(), wb).unwrap();
