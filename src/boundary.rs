@@ -43,14 +43,14 @@ pub enum TimeFunction<T> {
     Pulse {
         /// Value during the pulse.
         value: T,
-        /// End of the pulse [s].
+        /// End of the pulse \[s\].
         duration: T,
     },
     /// `value * min(t / rise, 1)` for `t >= 0`: a linear rise to `value` over `rise`, then held.
     Ramp {
         /// Value reached at `t = rise` and held after.
         value: T,
-        /// Rise time [s], positive.
+        /// Rise time \[s\], positive.
         rise: T,
     },
     /// Piecewise linear through `(t[k], value[k])`, `k < len`; the first value before `t[0]`,
@@ -58,7 +58,7 @@ pub enum TimeFunction<T> {
     Table {
         /// Points in use (1 to [`TABLE_POINTS`]).
         len: u8,
-        /// Times [s], strictly increasing.
+        /// Times \[s\], strictly increasing.
         t: [T; TABLE_POINTS],
         /// Values at those times.
         value: [T; TABLE_POINTS],
@@ -68,16 +68,16 @@ pub enum TimeFunction<T> {
     Ricker {
         /// Value at the peak.
         amplitude: T,
-        /// Peak frequency [Hz], positive.
+        /// Peak frequency \[Hz\], positive.
         frequency: T,
-        /// Time of the peak [s].
+        /// Time of the peak \[s\].
         delay: T,
     },
     /// `amplitude sin(2 pi frequency t)` for `0 <= t < cycles / frequency`, then 0.
     Sine {
         /// Amplitude.
         amplitude: T,
-        /// Frequency [Hz], positive.
+        /// Frequency \[Hz\], positive.
         frequency: T,
         /// Number of periods, positive (need not be whole).
         cycles: T,
@@ -85,7 +85,7 @@ pub enum TimeFunction<T> {
 }
 
 impl<T: Real> TimeFunction<T> {
-    /// Value at time `t` [s].
+    /// Value at time `t` \[s\].
     #[inline]
     pub fn at(&self, t: T) -> T {
         match *self {
@@ -412,15 +412,15 @@ impl<T: Real> TimeFunction<T> {
 /// The component a condition prescribes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Component {
-    /// Velocity along axis `k` [m/s].
+    /// Velocity along axis `k` \[m/s\].
     Velocity(u8),
-    /// Stress component `k` in the layout `xx, yy, zz, xy, yz, zx` [Pa], tension positive.
+    /// Stress component `k` in the layout `xx, yy, zz, xy, yz, zx` \[Pa\], tension positive.
     Stress(u8),
     /// The characteristic (absorbing) condition of the pair velocity `v_b` / traction
     /// `t_b = n sigma_ab` (`a` the face's axis, `n = +-1` its outward normal, `b` this axis):
     /// the outgoing characteristic `w = t_b - Z v_b` of the particle's own state is kept and the
     /// incoming one `t_b + Z v_b` set to zero, i.e. `t_b = w / 2`, `v_b = -w / (2 Z)`. The
-    /// condition's value is the impedance `Z` [Pa s/m] (a positive constant): `rho c_p` for
+    /// condition's value is the impedance `Z` \[Pa s/m\] (a positive constant): `rho c_p` for
     /// `b = a`, `rho c_s` for a shear pair.
     Absorbing(u8),
 }
@@ -446,7 +446,7 @@ pub struct Condition<T> {
     pub component: Component,
     /// Its value in time.
     pub value: TimeFunction<T>,
-    /// The part of the face: `[lo, hi]` (reference coordinates [m], ends included) along the
+    /// The part of the face: `[lo, hi]` (reference coordinates \[m\], ends included) along the
     /// face's first and second other axis in increasing order (for a face of axis 1 in 3D: x,
     /// then z). Unused entries and the whole face: `[-inf, inf]`. A particle is inside when its
     /// coordinate is within `1e-6` spacings of the interval.
@@ -496,7 +496,29 @@ impl<T: Real> Condition<T> {
     }
 }
 
-/// The boundary conditions of a problem.
+/// The boundary conditions of a problem: prescribed velocity and stress components on the
+/// lattice's faces, each a [`TimeFunction`]. Later conditions win where two prescribe the same
+/// component of the same particle.
+///
+/// # Examples
+///
+/// The paper's half specimen (section 4.2): symmetry axis at `x = 0`, free side at `x = width`,
+/// top pressed down with 1 m/s for 8 ms without shear, bottom fixed (last, so it holds at the
+/// bottom corners).
+///
+/// ```
+/// use tsph::{Boundary, Face, TimeFunction};
+///
+/// let mut b = Boundary::<f64>::new();
+/// b.symmetry(Face::low(0), 2)?
+///     .traction_free(Face::high(0), 2)?
+///     .velocity(Face::high(1), 1, TimeFunction::Pulse { value: -1.0, duration: 8e-3 })?
+///     .stress(Face::high(1), 3, TimeFunction::Constant(0.0))?
+///     .fixed(Face::low(1), 2)?;
+/// b.validate::<2>()?;
+/// assert_eq!(b.conditions().len(), 8);
+/// # Ok::<(), tsph::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Boundary<T> {
     conditions: heapless::Vec<Condition<T>, MAX_CONDITIONS>,
@@ -518,6 +540,12 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Adds one condition.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] or [`Error::OutOfRange`] if the time function's value or duration is
+    /// not finite (a pulse's duration must be zero or positive); [`Error::Capacity`] if the
+    /// boundary already holds `MAX_CONDITIONS` conditions.
     pub fn push(&mut self, c: Condition<T>) -> Result<&mut Self> {
         c.value.validate()?;
         if let Component::Absorbing(_) = c.component {
@@ -549,16 +577,28 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Prescribes velocity component `axis` on `face`.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`].
     pub fn velocity(&mut self, face: Face, axis: u8, value: TimeFunction<T>) -> Result<&mut Self> {
         self.push(Condition::new(face, Component::Velocity(axis), value))
     }
 
     /// Prescribes stress component `index` (layout `xx, yy, zz, xy, yz, zx`) on `face`.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`].
     pub fn stress(&mut self, face: Face, index: u8, value: TimeFunction<T>) -> Result<&mut Self> {
         self.push(Condition::new(face, Component::Stress(index), value))
     }
 
     /// Fixed face: every velocity component is zero (`d` = dimension).
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`] (one condition per velocity component).
     pub fn fixed(&mut self, face: Face, d: usize) -> Result<&mut Self> {
         for a in 0..d {
             self.velocity(face, a as u8, TimeFunction::Constant(T::ZERO))?;
@@ -567,6 +607,10 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Symmetry plane: normal velocity and shear stresses on the face are zero.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`] (one condition for the normal velocity, one per shear stress).
     pub fn symmetry(&mut self, face: Face, d: usize) -> Result<&mut Self> {
         let a = face.axis as usize;
         self.velocity(face, face.axis, TimeFunction::Constant(T::ZERO))?;
@@ -577,6 +621,10 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Traction-free face: normal and shear stresses on the face are zero.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`] (one condition per stress component on the face).
     pub fn traction_free(&mut self, face: Face, d: usize) -> Result<&mut Self> {
         let a = face.axis as usize;
         for b in 0..d {
@@ -613,6 +661,11 @@ impl<T: Real> Boundary<T> {
     }
 
     /// Checks the conditions against a lattice of dimension `D`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if a condition lies on an axis the lattice does not have or prescribes a
+    /// component the dimension does not have.
     pub fn validate<const D: usize>(&self) -> Result<()> {
         for c in self.conditions.iter() {
             if c.face.axis as usize >= D {

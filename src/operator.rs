@@ -4,7 +4,7 @@
 //! is built once, as a compressed row list: for every target particle, its source neighbours and
 //! one weight each. A step is then a sparse gather over fixed weights.
 //!
-//! Two departures from the printed equations, both measured (design notes, section 2) and both
+//! Two departures from the printed equations, both measured (docs/method.md and docs/validation.md) and both
 //! selectable so the printed forms can still be run:
 //!
 //! * **Gradient, difference form.** Printed eq. 29 is `grad f_i = C_i sum_j f_j grad W_ij V_j`; it
@@ -65,7 +65,7 @@ pub enum Gradient {
 /// `W` is the weight type: a scalar for interpolation, a `D`-vector for gradients. Capacities are
 /// const generics: `N` targets, `E` entries in all. Size: `4 N + (4 + size_of::<W>()) E` bytes plus
 /// two words.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct Stencil<W: Copy, const N: usize, const E: usize> {
     targets: usize,
     entries: usize,
@@ -103,6 +103,11 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
     }
 
     /// Appends neighbour `j` with weight `w` to the current row.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if the stencil already holds `E` entries. (The operator builds report
+    /// the exact total needed; this counts one entry at a time.)
     pub fn push_entry(&mut self, j: usize, w: W) -> Result<()> {
         let e = self.entries;
         match (self.index.get_mut(e), self.weight.get_mut(e)) {
@@ -113,7 +118,7 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
                 Ok(())
             }
             _ => Err(Error::Capacity {
-                what: "operator entries (neighbour pairs)",
+                what: ENTRIES,
                 needed: e + 1,
                 capacity: E,
             }),
@@ -121,6 +126,10 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
     }
 
     /// Closes the current row: the next entries belong to the next target.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if the stencil already holds `N` rows.
     pub fn end_row(&mut self) -> Result<()> {
         let t = self.targets;
         let slot = self.end.get_mut(t).ok_or(Error::Capacity {
@@ -172,6 +181,55 @@ impl<W: Copy, const N: usize, const E: usize> Stencil<W, N, E> {
     }
 }
 
+/// Fills a stencil while its entries fit and counts every entry pushed, so that a build that
+/// overflows can name the exact number of entries it needs (not just "one more").
+pub(crate) struct Filler<'a, W: Copy, const N: usize, const E: usize> {
+    stencil: &'a mut Stencil<W, N, E>,
+    needed: usize,
+}
+
+impl<'a, W: Copy, const N: usize, const E: usize> Filler<'a, W, N, E> {
+    /// Empties `stencil` and starts counting.
+    pub(crate) fn new(stencil: &'a mut Stencil<W, N, E>) -> Self {
+        stencil.reset();
+        Filler { stencil, needed: 0 }
+    }
+
+    /// Appends `(j, w)` to the current row if it fits; counts it either way.
+    pub(crate) fn push(&mut self, j: usize, w: W) {
+        self.needed += 1;
+        if self.needed <= E {
+            // Cannot fail: there is room for entry `needed - 1`.
+            let _ = self.stencil.push_entry(j, w);
+        }
+    }
+
+    /// Closes the current row.
+    pub(crate) fn end_row(&mut self) -> Result<()> {
+        self.stencil.end_row()
+    }
+
+    /// `Ok` if every entry fitted, else the capacity error with the exact total.
+    pub(crate) fn finish(self) -> Result<()> {
+        fits::<E>(ENTRIES, self.needed)
+    }
+}
+
+/// What [`Error::Capacity`] calls an operator's entries.
+pub(crate) const ENTRIES: &str = "operator entries (neighbour pairs)";
+
+/// `Ok` if `needed` entries fit the capacity `E`.
+pub(crate) fn fits<const E: usize>(what: &'static str, needed: usize) -> Result<()> {
+    if needed > E {
+        return Err(Error::Capacity {
+            what,
+            needed,
+            capacity: E,
+        });
+    }
+    Ok(())
+}
+
 /// Scratch list of one target's neighbours: index, offset `x_j - x_i`, volume `V_j`.
 type Local<T, const D: usize> = heapless::Vec<(u32, [T; D], T), MAX_LOCAL>;
 
@@ -182,7 +240,7 @@ type Local<T, const D: usize> = heapless::Vec<(u32, [T; D], T), MAX_LOCAL>;
 /// same weights to the bit (the step's vector path relies on it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct At<T, const D: usize> {
-    /// Position [m].
+    /// Position \[m\].
     pub point: [T; D],
     /// Lattice coordinate of a particle of the lattice, `None` for an arbitrary point.
     pub lattice: Option<[T; D]>,
@@ -283,6 +341,12 @@ fn well_conditioned<T: Real>(n: T, ninv: T) -> bool {
 
 /// Interpolation weights at `at` from the particles of set `src` (eq. 28, in the chosen
 /// form), written to `out` as `(source index, weight)`. Returns the smoothing length used.
+///
+/// # Errors
+///
+/// [`Error::Capacity`] if the support holds more than [`MAX_LOCAL`] neighbours or `out` more
+/// than `M`; [`Error::IllConditioned`] if not even Shepard's weights exist with the largest
+/// support (no source particle within it).
 pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     lat: &Lattice<T, D>,
     src: Set,
@@ -406,6 +470,12 @@ fn basis<T: Real, const D: usize>(d: &[T; D], h: T) -> [T; 4] {
 
 /// Gradient weights at `at` from set `src` (eq. 29-30): `out` gets `(j, g_ij)`, the return
 /// value is the own weight `-sum_j g_ij` for the difference form (zero for the printed form).
+///
+/// # Errors
+///
+/// [`Error::Capacity`] if the support holds more than [`MAX_LOCAL`] neighbours or `out` more
+/// than `M`; [`Error::IllConditioned`] if the correction matrix of eq. 30 stays singular with the
+/// largest support.
 pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
     lat: &Lattice<T, D>,
     src: Set,
@@ -493,7 +563,7 @@ fn neg<T: Real, const D: usize>(d: &[T; D]) -> [T; D] {
 }
 
 /// Precomputed interpolation from set `src` to the particles of set `dst`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct InterpolationOp<T: Real, const N: usize, const E: usize> {
     /// Neighbours and weights.
     pub stencil: Stencil<T, N, E>,
@@ -508,6 +578,12 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     }
 
     /// Builds the weights for every particle of `dst` from the particles of `src`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
+    /// entries (the error names the exact number needed); [`interpolation_weights`]'s errors,
+    /// with the target particle named.
     pub fn build<const D: usize>(
         &mut self,
         lat: &Lattice<T, D>,
@@ -516,18 +592,41 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         h0: T,
         form: Interpolation,
     ) -> Result<()> {
-        self.stencil.reset();
         let n = targets::<N>(lat.len(dst))?;
+        let mut fill = Filler::new(&mut self.stencil);
         let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
         for i in 0..n {
             let p = At::particle(lat, dst, i);
             interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             for &(j, wj) in w.iter() {
-                self.stencil.push_entry(j as usize, wj)?;
+                fill.push(j as usize, wj);
             }
-            self.stencil.end_row()?;
+            fill.end_row()?;
         }
-        Ok(())
+        fill.finish()
+    }
+
+    /// The entries [`InterpolationOp::build`] stores for these arguments, without storing them
+    /// (the same weights are computed, so this costs as much as the build).
+    ///
+    /// # Errors
+    ///
+    /// [`interpolation_weights`]'s errors, with the target particle named.
+    pub fn entries_for<const D: usize>(
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Interpolation,
+    ) -> Result<usize> {
+        let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
+        let mut total = 0;
+        for i in 0..lat.len(dst) {
+            let p = At::particle(lat, dst, i);
+            interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+            total += w.len();
+        }
+        Ok(total)
     }
 
     /// `sum_j w_ij f(j)` for target `i`.
@@ -550,7 +649,7 @@ impl<T: Real, const N: usize, const E: usize> Default for InterpolationOp<T, N, 
 
 /// Precomputed gradient from set `src` to the particles of set `dst`:
 /// `grad f_i = sum_j g_ij f_j + own_i f_i`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct GradientOp<T: Real, const D: usize, const N: usize, const E: usize> {
     /// Neighbours and weight vectors `g_ij`.
     pub stencil: Stencil<[T; D], N, E>,
@@ -568,6 +667,12 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     }
 
     /// Builds the weights for every particle of `dst` from the particles of `src`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
+    /// entries (the error names the exact number needed); [`gradient_weights`]'s errors, with
+    /// the target particle named.
     pub fn build(
         &mut self,
         lat: &Lattice<T, D>,
@@ -576,8 +681,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         h0: T,
         form: Gradient,
     ) -> Result<()> {
-        self.stencil.reset();
         let n = targets::<N>(lat.len(dst))?;
+        let mut fill = Filler::new(&mut self.stencil);
         let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         for i in 0..n {
             let p = At::particle(lat, dst, i);
@@ -586,11 +691,28 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
                 *o = own;
             }
             for &(j, g) in w.iter() {
-                self.stencil.push_entry(j as usize, g)?;
+                fill.push(j as usize, g);
             }
-            self.stencil.end_row()?;
+            fill.end_row()?;
         }
-        Ok(())
+        fill.finish()
+    }
+
+    /// The entries [`GradientOp::build`] stores for these arguments, without storing them (the
+    /// same weights are computed, so this costs as much as the build).
+    ///
+    /// # Errors
+    ///
+    /// [`gradient_weights`]'s errors, with the target particle named.
+    pub fn entries_for(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<usize> {
+        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
+        let mut total = 0;
+        for i in 0..lat.len(dst) {
+            let p = At::particle(lat, dst, i);
+            gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+            total += w.len();
+        }
+        Ok(total)
     }
 
     /// Gradient at target `i` of the field `f`, given the target's own value `fi`.
