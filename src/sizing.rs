@@ -160,8 +160,9 @@ pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usi
     let interp = stencil_bytes(n, e, t);
     let grad = round_up(stencil_bytes(n, e, D * t) + D * t * n, align_of_stencil());
     // Fields and sources of both sets, displacement, the limiter's characteristic differences
-    // (2 D D scalars), three mask bytes (faces, lane shifts, limiter edges).
-    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + 2 * D * D * t + 3);
+    // (2 D D scalars), the boundary-condition mask (u32) and two mask bytes (lane shifts, limiter
+    // edges).
+    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + 2 * D * D * t + size_of::<u32>() + 2);
     round_up(2 * interp + 2 * grad + particles, align_of_stencil())
 }
 

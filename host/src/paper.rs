@@ -244,6 +244,7 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
             );
         }
     }
+    plane_wave(cases, out, &mut rep, &t0)?;
     // Work-precision and Courant sweep on the elastic bar.
     say!("[{:5.1} s] work-precision study", t0.elapsed().as_secs_f64());
     let wp = work_precision(cases, out)?;
@@ -600,4 +601,62 @@ fn findings(rep: &mut String, wp: &[Point], cs: &[Point], done: &[Done]) {
         let seq: Vec<String> = v.iter().filter(|p| p.courant == c0).map(|p| format!("{:.4}", p.l1.unwrap_or(f64::NAN))).collect();
         let _ = writeln!(rep, "- Convergence, {m} at C = {c0}, 100/199/397/793 particles: L1 = {}.", seq.join(", "));
     }
+}
+
+/// The laterally confined plane wave (`plane_wave_2d.toml`) with both schemes at the paper's 2D
+/// time step (P-wave Courant number 0.37) and at 0.99, against its exact solution: the 1D bar's
+/// with the P-wave modulus.
+fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) -> Result<(), RunError> {
+    println!("[{:5.1} s] plane wave", t0.elapsed().as_secs_f64());
+    let (e, nu, rho) = (8e7, 0.3, 2000.0);
+    let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    let bar = crate::analytic::ElasticBar { length: 1.0, density: rho, young: m, v0: 1.0, duration: 2e-3 };
+    let dy = 1.0 / 40.0;
+    let _ = writeln!(rep, "\n## A plane wave in 2D: the specimen's lattice, both x faces symmetric\n");
+    let _ = writeln!(
+        rep,
+        "`plane_wave_2d.toml`: 21 x 41 particles, top pushed down at 1 m/s for 2 ms, bottom fixed, \
+         elastic. Its exact solution is the 1D bar's with the P-wave modulus `E (1 - nu) / ((1 + nu)(1 - 2 nu))`; \
+         `syy` at the bottom centre against it. See [plane_wave.svg](plane_wave.svg).\n"
+    );
+    let _ = writeln!(rep, "| scheme | C | dt [s] | L1 | plateau | overshoot | undershoot |");
+    let _ = writeln!(rep, "|---|---|---|---|---|---|---|");
+    let mut series = vec![crate::bar::reference_series(&|t| bar.stress(1.0, t), 10e-3, 1e-3)];
+    for (k, (courant, lim)) in [(0.37, "none"), (0.37, "monotone"), (0.99, "none"), (0.99, "monotone")].into_iter().enumerate() {
+        let dt = courant * dy / bar.c();
+        let set = vec![format!("time.dt={dt:e}"), format!("scheme.limiter={lim}")];
+        let id = format!("plane_wave_{lim}_{courant}");
+        let l = crate::shipped::load(cases, "plane_wave_2d.toml", &set)?;
+        let mut setup = setup::prepare(&l)?;
+        setup.name = id.clone();
+        let o = run::run(&setup, &out.join("runs").join(&id))?;
+        let i = setup.probes.iter().position(|p| p.name == "syy_bottom").unwrap_or(0);
+        let samples: Vec<(f64, f64)> = o.history.iter().map(|(t, r)| (*t, r[i])).collect();
+        if let Some(mt) = crate::metrics::compare(&samples, 10e-3, |t| bar.stress(1.0, t)) {
+            let _ = writeln!(
+                rep,
+                "| {lim} | {courant} | {dt:.3e} | {:.4} | {} | {} | {} |",
+                mt.l1,
+                pct(mt.plateau),
+                pct(mt.overshoot),
+                pct(mt.undershoot)
+            );
+        }
+        series.push(Series {
+            label: format!("{lim}, C = {courant}"),
+            color: COLORS[k % COLORS.len()],
+            dashed: courant > 0.5,
+            points: samples.iter().map(|(t, y)| (t * 1e3, y * 1e-3)).collect(),
+        });
+    }
+    let plot = Plot {
+        title: "Plane wave in 2D: syy at the bottom centre".into(),
+        xlabel: "time t [ms]".into(),
+        ylabel: "stress syy [kPa] (tension positive)".into(),
+        series,
+        ..Default::default()
+    };
+    let p = out.join("plane_wave.svg");
+    crate::output::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))?;
+    Ok(())
 }
