@@ -13,12 +13,31 @@ pub struct InputError {
     pub message: String,
 }
 
+/// Longest line of a message as displayed: longer lines (a huge value echoed by the TOML parser,
+/// say) are cut.
+pub const LINE_MAX: usize = 300;
+
+fn cut(s: &str) -> String {
+    s.lines()
+        .map(|l| {
+            let n = l.chars().count();
+            if n > LINE_MAX {
+                format!("{}... ({n} characters)", l.chars().take(LINE_MAX).collect::<String>())
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let m = cut(&self.message);
         if self.location.is_empty() {
-            write!(f, "{}", self.message)
+            write!(f, "{m}")
         } else {
-            write!(f, "{}: {}", self.location, self.message)
+            write!(f, "{}: {m}", cut(&self.location))
         }
     }
 }
@@ -365,24 +384,135 @@ pub fn apply_override(doc: &mut toml::Table, spec: &str) -> Result<(), InputErro
     Ok(())
 }
 
-/// 1-based line of `key` inside `[section]` of `text`, if it can be found.
-pub fn locate(text: &str, section: &str, key: &str) -> Option<usize> {
-    let mut current = String::new();
-    for (n, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if let Some(rest) = l.strip_prefix('[') {
-            current = rest.trim_start_matches('[').trim_end_matches(']').trim().to_string();
-            continue;
-        }
-        if current == section {
-            if let Some((k, _)) = l.split_once('=') {
-                if k.trim() == key {
-                    return Some(n + 1);
+/// A number in short form for messages: plain below a million and down to 1e-4, else the
+/// shortest exponent form that reads back to the same value (`1e308`, not 309 digits).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Most characters of a value echoed in a message.
+pub const ECHO_MAX: usize = 64;
+
+/// A value echoed in a message: at most [`ECHO_MAX`] characters, control characters escaped.
+pub fn clip(s: &str) -> String {
+    let n = s.chars().count();
+    let mut o: String = s.chars().take(ECHO_MAX).flat_map(char::escape_debug).collect();
+    if n > ECHO_MAX {
+        o.push_str(&format!("... ({} characters in all)", n));
+    }
+    o
+}
+
+/// Splits a TOML key (`a.b`, `"a".b`, `'a' . "b"`) into its parts, unquoted.
+fn key_parts(s: &str) -> Vec<String> {
+    let mut parts = Vec::new();
+    let mut cur = String::new();
+    let mut quote: Option<char> = None;
+    let mut chars = s.chars();
+    while let Some(ch) = chars.next() {
+        match (quote, ch) {
+            (None, '"') | (None, '\'') => quote = Some(ch),
+            (Some('"'), '\\') => {
+                if let Some(n) = chars.next() {
+                    cur.push(n);
                 }
             }
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), c) => cur.push(c),
+            (None, '.') => parts.push(std::mem::take(&mut cur).trim().to_string()),
+            (None, c) => cur.push(c),
         }
     }
-    None
+    parts.push(cur.trim().to_string());
+    parts
+}
+
+/// The part of `line` before the first `c` outside quotes, and whether `c` was found.
+fn before_unquoted(line: &str, c: char) -> (&str, bool) {
+    let mut quote: Option<char> = None;
+    let mut escaped = false;
+    for (i, ch) in line.char_indices() {
+        match quote {
+            Some(q) => {
+                if escaped {
+                    escaped = false;
+                } else if ch == '\\' && q == '"' {
+                    escaped = true;
+                } else if ch == q {
+                    quote = None;
+                }
+            }
+            None if ch == c => return (&line[..i], true),
+            None if ch == '"' || ch == '\'' => quote = Some(ch),
+            None => {}
+        }
+    }
+    (line, false)
+}
+
+/// 1-based line of `key` inside `[section]` of `text`, if it can be found.
+pub fn locate(text: &str, section: &str, key: &str) -> Option<usize> {
+    locate_in(text, section, None, key)
+}
+
+/// 1-based line of `key` in `[section]` of `text` (in the `index`-th `[[section]]` for an array
+/// of tables), else the line of that section's header. Headers may carry comments; keys may be
+/// quoted or dotted (`time.dt = ...` at the top level, `"dt" = ...` in `[time]`).
+pub fn locate_in(text: &str, section: &str, index: Option<usize>, key: &str) -> Option<usize> {
+    let mut current: Vec<String> = Vec::new();
+    let mut seen = 0usize; // [[section]] headers seen so far
+    let mut in_wanted = index.is_none();
+    let mut header = None;
+    let mut multiline = false;
+    for (n, line) in text.lines().enumerate() {
+        let l = line.trim();
+        // Skip the body of multi-line strings (a `[` or `=` there is not TOML structure).
+        let quotes = l.matches("\"\"\"").count() + l.matches("\'\'\'").count();
+        if multiline {
+            multiline = quotes % 2 == 0;
+            continue;
+        }
+        if quotes % 2 == 1 {
+            multiline = true;
+        }
+        if l.starts_with('#') || l.is_empty() {
+            continue;
+        }
+        if let Some(rest) = l.strip_prefix("[[") {
+            let (name, _) = before_unquoted(rest, ']');
+            current = key_parts(name);
+            if current.len() == 1 && current[0] == section {
+                in_wanted = index.is_none_or(|k| k == seen);
+                if in_wanted && header.is_none() {
+                    header = Some(n + 1);
+                }
+                seen += 1;
+            }
+            continue;
+        }
+        if let Some(rest) = l.strip_prefix('[') {
+            let (name, _) = before_unquoted(rest, ']');
+            current = key_parts(name);
+            if index.is_none() && current.len() == 1 && current[0] == section {
+                header = header.or(Some(n + 1));
+            }
+            continue;
+        }
+        let (k, has_eq) = before_unquoted(l, '=');
+        if !has_eq {
+            continue;
+        }
+        let mut full = current.clone();
+        full.extend(key_parts(k));
+        if full.len() == 2 && full[0] == section && full[1] == key && (in_wanted || current.is_empty()) {
+            return Some(n + 1);
+        }
+    }
+    header
 }
 
 /// 1-based line of `key` inside the `index`-th (0-based) `[[section]]` of `text`, or of that
@@ -432,6 +562,20 @@ pub struct Loaded {
 impl Loaded {
     /// An error at `section.key`, located in the file when the key is written there.
     pub fn error_at(&self, section: &str, key: &str, message: String) -> InputError {
+        self.error_in(section, None, key, message)
+    }
+
+    /// An error at `key` of the `index`-th (0-based) `[[probe]]` table, located at that table.
+    pub fn error_at_probe(&self, index: usize, key: &str, message: String) -> InputError {
+        let located = self.case.probe.len() > index;
+        let mut e = self.error_in("probe", located.then_some(index), key, message);
+        if !located {
+            e.location = self.file.clone();
+        }
+        e
+    }
+
+    fn error_in(&self, section: &str, index: Option<usize>, key: &str, message: String) -> InputError {
         let from_set = self
             .overrides
             .iter()
@@ -439,7 +583,7 @@ impl Loaded {
         let location = if from_set {
             format!("--set {section}.{key}")
         } else {
-            match locate(&self.text, section, key) {
+            match locate_in(&self.text, section, index, key) {
                 Some(line) => format!("{}:{line}", self.file),
                 None => self.file.clone(),
             }
@@ -483,16 +627,22 @@ pub fn parse(file: String, text: String, overrides: &[String]) -> Result<Loaded,
     };
     // Parse the file as written first, so that errors carry its line numbers.
     let mut doc: toml::Table = toml::from_str(&text).map_err(syntax)?;
-    let mut case: Case = toml::from_str(&text).map_err(syntax)?;
-    if !overrides.is_empty() {
+    let case: Case = if overrides.is_empty() {
+        toml::from_str(&text).map_err(syntax)?
+    } else {
+        // The overrides may supply keys the file lacks: the file alone need not be complete.
         for o in overrides {
             apply_override(&mut doc, o)?;
         }
-        case = Case::deserialize(doc).map_err(|e| InputError {
-            location: format!("--set {}", overrides.join(" --set ")),
-            message: e.to_string().trim_end().to_string(),
-        })?;
-    }
+        Case::deserialize(doc).map_err(|e| match toml::from_str::<Case>(&text) {
+            // The file alone has the same problem: report it at the file's line.
+            Err(fe) if fe.message() == e.message() => syntax(fe),
+            _ => InputError {
+                location: format!("--set {}", overrides.join(" --set ")),
+                message: e.to_string().trim_end().to_string(),
+            },
+        })?
+    };
     Ok(Loaded {
         case,
         file,

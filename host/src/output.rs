@@ -55,7 +55,12 @@ pub struct HistoryWriter {
 
 impl HistoryWriter {
     /// Opens `path.part` and writes the header.
+    /// Refuses (`InvalidInput`) a name a CSV header cannot hold unquoted: empty, or with a comma,
+    /// a quote or a control character.
     pub fn create(path: &Path, names: &[&str]) -> std::io::Result<Self> {
+        if let Some(n) = names.iter().find(|n| n.is_empty() || n.contains(|c: char| c == ',' || c == '"' || c.is_control())) {
+            return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, format!("column name {n:?} cannot be written to a CSV header")));
+        }
         let (f, tmp) = create_part(path)?;
         let mut w = BufWriter::new(f);
         write!(w, "t")?;

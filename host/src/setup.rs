@@ -1,7 +1,7 @@
 //! Validation of a loaded case into a [`Setup`] ready to run: every key checked, with the file,
 //! line and key named in the error.
 
-use crate::case::{InputError, Loaded, ProbeSection};
+use crate::case::{clip, short, InputError, Loaded, ProbeSection};
 use std::path::Path;
 use tsph::{
     Error as CoreError, Field, Gradient, Interpolation, Kernel, Material,
@@ -16,6 +16,9 @@ pub const BAR_CAPACITY: usize = 1 << 20;
 pub const SPECIMEN_CAPACITY: usize = 1 << 20;
 /// Most steps one run may take.
 pub const MAX_STEPS: f64 = 1e8;
+
+/// Largest `output.magnify`: displacements magnified further leave any plot.
+pub const MAGNIFY_MAX: f64 = 1e6;
 
 /// The body and its loading.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -186,6 +189,15 @@ pub struct Setup {
     pub initial: Option<crate::faces::Initial>,
 }
 
+/// `v` with `decimals` decimals below a million, in exponent form above.
+fn fixed(v: f64, decimals: usize) -> String {
+    if v.abs() < 1e6 {
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.decimals$e}")
+    }
+}
+
 fn parse_field(name: &str, d: usize) -> Option<Field> {
     let f = match name {
         "sigma" | "sxx" | "stress" => Field::Stress(0),
@@ -257,7 +269,7 @@ fn count(l: &Loaded, key: &str, v: Option<i64>, min: i64, max: usize, kind: &str
 fn extent(l: &Loaded, key: &str, v: Option<f64>, kind: &str) -> Result<f64, InputError> {
     let v = v.ok_or_else(|| l.error_at("geometry", key, format!("is required for a {kind} case")))?;
     if !(v.is_finite() && v > 0.0) {
-        return Err(l.error_at("geometry", key, format!("must be positive (got {v})")));
+        return Err(l.error_at("geometry", key, format!("must be positive (got {})", short(v))));
     }
     Ok(v)
 }
@@ -321,7 +333,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             return Err(l.error_at(
                 "case",
                 "kind",
-                format!("is `{other}`; valid kinds: `bar1d`, `specimen2d`"),
+                format!("is `{}`; valid kinds: `bar1d`, `specimen2d`", clip(other)),
             ))
         }
     };
@@ -333,7 +345,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                 "lumped" => tsph::Mass::Lumped,
                 "consistent" => {
                     if !(f.jacobi_tolerance.is_finite() && f.jacobi_tolerance > 0.0 && f.jacobi_tolerance < 1.0) {
-                        return Err(l.error_at("fem", "jacobi_tolerance", format!("must be in (0, 1) (got {})", f.jacobi_tolerance)));
+                        return Err(l.error_at("fem", "jacobi_tolerance", format!("must be in (0, 1) (got {})", short(f.jacobi_tolerance))));
                     }
                     if !(1..=100_000).contains(&f.jacobi_max_iterations) {
                         return Err(l.error_at("fem", "jacobi_max_iterations", format!("must be between 1 and 100000 (got {})", f.jacobi_max_iterations)));
@@ -343,12 +355,12 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                         max_iterations: f.jacobi_max_iterations as u32,
                     }
                 }
-                other => return Err(l.error_at("fem", "mass", format!("is `{other}`; valid: `consistent`, `lumped`"))),
+                other => return Err(l.error_at("fem", "mass", format!("is `{}`; valid: `consistent`, `lumped`", clip(other)))),
             };
             let diagonal = match f.diagonal.as_str() {
                 "up" => tsph::Diagonal::Up,
                 "down" => tsph::Diagonal::Down,
-                other => return Err(l.error_at("fem", "diagonal", format!("is `{other}`; valid: `up` (\"/\"), `down` (\"\\\")"))),
+                other => return Err(l.error_at("fem", "diagonal", format!("is `{}`; valid: `up` (\"/\"), `down` (\"\\\")", clip(other)))),
             };
             Method::Tg { mass, diagonal }
         }
@@ -369,7 +381,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             return Err(l.error_at(
                 "case",
                 "method",
-                format!("is `{other}`; valid methods: `tsph`, `tg`, `newmark`"),
+                format!("is `{}`; valid methods: `tsph`, `tg`, `newmark`", clip(other)),
             ))
         }
     };
@@ -385,7 +397,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(l.error_at("material", key, format!("must be positive (got {v})")))
+            Err(l.error_at("material", key, format!("must be positive (got {})", short(v))))
         }
     };
     let density = pos("density", m.density)?;
@@ -398,7 +410,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             .poisson
             .ok_or_else(|| l.error_at("material", "poisson", format!("is required for a {kind} case")))?;
         if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
-            return Err(l.error_at("material", "poisson", format!("must be in (-1, 0.5) (got {nu})")));
+            return Err(l.error_at("material", "poisson", format!("must be in (-1, 0.5) (got {})", short(nu))));
         }
         nu
     };
@@ -422,7 +434,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             return Err(l.error_at(
                 "material",
                 "model",
-                format!("is `{other}`; valid models: `elastic`, `perzyna`"),
+                format!("is `{}`; valid models: `elastic`, `perzyna`", clip(other)),
             ))
         }
     };
@@ -442,7 +454,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                 return Err(l.error_at(
                     "loading",
                     "duration",
-                    format!("must be zero or positive (got {})", ld.duration),
+                    format!("must be zero or positive (got {})", short(ld.duration)),
                 ));
             }
             (ld.velocity, ld.duration)
@@ -485,10 +497,10 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     }
     let t = &c.time;
     if !(t.dt.is_finite() && t.dt > 0.0) {
-        return Err(l.error_at("time", "dt", format!("must be positive (got {})", t.dt)));
+        return Err(l.error_at("time", "dt", format!("must be positive (got {})", short(t.dt))));
     }
     if !(t.end.is_finite() && t.end > 0.0) {
-        return Err(l.error_at("time", "end", format!("must be positive (got {})", t.end)));
+        return Err(l.error_at("time", "end", format!("must be positive (got {})", short(t.end))));
     }
     let ratio = t.end / t.dt;
     if ratio > MAX_STEPS {
@@ -512,11 +524,12 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                 "dt",
                 format!(
                     "= {} s is above the stability limit of `{}`, {cmax:.4} min(dx)/c = {limit:.6e} s \
-                     (Courant number {:.4} > {cmax:.4}, c = {c_wave:.2} m/s); lower it or set \
+                     (Courant number {} > {cmax:.4}, c = {} m/s); lower it or set \
                      time.allow_unstable = true",
-                    t.dt,
+                    short(t.dt),
                     method.name(),
-                    t.dt * c_wave / dx
+                    fixed(t.dt * c_wave / dx, 4),
+                    fixed(c_wave, 2)
                 ),
             ));
         }
@@ -529,7 +542,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             return Err(l.error_at(
                 "kernel",
                 "interpolation",
-                format!("is `{other}`; valid: `linear`, `shepard`"),
+                format!("is `{}`; valid: `linear`, `shepard`", clip(other)),
             ))
         }
     };
@@ -540,7 +553,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             return Err(l.error_at(
                 "kernel",
                 "gradient",
-                format!("is `{other}`; valid: `difference`, `printed`"),
+                format!("is `{}`; valid: `difference`, `printed`", clip(other)),
             ))
         }
     };
@@ -548,7 +561,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         return Err(l.error_at(
             "kernel",
             "h_over_dx",
-            format!("must be between 0.5 and 4 (got {})", k.h_over_dx),
+            format!("must be between 0.5 and 4 (got {})", short(k.h_over_dx)),
         ));
     }
     let limiter = limiter(l, &c.scheme, method, d)?;
@@ -559,14 +572,18 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let o = &c.output;
     let vtu_every = match (d, o.interval) {
         (_, Some(iv)) if !(iv.is_finite() && iv > 0.0) => {
-            return Err(l.error_at("output", "interval", format!("must be positive (got {iv})")))
+            return Err(l.error_at("output", "interval", format!("must be positive (got {})", short(iv))))
         }
         (_, Some(iv)) => ((iv / t.dt).round() as u64).max(1),
         _ => (steps / 10).max(1),
     };
     let magnify = match o.magnify {
-        Some(mg) if !(mg.is_finite() && mg > 0.0) => {
-            return Err(l.error_at("output", "magnify", format!("must be positive (got {mg})")))
+        Some(mg) if !(mg.is_finite() && mg > 0.0 && mg <= MAGNIFY_MAX) => {
+            return Err(l.error_at(
+                "output",
+                "magnify",
+                format!("must be positive and at most {} (got {})", short(MAGNIFY_MAX), short(mg)),
+            ))
         }
         Some(mg) => mg,
         None => 10.0,
@@ -576,12 +593,21 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         Some("ascii") => true,
         Some(v) => return Err(l.error_at("output", "vtu", format!("must be \"binary\" or \"ascii\" (got {v:?})"))),
     };
-    let name = c.case.name.clone().unwrap_or_else(|| {
-        Path::new(&l.file)
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "case".into())
-    });
+    let name = match &c.case.name {
+        Some(n) => {
+            check_name("the case name", n).map_err(|m| l.error_at("case", "name", m))?;
+            n.clone()
+        }
+        None => {
+            let stem = Path::new(&l.file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "case".into());
+            check_name("the case name (the file name's stem by default)", &stem)
+                .map_err(|m| l.error_at("case", "name", format!("{m}; set `case.name`")))?;
+            stem
+        }
+    };
     Ok(Setup {
         name,
         precision: c.case.precision.clone(),
@@ -626,7 +652,7 @@ fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize)
             return Err(l.error_at(
                 "scheme",
                 "limiter",
-                format!("is `{other}`; valid: `none`, `monotone`, `minmod`, `van_leer`, `mc`, `superbee`"),
+                format!("is `{}`; valid: `none`, `monotone`, `minmod`, `van_leer`, `mc`, `superbee`", clip(other)),
             ))
         }
     };
@@ -655,6 +681,47 @@ fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize)
     Ok(lim)
 }
 
+/// Longest case or probe name.
+pub const NAME_MAX: usize = 64;
+
+/// Checks a name that becomes part of a file name (`<case>.pvd`, `<probe>.svg`) or a CSV column:
+/// 1 to [`NAME_MAX`] characters from `A-Z a-z 0-9 _ . -`, not starting with a dot. `what` names
+/// it in the message.
+pub fn check_name(what: &str, name: &str) -> Result<(), String> {
+    let valid = "1 to 64 characters from A-Z, a-z, 0-9, `_`, `.`, `-`, not starting with `.`";
+    if name.is_empty() {
+        return Err(format!("{what} is empty; valid: {valid}"));
+    }
+    if name.chars().count() > NAME_MAX {
+        return Err(format!(
+            "{what} `{}` has {} characters; valid: {valid}",
+            clip(name),
+            name.chars().count()
+        ));
+    }
+    if let Some(c) = name.chars().find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-'))) {
+        return Err(format!(
+            "{what} `{}` contains {:?}; valid: {valid}",
+            clip(name),
+            c
+        ));
+    }
+    if name.starts_with('.') {
+        return Err(format!("{what} `{}` starts with `.`; valid: {valid}", clip(name)));
+    }
+    Ok(())
+}
+
+/// Probe names that would collide with another column or output file (compared ignoring case,
+/// for case-insensitive file systems): the time column `t`; for the specimen, the maps
+/// `evp.svg` and `deformed.svg`.
+pub fn reserved_probe_names(geometry: &Geometry) -> &'static [&'static str] {
+    match geometry {
+        Geometry::Bar { .. } => &["t"],
+        Geometry::Specimen { .. } => &["t", "evp", "deformed"],
+    }
+}
+
 fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError> {
     let d = geometry.dim();
     let defaults: &[&str] = match geometry {
@@ -676,7 +743,23 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
         l.case.probe.clone()
     };
     let mut out: Vec<ProbeSpec> = Vec::new();
-    for p in &sections {
+    for (k, p) in sections.iter().enumerate() {
+        let err = |key: &str, m: String| l.error_at_probe(k, key, m);
+        check_name("the probe name", &p.name).map_err(|m| err("name", m))?;
+        if let Some(r) = reserved_probe_names(geometry).iter().find(|r| r.eq_ignore_ascii_case(&p.name)) {
+            return Err(err(
+                "name",
+                format!(
+                    "`{}` is reserved (it would collide with `{r}`); reserved for a {}: {}",
+                    p.name,
+                    geometry.kind(),
+                    reserved_probe_names(geometry).join(", ")
+                ),
+            ));
+        }
+        if out.iter().any(|q| q.name.eq_ignore_ascii_case(&p.name)) {
+            return Err(err("name", format!("`{}` is used twice (names are compared ignoring case)", p.name)));
+        }
         let predefined = match (geometry, p.name.as_str()) {
             (Geometry::Bar { length, .. }, "sigma_L") => Some((Field::Stress(0), [*length, 0.0, 0.0])),
             (Geometry::Bar { length, .. }, "v_mid") => Some((Field::Velocity(0), [0.5 * length, 0.0, 0.0])),
@@ -694,11 +777,11 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             (Some(f), Some(x), _) => {
                 let field = parse_field(f, d).ok_or_else(|| {
                     let valid = if d == 1 { "sigma, v, evp" } else { "sxx, syy, szz, sxy, vx, vy, evp" };
-                    l.error_at("probe", "field", format!("`{f}` is not a {d}D field; valid: {valid}"))
+                    err("field", format!("`{}` is not a {d}D field; valid: {valid}", clip(f)))
                 })?;
                 let y = match (d, p.y) {
-                    (1, Some(_)) => return Err(l.error_at("probe", "y", "is not used by a bar1d case".into())),
-                    (2, None) => return Err(l.error_at("probe", "y", format!("is required for probe `{}` of a specimen2d case", p.name))),
+                    (1, Some(_)) => return Err(err("y", "is not used by a bar1d case".into())),
+                    (2, None) => return Err(err("y", format!("is required for probe `{}` of a specimen2d case", p.name))),
                     (_, y) => y.unwrap_or(0.0),
                 };
                 (field, [x, y, 0.0])
@@ -706,8 +789,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             (None, None, Some(pre)) if p.y.is_none() => pre,
             _ => {
                 let pre: Vec<&str> = defaults.to_vec();
-                return Err(l.error_at(
-                    "probe",
+                return Err(err(
                     "name",
                     format!(
                         "`{}` needs `field` and the position (`x`{}); predefined names: {}",
@@ -725,17 +807,8 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             }
         };
         if !(x.iter().all(|v| v.is_finite()) && inside) {
-            return Err(l.error_at("probe", "x", format!("position {:?} of probe `{}` is outside the body", &x[..d], p.name)));
-        }
-        if out.iter().any(|q| q.name == p.name) {
-            return Err(l.error_at("probe", "name", format!("`{}` is used twice", p.name)));
-        }
-        if p.name.is_empty() || p.name.contains([',', '"', '\n', '/', '\\']) {
-            return Err(l.error_at(
-                "probe",
-                "name",
-                "must be non-empty, without commas, quotes or slashes".into(),
-            ));
+            let at: Vec<String> = x[..d].iter().map(|&v| short(v)).collect();
+            return Err(err("x", format!("position ({}) of probe `{}` is outside the body", at.join(", "), p.name)));
         }
         out.push(ProbeSpec {
             name: p.name.clone(),

@@ -4,6 +4,7 @@
 use crate::output::write_atomic;
 use crate::run::{io, RunError, Snapshot};
 use crate::setup::{Geometry, Setup};
+use crate::svg::esc;
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::Path;
@@ -224,7 +225,7 @@ pub fn write_pvd(s: &Setup, out: &Path, vtu: &[(f64, String)]) -> Result<(), Run
     let _ = writeln!(o, r#"<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">"#);
     let _ = writeln!(o, "<Collection>");
     for (t, f) in vtu {
-        let _ = writeln!(o, r#"<DataSet timestep="{t:e}" group="" part="0" file="{f}"/>"#);
+        let _ = writeln!(o, r#"<DataSet timestep="{t:e}" group="" part="0" file="{}"/>"#, esc(f));
     }
     let _ = writeln!(o, "</Collection></VTKFile>");
     let p = out.join(format!("{}.pvd", s.name));
@@ -433,7 +434,7 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     } else {
         format!("{}: viscoplastic strain evp", s.name)
     };
-    let _ = writeln!(o, r#"<text x="{}" y="24" text-anchor="middle" font-size="14">{title}</text>"#, pw / 2.0);
+    let _ = writeln!(o, r#"<text x="{}" y="24" text-anchor="middle" font-size="14">{}</text>"#, pw / 2.0, esc(&title));
     let _ = writeln!(
         o,
         r#"<text x="{}" y="42" text-anchor="middle">t = {:.2} ms; band {:.1} deg from A, width {:.3} m at y = {:.2} m</text>"#,
@@ -470,6 +471,10 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
         if deformed {
             let u = last.disp[i];
             let (x, y) = (p[0] + s.magnify * u[0], p[1] + s.magnify * u[1]);
+            if !(px(x).is_finite() && py(y).is_finite()) {
+                // A magnified displacement beyond the f64 range: no coordinate to draw.
+                continue;
+            }
             let rad = 0.3 * h[0] * sc;
             let _ = writeln!(o, r#"<circle cx="{:.2}" cy="{:.2}" r="{rad:.2}" fill="{c}"/>"#, px(x), py(y));
         } else {

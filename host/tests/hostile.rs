@@ -1,0 +1,219 @@
+//! Hostile input (issue 16): names that would escape the output folder or break its files, probe
+//! names that collide, unclear or unlocated messages, blow-ups that called themselves complete,
+//! huge allocations. Each test names the item of the issue it covers.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use tsph_host::case::{self, InputError};
+use tsph_host::setup;
+
+fn cases() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tsph-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn tsph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tsph")).args(args).output().unwrap()
+}
+
+fn text(case: &str) -> String {
+    std::fs::read_to_string(cases().join(case)).unwrap()
+}
+
+/// Validates `text` (as file `case.toml`) with `set`; the error, if any.
+fn prepare(text: &str, set: &[&str]) -> Result<setup::Setup, InputError> {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let l = case::parse("case.toml".into(), text.into(), &set)?;
+    setup::prepare(&l)
+}
+
+/// The message of the error `text` with `set` must give; checks it names every `expect`.
+fn refused(text: &str, set: &[&str], expect: &[&str]) -> String {
+    let e = match prepare(text, set) {
+        Ok(_) => panic!("accepted: {set:?}"),
+        Err(e) => e.to_string(),
+    };
+    for x in expect {
+        assert!(e.contains(x), "message lacks {x:?}: {e}");
+    }
+    e
+}
+
+/// Every file below `dir`, relative paths.
+fn files_below(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(p.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    out
+}
+
+/// Item 1: `case.name` that would write outside `--out` (`../`), or that a file name or XML cannot
+/// hold (`/`, NUL, `"&<`, 250 characters, a leading dot), is refused before anything is written,
+/// with exit 2 and the key named. Expected: the documented character set `[A-Za-z0-9_.-]`, at most
+/// 64 characters, no leading dot (docs/robustness.md).
+#[test]
+fn item_1_case_names_are_validated_before_anything_runs() {
+    let spec = text("specimen_2d.toml");
+    let long = "a".repeat(250);
+    for bad in ["../../ESCAPED", "a/b", "a\0b", "x\"&<", &long, ".hidden", "", "a b", "é"] {
+        let set = format!("case.name={}", toml_string(bad));
+        let e = refused(&spec, &[&set], &["case.name"]);
+        assert!(e.len() < 400, "message too long: {e}");
+    }
+    for good in ["specimen_2d", "a.b-c_D9", &"x".repeat(64)] {
+        let set = format!("case.name={}", toml_string(good));
+        assert!(prepare(&spec, &[&set]).is_ok(), "{good}");
+    }
+    // A file stem that is not a valid name is refused too, asking for `case.name`.
+    let e = case::parse("my case.toml".into(), spec.clone(), &[]).and_then(|l| setup::prepare(&l));
+    assert!(e.unwrap_err().to_string().contains("case.name"));
+
+    // End to end: nothing is written outside --out, and not even --out is created.
+    let root = tmp("escape");
+    let out = root.join("a").join("b");
+    let spec_path = cases().join("specimen_2d.toml");
+    let o = tsph(&[
+        "run",
+        spec_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "case.name=../../ESCAPED",
+        "--set",
+        "time.end=1e-3",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(files_below(&root).is_empty(), "{:?}", files_below(&root));
+}
+
+/// A TOML basic string holding `s`.
+fn toml_string(s: &str) -> String {
+    let mut o = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            c if (c as u32) < 0x20 => o.push_str(&format!("\\u{:04x}", c as u32)),
+            c => o.push(c),
+        }
+    }
+    o.push('"');
+    o
+}
+
+/// Item 1: the XML writers escape what they are given. Expected: the XML 1.0 rules (`&` `<` `>`
+/// `"` `'` as entities; control characters other than tab, CR, LF have no representation).
+#[test]
+fn item_1_xml_text_is_escaped() {
+    let e = tsph_host::svg::esc("a&b<c>d\"e'f\u{1}g");
+    assert_eq!(e, "a&amp;b&lt;c&gt;d&quot;e&apos;f\u{fffd}g");
+}
+
+/// Item 8: probe names. `\r`, NUL, commas, 300 characters, the time column `t`, and for the
+/// specimen the map names `evp` and `deformed` (ignoring case), and duplicates (ignoring case) are
+/// refused before the run, at the line of the offending `[[probe]]`.
+#[test]
+fn item_8_probe_names_are_validated_and_reserved_names_refused() {
+    let bar = text("bar_elastic.toml");
+    let spec = text("specimen_2d.toml");
+    let long = "p".repeat(300);
+    let probe = |name: &str| format!("\n[[probe]]\nname = {}\nfield = \"v\"\nx = 0.5\n", toml_string(name));
+    for bad in ["a\rb", "a\0b", "a,b", &long, "t", "T", "x/y", ".p"] {
+        refused(&(bar.clone() + &probe(bad)), &[], &["probe.name"]);
+    }
+    let sprobe = |name: &str| format!("\n[[probe]]\nname = {}\nfield = \"vy\"\nx = 0.1\ny = 0.5\n", toml_string(name));
+    for bad in ["evp", "deformed", "EVP", "t"] {
+        refused(&(spec.clone() + &sprobe(bad)), &[], &["probe.name", "reserved"]);
+    }
+    // On the bar, `evp` is a free name (no map of that name is written).
+    assert!(prepare(&(bar.clone() + &probe("evp")), &[]).is_ok());
+    // Duplicates, ignoring case, at the line of the second one.
+    let t = bar.clone() + &probe("p1") + &probe("P1");
+    let e = refused(&t, &[], &["used twice"]);
+    let line = t.lines().position(|l| l.contains("name = \"P1\"")).unwrap() + 1;
+    assert!(e.starts_with(&format!("case.toml:{line}:")), "{e}");
+}
+
+/// Item 8 end to end: a CSV writer refuses a column it cannot represent even if handed one.
+#[test]
+fn item_8_history_writer_refuses_unrepresentable_columns() {
+    let d = tmp("csvcol");
+    std::fs::create_dir_all(&d).unwrap();
+    for bad in ["a\rb", "a,b", "", "q\""] {
+        let r = tsph_host::output::HistoryWriter::create(&d.join("history.csv"), &["ok", bad]);
+        assert!(r.is_err(), "{bad:?}");
+    }
+}
+
+/// Item 13: errors in the 2nd and 3rd `[[probe]]` point at that probe's line; headers with
+/// trailing comments, quoted and dotted keys keep the line. Expected lines: counted in the text.
+#[test]
+fn item_13_errors_point_at_the_right_line() {
+    let bar = text("bar_elastic.toml");
+    let line_of = |t: &str, needle: &str| t.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    let probes = "\n[[probe]]\nname = \"a\"\nfield = \"v\"\nx = 0.5\n[[probe]]\nname = \"b\"\nfield = \"v\"\nx = 0.25\n\
+                  [[probe]]\nname = \"c\"\nfield = \"v\"\nx = 7.0\n";
+    let t = bar.clone() + probes;
+    let e = refused(&t, &[], &["probe.x", "outside"]);
+    assert!(e.starts_with(&format!("case.toml:{}:", line_of(&t, "x = 7.0"))), "{e}");
+    let t2 = bar.clone() + &probes.replace("field = \"v\"\nx = 0.25", "field = \"vz\"\nx = 0.25").replace("x = 7.0", "x = 0.1");
+    let e = refused(&t2, &[], &["probe.field"]);
+    assert!(e.starts_with(&format!("case.toml:{}:", line_of(&t2, "\"vz\""))), "{e}");
+
+    // A header with a trailing comment, a quoted key, a dotted key at the top level.
+    let t = bar.replace("[time]", "[time]   # time stepping").replace("end = 12.0e-3", "\"end\" = -1.0");
+    let e = refused(&t, &[], &["time.end"]);
+    assert!(e.starts_with(&format!("case.toml:{}:", line_of(&t, "\"end\" = "))), "{e}");
+    let (head, tail) = bar.split_at(bar.find("[case]").unwrap());
+    let dotted = format!("{head}kernel.h_over_dx = 9.0\n{}", tail.replace("[kernel]", "").replace("h_over_dx = 0.6", ""));
+    let e = refused(&dotted, &[], &["kernel.h_over_dx"]);
+    assert!(e.starts_with(&format!("case.toml:{}:", line_of(&dotted, "kernel.h_over_dx = 9.0"))), "{e}");
+}
+
+/// Item 13: numbers in messages in short form, long values cut.
+#[test]
+fn item_13_numbers_short_and_values_cut() {
+    let bar = text("bar_elastic.toml");
+    let e = refused(&bar, &["time.dt=1e308"], &["1e308"]);
+    assert!(e.len() < 300, "{e}");
+    let e = refused(&bar, &["geometry.length=-1e300"], &["-1e300"]);
+    assert!(e.len() < 200, "{e}");
+    let big = format!("case.kind=\"{}\"", "k".repeat(1 << 20));
+    let e = refused(&bar, &[&big], &["case.kind"]);
+    assert!(e.len() < 1000, "{} characters", e.len());
+    // The TOML parser echoes the offending line: cut too.
+    let huge = bar.replace("[case]", &format!("[case]\nx = {}", "9".repeat(1 << 20)));
+    let e = case::parse("case.toml".into(), huge, &[]).unwrap_err().to_string();
+    assert!(e.len() < 2000, "{} characters", e.len());
+}
+
+/// Item 13: `--set` can supply a key the file lacks.
+#[test]
+fn item_13_set_supplies_a_missing_key() {
+    let bar = text("bar_elastic.toml").replace("dt = 5.0e-5", "");
+    refused(&bar, &[], &["dt"]);
+    let s = prepare(&bar, &["time.dt=5e-5"]).unwrap();
+    assert_eq!(s.dt, 5e-5);
+}
+
+/// Item 13: `output.magnify = 1e308` is refused with the key named (no `inf` in the SVG).
+#[test]
+fn item_13_magnify_range() {
+    let spec = text("specimen_2d.toml");
+    refused(&spec, &["output.magnify=1e308"], &["output.magnify", "1e6"]);
+    assert!(prepare(&spec, &["output.magnify=1e6"]).is_ok());
+}
