@@ -165,6 +165,11 @@ pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
     v2r: &mut InterpolationOp<T, N, E>,
     v2r_grad: &mut GradientOp<T, D, N, E>,
 ) -> Result<()> {
+    if D > 2 {
+        return Err(Error::Invalid {
+            what: "Taylor-Galerkin is implemented in 1D and 2D only",
+        });
+    }
     let ne = element_count(lat);
     let nn = lat.len(Set::Real);
     for (what, need) in [("elements (Gauss points)", ne), ("nodes", nn)] {
@@ -229,6 +234,11 @@ pub fn build_mass<T: Real, const D: usize, const N: usize, const E: usize>(
     mass: &mut Stencil<T, N, E>,
     lumped: &mut [T; N],
 ) -> Result<()> {
+    if D > 2 {
+        return Err(Error::Invalid {
+            what: "Taylor-Galerkin is implemented in 1D and 2D only",
+        });
+    }
     mass.reset();
     let nn = lat.len(Set::Real);
     // For a linear simplex: int N_i N_j = size (1 + delta_ij) / ((D + 1)(D + 2)).

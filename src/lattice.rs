@@ -132,12 +132,13 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         m
     }
 
-    /// Linear index of a multi-index of `set` (x fastest); no bounds check.
+    /// Linear index of a multi-index of `set` (x fastest); no bounds check: an index outside the
+    /// set gives an index past its end (at most `usize::MAX`, saturating instead of overflowing).
     pub fn linear_index(&self, set: Set, m: &[usize; D]) -> usize {
         let d = self.dims(set);
-        let mut i = 0;
+        let mut i: usize = 0;
         for k in (0..D).rev() {
-            i = i * d[k] + m[k];
+            i = i.saturating_mul(d[k]).saturating_add(m[k]);
         }
         i
     }

@@ -252,7 +252,8 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
         let b = self.bar;
         let n = b.nodes.min(N);
         let dt = b.dt;
-        let t1 = T::of((self.step + 1) as f64) * dt;
+        let step = crate::taylor::next_step(self.step)?;
+        let t1 = T::of(step as f64) * dt;
         let beta = T::of(0.25);
         let gamma = T::of(0.5);
         let h = b.length / T::of((n - 1) as f64);
@@ -316,7 +317,6 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
         ws.v[n - 1] = T::ZERO;
         ws.a[n - 1] = T::ZERO;
         // Element stresses and the viscoplastic update.
-        let step = self.step + 1;
         for i in 0..n {
             ws.fvp[i] = T::ZERO;
         }

@@ -39,6 +39,11 @@ pub const RCOND_MIN: f64 = 1e-3;
 pub const MAX_GROWTH: f64 = 4.0;
 /// Growth factor of the smoothing length per attempt.
 pub const GROWTH_STEP: f64 = 1.25;
+/// Most supports tried per target: `h0 * 1.25^k` for `k = 0..7` (`1.25^6 = 3.81 <= 4 <
+/// 1.25^7`). The loops are bounded by this count, not by a float comparison, so that a smoothing
+/// length that does not grow (`h0 = 0`, or a denormal that `h * 1.25` rounds back to itself)
+/// cannot loop forever.
+pub const GROWTH_ATTEMPTS: usize = 7;
 /// Most neighbours one target may have while its weights are computed.
 pub const MAX_LOCAL: usize = 128;
 
@@ -291,9 +296,10 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     form: Interpolation,
     out: &mut heapless::Vec<(u32, T), M>,
 ) -> Result<T> {
+    check_h0(h0)?;
     let mut local = Local::<T, D>::new();
     let mut h = h0;
-    loop {
+    for _ in 0..GROWTH_ATTEMPTS {
         gather(lat, src, at, h, &mut local)?;
         out.clear();
         let ok = match form {
@@ -312,7 +318,7 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     // carry a linear field, e.g. a single virtual particle): fall back to Shepard, still exact for
     // constants, with the smallest support that reaches a neighbour.
     let mut h = h0;
-    loop {
+    for _ in 0..GROWTH_ATTEMPTS {
         gather(lat, src, at, h, &mut local)?;
         out.clear();
         if shepard(&local, h, out)? {
@@ -320,12 +326,32 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
         }
         h *= T::of(GROWTH_STEP);
         if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
-            return Err(Error::IllConditioned {
-                set: src,
-                particle: usize::MAX,
-            });
+            break;
         }
     }
+    Err(Error::IllConditioned {
+        set: src,
+        particle: usize::MAX,
+    })
+}
+
+/// The smoothing length must be a positive, finite, normal number (a denormal or zero `h0` cannot
+/// grow, and its kernel values overflow).
+fn check_h0<T: Real>(h0: T) -> Result<()> {
+    let h = h0.f64();
+    if !(h.is_finite() && h > 0.0) {
+        return Err(Error::OutOfRange {
+            name: "h0",
+            requirement: "positive and finite",
+        });
+    }
+    if !(h0 >= T::MIN_NORMAL) || !(T::ONE / h0).r_finite() {
+        return Err(Error::OutOfRange {
+            name: "h0",
+            requirement: "a normal number (not denormal) in the scalar type",
+        });
+    }
+    Ok(())
 }
 
 fn push_out<T: Real, const M: usize>(out: &mut heapless::Vec<(u32, T), M>, e: (u32, T)) -> Result<()> {
@@ -414,9 +440,10 @@ pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
     form: Gradient,
     out: &mut heapless::Vec<(u32, [T; D]), M>,
 ) -> Result<[T; D]> {
+    check_h0(h0)?;
     let mut local = Local::<T, D>::new();
     let mut h = h0;
-    loop {
+    for _ in 0..GROWTH_ATTEMPTS {
         gather(lat, src, at, h, &mut local)?;
         out.clear();
         if let Some(own) = gradient_at(&local, h, form, out)? {
@@ -424,12 +451,13 @@ pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
         }
         h *= T::of(GROWTH_STEP);
         if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
-            return Err(Error::IllConditioned {
-                set: src,
-                particle: usize::MAX,
-            });
+            break;
         }
     }
+    Err(Error::IllConditioned {
+        set: src,
+        particle: usize::MAX,
+    })
 }
 
 fn gradient_at<T: Real, const D: usize, const M: usize>(

@@ -315,6 +315,14 @@ pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     failed: Option<Error>,
 }
 
+/// The number of step `step + 1`, or an error once the counter is at `u64::MAX` (a restored
+/// state can put it there): no overflow, in debug or release.
+pub(crate) fn next_step(step: u64) -> Result<u64> {
+    step.checked_add(1).ok_or(Error::Invalid {
+        what: "step counter at its largest value (u64::MAX): no further step can be numbered",
+    })
+}
+
 /// Stress components whose gradient enters `div sigma` (both indices in-plane).
 fn in_plane(d: usize) -> &'static [usize] {
     match d {
@@ -367,6 +375,11 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 ws.v2r.build(&lat, Set::Virtual, Set::Real, h0, k.interpolation)?;
                 ws.v2r_grad.build(&lat, Set::Virtual, Set::Real, h0, k.gradient)?;
                 lat.len(Set::Virtual)
+            }
+            Method::TaylorGalerkin { .. } if D > 2 => {
+                return Err(Error::Invalid {
+                    what: "Taylor-Galerkin is implemented in 1D and 2D only (use Method::Tsph in 3D)",
+                })
             }
             Method::TaylorGalerkin { mass, diagonal } => {
                 crate::fem::build_operators(
@@ -617,7 +630,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let dt = self.problem.dt;
         let half = T::of(0.5) * dt;
         let t = self.time();
-        let step = self.step + 1;
+        let step = next_step(self.step)?;
         let mat = self.problem.material;
         let ns = stress_count(D);
         let moduli = mat.moduli();
