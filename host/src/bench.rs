@@ -159,6 +159,13 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         let l = crate::shipped::load(cases, "specimen_2d.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
+    const NAMES: [&str; 5] = ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801"];
+    if let Some(o) = only.filter(|o| !NAMES.contains(o)) {
+        return Err(RunError::Input(crate::case::InputError {
+            location: "--only".into(),
+            message: format!("no workload `{}`; workloads: {}", crate::case::clip(o), NAMES.join(", ")),
+        }));
+    }
     let q = |n: u64| if quick { (n / 20).max(2) } else { n };
     let mut out = Vec::new();
     let want = |name: &str| only.is_none_or(|o| o == name);

@@ -562,20 +562,20 @@ pub struct Loaded {
 impl Loaded {
     /// An error at `section.key`, located in the file when the key is written there.
     pub fn error_at(&self, section: &str, key: &str, message: String) -> InputError {
-        self.error_in(section, None, key, message)
+        self.error_located(section, None, key, message)
     }
 
     /// An error at `key` of the `index`-th (0-based) `[[probe]]` table, located at that table.
     pub fn error_at_probe(&self, index: usize, key: &str, message: String) -> InputError {
         let located = self.case.probe.len() > index;
-        let mut e = self.error_in("probe", located.then_some(index), key, message);
+        let mut e = self.error_located("probe", located.then_some(index), key, message);
         if !located {
             e.location = self.file.clone();
         }
         e
     }
 
-    fn error_in(&self, section: &str, index: Option<usize>, key: &str, message: String) -> InputError {
+    fn error_located(&self, section: &str, index: Option<usize>, key: &str, message: String) -> InputError {
         let from_set = self
             .overrides
             .iter()

@@ -22,6 +22,7 @@ pub mod checkpoint;
 pub mod folder;
 pub mod energy;
 pub mod faces;
+pub mod guard;
 pub mod metrics;
 pub mod output;
 pub mod paper;

@@ -54,7 +54,7 @@ pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
 fn setup_error(what: &str, e: tsph::Error) -> RunError {
     RunError::Input(InputError {
         location: String::new(),
-        message: format!("{what}: {e}"),
+        message: format!("{what}: {e}{}", crate::setup::setup_hint(&e)),
     })
 }
 
@@ -654,9 +654,18 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     for _ in first..s.steps {
         match run.step() {
             Ok((speed, it)) => {
-                max_speed = max_speed.max(speed);
+                // The step's state is finite (the core checks it); a speed beyond the loads'
+                // bound ends the run after this row (crate::guard).
+                let blown = crate::guard::check_speed(s, speed, run.steps());
+                if speed.is_finite() {
+                    max_speed = max_speed.max(speed);
+                }
                 iterations = iterations.max(it);
                 record(run, &mut history, &mut writer)?;
+                if let Err(why) = blown {
+                    failure = Some(why);
+                    break;
+                }
                 if first_yield.is_none() && run.yielded() {
                     first_yield = Some(run.steps() as f64 * s.dt);
                 }
@@ -809,6 +818,8 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         failure: failure.clone(),
         missing,
     };
+    let mut summary = summary;
+    let r = Raw { failure: crate::guard::seal(&mut summary).or(r.failure), ..r };
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io(e.to_string()))?;
     write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))?;

@@ -17,6 +17,29 @@ pub const SPECIMEN_CAPACITY: usize = 1 << 20;
 /// Most steps one run may take.
 pub const MAX_STEPS: f64 = 1e8;
 
+/// Largest ratio of the two spacings `width / (nx - 1)` and `height / (ny - 1)` of a TSPH
+/// specimen: measured, every lattice from 3 x 3 up with ratio 6 builds its operators with
+/// `h_over_dx = 0.5` (the smallest; larger supports only help), in both orientations, every
+/// kernel form and both precisions; at ratio 6.5 and `h_over_dx = 0.5` the corner virtual
+/// particle has too few neighbours.
+pub const SPACING_RATIO_MAX: f64 = 6.0;
+
+/// What a core error at setup most likely means in case-file terms.
+pub fn setup_hint(e: &CoreError) -> &'static str {
+    match e {
+        CoreError::IllConditioned { .. } => {
+            "; the lattice is too coarse or too uneven for the corrected kernels (geometry.nx, geometry.ny, kernel.h_over_dx)"
+        }
+        CoreError::Capacity { what: "neighbours of one particle", .. } => "; lower kernel.h_over_dx",
+        _ => "",
+    }
+}
+
+/// Smallest extent (`geometry.length`, `width`, `height`) [m].
+pub const EXTENT_MIN: f64 = 1e-6;
+/// Largest extent [m].
+pub const EXTENT_MAX: f64 = 1e6;
+
 /// Largest `output.magnify`: displacements magnified further leave any plot.
 pub const MAGNIFY_MAX: f64 = 1e6;
 
@@ -189,6 +212,53 @@ pub struct Setup {
     pub initial: Option<crate::faces::Initial>,
 }
 
+/// Checks that every number of an `f32` case is representable in f32: zero or a normal f32
+/// (`1.2e-38 <= |x| <= 3.4e38`), so that it is not rounded to infinity or flushed towards zero.
+fn f32_range(l: &Loaded) -> Result<(), InputError> {
+    let c = &l.case;
+    let (g, m, ld, t, k, o) = (&c.geometry, &c.material, &c.loading, &c.time, &c.kernel, &c.output);
+    let keys: [(&str, &str, Option<f64>); 18] = [
+        ("geometry", "length", g.length),
+        ("geometry", "width", g.width),
+        ("geometry", "height", g.height),
+        ("material", "density", Some(m.density)),
+        ("material", "young", Some(m.young)),
+        ("material", "poisson", m.poisson),
+        ("material", "yield_stress", m.yield_stress),
+        ("material", "hardening", m.hardening),
+        ("material", "fluidity", m.fluidity),
+        ("material", "exponent", m.exponent),
+        ("material", "residual_yield", m.residual_yield),
+        ("loading", "velocity", ld.as_ref().map(|x| x.velocity)),
+        ("loading", "duration", ld.as_ref().map(|x| x.duration)),
+        ("time", "dt", Some(t.dt)),
+        ("time", "end", Some(t.end)),
+        ("kernel", "h_over_dx", Some(k.h_over_dx)),
+        ("output", "interval", o.interval),
+        ("output", "magnify", o.magnify),
+    ];
+    let fits = |v: f64| v == 0.0 || !v.is_finite() || (f32::MIN_POSITIVE as f64..=f32::MAX as f64).contains(&v.abs());
+    let msg = |v: f64| {
+        format!(
+            "= {} is out of the f32 range (zero or 1.2e-38 <= |x| <= 3.4e38); use `case.precision = \"f64\"`",
+            short(v)
+        )
+    };
+    for (sec, key, v) in keys {
+        if let Some(v) = v.filter(|&v| !fits(v)) {
+            return Err(l.error_at(sec, key, msg(v)));
+        }
+    }
+    for (i, p) in c.probe.iter().enumerate() {
+        for (key, v) in [("x", p.x), ("y", p.y)] {
+            if let Some(v) = v.filter(|&v| !fits(v)) {
+                return Err(l.error_at_probe(i, key, msg(v)));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// `v` with `decimals` decimals below a million, in exponent form above.
 fn fixed(v: f64, decimals: usize) -> String {
     if v.abs() < 1e6 {
@@ -271,6 +341,18 @@ fn extent(l: &Loaded, key: &str, v: Option<f64>, kind: &str) -> Result<f64, Inpu
     if !(v.is_finite() && v > 0.0) {
         return Err(l.error_at("geometry", key, format!("must be positive (got {})", short(v))));
     }
+    if !(EXTENT_MIN..=EXTENT_MAX).contains(&v) {
+        return Err(l.error_at(
+            "geometry",
+            key,
+            format!(
+                "must be between {} m and {} m (got {} m): outside it spacings, kernel values and volumes leave the range the floating-point arithmetic handles",
+                short(EXTENT_MIN),
+                short(EXTENT_MAX),
+                short(v)
+            ),
+        ));
+    }
     Ok(v)
 }
 
@@ -320,6 +402,26 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                     "geometry",
                     "ny",
                     format!("{triangles} triangles for Taylor-Galerkin; at most {SPECIMEN_CAPACITY} fit"),
+                ));
+            }
+            let (dx, dy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
+            let ratio = dx.max(dy) / dx.min(dy);
+            if c.case.method != "tg" && !(ratio <= SPACING_RATIO_MAX) {
+                // The corrected kernels of a virtual particle need real neighbours along both
+                // axes within the largest support (4 h0, h0 from the smaller spacing).
+                let (key, along, n, ext, other) = if dx > dy { ("nx", "x", nx, width, dy) } else { ("ny", "y", ny, height, dx) };
+                let even = (ext / other).round() as u64 + 1;
+                return Err(l.error_at(
+                    "geometry",
+                    key,
+                    format!(
+                        "= {n} gives spacings dx = {} m and dy = {} m, a ratio of {} > {SPACING_RATIO_MAX}: \
+                         the corrected kernels (TSPH) need spacings within a factor {SPACING_RATIO_MAX} \
+                         of each other; use more particles along {along} ({key} = {even} gives equal spacings)",
+                        short(dx),
+                        short(dy),
+                        fixed(ratio, 2)
+                    ),
                 ));
             }
             Geometry::Specimen {
@@ -391,6 +493,9 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     if !matches!(c.case.precision.as_str(), "f64" | "f32") {
         return Err(l.error_at("case", "precision", "must be `f64` or `f32`".into()));
     }
+    if c.case.precision == "f32" {
+        f32_range(l)?;
+    }
     let d = geometry.dim();
     let m = &c.material;
     let pos = |key: &str, v: f64| -> Result<f64, InputError> {
@@ -449,6 +554,24 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         (Some(ld), true) => {
             if !ld.velocity.is_finite() {
                 return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
+            }
+            // The blow-up guard's bound (crate::guard) and the stress it allows must have squares
+            // inside the scalar type's range, so that the guard stops a run before it overflows.
+            let (tmax, tname) = if c.case.precision == "f32" { (f32::MAX as f64, "f32") } else { (f64::MAX, "f64") };
+            let vb = crate::guard::SPEED_FACTOR * ld.velocity.abs();
+            let sb = density * material.wave_speed(d) * vb;
+            if !(3.0 * vb * vb <= tmax && 6.0 * sb * sb <= tmax) {
+                return Err(l.error_at(
+                    "loading",
+                    "velocity",
+                    format!(
+                        "= {} m/s is too large for {tname}: {} times it, and the stress rho c v it can create, \
+                         must have squares inside the {tname} range (at most {:.2e} m/s for this material)",
+                        short(ld.velocity),
+                        crate::guard::SPEED_FACTOR,
+                        ((tmax / 6.0).sqrt() / (density * material.wave_speed(d))).min((tmax / 3.0).sqrt()) / crate::guard::SPEED_FACTOR
+                    ),
+                ));
             }
             if !(ld.duration.is_finite() && ld.duration >= 0.0) {
                 return Err(l.error_at(

@@ -217,3 +217,128 @@ fn item_13_magnify_range() {
     refused(&spec, &["output.magnify=1e308"], &["output.magnify", "1e6"]);
     assert!(prepare(&spec, &["output.magnify=1e6"]).is_ok());
 }
+
+/// Runs `tsph run <case> --out <dir> --set ...`; the exit code, stderr and the summary.
+fn run(case: &str, dir: &Path, set: &[&str]) -> (Option<i32>, String, Option<serde_json::Value>) {
+    let c = cases().join(case);
+    let mut a = vec!["run", c.to_str().unwrap(), "--out", dir.to_str().unwrap()];
+    for s in set {
+        a.push("--set");
+        a.push(s);
+    }
+    let o = tsph(&a);
+    let summary = std::fs::read_to_string(dir.join("summary.json")).ok().map(|t| serde_json::from_str(&t).unwrap());
+    let msg = format!("{}{}", String::from_utf8_lossy(&o.stderr), String::from_utf8_lossy(&o.stdout));
+    (o.status.code(), msg, summary)
+}
+
+/// Every number in a JSON document is finite (serde_json writes `inf` and `NaN` as `null`, so a
+/// number field that went non-finite shows up as `null` where a number belongs).
+fn no_null_numbers(v: &serde_json::Value, key: &str) {
+    match v {
+        serde_json::Value::Object(m) => m.iter().for_each(|(k, x)| no_null_numbers(x, k)),
+        serde_json::Value::Array(a) => a.iter().for_each(|x| no_null_numbers(x, key)),
+        serde_json::Value::Null => {
+            assert!(["first_yield_time", "failure", "band"].contains(&key), "`{key}` is null")
+        }
+        serde_json::Value::Number(n) => assert!(n.as_f64().unwrap().is_finite()),
+        _ => {}
+    }
+}
+
+/// Item 6: a run that blows up (Courant number 2, allowed on purpose) stops with exit 1 and
+/// `complete: false`, every value in the summary finite and no `inf`/`NaN` in the history. The
+/// bound: speed at most 10 times the prescribed velocity (docs/robustness.md); the exact elastic
+/// solution never exceeds 1 times it on the bar (d'Alembert), so any run past 10 is unstable.
+#[test]
+fn item_6_blow_up_is_a_failure() {
+    for (case, set) in [
+        ("bar_elastic.toml", vec!["time.dt=1e-4", "time.allow_unstable=true"]),
+        ("bar_elastic.toml", vec!["time.dt=1e-4", "time.allow_unstable=true", "case.precision=f32"]),
+        ("bar_elastic.toml", vec!["time.dt=5.5e-5", "time.allow_unstable=true", "time.end=1.0"]),
+        ("bar_perzyna_n2.toml", vec!["time.dt=1e-4", "time.allow_unstable=true", "case.method=tg", "fem.mass=lumped"]),
+        ("specimen_2d.toml", vec!["time.dt=2e-4", "time.allow_unstable=true"]),
+    ] {
+        let dir = tmp("blowup");
+        let (code, err, summary) = run(case, &dir, &set);
+        assert_eq!(code, Some(1), "{set:?}: {err}");
+        assert!(err.contains("blow-up"), "{err}");
+        let s = summary.expect("a summary of the failed run");
+        assert_eq!(s["complete"], false);
+        let v = s["max_speed"].as_f64().expect("max_speed finite");
+        assert!(v <= 1e3, "stopped early: {v}");
+        no_null_numbers(&s, "");
+        let h = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+        assert!(!h.contains("NaN") && !h.contains("inf"));
+    }
+    // The shipped cases stay well inside the bound (their max_speed is at most 1.5 v0).
+    for case in ["bar_elastic.toml", "bar_perzyna_n0.toml", "specimen_2d.toml"] {
+        let dir = tmp("stable");
+        let (code, err, s) = run(case, &dir, &[]);
+        assert_eq!(code, Some(0), "{err}");
+        let s = s.unwrap();
+        assert!(s["max_speed"].as_f64().unwrap() < 1.5);
+        no_null_numbers(&s, "");
+    }
+}
+
+/// Item 6: loads whose bounded speed (or the stress it makes) would overflow when squared are
+/// refused before the run: `loading.velocity = 1e160` (f64), `1e20` (f32). These used to finish
+/// "complete" with `max_speed: null`.
+#[test]
+fn item_6_loads_that_overflow_are_refused() {
+    let bar = text("bar_elastic.toml");
+    refused(&bar, &["loading.velocity=1e160"], &["loading.velocity", "f64"]);
+    refused(&bar, &["loading.velocity=1e20", "case.precision=f32"], &["loading.velocity", "f32"]);
+    assert!(prepare(&bar, &["loading.velocity=1e3", "case.precision=f32"]).is_ok());
+}
+
+/// Item 13: f32 range problems say so (1e39 is finite but not an f32), at the key.
+#[test]
+fn item_13_f32_range_is_named() {
+    let bar = text("bar_elastic.toml");
+    for set in ["material.young=1e39", "material.density=1e-40", "time.end=1e40"] {
+        refused(&bar, &[set, "case.precision=f32"], &["out of the f32 range", set.split('=').next().unwrap()]);
+    }
+    let t = bar + "\n[[probe]]\nname = \"a\"\nfield = \"v\"\nx = 0.5\n[[probe]]\nname = \"b\"\nfield = \"v\"\nx = 1e-45\n";
+    let e = refused(&t, &["case.precision=f32"], &["probe.x", "f32"]);
+    let line = t.lines().position(|l| l.contains("x = 1e-45")).unwrap() + 1;
+    assert!(e.starts_with(&format!("case.toml:{line}:")), "{e}");
+}
+
+/// Item 13 and 9: geometry minimums and extents are validated with the key named: the documented
+/// minimum (3 per axis) works when the spacings are within a factor 6 (docs/robustness.md), and
+/// uneven lattices (`nx = 3` with the default width, `ny` 3 to 5) or extents of 1e308 or 1e-323
+/// (which used to hang the operator build) are refused at the key instead of failing at particle 0.
+#[test]
+fn item_13_geometry_minimums_and_extents() {
+    let spec = text("specimen_2d.toml");
+    refused(&spec, &["geometry.nx=3"], &["geometry.nx", "ratio"]);
+    for ny in ["3", "4", "5"] {
+        refused(&spec, &[&format!("geometry.ny={ny}")], &["geometry.ny", "ratio"]);
+    }
+    refused(&spec, &["geometry.width=1e308"], &["geometry.width", "1e6"]);
+    let bar = text("bar_elastic.toml");
+    refused(&bar, &["geometry.length=1e-323", "geometry.particles=3", "time.allow_unstable=true"], &["geometry.length"]);
+    // The minimum works: 3 x 3 with equal spacings, and the largest allowed ratio, run to the end.
+    for set in [
+        vec!["geometry.nx=3", "geometry.ny=3", "geometry.width=1.0"],
+        vec!["geometry.nx=3", "geometry.ny=13", "geometry.width=1.0", "kernel.h_over_dx=0.5"],
+        vec!["geometry.nx=13", "geometry.ny=3", "geometry.height=1.0", "geometry.width=1.0", "kernel.h_over_dx=0.5"],
+    ] {
+        let mut set = set.clone();
+        set.extend(["time.end=1e-3", "output.interval=1e-3", "time.dt=1e-5"]);
+        let dir = tmp("minimum");
+        let (code, err, _) = run("specimen_2d.toml", &dir, &set);
+        assert_eq!(code, Some(0), "{set:?}: {err}");
+    }
+}
+
+/// Item 13: `bench --only nonexistent` exits 2 naming the valid workloads.
+#[test]
+fn item_13_bench_only_unknown_workload() {
+    let o = tsph(&["bench", "--quick", "--only", "nonexistent", "--cases", cases().to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("nonexistent") && err.contains("bar_1d"), "{err}");
+}

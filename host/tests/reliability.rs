@@ -167,7 +167,8 @@ fn numerical_failure_keeps_what_was_computed() {
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("non-finite") && err.contains("particle"), "{err}");
+    // Since issue 16 the blow-up guard stops it before any value is non-finite.
+    assert!((err.contains("non-finite") && err.contains("particle")) || err.contains("blow-up"), "{err}");
     let h = std::fs::read_to_string(dir.join("history.csv")).unwrap();
     assert!(!h.contains("NaN") && !h.contains("inf"), "no NaN written to disk");
 }
