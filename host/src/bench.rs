@@ -60,8 +60,8 @@ fn time_with<T: Real, const D: usize, const N: usize, const E: usize, X: tsph::E
     threads: usize,
 ) -> Result<Figures, RunError> {
     let problem = s.problem::<T, D>().map_err(|e| RunError::Numerical(e.to_string()))?;
-    let mut ws = zeroed::<Workspace<T, D, N, E>>();
-    let mut fem = zeroed::<tsph::FemWorkspace<T, N, E>>();
+    let mut ws = zeroed::<Workspace<T, D, N, E>>()?;
+    let mut fem = zeroed::<tsph::FemWorkspace<T, N, E>>()?;
     let t0 = Instant::now();
     let mut solver = if matches!(problem.method, tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }) {
         Solver::with_fem(problem, &mut ws, &mut fem)

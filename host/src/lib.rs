@@ -13,6 +13,7 @@ macro_rules! note {
     ($($t:tt)*) => { $crate::output::line(&mut ::std::io::stderr().lock(), format_args!($($t)*)) };
 }
 
+pub mod alloc;
 pub mod analytic;
 pub mod bar;
 pub mod bench;

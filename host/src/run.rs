@@ -281,13 +281,21 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
         None => crate::folder::claim(out, c.force)?,
     }
     write_placeholder(s, out, hash)?;
-    let raw = match (s.geometry.dim(), s.precision == "f32") {
-        _ if s.method == Method::Newmark && s.precision == "f32" => drive_newmark::<f32>(s, out, c),
-        _ if s.method == Method::Newmark => drive_newmark::<f64>(s, out, c),
-        (1, true) => drive::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
-        (1, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
-        (_, true) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
-        (_, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
+    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
+    // Workspaces sized for the case: the small capacities when it surely fits (crate::alloc).
+    let raw = match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
+        (_, true, true) if s.method == Method::Newmark => drive_newmark::<f32, SMALL>(s, out, c),
+        (_, false, true) if s.method == Method::Newmark => drive_newmark::<f64, SMALL>(s, out, c),
+        (_, true, false) if s.method == Method::Newmark => drive_newmark::<f32, BAR_CAPACITY>(s, out, c),
+        (_, false, false) if s.method == Method::Newmark => drive_newmark::<f64, BAR_CAPACITY>(s, out, c),
+        (1, true, true) => drive::<f32, 1, SMALL, SE>(s, out, c),
+        (1, false, true) => drive::<f64, 1, SMALL, SE>(s, out, c),
+        (_, true, true) => drive::<f32, 2, SMALL, SE>(s, out, c),
+        (_, false, true) => drive::<f64, 2, SMALL, SE>(s, out, c),
+        (1, true, false) => drive::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
+        (1, false, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
+        (_, true, false) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
+        (_, false, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
     };
     let raw = match raw {
         Err(RunError::Input(e)) if c.resume.is_none() => {
@@ -306,19 +314,14 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
 }
 
 /// A zeroed workspace on the heap. Pages the run never touches are never committed.
-fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Box<Workspace<T, D, N, E>> {
+fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Result<Box<Workspace<T, D, N, E>>, RunError> {
     zeroed()
 }
 
-/// A zeroed core storage type on the heap.
-///
-/// Only for the core's workspaces (`Workspace`, `FemWorkspace`, `NewmarkWorkspace`), which hold
-/// only integers and floats (documented in the core): for them the all-zero bit pattern is a
-/// valid, empty value.
-pub(crate) fn zeroed<W>() -> Box<W> {
-    let b = Box::<W>::new_zeroed();
-    // SAFETY: called only with the core's workspace types, for which all-zero is valid (above).
-    unsafe { b.assume_init() }
+/// A zeroed core storage type on the heap, or an error if the memory is refused (see
+/// [`crate::alloc::try_zeroed`]: only for the core's workspaces).
+pub(crate) fn zeroed<W>() -> Result<Box<W>, RunError> {
+    crate::alloc::try_zeroed::<W>("the solver's workspace")
 }
 
 struct Raw {
@@ -498,12 +501,12 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
     let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
     let h0 = problem.h0();
     let lat = problem.lattice;
-    let mut ws = workspace::<T, D, N, E>();
+    let mut ws = workspace::<T, D, N, E>()?;
     let consistent = matches!(
         problem.method,
         tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
     );
-    let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+    let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
     let mut solver = match fem.as_deref_mut() {
         Some(f) => Solver::with_fem(problem, &mut ws, f),
         None => Solver::new(problem, &mut ws),
@@ -533,7 +536,7 @@ fn set_initial<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setu
     solver.restore(0, &real, &disp).map_err(|e| setup_error("setting the initial state failed", e))
 }
 
-fn drive_newmark<T: Real>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
+fn drive_newmark<T: Real, const N: usize>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
     let Geometry::Bar { length, particles } = s.geometry else {
         return Err(setup_error("newmark", tsph::Error::Invalid { what: "Newmark runs the bar only" }));
     };
@@ -548,7 +551,7 @@ fn drive_newmark<T: Real>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, Run
         },
         dt: T::of(s.dt),
     };
-    let mut ws = zeroed::<tsph::NewmarkWorkspace<T, BAR_CAPACITY>>();
+    let mut ws = zeroed::<tsph::NewmarkWorkspace<T, N>>()?;
     let nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
     let probes = s.probes.iter().map(|p| (p.field, T::of(p.x[0]))).collect();
     run_loop(s, out, &mut NewmarkRun { nm, probes }, false, c)
@@ -558,7 +561,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
     let path = out.join("history.csv");
     let mut writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
-    let mut history = Vec::with_capacity(s.steps as usize + 1);
+    let mut history = crate::alloc::history(s.steps)?;
     let mut max_speed = run.speed_now();
     let mut first_yield = None;
     let mut iterations = 0u32;
@@ -594,8 +597,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         let t = run.steps() as f64 * s.dt;
         let row = run.sample();
         writer.row(t, &row).map_err(io(&path))?;
-        history.push((t, row));
-        Ok(())
+        crate::alloc::push_row(history, (t, row))
     };
     if snapshots {
         std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
@@ -850,12 +852,12 @@ fn vtu_name(s: &Setup, step: u64) -> String {
 fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
     fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
         let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
-        let mut ws = workspace::<T, D, N, E>();
+        let mut ws = workspace::<T, D, N, E>()?;
         let consistent = matches!(
             problem.method,
             tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
         );
-        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
         let mut solver = match fem.as_deref_mut() {
             Some(f) => Solver::with_fem(problem, &mut ws, f),
             None => Solver::new(problem, &mut ws),
@@ -871,11 +873,16 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
     if s.method == Method::Newmark {
         return Ok(None);
     }
-    match (s.geometry.dim(), s.precision == "f32") {
-        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
-        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
-        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
-        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
+    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
+    match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
+        (1, true, true) => go::<f32, 1, SMALL, SE>(s, steps),
+        (1, false, true) => go::<f64, 1, SMALL, SE>(s, steps),
+        (_, true, true) => go::<f32, 2, SMALL, SE>(s, steps),
+        (_, false, true) => go::<f64, 2, SMALL, SE>(s, steps),
+        (1, true, false) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
+        (1, false, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
+        (_, true, false) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
+        (_, false, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
     }
 }
 
@@ -889,12 +896,12 @@ pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
         let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
         let h0 = problem.h0();
         let lat = problem.lattice;
-        let mut ws = workspace::<T, D, N, E>();
+        let mut ws = workspace::<T, D, N, E>()?;
         let consistent = matches!(
             problem.method,
             tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
         );
-        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
         let mut solver = match fem.as_deref_mut() {
             Some(f) => Solver::with_fem(problem, &mut ws, f),
             None => Solver::new(problem, &mut ws),
@@ -926,7 +933,7 @@ pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
             loading: tsph::TimeFunction::Pulse { value: s.v0, duration: s.duration },
             dt: s.dt,
         };
-        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>();
+        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>()?;
         let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
         let t0 = Instant::now();
         let mut n = 0;
@@ -951,12 +958,12 @@ pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
 pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
     fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
         let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
-        let mut ws = workspace::<T, D, N, E>();
+        let mut ws = workspace::<T, D, N, E>()?;
         let consistent = matches!(
             problem.method,
             tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
         );
-        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>);
+        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
         let mut solver = match fem.as_deref_mut() {
             Some(f) => Solver::with_fem(problem, &mut ws, f),
             None => Solver::new(problem, &mut ws),
@@ -989,7 +996,7 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
             loading: tsph::TimeFunction::Pulse { value: s.v0, duration: s.duration },
             dt: s.dt,
         };
-        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>();
+        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>()?;
         let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("newmark", e))?;
         let mut vmax = 0.0_f64;
         for _ in 0..s.steps.min(max_steps) {
@@ -997,10 +1004,15 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
         }
         return Ok(vmax);
     }
-    match (s.geometry.dim(), s.precision == "f32") {
-        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
-        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
-        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
-        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
+    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
+    match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
+        (1, true, true) => go::<f32, 1, SMALL, SE>(s, max_steps),
+        (1, false, true) => go::<f64, 1, SMALL, SE>(s, max_steps),
+        (_, true, true) => go::<f32, 2, SMALL, SE>(s, max_steps),
+        (_, false, true) => go::<f64, 2, SMALL, SE>(s, max_steps),
+        (1, true, false) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
+        (1, false, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
+        (_, true, false) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
+        (_, false, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
     }
 }

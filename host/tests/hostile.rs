@@ -342,3 +342,60 @@ fn item_13_bench_only_unknown_workload() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("nonexistent") && err.contains("bar_1d"), "{err}");
 }
+
+/// `tsph args...` under `ulimit -v kb` (a shell sets the limit, then runs the binary).
+fn limited(kb: u64, args: &[&str]) -> std::process::Child {
+    let script = format!("ulimit -v {kb} && exec \"$0\" \"$@\"");
+    Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_tsph"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Item 11: the host allocates what the case needs. Under a 600 MB address-space limit the
+/// paper's specimen runs (it used to abort reserving the full 0.9 GB capacity) with the same
+/// checksum as without the limit; a case that needs the full capacity fails with a clear error
+/// and exit 1 (not the allocator's abort); a valid 1e8-step run does not reserve its 3.2 GB of
+/// history up front (it is still running after a second, then killed).
+#[test]
+fn item_11_allocation_fits_the_case_and_failure_is_an_error() {
+    let spec = cases().join("specimen_2d.toml");
+    let spec = spec.to_str().unwrap();
+    let a = tmp("ulimit_a");
+    let o = limited(600_000, &["run", spec, "--out", a.to_str().unwrap()]).wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let b = tmp("ulimit_b");
+    let o2 = tsph(&["run", spec, "--out", b.to_str().unwrap()]);
+    assert!(o2.status.success());
+    let sum = |d: &Path| {
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+        v["checksum"].as_str().unwrap().to_string()
+    };
+    assert_eq!(sum(&a), sum(&b));
+
+    let c = tmp("ulimit_c");
+    let o = limited(
+        600_000,
+        &["run", spec, "--out", c.to_str().unwrap(), "--set", "geometry.nx=201", "--set", "geometry.ny=401", "--set", "time.dt=4e-6", "--set", "time.end=8e-6"],
+    )
+    .wait_with_output()
+    .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("out of memory") && err.contains("MB"), "{err}");
+
+    let bar = cases().join("bar_elastic.toml");
+    let d = tmp("ulimit_d");
+    let mut child = limited(600_000, &["run", bar.to_str().unwrap(), "--out", d.to_str().unwrap(), "--set", "time.end=5000.0"]);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let still = child.try_wait().unwrap();
+    let _ = child.kill();
+    let o = child.wait_with_output().unwrap();
+    let _ = std::fs::remove_dir_all(&d);
+    assert!(still.is_none(), "the 1e8-step run stopped early: {}", String::from_utf8_lossy(&o.stderr));
+}
