@@ -973,6 +973,7 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
         let mut vmax = 0.0_f64;
         for _ in 0..s.steps.min(max_steps) {
             let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+            crate::guard::check_speed(s, r.max_speed.f64(), solver.steps()).map_err(RunError::Numerical)?;
             vmax = vmax.max(r.max_speed.f64());
             let ok = solver
                 .real()
@@ -1000,7 +1001,9 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
         let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("newmark", e))?;
         let mut vmax = 0.0_f64;
         for _ in 0..s.steps.min(max_steps) {
-            vmax = vmax.max(nm.step().map_err(|e| RunError::Numerical(e.to_string()))?);
+            let v = nm.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+            crate::guard::check_speed(s, v, nm.steps()).map_err(RunError::Numerical)?;
+            vmax = vmax.max(v);
         }
         return Ok(vmax);
     }

@@ -35,6 +35,11 @@ pub fn setup_hint(e: &CoreError) -> &'static str {
     }
 }
 
+/// Most VTU snapshots of one run (`steps / output.interval`).
+pub const MAX_SNAPSHOTS: u64 = 10_000;
+/// Most `[[probe]]` tables.
+pub const MAX_PROBES: usize = 1000;
+
 /// Smallest extent (`geometry.length`, `width`, `height`) [m].
 pub const EXTENT_MIN: f64 = 1e-6;
 /// Largest extent [m].
@@ -688,6 +693,13 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         ));
     }
     let limiter = limiter(l, &c.scheme, method, d)?;
+    if c.probe.len() > MAX_PROBES {
+        return Err(l.error_at_probe(
+            MAX_PROBES,
+            "name",
+            format!("{} probes; at most {MAX_PROBES} (each writes a column and a plot)", c.probe.len()),
+        ));
+    }
     let probes = probes(l, &geometry)?;
     if method == Method::Newmark && probes.iter().any(|p| p.reaction.is_some()) {
         return Err(l.error_at("case", "method", "`newmark` has no reaction probes (`face`); use `tsph` or `tg`".into()));
@@ -700,6 +712,16 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         (_, Some(iv)) => ((iv / t.dt).round() as u64).max(1),
         _ => (steps / 10).max(1),
     };
+    if d == 2 && steps / vtu_every > MAX_SNAPSHOTS {
+        return Err(l.error_at(
+            "output",
+            "interval",
+            format!(
+                "gives {} VTU snapshots; at most {MAX_SNAPSHOTS} are written (raise the interval)",
+                steps / vtu_every
+            ),
+        ));
+    }
     let magnify = match o.magnify {
         Some(mg) if !(mg.is_finite() && mg > 0.0 && mg <= MAGNIFY_MAX) => {
             return Err(l.error_at(

@@ -399,3 +399,17 @@ fn item_11_allocation_fits_the_case_and_failure_is_an_error() {
     let _ = std::fs::remove_dir_all(&d);
     assert!(still.is_none(), "the 1e8-step run stopped early: {}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// Item 13 (same kind, unseen): resource limits named at their key: a snapshot interval that asks
+/// for a file per step of a long run, more than 1000 probes.
+#[test]
+fn item_13_resource_limits() {
+    let spec = text("specimen_2d.toml");
+    refused(&spec, &["output.interval=1e-300", "time.end=1.0"], &["output.interval", "snapshots"]);
+    let bar = text("bar_elastic.toml");
+    let mut many = bar.clone();
+    for k in 0..1001 {
+        many.push_str(&format!("\n[[probe]]\nname = \"p{k}\"\nfield = \"v\"\nx = 0.5\n"));
+    }
+    refused(&many, &[], &["probe.name", "at most 1000"]);
+}
