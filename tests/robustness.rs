@@ -74,6 +74,7 @@ fn item_10_taylor_galerkin_3d_is_an_error() {
             kernel: Kernel::default(),
             method: Method::TaylorGalerkin { mass, diagonal: Diagonal::Up },
             allow_unstable: true,
+            limiter: tsph::Limiter::None,
         };
         let mut ws = Box::new(Workspace::<f64, 3, N, E>::new());
         let mut fem = Box::new(tsph::FemWorkspace::<f64, N, E>::new());
