@@ -411,7 +411,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             }
             let (dx, dy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
             let ratio = dx.max(dy) / dx.min(dy);
-            if c.case.method != "tg" && !(ratio <= SPACING_RATIO_MAX) {
+            if c.case.method != "tg" && ratio > SPACING_RATIO_MAX {
                 // The corrected kernels of a virtual particle need real neighbours along both
                 // axes within the largest support (4 h0, h0 from the smaller spacing).
                 let (key, along, n, ext, other) = if dx > dy { ("nx", "x", nx, width, dy) } else { ("ny", "y", ny, height, dx) };
