@@ -8,6 +8,10 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use tsph::{Field, Model};
 
+/// Most image evaluations of the exact elastic solution for one probe (rows times images), about
+/// a second of work.
+pub const REFERENCE_WORK_MAX: f64 = 1e9;
+
 /// A reference solution as a function of time.
 pub type RefFn = Box<dyn Fn(f64) -> f64>;
 
@@ -38,7 +42,14 @@ pub fn reference(s: &Setup, p: &ProbeSpec) -> Option<(RefFn, f64, &'static str)>
         duration: s.duration,
     };
     let x = p.x[0];
+    // The exact solution sums one image per reflection: with `c t / (2 L)` images at each of
+    // the history's rows and the plot's 4000 points, skip the reference when that work is
+    // beyond `REFERENCE_WORK_MAX` (a very stiff or very long run would hang its analysis).
+    let rows = s.steps as f64 + 4001.0;
+    let images = bar.c() * s.steps as f64 * s.dt / (2.0 * length) + 1.0;
+    let feasible = rows * images <= REFERENCE_WORK_MAX;
     match (&s.material.model, p.field) {
+        (Model::Elastic, _) if !feasible => None,
         (Model::Elastic, Field::Velocity(0)) => Some((
             Box::new(move |t| bar.velocity(x, t)),
             f64::INFINITY,

@@ -639,6 +639,13 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         ));
     }
     let steps = tsph::cases::steps_for(t.end, t.dt).map_err(|e| core_input_error(l, e))?;
+    if steps == 0 {
+        return Err(l.error_at(
+            "time",
+            "dt",
+            format!("= {} s is longer than time.end = {} s: not one step fits", short(t.dt), short(t.end)),
+        ));
+    }
     // Von Neumann analysis of the two-step scheme with nearest-neighbour support, in 1D and on
     // the 2D staggered lattice alike: stable for c dt <= min(dx, dy), c the fastest wave speed;
     // see Method::courant_limit for the other methods.

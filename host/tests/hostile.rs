@@ -413,3 +413,20 @@ fn item_13_resource_limits() {
     }
     refused(&many, &[], &["probe.name", "at most 1000"]);
 }
+
+/// Items 6 and 13 (same kinds, unseen): `time.dt` longer than `time.end` is refused at the key
+/// (it ran 0 steps and wrote an infinite Courant number); a very stiff bar (`young = 1e300`, wave
+/// speed 2e148 m/s, 1e144 reflections per millisecond) neither hangs the exact solution's image
+/// sum (skipped beyond 1e9 image evaluations) nor finishes: it blows up at step 1.
+#[test]
+fn unseen_dt_beyond_end_and_a_stiff_bar() {
+    let bar = text("bar_elastic.toml");
+    refused(&bar, &["time.dt=1e308", "time.allow_unstable=true"], &["time.dt", "longer than time.end"]);
+    let dir = tmp("stiff");
+    let t0 = std::time::Instant::now();
+    let (code, err, s) = run("bar_elastic.toml", &dir, &["material.young=1e300", "time.allow_unstable=true"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("blow-up"), "{err}");
+    assert!(t0.elapsed().as_secs() < 30, "took {:?}", t0.elapsed());
+    assert_eq!(s.unwrap()["complete"], false);
+}
