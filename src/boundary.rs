@@ -318,6 +318,12 @@ impl<T: Real> TimeFunction<T> {
     }
 
     /// Checks the parameters; the error names the bad one.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] or [`Error::OutOfRange`] naming the first bad parameter (a value that
+    /// is not finite, a non-positive duration, rise, frequency or cycle count, a table whose times
+    /// do not increase).
     pub fn validate(&self) -> Result<()> {
         match *self {
             TimeFunction::Constant(v) => finite("boundary value", v).map(|_| ()),
@@ -644,6 +650,12 @@ impl<T: Real> Boundary<T> {
     /// viscous boundary: a P or S wave arriving at angle `theta` from the normal is partly
     /// reflected (and converted), by an amount that grows with `theta` (small below about 30
     /// degrees, total at grazing incidence); surface waves are not absorbed exactly.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] when the conditions would exceed [`MAX_CONDITIONS`];
+    /// [`Error::NonFinite`] or [`Error::OutOfRange`] for an impedance that is not positive and
+    /// finite.
     pub fn absorbing(&mut self, face: Face, d: usize, material: &crate::Material<T>) -> Result<&mut Self> {
         let zp = material.density * material.wave_speed(d);
         let zs = (material.density * material.shear_modulus()).r_sqrt();

@@ -25,6 +25,12 @@ pub fn boxed_zeroed<W: Zeroable>() -> Box<W> {
     bytemuck::zeroed_box()
 }
 
+/// [`boxed_zeroed`], or `None` if the allocator refuses the memory (a memory limit, an exhausted
+/// machine) instead of aborting: for hosts that turn that into an error message.
+pub fn try_boxed_zeroed<W: Zeroable>() -> Option<Box<W>> {
+    bytemuck::allocation::try_zeroed_box().ok()
+}
+
 impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
     /// An empty workspace on the heap, allocated zeroed in place: safe for any capacity.
     ///

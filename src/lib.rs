@@ -145,7 +145,7 @@ pub mod taylor;
 
 pub use boundary::{Boundary, Component, Condition, TimeFunction};
 #[cfg(feature = "alloc")]
-pub use boxed::boxed_zeroed;
+pub use boxed::{boxed_zeroed, try_boxed_zeroed};
 /// Types whose all-zero bit pattern is a valid value (from `bytemuck`): every scalar and every
 /// workspace type of the core.
 pub use bytemuck::Zeroable;
