@@ -24,15 +24,57 @@ use crate::setup::Setup;
 /// Largest speed of a run, in units of the largest prescribed speed (see the module docs).
 pub const SPEED_FACTOR: f64 = 10.0;
 
-/// The largest speed `[m/s]` a run of `s` may reach: `SPEED_FACTOR |v0|`.
+/// The largest speed `[m/s]` a run of `s` may reach: `SPEED_FACTOR |v0|` for the paper's loading.
 ///
-/// For a user-defined problem (`[[boundary]]` entries or an `[initial]` state) no bound is
-/// derived yet: only a non-finite speed stops the run.
+/// For a user-defined problem (`[[boundary]]` entries, an `[initial]` state) `v0` is the sum of
+/// what every load can deliver: each prescribed velocity's peak, each prescribed traction's peak
+/// over `rho c_s` (the slower wave makes the larger speed of the two), the initial speed, and the
+/// initial stress's largest component over `rho c_s`. A sum, so that loads that add up (two faces
+/// pushed towards each other, a moving body hitting a pushed face) stay inside the bound.
 pub fn speed_bound(s: &Setup) -> f64 {
-    if s.boundary.is_some() || s.initial.is_some() {
-        return f64::MAX;
+    if s.boundary.is_none() && s.initial.is_none() {
+        return SPEED_FACTOR * s.v0.abs();
     }
-    SPEED_FACTOR * s.v0.abs()
+    SPEED_FACTOR * deliverable_speed(s)
+}
+
+/// The speed the loads of a user-defined problem can deliver [m/s] (see [`speed_bound`]).
+fn deliverable_speed(s: &Setup) -> f64 {
+    let m = &s.material;
+    // The slower wave speed of the dimension: c_s in 2D and 3D, the bar's c in 1D.
+    let c = if s.geometry.dim() == 1 { m.wave_speed(1) } else { (m.shear_modulus() / m.density).sqrt() };
+    let z = m.density * c;
+    let mut v = 0.0;
+    if let Some(faces) = &s.boundary {
+        for f in faces {
+            let values = [Some(&f.normal), f.shear.as_ref()];
+            for tf in values.into_iter().flatten() {
+                v += match f.kind {
+                    crate::faces::Kind::Velocity => peak(tf),
+                    crate::faces::Kind::Traction => peak(tf) / z,
+                    _ => 0.0,
+                };
+            }
+        }
+    } else {
+        v += s.v0.abs();
+    }
+    if let Some(i) = &s.initial {
+        v += i.velocity.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v += i.stress.iter().fold(0.0_f64, |a, x| a.max(x.abs())) / z;
+    }
+    v
+}
+
+/// The largest magnitude a time function takes.
+fn peak(f: &tsph::TimeFunction<f64>) -> f64 {
+    use tsph::TimeFunction as F;
+    match *f {
+        F::Constant(v) => v.abs(),
+        F::Pulse { value, .. } | F::Ramp { value, .. } => value.abs(),
+        F::Table { len, value, .. } => value.iter().take(len as usize).fold(0.0_f64, |a, x| a.max(x.abs())),
+        F::Ricker { amplitude, .. } | F::Sine { amplitude, .. } => amplitude.abs(),
+    }
 }
 
 /// `Err(why)` if the largest speed after step `step` shows a blow-up.
@@ -48,10 +90,10 @@ pub fn check_speed(s: &Setup, speed: f64, step: u64) -> Result<(), String> {
     };
     Err(format!(
         "blow-up at step {step} (t = {:.6e} s): {what} the bound {bound:.3e} m/s, {SPEED_FACTOR} times the \
-         prescribed speed |loading.velocity| = {} m/s (see docs/robustness.md); the time step may be \
+         speed the loads can deliver, {} m/s (see docs/robustness.md); the time step may be \
          above the stability limit (time.allow_unstable)",
         step as f64 * s.dt,
-        crate::case::short(s.v0.abs())
+        crate::case::short(bound / SPEED_FACTOR)
     ))
 }
 

@@ -258,6 +258,9 @@ fn item_6_blow_up_is_a_failure() {
         ("bar_elastic.toml", vec!["time.dt=5.5e-5", "time.allow_unstable=true", "time.end=1.0"]),
         ("bar_perzyna_n2.toml", vec!["time.dt=1e-4", "time.allow_unstable=true", "case.method=tg", "fem.mass=lumped"]),
         ("specimen_2d.toml", vec!["time.dt=2e-4", "time.allow_unstable=true"]),
+        // A user-defined problem: the bound is what its [[boundary]] loads can deliver (1 m/s).
+        ("plane_wave_2d.toml", vec!["time.dt=2e-4", "time.allow_unstable=true"]),
+        ("bar_impact.toml", vec!["time.dt=2e-4", "time.allow_unstable=true"]),
     ] {
         let dir = tmp("blowup");
         let (code, err, summary) = run(case, &dir, &set);
@@ -272,6 +275,14 @@ fn item_6_blow_up_is_a_failure() {
         assert!(!h.contains("NaN") && !h.contains("inf"));
     }
     // The shipped cases stay well inside the bound (their max_speed is at most 1.5 v0).
+    // The user-defined examples too: their loads deliver 1 m/s, a free end doubles it (d'Alembert).
+    for case in ["plane_wave_2d.toml", "bar_impact.toml", "bar_free_end.toml", "bar_absorbing.toml"] {
+        let dir = tmp("stable-user");
+        let (code, err, s) = run(case, &dir, &[]);
+        assert_eq!(code, Some(0), "{case}: {err}");
+        let v = s.unwrap()["max_speed"].as_f64().unwrap();
+        assert!(v <= 2.5, "{case}: {v}");
+    }
     for case in ["bar_elastic.toml", "bar_perzyna_n0.toml", "specimen_2d.toml"] {
         let dir = tmp("stable");
         let (code, err, s) = run(case, &dir, &[]);
