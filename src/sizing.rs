@@ -22,7 +22,7 @@
 //! assert!(need.fits::<251, 502>() && !need.fits::<251, 501>());
 //! // The bytes of a workspace sized exactly for it:
 //! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 502>>());
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 107_264);
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 108_016);
 //! # Ok::<(), tsph::Error>(())
 //! ```
 

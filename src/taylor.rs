@@ -231,7 +231,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
 /// assert_eq!((need.particles, need.entries), (100, 200));
 /// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 200);
 /// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 200>>(), BYTES);
-/// assert_eq!(BYTES, 42_768); // 334 N + 48 E + 64, rounded up to 8
+/// assert_eq!(BYTES, 43_064); // 334 N + 48 E + 64, rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 200>::new();
 /// let solver = Solver::new(bar, &mut ws)?;

@@ -107,8 +107,15 @@ fn a_reused_folder_is_refused_or_replaced_never_mixed() {
     assert!(o.status.success(), "{}", err(&o));
     let mut names: Vec<String> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
-    // The bar writes its history, summary and one plot per probe (its case file has two).
-    assert_eq!(names, ["history.csv", "sigma_L.svg", "summary.json", "tsph.lock", "v_mid.svg"], "only the bar's files remain");
+    // The bar writes its history, summary, energy, final fields, one plot per probe (its case
+    // file has two) and its VTU snapshots with their collection.
+    assert_eq!(
+        names,
+        ["bar_perzyna_n2.pvd", "energy.csv", "fields.csv", "history.csv", "sigma_L.svg", "summary.json", "tsph.lock", "v_mid.svg", "vtu"],
+        "only the bar's files remain"
+    );
+    let vtu: Vec<String> = std::fs::read_dir(d.join("vtu")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(!vtu.is_empty() && vtu.iter().all(|n| n.starts_with("bar_perzyna_n2_")), "{vtu:?}");
     // The 2D run's checkpoint went with it: nothing to resume into the bar's folder.
     let o = tsph(&["resume", d.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
