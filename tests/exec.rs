@@ -2,32 +2,10 @@
 //! bits as the serial loop (each output is computed by the same code from the same inputs), and
 //! report the error of the lowest particle.
 
-use tsph::{cases, Diagonal, Exec, FemWorkspace, Parts, Kernel, Mass, Material, Method, Model, Perzyna, Result, Serial, Solver, Workspace};
+mod common;
 
-/// Runs the chunks of `size` targets last to first, as a parallel run may finish them.
-struct Reversed(usize);
-
-impl Exec for Reversed {
-    fn run<P: Parts, V: Send, F: Fn(usize, P) -> Result<V> + Sync>(&self, parts: P, f: F, join: fn(V, V) -> V) -> Result<V> {
-        let mut chunks = Vec::new();
-        let (mut rest, mut off) = (parts, 0);
-        while rest.len() > self.0 {
-            let (a, b) = rest.split_at(self.0);
-            chunks.push((off, a));
-            off += self.0;
-            rest = b;
-        }
-        chunks.push((off, rest));
-        let mut results: Vec<(usize, Result<V>)> = Vec::new();
-        while let Some((off, c)) = chunks.pop() {
-            results.push((off, f(off, c)));
-        }
-        results.sort_by_key(|r| r.0);
-        let mut it = results.into_iter().map(|r| r.1);
-        let first = it.next().expect("at least one chunk");
-        it.fold(first, |a, b| tsph::exec::join_results(a, b, join))
-    }
-}
+use common::Reversed;
+use tsph::{cases, Diagonal, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Serial, Solver, Workspace};
 
 fn material(residual: f64) -> Material<f64> {
     Material {

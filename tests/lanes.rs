@@ -3,6 +3,9 @@
 //! errors. The expected values come from the scalar path itself: the property tested is that
 //! grouping targets changes nothing, on runs that actually use the groups (checked).
 
+mod common;
+
+use common::{big_stack, bits};
 use tsph::{cases, Diagonal, FemWorkspace, Gradient, Interpolation, Kernel, Mass, Material, Method, Model, Perzyna, Problem, Solver, Workspace};
 
 const N: usize = 2048;
@@ -15,22 +18,6 @@ fn material(residual: f64, exponent: f64) -> Material<f64> {
         poisson: 0.3,
         model: Model::Perzyna(Perzyna { yield_stress: 5e5, hardening: -8e6, fluidity: 25.0, exponent, residual_yield: residual }),
     }
-}
-
-fn bits<const D: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
-    let mut b: Vec<u64> = Vec::new();
-    for f in s.real().iter().chain(s.virtual_fields().iter()) {
-        b.extend(f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()));
-    }
-    for d in s.displacement() {
-        b.extend(d.iter().map(|x| x.to_bits()));
-    }
-    b
-}
-
-/// Runs `f` on a thread with a stack large enough for the workspaces built there.
-fn big_stack(f: impl FnOnce() + Send + 'static) {
-    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
 }
 
 /// Runs `steps` steps with and without lane groups; returns the share of grouped targets.

@@ -4,15 +4,13 @@
 //! solutions of the 1D wave problems (d'Alembert, with reflections) and from the TVD conditions
 //! of the limiter functions, not from this code's output.
 
-use tsph::{cases, Boundary, Exec, Face, Kernel, Lattice, Limiter, Material, Method, Model, Parts, Perzyna, Problem, Result, Solver, TimeFunction, Workspace};
+mod common;
+
+use common::{big_stack, bits, Reversed};
+use tsph::{cases, Boundary, Face, Kernel, Lattice, Limiter, Material, Method, Model, Perzyna, Problem, Solver, TimeFunction, Workspace};
 
 const N: usize = 2048;
 const E: usize = 16384;
-
-/// Runs `f` on a thread with a stack large enough for the workspaces built there.
-fn big_stack(f: impl FnOnce() + Send + 'static) {
-    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
-}
 
 fn elastic(poisson: f64) -> Material<f64> {
     Material { density: 2000.0, young: 8e7, poisson, model: Model::Elastic }
@@ -223,42 +221,6 @@ fn limiter_functions_lie_in_the_tvd_region() {
         }
     }
     assert_eq!(Limiter::None.limited(-1.0, 2.0), 2.0);
-}
-
-/// Runs the chunks of `size` targets last to first, as a parallel run may finish them.
-struct Reversed(usize);
-
-impl Exec for Reversed {
-    fn run<P: Parts, V: Send, F: Fn(usize, P) -> Result<V> + Sync>(&self, parts: P, f: F, join: fn(V, V) -> V) -> Result<V> {
-        let mut chunks = Vec::new();
-        let (mut rest, mut off) = (parts, 0);
-        while rest.len() > self.0 {
-            let (a, b) = rest.split_at(self.0);
-            chunks.push((off, a));
-            off += self.0;
-            rest = b;
-        }
-        chunks.push((off, rest));
-        let mut results: Vec<(usize, Result<V>)> = Vec::new();
-        while let Some((off, c)) = chunks.pop() {
-            results.push((off, f(off, c)));
-        }
-        results.sort_by_key(|r| r.0);
-        let mut it = results.into_iter().map(|r| r.1);
-        let first = it.next().expect("at least one chunk");
-        it.fold(first, |a, b| tsph::exec::join_results(a, b, join))
-    }
-}
-
-fn bits<const D: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
-    let mut b: Vec<u64> = Vec::new();
-    for f in s.real().iter().chain(s.virtual_fields().iter()) {
-        b.extend(f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()));
-    }
-    for d in s.displacement() {
-        b.extend(d.iter().map(|x| x.to_bits()));
-    }
-    b
 }
 
 /// Lane groups off, and a chunked executor run backwards, give the serial lane path's bits.

@@ -1,0 +1,46 @@
+//! Helpers shared by the core's integration tests (`mod common;` in each).
+#![allow(dead_code)] // each test crate uses some of them
+
+use tsph::{Exec, Parts, Result, Solver};
+
+/// Runs the chunks of `size` targets last to first, as a parallel run may finish them.
+pub struct Reversed(pub usize);
+
+impl Exec for Reversed {
+    fn run<P: Parts, V: Send, F: Fn(usize, P) -> Result<V> + Sync>(&self, parts: P, f: F, join: fn(V, V) -> V) -> Result<V> {
+        let mut chunks = Vec::new();
+        let (mut rest, mut off) = (parts, 0);
+        while rest.len() > self.0 {
+            let (a, b) = rest.split_at(self.0);
+            chunks.push((off, a));
+            off += self.0;
+            rest = b;
+        }
+        chunks.push((off, rest));
+        let mut results: Vec<(usize, Result<V>)> = Vec::new();
+        while let Some((off, c)) = chunks.pop() {
+            results.push((off, f(off, c)));
+        }
+        results.sort_by_key(|r| r.0);
+        let mut it = results.into_iter().map(|r| r.1);
+        let first = it.next().expect("at least one chunk");
+        it.fold(first, |a, b| tsph::exec::join_results(a, b, join))
+    }
+}
+
+/// Runs `f` on a thread with a stack large enough for the workspaces built there.
+pub fn big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new().stack_size(256 << 20).spawn(f).unwrap().join().unwrap();
+}
+
+/// The bits of every real and virtual particle's unknowns and of the displacements.
+pub fn bits<const D: usize, const N: usize, const E: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
+    let mut b: Vec<u64> = Vec::new();
+    for f in s.real().iter().chain(s.virtual_fields().iter()) {
+        b.extend(f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()));
+    }
+    for d in s.displacement() {
+        b.extend(d.iter().map(|x| x.to_bits()));
+    }
+    b
+}
