@@ -85,6 +85,19 @@ pub enum TimeFunction<T> {
 }
 
 impl<T: Real> TimeFunction<T> {
+    /// `true` if the function is zero at every time (a zero constant, or a zero value or
+    /// amplitude of any shape).
+    pub fn is_zero(&self) -> bool {
+        match *self {
+            TimeFunction::Constant(v)
+            | TimeFunction::Pulse { value: v, .. }
+            | TimeFunction::Ramp { value: v, .. }
+            | TimeFunction::Ricker { amplitude: v, .. }
+            | TimeFunction::Sine { amplitude: v, .. } => v == T::ZERO,
+            TimeFunction::Table { len, value, .. } => value.iter().take(len as usize).all(|&v| v == T::ZERO),
+        }
+    }
+
     /// Value at time `t` \[s\].
     #[inline]
     pub fn at(&self, t: T) -> T {
@@ -718,6 +731,55 @@ impl<T: Real> Boundary<T> {
             }
         }
         mask
+    }
+
+    /// The symmetry planes through real particle `i`, one bit per axis (bit `a`: the plane
+    /// normal to axis `a`), for [`crate::operator::At::mirrored`]. Axis `a` counts when the
+    /// particle lies on a face of axis `a` whose own conditions reaching it prescribe the normal
+    /// velocity `v_a` and every shear stress `sigma_ab` (`b != a`) as zero at all times (a
+    /// [`Boundary::symmetry`] face, or an equivalent set of entries), and no later condition on
+    /// another face overrides one of those with anything but zero. A fixed face meeting
+    /// a free one is not a symmetry plane at their edge: its zeros come from two faces.
+    pub fn symmetry_planes<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> u8 {
+        let mask = self.mask_of(lat, i);
+        if mask == 0 {
+            return 0;
+        }
+        let acting = |k: usize| k < 32 && mask & (1u32 << k) != 0;
+        let zero = |c: &Condition<T>| c.value.is_zero();
+        // The effective prescription of a component at the particle: the last acting condition.
+        let effective_zero = |comp: Component| {
+            let mut last = None;
+            for (k, c) in self.conditions.iter().enumerate() {
+                if acting(k) && c.component == comp {
+                    last = Some(zero(c));
+                }
+            }
+            last == Some(true)
+        };
+        let mut planes = 0u8;
+        for a in 0..D.min(3) {
+            for face in [Face::low(a as u8), Face::high(a as u8)] {
+                if !lat.on_face(i, face) {
+                    continue;
+                }
+                let on_face = |comp: Component| {
+                    self.conditions
+                        .iter()
+                        .enumerate()
+                        .any(|(k, c)| acting(k) && c.face == face && c.component == comp && zero(c))
+                };
+                let mut comps = heapless::Vec::<Component, 3>::new();
+                let _ = comps.push(Component::Velocity(a as u8));
+                for b in (0..D.min(3)).filter(|&b| b != a) {
+                    let _ = comps.push(Component::Stress(stress_index(a, b) as u8));
+                }
+                if comps.iter().all(|&c| on_face(c) && effective_zero(c)) {
+                    planes |= 1u8 << a;
+                }
+            }
+        }
+        planes
     }
 
     /// Overwrites the prescribed components at time `t` in `fields` (indexed like the real

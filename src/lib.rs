@@ -154,7 +154,7 @@ pub use lattice::{Face, Lattice};
 pub use limiter::Limiter;
 pub use material::{Material, Model, Perzyna};
 pub use newmark::{Newmark, NewmarkBar, NewmarkWorkspace};
-pub use operator::{Gradient, Interpolation};
+pub use operator::{Gradient, Interpolation, SymmetryPlanes};
 pub use probe::{Checksum, Probe};
 pub use sizing::{fem_workspace_bytes, workspace_bytes, Requirements};
 pub use real::Real;

@@ -47,6 +47,24 @@ pub const GROWTH_ATTEMPTS: usize = 7;
 /// Most neighbours one target may have while its weights are computed.
 pub const MAX_LOCAL: usize = 128;
 
+/// How a real particle on a symmetry face (a [`crate::Boundary::symmetry`] face) completes its
+/// one-sided support.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SymmetryPlanes {
+    /// [`SymmetryPlanes::Mirror`] with a limited half step ([`crate::Limiter`] other than
+    /// `None`), [`SymmetryPlanes::Grow`] with the paper's scheme (whose results it keeps bit
+    /// for bit). Default.
+    #[default]
+    Auto,
+    /// The mirror images of the source particles across the plane complete the support
+    /// ([`At::mirrored`]): a plane wave along the face stays uniform across it, as the exact
+    /// solution does.
+    Mirror,
+    /// The support grows until the correction matrix is well conditioned, as on every other
+    /// face (the paper's construction).
+    Grow,
+}
+
 /// Which form of eq. 28 to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Interpolation {
@@ -235,8 +253,10 @@ pub(crate) fn fits<const E: usize>(what: &'static str, needed: usize) -> Result<
     Ok(())
 }
 
-/// Scratch list of one target's neighbours: index, offset `x_j - x_i`, volume `V_j`.
-type Local<T, const D: usize> = heapless::Vec<(u32, [T; D], T), MAX_LOCAL>;
+/// Scratch list of one target's neighbours: index, offset `x_j - x_i`, volume `V_j`, and the
+/// mirror image it stands for (0: the particle itself; bit `k`: reflected across the target's
+/// symmetry plane normal to axis `k`).
+type Local<T, const D: usize> = heapless::Vec<(u32, [T; D], T, u8), MAX_LOCAL>;
 
 /// Where the weights are wanted: a point, and for a particle of the lattice its lattice
 /// coordinate (multi-index, plus 1/2 for a virtual particle), from which the offsets to the
@@ -249,12 +269,38 @@ pub struct At<T, const D: usize> {
     pub point: [T; D],
     /// Lattice coordinate of a particle of the lattice, `None` for an arbitrary point.
     pub lattice: Option<[T; D]>,
+    /// Symmetry planes through the target, one bit per axis (bit `k`: the plane normal to axis
+    /// `k`): the support is completed by the mirror images of the source particles across them
+    /// instead of growing (see [`At::mirrored`]). 0: none.
+    pub mirror: u8,
 }
 
 impl<T: Real, const D: usize> At<T, D> {
     /// An arbitrary point.
     pub fn point(point: [T; D]) -> Self {
-        At { point, lattice: None }
+        At {
+            point,
+            lattice: None,
+            mirror: 0,
+        }
+    }
+
+    /// The same target on the symmetry planes `mask` (bit `k`: the plane normal to axis `k`
+    /// through the target). The weights then see the mirror image of every source particle
+    /// across each plane (and across both, three, ... at once), so a particle on a symmetry face
+    /// keeps the interior's support instead of growing a one-sided one.
+    ///
+    /// A field is even across a symmetry plane (the image carries its value) or odd (the image
+    /// carries minus its value: the velocity normal to the plane and the shear stresses on it).
+    /// One weight set serves both because on the plane only one parity matters per axis:
+    /// interpolation weights and the gradient's weights along the plane take the images as even,
+    /// the gradient's weights normal to plane `k` take the images across `k` as odd. In the
+    /// stress-velocity equations every rate that is not prescribed on a symmetry face needs
+    /// exactly those: the normal derivative of an odd field (`d v_k / d x_k`, `d sigma_kt / d
+    /// x_k`) and the tangential derivatives of even ones; the other derivatives only enter the
+    /// rates of the components the face prescribes (`v_k`, `sigma_kt`).
+    pub fn mirrored(self, mask: u8) -> Self {
+        At { mirror: mask, ..self }
     }
 
     /// Particle `i` of `set`.
@@ -267,6 +313,7 @@ impl<T: Real, const D: usize> At<T, D> {
         At {
             point: lat.position(set, i),
             lattice: Some(q),
+            mirror: 0,
         }
     }
 }
@@ -306,12 +353,73 @@ fn gather<T: Real, const D: usize>(
                 }
             }
         }
-        out.push((j as u32, d, lat.volume(src, j)))
-            .map_err(|_| Error::Capacity {
-                what: "neighbours of one particle",
-                needed: MAX_LOCAL + 1,
-                capacity: MAX_LOCAL,
-            })
+        push_local(out, (j as u32, d, lat.volume(src, j), 0))
+    })?;
+    let mirror = at.mirror & axes_mask(D);
+    if mirror == 0 {
+        return Ok(());
+    }
+    // Images across every non-empty subset of the planes; a source on a plane is its own image
+    // there and is not counted twice. The target lies on the planes, so an image is within the
+    // support exactly when its particle is.
+    let own = out.len();
+    for s in 1..=mirror {
+        if s & !mirror != 0 {
+            continue;
+        }
+        for e in 0..own {
+            let Some(&(j, d, v, _)) = out.get(e) else {
+                break;
+            };
+            let mut m = d;
+            let mut on_plane = false;
+            for (k, x) in m.iter_mut().enumerate() {
+                if s & bit(k) != 0 {
+                    on_plane |= *x == T::ZERO;
+                    *x = -*x;
+                }
+            }
+            if !on_plane {
+                push_local(out, (j, m, v, s))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Bit `k` of an axis mask (0 for an axis beyond the eighth).
+fn bit(k: usize) -> u8 {
+    1u8.checked_shl(k as u32).unwrap_or(0)
+}
+
+/// The mask of the first `d` axes.
+fn axes_mask(d: usize) -> u8 {
+    (0..d).fold(0, |m, k| m | bit(k))
+}
+
+fn push_local<T: Real, const D: usize>(out: &mut Local<T, D>, e: (u32, [T; D], T, u8)) -> Result<()> {
+    out.push(e).map_err(|_| Error::Capacity {
+        what: "neighbours of one particle",
+        needed: MAX_LOCAL + 1,
+        capacity: MAX_LOCAL,
+    })
+}
+
+/// Adds `w` to the entry of source `j` in `out` (an image's weight goes to its particle), or
+/// appends it.
+fn add_out<W: Copy, const M: usize>(
+    out: &mut heapless::Vec<(u32, W), M>,
+    e: (u32, W),
+    add: impl Fn(&mut W, &W),
+) -> Result<()> {
+    if let Some(slot) = out.iter_mut().find(|(j, _)| *j == e.0) {
+        add(&mut slot.1, &e.1);
+        return Ok(());
+    }
+    out.push(e).map_err(|_| Error::Capacity {
+        what: "neighbours of one particle",
+        needed: M + 1,
+        capacity: M,
     })
 }
 
@@ -432,14 +540,19 @@ fn shepard<T: Real, const D: usize, const M: usize>(
     out: &mut heapless::Vec<(u32, T), M>,
 ) -> Result<bool> {
     let mut sum = T::ZERO;
-    for (_, d, v) in local.iter() {
+    for (_, d, v, _) in local.iter() {
         sum += kernel::value(d, h) * *v;
     }
     if !(sum > T::ZERO) {
         return Ok(false);
     }
-    for (j, d, v) in local.iter() {
-        push_out(out, (*j, kernel::value(d, h) * *v / sum))?;
+    for (j, d, v, s) in local.iter() {
+        let w = kernel::value(d, h) * *v / sum;
+        if *s == 0 {
+            push_out(out, (*j, w))?;
+        } else {
+            add_out(out, (*j, w), |a, b| *a += *b)?;
+        }
     }
     Ok(true)
 }
@@ -458,7 +571,7 @@ fn linear<T: Real, const D: usize, const M: usize>(
     for k in (D + 1)..4 {
         a[(k, k)] = T::ONE;
     }
-    for (_, d, v) in local.iter() {
+    for (_, d, v, _) in local.iter() {
         let w = kernel::value(d, h) * *v;
         let pj = basis(d, h);
         for r in 0..=D {
@@ -473,14 +586,18 @@ fn linear<T: Real, const D: usize, const M: usize>(
     if !well_conditioned(norm1_4(&a), norm1_4(&inv)) {
         return Ok(false);
     }
-    for (j, d, v) in local.iter() {
+    for (j, d, v, s) in local.iter() {
         let w = kernel::value(d, h) * *v;
         let pj = basis(d, h);
         let mut phi = T::ZERO;
         for c in 0..=D {
             phi += inv[(0, c)] * pj[c];
         }
-        push_out(out, (*j, w * phi))?;
+        if *s == 0 {
+            push_out(out, (*j, w * phi))?;
+        } else {
+            add_out(out, (*j, w * phi), |a, b| *a += *b)?;
+        }
     }
     Ok(true)
 }
@@ -545,7 +662,7 @@ fn gradient_at<T: Real, const D: usize, const M: usize>(
     for k in D..3 {
         m[(k, k)] = T::ONE;
     }
-    for (_, d, v) in local.iter() {
+    for (_, d, v, _) in local.iter() {
         let neg = neg(d);
         let g = kernel::gradient(&neg, h);
         for r in 0..D {
@@ -561,7 +678,7 @@ fn gradient_at<T: Real, const D: usize, const M: usize>(
         return Ok(None);
     }
     let mut own = [T::ZERO; D];
-    for (j, d, v) in local.iter() {
+    for (j, d, v, s) in local.iter() {
         let g = kernel::gradient(&neg(d), h);
         let mut gw = [T::ZERO; D];
         for r in 0..D {
@@ -570,11 +687,26 @@ fn gradient_at<T: Real, const D: usize, const M: usize>(
             }
             own[r] -= gw[r];
         }
-        out.push((*j, gw)).map_err(|_| Error::Capacity {
-            what: "neighbours of one particle",
-            needed: M + 1,
-            capacity: M,
-        })?;
+        if *s == 0 {
+            out.push((*j, gw)).map_err(|_| Error::Capacity {
+                what: "neighbours of one particle",
+                needed: M + 1,
+                capacity: M,
+            })?;
+        } else {
+            // An image across plane k enters the weights along k as an odd field's image and
+            // the others as an even field's (see `At::mirrored`).
+            for (r, x) in gw.iter_mut().enumerate() {
+                if s & bit(r) != 0 {
+                    *x = -*x;
+                }
+            }
+            add_out(out, (*j, gw), |a, b| {
+                for (x, y) in a.iter_mut().zip(b.iter()) {
+                    *x += *y;
+                }
+            })?;
+        }
     }
     Ok(Some(match form {
         Gradient::Difference => own,
@@ -620,11 +752,29 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         h0: T,
         form: Interpolation,
     ) -> Result<()> {
+        self.build_mirrored(lat, src, dst, h0, form, |_| 0)
+    }
+
+    /// [`InterpolationOp::build`] with target `i` on the symmetry planes `mirror(i)` (see
+    /// [`At::mirrored`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`InterpolationOp::build`].
+    pub fn build_mirrored<const D: usize>(
+        &mut self,
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Interpolation,
+        mirror: impl Fn(usize) -> u8,
+    ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         let mut fill = Filler::new(&mut self.stencil);
         let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
         for i in 0..n {
-            let p = At::particle(lat, dst, i);
+            let p = At::particle(lat, dst, i).mirrored(mirror(i));
             interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             for &(j, wj) in w.iter() {
                 fill.push(j as usize, wj);
@@ -647,10 +797,26 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         h0: T,
         form: Interpolation,
     ) -> Result<usize> {
+        Self::entries_for_mirrored(lat, src, dst, h0, form, |_| 0)
+    }
+
+    /// [`InterpolationOp::entries_for`] of [`InterpolationOp::build_mirrored`].
+    ///
+    /// # Errors
+    ///
+    /// As [`InterpolationOp::entries_for`].
+    pub fn entries_for_mirrored<const D: usize>(
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Interpolation,
+        mirror: impl Fn(usize) -> u8,
+    ) -> Result<usize> {
         let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
         let mut total = 0;
         for i in 0..lat.len(dst) {
-            let p = At::particle(lat, dst, i);
+            let p = At::particle(lat, dst, i).mirrored(mirror(i));
             interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             total += w.len();
         }
@@ -709,11 +875,29 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         h0: T,
         form: Gradient,
     ) -> Result<()> {
+        self.build_mirrored(lat, src, dst, h0, form, |_| 0)
+    }
+
+    /// [`GradientOp::build`] with target `i` on the symmetry planes `mirror(i)` (see
+    /// [`At::mirrored`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`GradientOp::build`].
+    pub fn build_mirrored(
+        &mut self,
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Gradient,
+        mirror: impl Fn(usize) -> u8,
+    ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         let mut fill = Filler::new(&mut self.stencil);
         let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         for i in 0..n {
-            let p = At::particle(lat, dst, i);
+            let p = At::particle(lat, dst, i).mirrored(mirror(i));
             let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             if let Some(o) = self.own.get_mut(i) {
                 *o = own;
@@ -733,10 +917,26 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     ///
     /// [`gradient_weights`]'s errors, with the target particle named.
     pub fn entries_for(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<usize> {
+        Self::entries_for_mirrored(lat, src, dst, h0, form, |_| 0)
+    }
+
+    /// [`GradientOp::entries_for`] of [`GradientOp::build_mirrored`].
+    ///
+    /// # Errors
+    ///
+    /// As [`GradientOp::entries_for`].
+    pub fn entries_for_mirrored(
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Gradient,
+        mirror: impl Fn(usize) -> u8,
+    ) -> Result<usize> {
         let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         let mut total = 0;
         for i in 0..lat.len(dst) {
-            let p = At::particle(lat, dst, i);
+            let p = At::particle(lat, dst, i).mirrored(mirror(i));
             gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
             total += w.len();
         }

@@ -95,8 +95,12 @@ impl<T: Real, const D: usize> Problem<T, D> {
                 let ops = [
                     InterpolationOp::<T, 0, 0>::entries_for(lat, Set::Real, Set::Virtual, h0, k.interpolation)?,
                     GradientOp::<T, D, 0, 0>::entries_for(lat, Set::Real, Set::Virtual, h0, k.gradient)?,
-                    InterpolationOp::<T, 0, 0>::entries_for(lat, Set::Virtual, Set::Real, h0, k.interpolation)?,
-                    GradientOp::<T, D, 0, 0>::entries_for(lat, Set::Virtual, Set::Real, h0, k.gradient)?,
+                    InterpolationOp::<T, 0, 0>::entries_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.interpolation, |i| {
+                        self.symmetry_planes(i)
+                    })?,
+                    GradientOp::<T, D, 0, 0>::entries_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.gradient, |i| {
+                        self.symmetry_planes(i)
+                    })?,
                 ];
                 (lat.len(Set::Virtual), ops, 0)
             }

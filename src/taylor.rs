@@ -26,7 +26,7 @@ use crate::lanes::{self, Lane, LANES};
 use crate::lattice::Lattice;
 use crate::limiter::{Chars, Limiter, Waves};
 use crate::material::{Exhausted, Material, Moduli, Source};
-use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp};
+use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp, SymmetryPlanes};
 use crate::state::{stress_count, Fields};
 use crate::Real;
 
@@ -40,6 +40,8 @@ pub struct Kernel<T> {
     pub interpolation: Interpolation,
     /// Form of eq. 29.
     pub gradient: Gradient,
+    /// Supports of the real particles on symmetry faces.
+    pub symmetry: SymmetryPlanes,
 }
 
 impl<T: Real> Default for Kernel<T> {
@@ -48,6 +50,7 @@ impl<T: Real> Default for Kernel<T> {
             h_over_dx: T::of(0.6),
             interpolation: Interpolation::Linear,
             gradient: Gradient::Difference,
+            symmetry: SymmetryPlanes::Auto,
         }
     }
 }
@@ -105,6 +108,27 @@ pub struct Problem<T: Real, const D: usize> {
 }
 
 impl<T: Real, const D: usize> Problem<T, D> {
+    /// `true` if the real particles on symmetry faces take mirror images into their supports
+    /// ([`SymmetryPlanes`]; `Auto` mirrors with a limited half step).
+    pub fn mirrors(&self) -> bool {
+        match self.kernel.symmetry {
+            SymmetryPlanes::Auto => self.limiter != Limiter::None,
+            SymmetryPlanes::Mirror => true,
+            SymmetryPlanes::Grow => false,
+        }
+    }
+
+    /// The symmetry planes through real particle `i` that its supports mirror across (see
+    /// [`Problem::mirrors`] and [`Boundary::symmetry_planes`]); 0 when the problem does not
+    /// mirror.
+    pub fn symmetry_planes(&self, i: usize) -> u8 {
+        if self.mirrors() {
+            self.boundary.symmetry_planes(&self.lattice, i)
+        } else {
+            0
+        }
+    }
+
     /// Checks every parameter; the error names the first bad one.
     ///
     /// # Errors
@@ -483,8 +507,12 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 largest_need([
                     ws.r2v.build(&lat, Set::Real, Set::Virtual, h0, k.interpolation),
                     ws.r2v_grad.build(&lat, Set::Real, Set::Virtual, h0, k.gradient),
-                    ws.v2r.build(&lat, Set::Virtual, Set::Real, h0, k.interpolation),
-                    ws.v2r_grad.build(&lat, Set::Virtual, Set::Real, h0, k.gradient),
+                    ws.v2r.build_mirrored(&lat, Set::Virtual, Set::Real, h0, k.interpolation, |i| {
+                        problem.symmetry_planes(i)
+                    }),
+                    ws.v2r_grad.build_mirrored(&lat, Set::Virtual, Set::Real, h0, k.gradient, |i| {
+                        problem.symmetry_planes(i)
+                    }),
                 ])?;
                 lat.len(Set::Virtual)
             }

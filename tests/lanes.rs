@@ -108,7 +108,7 @@ fn other_kernels() {
 fn other_kernels_on_a_big_stack() {
     for kernel in [
         Kernel { h_over_dx: 1.3, ..Kernel::default() },
-        Kernel { h_over_dx: 0.9, interpolation: Interpolation::Shepard, gradient: Gradient::Printed },
+        Kernel { h_over_dx: 0.9, interpolation: Interpolation::Shepard, gradient: Gradient::Printed, ..Kernel::default() },
     ] {
         let share = same_bits(|| cases::specimen(0.5, 1.0, 21, 41, material(1e5, 1.0), 1.0, 10e-3, 1e-5, kernel).unwrap(), 300);
         assert!(share > 0.3, "{kernel:?}: {share}");

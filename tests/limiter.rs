@@ -29,10 +29,13 @@ fn perzyna(exponent: f64) -> Material<f64> {
 /// fixed, top pushed down at `v0` for `duration`. Every particle moves vertically and the problem
 /// is the 1D bar's with the P-wave modulus `M = E (1 - nu) / ((1 + nu)(1 - 2 nu))`.
 fn plane_wave(nx: usize, ny: usize, courant: f64, limiter: Limiter) -> Problem<f64, 2> {
-    let m = elastic(0.3);
     let dy = 1.0 / (ny - 1) as f64;
-    let dt = courant * dy / m.wave_speed(2);
-    let duration = pulse(dt);
+    let dt = courant * dy / elastic(0.3).wave_speed(2);
+    plane_wave_with(nx, ny, dt, pulse(dt), limiter)
+}
+
+fn plane_wave_with(nx: usize, ny: usize, dt: f64, duration: f64, limiter: Limiter) -> Problem<f64, 2> {
+    let m = elastic(0.3);
     let mut b = Boundary::new();
     b.symmetry(Face::low(0), 2).unwrap();
     b.symmetry(Face::high(0), 2).unwrap();
@@ -80,7 +83,11 @@ fn errors(samples: &[(f64, f64)], exact: impl Fn(f64) -> f64) -> (f64, f64, f64)
 
 /// Bottom stress `syy` at the bottom centre of the plane wave up to `end`.
 fn plane_wave_history(nx: usize, ny: usize, courant: f64, limiter: Limiter, end: f64) -> Vec<(f64, f64)> {
-    let p = plane_wave(nx, ny, courant, limiter);
+    history_of(plane_wave(nx, ny, courant, limiter), end)
+}
+
+fn history_of(p: Problem<f64, 2>, end: f64) -> Vec<(f64, f64)> {
+    let nx = p.lattice.counts()[0];
     let probe = p.lattice.linear_index(tsph::Set::Real, &[nx / 2, 0]);
     let mut ws = Workspace::<f64, 2, N, E>::boxed();
     let mut s = Solver::new(p, &mut ws).unwrap();
@@ -122,6 +129,91 @@ fn plane_wave_2d_is_monotone_and_accurate() {
             let (_, over_none, under_none) = errors(&plane_wave_history(21, 41, courant, Limiter::None, 10e-3), exact);
             assert!(over_none.max(under_none) > 0.02, "C = {courant}: {over_none} {under_none}");
         }
+    });
+}
+
+/// The shipped `plane_wave_2d.toml` at C = 0.99: its 2 ms pulse is not a whole number of steps
+/// (it ends 3/4 into step 19), so the limited scheme's boundary datum shortens it by up to half a
+/// step; the acceptance bound is the (L1 <= 0.06, no extremum beyond 1 %) all the same.
+/// The front error alone is what the 1D bar with the same lattice spacing and Courant number has:
+/// the symmetry faces mirror their supports, so the 2D scheme must reduce to the 1D one.
+#[test]
+fn shipped_plane_wave_at_courant_099() {
+    big_stack(|| {
+        let m = elastic(0.3);
+        let dt = 0.99 * (1.0 / 40.0) / m.wave_speed(2);
+        let h = history_of(plane_wave_with(21, 41, dt, 2e-3, Limiter::MONOTONE), 10e-3);
+        let (l1, over, under) = errors(&h, |t| plane_wave_exact(t, 2e-3));
+        assert!(l1 <= 0.06, "L1 {l1}");
+        assert!(over <= 0.01 && under <= 0.01, "overshoot {over}, undershoot {under}");
+    });
+}
+
+/// A plane wave between two symmetry faces is uniform across them in the exact solution, and the
+/// mirrored supports keep it so: every row of the lattice holds one value per field to round-off
+/// (the velocity across the faces stays zero), at both Courant numbers and for every limiter; and
+/// its bottom stress is the 1D bar's with the P-wave modulus, step for step, to round-off (the 1D
+/// operators are the 2D ones restricted to fields uniform along x). The paper's scheme (no
+/// limiter) keeps its grown supports, which is what breaks the uniformity.
+#[test]
+fn plane_wave_between_symmetry_faces_stays_plane() {
+    big_stack(|| {
+        let m = elastic(0.3);
+        for courant in [0.37, 0.99] {
+            let dt = courant * (1.0 / 40.0) / m.wave_speed(2);
+            for limiter in [Limiter::MONOTONE, Limiter::Minmod, Limiter::Superbee] {
+                let p = plane_wave_with(21, 41, dt, 2e-3, limiter);
+                let lat = p.lattice;
+                let mut ws = Workspace::<f64, 2, N, E>::boxed();
+                let mut s = Solver::new(p, &mut ws).unwrap();
+                // The 1D bar: length 1 (the height), 41 particles, P-wave modulus, same pulse.
+                let pw = Material { young: m.density * m.wave_speed(2).powi(2), poisson: 0.0, ..m };
+                let mut bar = cases::bar(1.0, 41, pw, 1.0, 2e-3, dt, Kernel::default()).unwrap();
+                bar.limiter = limiter;
+                let mut wb = Workspace::<f64, 1, N, E>::boxed();
+                let mut b = Solver::new(bar, &mut wb).unwrap();
+                let peak = 2.0 * m.density * m.wave_speed(2);
+                let mut worst_row = 0.0f64;
+                let mut worst_bar = 0.0f64;
+                while s.time() < 6e-3 {
+                    s.step().unwrap();
+                    b.step().unwrap();
+                    for row in 0..41 {
+                        let f0 = s.real()[lat.linear_index(tsph::Set::Real, &[0, row])];
+                        for col in 1..21 {
+                            let f = s.real()[lat.linear_index(tsph::Set::Real, &[col, row])];
+                            worst_row = worst_row.max((f.s[1] - f0.s[1]).abs() / peak).max((f.s[0] - f0.s[0]).abs() / peak);
+                            worst_row = worst_row.max((f.v[1] - f0.v[1]).abs()).max(f.v[0].abs());
+                        }
+                        // Row `row` of the 2D lattice (y up, pushed at the top) is bar particle
+                        // `40 - row` (x from the pushed end).
+                        let fb = b.real()[40 - row];
+                        worst_bar = worst_bar.max((f0.s[1] - fb.s[0]).abs() / peak).max((-f0.v[1] - fb.v[0]).abs());
+                    }
+                }
+                assert!(worst_row < 1e-12, "C = {courant}, {limiter:?}: rows differ by {worst_row}");
+                assert!(worst_bar < 1e-9, "C = {courant}, {limiter:?}: 2D differs from 1D by {worst_bar}");
+            }
+        }
+        // The grown supports of the paper's construction (`SymmetryPlanes::Grow`) do not keep the
+        // wave plane: the rows differ by about 1 % of the peak within 1 ms.
+        let dt = 0.99 * (1.0 / 40.0) / m.wave_speed(2);
+        let mut p = plane_wave_with(21, 41, dt, 2e-3, Limiter::MONOTONE);
+        p.kernel.symmetry = tsph::SymmetryPlanes::Grow;
+        let lat = p.lattice;
+        let mut ws = Workspace::<f64, 2, N, E>::boxed();
+        let mut s = Solver::new(p, &mut ws).unwrap();
+        while s.time() < 1e-3 {
+            s.step().unwrap();
+        }
+        let peak = 2.0 * m.density * m.wave_speed(2);
+        let spread = (0..41)
+            .map(|row| {
+                let col = |c: usize| s.real()[lat.linear_index(tsph::Set::Real, &[c, row])].s[1];
+                (1..21).map(|c| (col(c) - col(0)).abs() / peak).fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        assert!(spread > 1e-3, "grown supports: rows differ by {spread} only");
     });
 }
 

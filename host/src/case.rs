@@ -158,6 +158,10 @@ pub struct KernelSection {
     /// `difference` (default) or `printed` (eq. 29 as printed).
     #[serde(default = "default_grad")]
     pub gradient: String,
+    /// Supports of the real particles on symmetry faces: `auto` (default: `mirror` with a
+    /// limiter, `grow` with `limiter = "none"`), `mirror` or `grow`.
+    #[serde(default = "default_symmetry")]
+    pub symmetry: String,
 }
 
 fn default_h() -> f64 {
@@ -169,6 +173,9 @@ fn default_interp() -> String {
 fn default_grad() -> String {
     "difference".into()
 }
+fn default_symmetry() -> String {
+    "auto".into()
+}
 
 impl Default for KernelSection {
     fn default() -> Self {
@@ -176,6 +183,7 @@ impl Default for KernelSection {
             h_over_dx: default_h(),
             interpolation: default_interp(),
             gradient: default_grad(),
+            symmetry: default_symmetry(),
         }
     }
 }

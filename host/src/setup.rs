@@ -692,6 +692,18 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             ))
         }
     };
+    let symmetry = match k.symmetry.as_str() {
+        "auto" => tsph::SymmetryPlanes::Auto,
+        "mirror" => tsph::SymmetryPlanes::Mirror,
+        "grow" => tsph::SymmetryPlanes::Grow,
+        other => {
+            return Err(l.error_at(
+                "kernel",
+                "symmetry",
+                format!("is `{}`; valid: `auto`, `mirror`, `grow`", clip(other)),
+            ))
+        }
+    };
     if !(k.h_over_dx.is_finite() && (0.5..=4.0).contains(&k.h_over_dx)) {
         return Err(l.error_at(
             "kernel",
@@ -773,6 +785,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             h_over_dx: k.h_over_dx,
             interpolation,
             gradient,
+            symmetry,
         },
         probes,
         method,
@@ -1002,6 +1015,7 @@ impl Setup {
             h_over_dx: T::of(self.kernel.h_over_dx),
             interpolation: self.kernel.interpolation,
             gradient: self.kernel.gradient,
+            symmetry: self.kernel.symmetry,
         };
         let (v0, tf, dt) = (T::of(self.v0), T::of(self.duration), T::of(self.dt));
         // The kind fixes the dimension; the generic D must agree (a 1D problem converts to
