@@ -81,6 +81,37 @@ impl Ledger {
         self.rows.push([t, kinetic, elastic, self.dissipated, self.work, balance]);
     }
 
+    /// The ledger as numbers, for a checkpoint: `[power, work, dissipated, e0, rows, 6 x rows...,
+    /// particles, 2 x particles...]`.
+    pub fn save(&self) -> Vec<f64> {
+        let mut o = vec![self.power, self.work, self.dissipated, self.e0, self.rows.len() as f64];
+        o.extend(self.rows.iter().flatten());
+        o.push(self.prev.len() as f64);
+        o.extend(self.prev.iter().flat_map(|&(a, b)| [a, b]));
+        o
+    }
+
+    /// The ledger [`Ledger::save`] wrote, or `None` if `x` is not one (wrong lengths or counts).
+    pub fn restore(x: &[f64]) -> Option<Ledger> {
+        let count = |v: f64| (v >= 0.0 && v.fract() == 0.0 && v < 1e15).then_some(v as usize);
+        let (head, rest) = x.split_at_checked(5)?;
+        let nrows = count(head[4])?;
+        let (rows, rest) = rest.split_at_checked(nrows.checked_mul(6)?)?;
+        let (np, prev) = rest.split_first()?;
+        let np = count(*np)?;
+        if prev.len() != np.checked_mul(2)? {
+            return None;
+        }
+        Some(Ledger {
+            rows: rows.chunks_exact(6).map(|c| core::array::from_fn(|k| c[k])).collect(),
+            prev: prev.chunks_exact(2).map(|c| (c[0], c[1])).collect(),
+            power: head[0],
+            work: head[1],
+            dissipated: head[2],
+            e0: head[3],
+        })
+    }
+
     /// Largest `|balance|` over the run relative to the largest energy in play (the initial
     /// energy, kinetic plus elastic, the work, the dissipation), if anything was in play.
     pub fn balance_error(&self) -> Option<f64> {

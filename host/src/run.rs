@@ -429,10 +429,14 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             f.push(x.evp.f64());
         }
         let d = self.solver.displacement().iter().flat_map(|u| u.iter().map(|v| v.f64())).collect();
-        vec![f, d]
+        vec![f, d, self.ledger.save()]
     }
     fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error> {
-        let [f, d] = state else { return Err(BAD_STATE) };
+        let (f, d, ledger) = match state {
+            [f, d] => (f, d, None),
+            [f, d, l] => (f, d, Some(crate::energy::Ledger::restore(l).ok_or(BAD_STATE)?)),
+            _ => return Err(BAD_STATE),
+        };
         let n = self.solver.real().len();
         if f.len() != 10 * n || d.len() != D * n {
             return Err(BAD_STATE);
@@ -447,9 +451,16 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             .collect();
         let disp: Vec<[T; D]> = d.chunks_exact(D).map(|c| core::array::from_fn(|k| T::of(c[k]))).collect();
         self.solver.restore(step, &real, &disp)?;
-        // The ledger of a resumed run starts at the restored state.
-        self.ledger = crate::energy::Ledger::default();
-        self.ledger.record(&self.solver);
+        // The ledger goes on from the checkpoint's, so that energy.csv of a resumed run is the
+        // uninterrupted run's (a checkpoint without one starts it at the restored state).
+        match ledger {
+            Some(l) if l.rows.len() as u64 == step + 1 => self.ledger = l,
+            Some(_) => return Err(BAD_STATE),
+            None => {
+                self.ledger = crate::energy::Ledger::default();
+                self.ledger.record(&self.solver);
+            }
+        }
         Ok(())
     }
     fn locate(&self, e: &tsph::Error) -> Option<Vec<f64>> {

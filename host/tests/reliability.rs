@@ -51,7 +51,9 @@ fn kill_and_resume(case: &str, set: &[&str], every: &str, kill_at: u64, name: &s
     let o = tsph(&["resume", cut.to_str().unwrap()], None);
     assert!(o.status.success(), "resume: {}", String::from_utf8_lossy(&o.stderr));
     let mut files = vec![PathBuf::from("history.csv")];
-    for f in ["fields.csv"] {
+    // energy.csv too: the checkpoint carries the energy ledger, so the resumed run's balance is
+    // the uninterrupted run's, row for row.
+    for f in ["fields.csv", "energy.csv"] {
         if full.join(f).exists() {
             files.push(f.into());
         }
@@ -68,6 +70,7 @@ fn kill_and_resume(case: &str, set: &[&str], every: &str, kill_at: u64, name: &s
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap()).unwrap();
     let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(full.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["checksum"], f["checksum"]);
+    assert_eq!(s["energy_balance_error"], f["energy_balance_error"]);
     assert_eq!(s["max_speed"], f["max_speed"]);
     assert_eq!(s["complete"], true);
 }
@@ -105,7 +108,7 @@ fn sigkill_then_resume() {
     child.wait().unwrap();
     let o = tsph(&["resume", cut.to_str().unwrap()], None);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["history.csv", "fields.csv"] {
+    for f in ["history.csv", "fields.csv", "energy.csv"] {
         assert!(std::fs::read(full.join(f)).unwrap() == std::fs::read(cut.join(f)).unwrap(), "{f} differs");
     }
 }

@@ -263,7 +263,7 @@ fn interrupt_and_resume(sig: &str, code: i32, name: &str, quiet: bool) {
     let o = tsph(&["resume", cut.to_str().unwrap()]);
     assert!(o.status.success(), "{}", err(&o));
     assert!(err(&o).contains(&format!("from step {steps} of {total}")), "{}", err(&o));
-    let mut files = vec!["history.csv".to_string(), "fields.csv".into(), "specimen_2d.pvd".into()];
+    let mut files = vec!["history.csv".to_string(), "fields.csv".into(), "energy.csv".into(), "specimen_2d.pvd".into()];
     files.extend(vtu_files(&full));
     assert_eq!(vtu_files(&full), vtu_files(&cut));
     for f in &files {
