@@ -223,6 +223,16 @@ fn lag(sim: &[f64], exact: &[f64], dt: f64, window: (f64, f64), max_lag: f64) ->
     (kb as f64 + frac) * dt
 }
 
+/// The time [s] at which `|v|` first reaches half its largest value over the samples `window`
+/// (linear between samples): the onset of the wave in that window.
+fn onset(v: &[f64], dt: f64, window: (f64, f64)) -> f64 {
+    let (i0, i1) = ((window.0 / dt).round() as usize, ((window.1 / dt).round() as usize).min(v.len() - 1));
+    let half = 0.5 * v[i0..=i1].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let i = (i0.max(1)..=i1).find(|&i| v[i].abs() >= half).unwrap();
+    let (a, b) = (v[i - 1].abs(), v[i].abs());
+    (i as f64 - 1.0 + (half - a) / (b - a)) * dt
+}
+
 /// Largest `|v|` over the samples in `window`, and its time (parabola through three samples).
 fn peak(v: &[f64], dt: f64, window: (f64, f64)) -> (f64, f64) {
     let (i0, i1) = ((window.0 / dt).round() as usize, ((window.1 / dt).round() as usize).min(v.len() - 2));
@@ -287,20 +297,46 @@ struct Trace {
     r_peak_sim: (f64, f64),
 }
 
-#[test]
-fn lamb_2d_surface_velocity_matches_the_exact_solution() {
-    // The case's data (host/cases/lamb_2d.toml).
-    let (density, young, poisson) = (2000.0, 5e7, 0.25);
+/// Runs `lamb_2d.toml` refined `k` times (dx / k, dt / k, the same loaded width in particles and
+/// the same force: traction x k), with `set` overrides; returns the measures at 3 m and 6 m and
+/// the traces (t, simulated, exact).
+fn lamb(k: usize, material: (f64, f64, f64), set: &[&str]) -> (Vec<Trace>, Vec<f64>, Vec<(f64, Vec<f64>, Vec<f64>)>) {
+    // The case's data (host/cases/lamb_2d.toml); the material (density, Young's modulus,
+    // Poisson's ratio) must be the case's or `set`'s.
+    let (density, young, poisson) = material;
     let (freq, t0) = (50.0, 0.03);
-    let dx = 0.05;
+    let dx = 0.05 / k as f64;
     let width = 3.0 * dx; // the loaded particles' shares of the face and their mirror images
-    let force = 2e5 * width; // N per metre of thickness
+    let traction = 2e5 * k as f64;
+    let force = traction * width; // N per metre of thickness: 3e4 N/m
     let l = Lamb::new(density, young, poisson);
     let (cp, cs, cr) = (1.0 / l.a, 1.0 / l.b, 1.0 / l.p_r);
 
-    let (s, names, rows) = run(&case("lamb_2d.toml"), "lamb", &[]);
+    let text = std::fs::read_to_string(case("lamb_2d.toml")).unwrap();
+    let file = if k == 1 {
+        case("lamb_2d.toml")
+    } else {
+        let mut t = text.clone();
+        for (from, to) in [
+            ("nx = 201", format!("nx = {}", 200 * k + 1)),
+            ("ny = 129", format!("ny = {}", 128 * k + 1)),
+            ("normal = -2.0e5", format!("normal = {:e}", -traction)),
+            ("range = [0.0, 0.075]", format!("range = [0.0, {:e}]", 1.5 * dx)),
+            ("dt = 1.0e-4", format!("dt = {:e}", 1e-4 / k as f64)),
+        ] {
+            assert!(t.contains(from), "{from}");
+            t = t.replace(from, &to);
+        }
+        let dir = std::env::temp_dir().join(format!("tsph-lamb-{}-k{k}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("lamb_2d.toml");
+        std::fs::write(&f, t).unwrap();
+        f
+    };
+    let (s, names, rows) = run(&file, &format!("lamb-k{k}"), set);
     assert_eq!(s["complete"], true);
     let dt = s["dt"].as_f64().unwrap();
+    println!("Lamb, refinement {k} {set:?}: {} real particles, dt {dt:e} s, {:.1} s", s["n_real"], s["wall_seconds"].as_f64().unwrap());
     let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     // The force probe: the x >= 0 half of the line load, traction x share of the face.
     let load = column(&names, &rows, "load");
@@ -319,16 +355,24 @@ fn lamb_2d_surface_velocity_matches_the_exact_solution() {
         let (tp, ts, tr) = (x / cp, x / cs, x / cr);
         // P: from a period and a half before the wavelet's centre to a period before the
         // Rayleigh wave's (the body-wave part; the P wave is 1 to 2 % of the Rayleigh wave).
+        // Rayleigh: the lag of the cross-correlation.
         let pw = (t0 + tp - 1.5 / freq, t0 + tr - 1.0 / freq);
         // Rayleigh (with the S wave, which arrives (1/c_s - 1/c_R) x ahead of it, within the
         // wavelet's period here): a period either side.
         let rw = (t0 + tr - 1.0 / freq, t0 + tr + 1.0 / freq);
-        let p_lag = lag(&sim, &exact, dt, pw, 0.25 / freq);
+        // The P wave's arrival: its half-amplitude onset. (A cross-correlation over its window
+        // is dominated at 3 m by the leading tail of the 50 times larger Rayleigh wave.)
+        let p_lag = onset(&sim, dt, pw) - onset(&exact, dt, pw);
         let r_lag = lag(&sim, &exact, dt, rw, 0.25 / freq);
         let (pe, ps) = (peak(&exact, dt, rw), peak(&sim, dt, rw));
+        // Relative L2 difference of the traces up to the end of the Rayleigh window.
+        let n = ((rw.1 / dt).round() as usize).min(sim.len());
+        let l2 = (sim[..n].iter().zip(&exact[..n]).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
+            / exact[..n].iter().map(|b| b * b).sum::<f64>())
+        .sqrt();
         println!(
             "Lamb x = {x} m: P travel time {:.3} ms, lag {:+.3} ms ({:+.2} %); S {:.3} ms; Rayleigh {:.3} ms, lag {:+.3} ms ({:+.2} %); \
-             Rayleigh peak exact {:.5} m/s at {:.2} ms, simulated {:.5} m/s at {:.2} ms, ratio {:.4}",
+             Rayleigh peak exact {:.5} m/s at {:.2} ms, simulated {:.5} m/s at {:.2} ms, ratio {:.4}; L2 {:.3}",
             tp * 1e3,
             p_lag * 1e3,
             100.0 * p_lag / tp,
@@ -340,45 +384,97 @@ fn lamb_2d_surface_velocity_matches_the_exact_solution() {
             pe.1 * 1e3,
             ps.0,
             ps.1 * 1e3,
-            ps.0 / pe.0
+            ps.0 / pe.0,
+            l2
         );
         traces.push(Trace { x, p_lag, r_lag, r_ratio: ps.0 / pe.0, r_peak_exact: pe, r_peak_sim: ps });
         plots.push((x, sim, exact));
     }
-    if let Ok(path) = std::env::var("TSPH_LAMB_SVG") {
-        use tsph_host::svg::{Plot, Series};
-        let mut series = Vec::new();
-        for ((x, sim, exact), colors) in plots.iter().zip([("#1f77b4", "black"), ("#d62728", "#555")]) {
-            series.push(Series {
-                label: format!("TSPH, x = {x} m"),
-                color: colors.0,
-                dashed: false,
-                points: t.iter().zip(sim).map(|(a, b)| (a * 1e3, *b)).collect(),
-            });
-            series.push(Series {
-                label: format!("exact (Lamb), x = {x} m"),
-                color: colors.1,
-                dashed: true,
-                points: t.iter().zip(exact).map(|(a, b)| (a * 1e3, *b)).collect(),
-            });
-        }
-        let plot = Plot {
-            title: "Lamb's problem: vertical surface velocity, Ricker line load (50 Hz), dx = 5 cm".into(),
-            xlabel: "t [ms]".into(),
-            ylabel: "vy [m/s] (upwards)".into(),
-            series,
-            log_x: false,
-            log_y: false,
-        };
-        std::fs::write(&path, plot.to_svg()).unwrap();
-        println!("wrote {path}");
-    }
-    for tr in &traces {
+    (traces, t, plots)
+}
+
+/// Arrival times within 3 % of the travel times, the Rayleigh peak within 10 % (same sign).
+fn check(traces: &[Trace], cp: f64, cr: f64) {
+    for tr in traces {
         let x = tr.x;
-        // Arrival times within 3 % of the travel times.
         assert!(tr.p_lag.abs() < 0.03 * x / cp, "x = {x}: P lag {}", tr.p_lag);
         assert!(tr.r_lag.abs() < 0.03 * x / cr, "x = {x}: Rayleigh lag {}", tr.r_lag);
-        // The Rayleigh wave's peak: same sign, amplitude within 10 %.
-        assert!((tr.r_ratio - 1.0).abs() < 0.1, "x = {x}: Rayleigh peak {:?} vs exact {:?}", tr.r_peak_sim, tr.r_peak_exact);
+        assert!(
+            (tr.r_ratio - 1.0).abs() < 0.1,
+            "x = {x}: Rayleigh peak {:?} vs exact {:?}",
+            tr.r_peak_sim,
+            tr.r_peak_exact
+        );
     }
+}
+
+/// `lamb_2d.toml` as shipped (dx = 5 cm, 40 particles per S wavelength at the wavelet's peak
+/// frequency, Courant number 0.35, the default scheme). With `TSPH_LAMB_SVG=PATH` it writes the
+/// figure of both traces (docs/lamb_2d.svg).
+#[test]
+fn lamb_2d_surface_velocity_matches_the_exact_solution() {
+    let material = (2000.0, 5e7, 0.25);
+    let (traces, t, plots) = lamb(1, material, &[]);
+    if let Ok(path) = std::env::var("TSPH_LAMB_SVG") {
+        figure(&path, &t, &plots);
+    }
+    let l = Lamb::new(material.0, material.1, material.2);
+    check(&traces, 1.0 / l.a, 1.0 / l.p_r);
+}
+
+/// An unseen case: Poisson's ratio 1/3 (c_p = 2 c_s), another density and modulus.
+#[test]
+fn lamb_2d_another_material() {
+    let material = (2700.0, 6e7, 1.0 / 3.0);
+    let set = ["material.density=2700.0", "material.young=6e7", "material.poisson=0.3333333333333333"];
+    let (traces, _, _) = lamb(1, material, &set);
+    let l = Lamb::new(material.0, material.1, material.2);
+    check(&traces, 1.0 / l.a, 1.0 / l.p_r);
+}
+
+/// By hand: `TSPH_LAMB_REFINE=2` (dx / 2, dt / 2; about 100 k particles, a few minutes) and/or
+/// `TSPH_LAMB_SET="scheme.limiter=none"` (comma-separated overrides);
+/// `cargo test --release -p tsph-host --test lamb -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn lamb_2d_by_hand() {
+    let k = std::env::var("TSPH_LAMB_REFINE").ok().and_then(|v| v.parse().ok()).unwrap_or(2);
+    let set = std::env::var("TSPH_LAMB_SET").unwrap_or_default();
+    let set: Vec<&str> = set.split(',').filter(|s| !s.is_empty()).collect();
+    let material = (2000.0, 5e7, 0.25);
+    let (traces, t, plots) = lamb(k, material, &set);
+    if let Ok(path) = std::env::var("TSPH_LAMB_SVG") {
+        figure(&path, &t, &plots);
+    }
+    let l = Lamb::new(material.0, material.1, material.2);
+    check(&traces, 1.0 / l.a, 1.0 / l.p_r);
+}
+
+fn figure(path: &str, t: &[f64], plots: &[(f64, Vec<f64>, Vec<f64>)]) {
+    use tsph_host::svg::{Plot, Series};
+    let mut series = Vec::new();
+    for ((x, sim, exact), colors) in plots.iter().zip([("#1f77b4", "black"), ("#d62728", "#555")]) {
+        series.push(Series {
+            label: format!("TSPH, x = {x} m"),
+            color: colors.0,
+            dashed: false,
+            points: t.iter().zip(sim).map(|(a, b)| (a * 1e3, *b)).collect(),
+        });
+        series.push(Series {
+            label: format!("exact (Lamb), x = {x} m"),
+            color: colors.1,
+            dashed: true,
+            points: t.iter().zip(exact).map(|(a, b)| (a * 1e3, *b)).collect(),
+        });
+    }
+    let plot = Plot {
+        title: "Lamb's problem: vertical surface velocity, Ricker line load (50 Hz)".into(),
+        xlabel: "t [ms]".into(),
+        ylabel: "vy [m/s] (upwards)".into(),
+        series,
+        log_x: false,
+        log_y: false,
+    };
+    std::fs::write(path, plot.to_svg()).unwrap();
+    println!("wrote {path}");
 }
