@@ -27,6 +27,9 @@ pub struct ProbeMetrics {
 
 /// The analytical reference of probe `p`, the end of the window where it holds, and its name.
 pub fn reference(s: &Setup, p: &ProbeSpec) -> Option<(RefFn, f64, &'static str)> {
+    if let Some(r) = p.reference {
+        return Some((Box::new(move |t| r.at(t)), r.end, "the probe's reference in the case file"));
+    }
     let Geometry::Bar { length, .. } = s.geometry else {
         return None;
     };

@@ -254,6 +254,23 @@ pub struct ProbeSection {
     pub y: Option<f64>,
     /// Face of a reaction probe (`field = "force"` or `"traction"`), instead of a position.
     pub face: Option<String>,
+    /// An expected curve for the probe, `reference = { value = ..., time = { ... } }`.
+    pub reference: Option<ReferenceSection>,
+}
+
+/// `reference = { value = ..., shift = ..., end = ..., time = { ... } }` of a probe: the curve
+/// `value f(t - shift)` (zero before `shift`) the probe is compared with up to `end`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSection {
+    /// The curve's value, in the probe's unit, times the time function.
+    pub value: f64,
+    /// s: the time function is shifted by `shift` (default 0).
+    pub shift: Option<f64>,
+    /// s: the comparison window ends here (default: the end of the run).
+    pub end: Option<f64>,
+    /// The time function (default `constant`).
+    pub time: Option<TimeSection>,
 }
 
 /// `[[boundary]]`: one condition on one face, or on part of it (docs/case-files.md).

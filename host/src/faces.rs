@@ -89,10 +89,15 @@ fn face_names(d: usize) -> String {
 
 /// Validates one `time = { ... }` table: the unit shape (value 1) it describes.
 pub fn time_function(l: &Loaded, k: usize, t: Option<&TimeSection>) -> Result<TimeFunction<f64>, InputError> {
+    time_function_in(l, ("boundary", k, "time"), t)
+}
+
+/// [`time_function`] for the table at key `at.2` of entry `at.1` of `[[at.0]]` (errors name it).
+pub fn time_function_in(l: &Loaded, at: (&str, usize, &str), t: Option<&TimeSection>) -> Result<TimeFunction<f64>, InputError> {
     let Some(t) = t else {
         return Ok(TimeFunction::Constant(1.0));
     };
-    let err = |m: String| l.error_in("boundary", k, "time", m);
+    let err = |m: String| l.error_in(at.0, at.1, at.2, m);
     let used: &[&str] = match t.shape.as_str() {
         "constant" => &[],
         "pulse" => &["duration"],

@@ -29,6 +29,7 @@ pub mod output;
 pub mod paper;
 pub mod progress;
 pub mod raster;
+pub mod reference;
 pub mod par;
 pub mod run;
 pub mod setup;

@@ -173,6 +173,8 @@ pub struct ProbeSpec {
     /// A reaction probe: the face, and `true` for the mean traction [Pa] instead of the total
     /// force [N per unit thickness in 2D; Pa in 1D] (normal component, tension positive).
     pub reaction: Option<(tsph::Face, bool)>,
+    /// The expected curve given in the case file (`reference = { ... }`).
+    pub reference: Option<crate::reference::ProbeReference>,
 }
 
 /// A validated case.
@@ -902,6 +904,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
                 x: None,
                 y: None,
                 face: None,
+                reference: None,
             })
             .collect()
     } else {
@@ -975,11 +978,13 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             let at: Vec<String> = x[..d].iter().map(|&v| short(v)).collect();
             return Err(err("x", format!("position ({}) of probe `{}` is outside the body", at.join(", "), p.name)));
         }
+        let reference = crate::reference::parse(l, k, p.reference.as_ref())?;
         out.push(ProbeSpec {
             name: p.name.clone(),
             field,
             x,
             reaction,
+            reference,
         });
     }
     Ok(out)

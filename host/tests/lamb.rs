@@ -297,10 +297,13 @@ struct Trace {
     r_peak_sim: (f64, f64),
 }
 
+/// A receiver's distance [m], simulated and exact `vy` [m/s] at the history's times.
+type Traces = (f64, Vec<f64>, Vec<f64>);
+
 /// Runs `lamb_2d.toml` refined `k` times (dx / k, dt / k, the same loaded width in particles and
 /// the same force: traction x k), with `set` overrides; returns the measures at 3 m and 6 m and
 /// the traces (t, simulated, exact).
-fn lamb(k: usize, material: (f64, f64, f64), set: &[&str]) -> (Vec<Trace>, Vec<f64>, Vec<(f64, Vec<f64>, Vec<f64>)>) {
+fn lamb(k: usize, material: (f64, f64, f64), set: &[&str]) -> (Vec<Trace>, Vec<f64>, Vec<Traces>) {
     // The case's data (host/cases/lamb_2d.toml); the material (density, Young's modulus,
     // Poisson's ratio) must be the case's or `set`'s.
     let (density, young, poisson) = material;
@@ -450,7 +453,7 @@ fn lamb_2d_by_hand() {
     check(&traces, 1.0 / l.a, 1.0 / l.p_r);
 }
 
-fn figure(path: &str, t: &[f64], plots: &[(f64, Vec<f64>, Vec<f64>)]) {
+fn figure(path: &str, t: &[f64], plots: &[Traces]) {
     use tsph_host::svg::{Plot, Series};
     let mut series = Vec::new();
     for ((x, sim, exact), colors) in plots.iter().zip([("#1f77b4", "black"), ("#d62728", "#555")]) {
