@@ -45,7 +45,10 @@ fn case(name: &str) -> PathBuf {
 
 /// Runs `file` (with `--set` overrides); returns the summary and the history columns by name.
 fn run(file: &Path, tag: &str, set: &[&str]) -> (serde_json::Value, Vec<String>, Vec<Vec<f64>>) {
-    let out = std::env::temp_dir().join(format!("tsph-lamb-{}-{tag}", std::process::id()));
+    // One folder per call: the tests run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let out = std::env::temp_dir().join(format!("tsph-lamb-{}-{tag}-{n}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
     c.arg("run").arg(file).arg("--out").arg(&out);
