@@ -1,5 +1,5 @@
-"""Reads a specimen run's VTU snapshots back with meshio (an independent reader) and checks the
-last one against fields.csv: every field, bit for bit.
+"""Reads a specimen (2D, quads) or block (3D, hexahedra) run's VTU snapshots back with meshio (an
+independent reader) and checks the last one against fields.csv: every field, bit for bit.
 
 usage: python3 vtu_check.py DIR CASE_NAME
 """
@@ -39,7 +39,26 @@ for k, v in checks.items():
     assert v.shape == c.shape, (k, v.shape, c.shape)
     bad = np.flatnonzero(v != c)
     assert bad.size == 0, f"{k}: {bad.size} values differ from fields.csv, first at row {bad[0]}: {v[bad[0]]!r} vs {c[bad[0]]!r}"
-assert np.all(m.points[:, 2] == 0.0)
-quads = m.cells_dict["quad"]
-assert quads.shape[1] == 4 and quads.max() < len(m.points)
+three = "Z" in rows[0]
+if three:
+    checks.update({
+        "Z": m.points[:, 2],
+        "z": m.points[:, 2] + pd["displacement"][:, 2],
+        "vz": pd["velocity"][:, 2],
+        "syz": pd["syz"],
+        "szx": pd["szx"],
+    })
+    for k in ["Z", "z", "vz", "syz", "szx"]:
+        c = col(k)
+        bad = np.flatnonzero(checks[k] != c)
+        assert bad.size == 0, f"{k}: {bad.size} values differ from fields.csv"
+    hexes = m.cells_dict["hexahedron"]
+    assert hexes.shape[1] == 8 and hexes.max() < len(m.points)
+    # Every hexahedron is a lattice cell: its corners span one spacing along each axis.
+    span = m.points[hexes].max(axis=1) - m.points[hexes].min(axis=1)
+    assert np.all(span > 0), "a degenerate hexahedron"
+else:
+    assert np.all(m.points[:, 2] == 0.0)
+    quads = m.cells_dict["quad"]
+    assert quads.shape[1] == 4 and quads.max() < len(m.points)
 print(f"{out}: {len(files)} snapshots read by meshio {meshio.__version__}; the last equals fields.csv in {len(checks)} fields, {len(rows)} particles")

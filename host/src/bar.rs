@@ -159,6 +159,7 @@ pub fn probe_plot(
         _ if p.reaction.is_some() => format!("face {:?}", p.reaction.map(|r| r.0)),
         Geometry::Bar { .. } => format!("x = {} m", p.x[0]),
         Geometry::Specimen { .. } => format!("(x, y) = ({}, {}) m", p.x[0], p.x[1]),
+        Geometry::Block { .. } => format!("(x, y, z) = ({}, {}, {}) m", p.x[0], p.x[1], p.x[2]),
     };
     Plot {
         title: format!("{}: {} at {at}", s.name, p.name),

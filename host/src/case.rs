@@ -83,6 +83,10 @@ pub struct Geometry {
     pub nx: Option<i64>,
     /// Real particles along y (specimen2d).
     pub ny: Option<i64>,
+    /// Block depth along z [m] (block3d).
+    pub depth: Option<f64>,
+    /// Real particles along z (block3d).
+    pub nz: Option<i64>,
 }
 
 /// `[output]`
@@ -95,6 +99,10 @@ pub struct OutputSection {
     pub magnify: Option<f64>,
     /// VTU encoding: `"binary"` (zlib-compressed, appended; the default) or `"ascii"`.
     pub vtu: Option<String>,
+    /// The plane `z = plane_z` [m] of the `plane.svg` map (block3d; default: depth / 2).
+    pub plane_z: Option<f64>,
+    /// The field of the `plane.svg` map (block3d; default `syy`).
+    pub plane_field: Option<String>,
 }
 
 /// `[material]`
@@ -252,6 +260,8 @@ pub struct ProbeSection {
     pub x: Option<f64>,
     /// Reference position along y [m] (specimen2d).
     pub y: Option<f64>,
+    /// Reference position along z [m] (block3d).
+    pub z: Option<f64>,
     /// Face of a reaction probe (`field = "force"` or `"traction"`), instead of a position.
     pub face: Option<String>,
     /// An expected curve for the probe, `reference = { value = ..., time = { ... } }`.
@@ -285,12 +295,44 @@ pub struct BoundarySection {
     /// Normal component: velocity along the outward normal [m/s] or normal traction, tension
     /// positive [Pa]; times the time function.
     pub normal: Option<f64>,
-    /// Tangential component along the positive other axis: velocity [m/s] or traction [Pa].
-    pub shear: Option<f64>,
+    /// Tangential component along the positive other axis: velocity [m/s] or traction [Pa];
+    /// in 3D two numbers, along the face's first and second other axis.
+    pub shear: Option<Numbers>,
     /// Time function (default: constant).
     pub time: Option<TimeSection>,
-    /// Part of the face: `[lo, hi]` along the other axis [m] (2D kinds).
-    pub range: Option<Vec<f64>>,
+    /// Part of the face: `[lo, hi]` along the other axis [m] (2D kinds); in 3D
+    /// `[[lo, hi], [lo, hi]]` along the face's first and second other axis.
+    pub range: Option<Ranges>,
+}
+
+/// One number, or a list of numbers (`shear = 0.0` or, in 3D, `shear = [t1, t2]`).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Numbers {
+    /// One number.
+    One(f64),
+    /// A list.
+    Many(Vec<f64>),
+}
+
+impl Numbers {
+    /// The numbers as a list.
+    pub fn list(&self) -> Vec<f64> {
+        match self {
+            Numbers::One(x) => vec![*x],
+            Numbers::Many(v) => v.clone(),
+        }
+    }
+}
+
+/// `range = [lo, hi]` (2D) or `range = [[lo, hi], [lo, hi]]` (3D).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Ranges {
+    /// One interval.
+    One(Vec<f64>),
+    /// One interval per other axis (3D).
+    Many(Vec<Vec<f64>>),
 }
 
 /// A time function, `time = { shape = ..., ... }`: a dimensionless factor of the values.
@@ -337,6 +379,10 @@ pub struct StressSection {
     pub zz: Option<f64>,
     /// Pa (2D)
     pub xy: Option<f64>,
+    /// Pa (3D)
+    pub yz: Option<f64>,
+    /// Pa (3D)
+    pub zx: Option<f64>,
 }
 
 /// A whole case file.

@@ -49,6 +49,9 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
         Geometry::Specimen { width, height, nx, ny } => {
             vec![("dx", width / (nx - 1) as f64), ("dy", height / (ny - 1) as f64)]
         }
+        Geometry::Block { width, height, depth, nx, ny, nz } => {
+            vec![("dx", width / (nx - 1) as f64), ("dy", height / (ny - 1) as f64), ("dz", depth / (nz - 1) as f64)]
+        }
     };
     let _ = writeln!(o, "  wave speed     c = {c:.2} m/s (fastest, P wave)");
     for (axis, h) in &spacing {
@@ -80,6 +83,14 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
         files.push(("fields.csv".into(), FIELDS_BYTES * nr as f64));
         let maps = if nr > crate::specimen::RASTER_ABOVE { 2.0e6 } else { 2.0 * 75.0 * nr as f64 };
         files.push(("evp.svg, deformed.svg".into(), maps));
+    }
+    if let Geometry::Block { .. } = s.geometry {
+        let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
+        // A hexahedral snapshot has nine point arrays plus the cells: about twice a 2D one.
+        let per = 2.0 * if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES };
+        files.push((format!("{snaps} VTU snapshots ({})", if s.vtu_ascii { "ascii" } else { "binary" }), snaps as f64 * per * nr as f64));
+        files.push(("fields.csv".into(), 1.5 * FIELDS_BYTES * nr as f64));
+        files.push(("plane.svg".into(), 20_000.0 + 4.0 * (nr as f64).powf(2.0 / 3.0)));
     }
     let total: f64 = files.iter().map(|f| f.1).sum();
     let _ = writeln!(o, "  output         about {} in all:", size(total));

@@ -59,10 +59,12 @@ pub struct FaceSpec {
     /// Normal value times the time function (velocity along the outward normal, or normal
     /// traction, tension positive).
     pub normal: TimeFunction<f64>,
-    /// Tangential value times the time function, along the positive other axis (2D), if given.
-    pub shear: Option<TimeFunction<f64>>,
-    /// Part of the face along the other axis [m], if not all of it.
-    pub range: Option<[f64; 2]>,
+    /// Tangential values times the time function, along the face's other axes in increasing
+    /// order (one in 2D, two in 3D), if given; empty if not.
+    pub shear: Vec<TimeFunction<f64>>,
+    /// Part of the face along its other axes in increasing order [m] (the second `[-inf, inf]`
+    /// in 2D), if not all of it.
+    pub range: Option<[[f64; 2]; 2]>,
 }
 
 /// A validated `[initial]` state: uniform velocity and stress.
@@ -203,9 +205,9 @@ pub fn entries(l: &Loaded, d: usize, extent: &[f64], counts: &[usize]) -> Result
             if a.face != b.face {
                 continue;
             }
-            let ra = a.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
-            let rb = b.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
-            if ra[0].max(rb[0]) < ra[1].min(rb[1]) {
+            let all = [[f64::NEG_INFINITY, f64::INFINITY]; 2];
+            let (ra, rb) = (a.range.unwrap_or(all), b.range.unwrap_or(all));
+            if (0..2).all(|k| ra[k][0].max(rb[k][0]) < ra[k][1].min(rb[k][1])) {
                 return Err(l.error_in(
                     "boundary",
                     b.entry,
@@ -225,9 +227,10 @@ pub fn entries(l: &Loaded, d: usize, extent: &[f64], counts: &[usize]) -> Result
     Ok(out)
 }
 
-fn describe_range(r: Option<[f64; 2]>) -> String {
+fn describe_range(r: Option<[[f64; 2]; 2]>) -> String {
     match r {
-        Some([a, b]) => format!("[{a}, {b}]"),
+        Some([[a, b], [c, e]]) if c.is_finite() => format!("[[{a}, {b}], [{c}, {e}]]"),
+        Some([[a, b], _]) => format!("[{a}, {b}]"),
         None => "the whole face".into(),
     }
 }
@@ -276,40 +279,66 @@ fn entry(
         if !n.is_finite() {
             return Err(err("normal", format!("must be a finite number [{unit}] (got {n})")));
         }
-        let s = match b.shear {
+        let s = match &b.shear {
             Some(_) if d == 1 => return Err(err("shear", format!("is not used by a {kind_name} case (no tangential direction); remove it"))),
-            Some(s) if !s.is_finite() => return Err(err("shear", format!("must be a finite number [{unit}] (got {s})"))),
-            Some(s) => Some(shape.scaled(s)),
-            None => None,
+            Some(sh) => {
+                let v = sh.list();
+                let axes: Vec<&str> = (0..d).filter(|&x| x != face.axis as usize).map(|x| ["x", "y", "z"][x]).collect();
+                let form = if d == 2 { format!("one number (along {})", axes[0]) } else { format!("`[t1, t2]` (along {} and {})", axes[0], axes[1]) };
+                if v.len() != d - 1 || (d == 2 && !matches!(sh, crate::case::Numbers::One(_))) {
+                    return Err(err("shear", format!("must be {form} [{unit}] on face `{name}` of a {kind_name} case (got {} numbers)", v.len())));
+                }
+                if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                    return Err(err("shear", format!("must be finite numbers [{unit}] (got {x})")));
+                }
+                v.iter().map(|&x| shape.scaled(x)).collect()
+            }
+            None => Vec::new(),
         };
         (shape.scaled(n), s)
     } else {
-        (TimeFunction::Constant(0.0), None)
+        (TimeFunction::Constant(0.0), Vec::new())
     };
     let range = match &b.range {
         None => None,
         Some(_) if d == 1 => return Err(err("range", format!("is not used by a {kind_name} case (a face is one particle); remove it"))),
         Some(r) => {
-            let other = if face.axis == 0 { 1 } else { 0 };
-            let len = extent[other];
-            let axis = ["x", "y", "z"][other];
-            let [lo, hi] = r[..] else {
-                return Err(err("range", format!("must be `[lo, hi]` along {axis} [m] (got {} numbers)", r.len())));
+            let others: Vec<usize> = (0..d).filter(|&x| x != face.axis as usize).collect();
+            let names: Vec<&str> = others.iter().map(|&x| ["x", "y", "z"][x]).collect();
+            let intervals: Vec<Vec<f64>> = match (d, r) {
+                (2, crate::case::Ranges::One(v)) => vec![v.clone()],
+                (3, crate::case::Ranges::Many(v)) if v.len() == 2 => v.clone(),
+                (2, _) => return Err(err("range", format!("must be `[lo, hi]` along {} [m]", names[0]))),
+                _ => {
+                    return Err(err(
+                        "range",
+                        format!("must be `[[lo, hi], [lo, hi]]` along {} and {} [m] on face `{name}` of a {kind_name} case", names[0], names[1]),
+                    ))
+                }
             };
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(err("range", format!("must be `[lo, hi]` with lo < hi [m] (got [{lo}, {hi}])")));
+            let mut out = [[f64::NEG_INFINITY, f64::INFINITY]; 2];
+            for (slot, (iv, &other)) in intervals.iter().zip(others.iter()).enumerate() {
+                let len = extent[other];
+                let axis = names[slot];
+                let [lo, hi] = iv[..] else {
+                    return Err(err("range", format!("must be `[lo, hi]` along {axis} [m] (got {} numbers)", iv.len())));
+                };
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    return Err(err("range", format!("must be `[lo, hi]` with lo < hi [m] along {axis} (got [{lo}, {hi}])")));
+                }
+                let tol = 1e-9 * len;
+                if lo < -tol || hi > len + tol {
+                    return Err(err("range", format!("[{lo}, {hi}] is outside face `{name}`, which spans {axis} = 0 to {len} m")));
+                }
+                let h = len / (counts[other] - 1) as f64;
+                let first = (lo / h - 1e-6).ceil();
+                let last = (hi / h + 1e-6).floor();
+                if first > last {
+                    return Err(err("range", format!("[{lo}, {hi}] contains no particle of face `{name}` (spacing {h} m along {axis})")));
+                }
+                out[slot] = [lo, hi];
             }
-            let tol = 1e-9 * len;
-            if lo < -tol || hi > len + tol {
-                return Err(err("range", format!("[{lo}, {hi}] is outside face `{name}`, which spans {axis} = 0 to {len} m")));
-            }
-            let h = len / (counts[other] - 1) as f64;
-            let first = (lo / h - 1e-6).ceil();
-            let last = (hi / h + 1e-6).floor();
-            if first > last {
-                return Err(err("range", format!("[{lo}, {hi}] contains no particle of face `{name}` (spacing {h} m along {axis})")));
-            }
-            Some([lo, hi])
+            Some(out)
         }
     };
     Ok(FaceSpec {
@@ -331,8 +360,10 @@ fn conditions_of<T: Real>(f: &FaceSpec, d: usize, material: &Material<T>) -> Vec
     let mut out = Vec::new();
     let mut push = |component: Component, value: TimeFunction<T>| {
         let mut c = Condition::new(f.face, component, value);
-        if let Some([lo, hi]) = f.range {
-            c.range[0] = [T::of(lo), T::of(hi)];
+        if let Some(r) = f.range {
+            for k in 0..2 {
+                c.range[k] = [T::of(r[k][0]), T::of(r[k][1])];
+            }
         }
         out.push(c);
     };
@@ -358,8 +389,8 @@ fn conditions_of<T: Real>(f: &FaceSpec, d: usize, material: &Material<T>) -> Vec
         }
         Kind::Velocity => {
             push(Component::Velocity(a as u8), convert(&f.normal.scaled(n)));
-            for &b in &others {
-                match &f.shear {
+            for (k, &b) in others.iter().enumerate() {
+                match f.shear.get(k) {
                     Some(sh) => push(Component::Velocity(b as u8), convert(sh)),
                     None => push(s(a, b), zero),
                 }
@@ -367,9 +398,9 @@ fn conditions_of<T: Real>(f: &FaceSpec, d: usize, material: &Material<T>) -> Vec
         }
         Kind::Traction => {
             push(s(a, a), convert(&f.normal));
-            for &b in &others {
+            for (k, &b) in others.iter().enumerate() {
                 // Traction t_b = n sigma_ab: the shear value is the traction along +b.
-                let sh = f.shear.map(|x| x.scaled(n)).unwrap_or(TimeFunction::Constant(0.0));
+                let sh = f.shear.get(k).map(|x| x.scaled(n)).unwrap_or(TimeFunction::Constant(0.0));
                 push(s(a, b), convert(&sh));
             }
         }
@@ -419,7 +450,7 @@ pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &Material<T>)
             face,
             kind: Kind::Free,
             normal: TimeFunction::Constant(0.0),
-            shear: None,
+            shear: Vec::new(),
             range: None,
         };
         for mut c in conditions_of(&free, d, material) {
@@ -440,14 +471,22 @@ pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &Material<T>)
 /// Two `velocity` or two `traction` entries that prescribe one component of one particle with
 /// different values are an error naming both.
 fn conflicts(l: &Loaded, entries: &[FaceSpec], d: usize, extent: &[f64], counts: &[usize]) -> Result<(), InputError> {
-    if d != 2 {
-        return Ok(());
+    match d {
+        2 => match Lattice::<f64, 2>::new([counts[0], counts[1]], [extent[0], extent[1]]) {
+            Ok(lat) => conflicts_on(l, entries, &lat),
+            Err(_) => Ok(()),
+        },
+        3 => match Lattice::<f64, 3>::new([counts[0], counts[1], counts[2]], [extent[0], extent[1], extent[2]]) {
+            Ok(lat) => conflicts_on(l, entries, &lat),
+            Err(_) => Ok(()),
+        },
+        _ => Ok(()),
     }
-    let Ok(lat) = Lattice::<f64, 2>::new([counts[0], counts[1]], [extent[0], extent[1]]) else {
-        return Ok(());
-    };
+}
+
+fn conflicts_on<const D: usize>(l: &Loaded, entries: &[FaceSpec], lat: &Lattice<f64, D>) -> Result<(), InputError> {
     let m = Material { density: 1.0, young: 1.0, poisson: 0.0, model: tsph::Model::Elastic };
-    let conds: Vec<Vec<Condition<f64>>> = entries.iter().map(|e| conditions_of(e, d, &m)).collect();
+    let conds: Vec<Vec<Condition<f64>>> = entries.iter().map(|e| conditions_of(e, D, &m)).collect();
     for (i, a) in entries.iter().enumerate() {
         for (j, b) in entries.iter().enumerate().skip(i + 1) {
             if a.kind != b.kind || !matches!(a.kind, Kind::Velocity | Kind::Traction) || a.face == b.face && a.range.is_none() {
@@ -458,9 +497,11 @@ fn conflicts(l: &Loaded, entries: &[FaceSpec], d: usize, extent: &[f64], counts:
                     if ca.component != cb.component || ca.value == cb.value {
                         continue;
                     }
-                    let n = lat.len(tsph::Set::Real);
-                    if let Some(p) = (0..n).find(|&p| ca.reaches(&lat, p) && cb.reaches(&lat, p)) {
+                    // Only the particles of `a`'s face can be reached by both.
+                    let hit = (0..lat.face_len(ca.face)).filter_map(|k| lat.face_particle(ca.face, k)).find(|&p| ca.reaches(lat, p) && cb.reaches(lat, p));
+                    if let Some(p) = hit {
                         let x = lat.position(tsph::Set::Real, p);
+                        let at: Vec<String> = x.iter().map(|v| v.to_string()).collect();
                         let what = match ca.component {
                             Component::Velocity(k) => ["vx", "vy", "vz"][k as usize % 3],
                             Component::Stress(k) => ["sxx", "syy", "szz", "sxy", "syz", "szx"][k as usize % 6],
@@ -471,15 +512,14 @@ fn conflicts(l: &Loaded, entries: &[FaceSpec], d: usize, extent: &[f64], counts:
                             b.entry,
                             "face",
                             format!(
-                                "`{}` on face `{}` and entry {} (`{}` on face `{}`) both prescribe {what} at ({}, {}) m with different values; \
+                                "`{}` on face `{}` and entry {} (`{}` on face `{}`) both prescribe {what} at ({}) m with different values; \
                                  change one, or restrict one with `range`",
                                 b.kind.name(),
                                 b.name,
                                 a.entry + 1,
                                 a.kind.name(),
                                 a.name,
-                                x[0],
-                                x[1]
+                                at.join(", ")
                             ),
                         ));
                     }
@@ -507,11 +547,14 @@ pub fn initial(l: &Loaded, d: usize) -> Result<Option<Initial>, InputError> {
         out.velocity[..d].copy_from_slice(v);
     }
     if let Some(st) = stress {
-        let comps = [("xx", st.xx, 0), ("yy", st.yy, 1), ("zz", st.zz, 2), ("xy", st.xy, 3)];
+        let comps = [("xx", st.xx, 0), ("yy", st.yy, 1), ("zz", st.zz, 2), ("xy", st.xy, 3), ("yz", st.yz, 4), ("zx", st.zx, 5)];
         for (name, v, idx) in comps {
             let Some(v) = v else { continue };
             if d == 1 && idx != 0 {
                 return Err(l.error_at("initial", "stress", format!("component `{name}` is not used by a bar1d case (only `xx`)")));
+            }
+            if d == 2 && idx > 3 {
+                return Err(l.error_at("initial", "stress", format!("component `{name}` is not used by a 2D case (`xx`, `yy`, `zz`, `xy`)")));
             }
             if !v.is_finite() {
                 return Err(l.error_at("initial", "stress", format!("component `{name}` must be a finite number [Pa] (got {v})")));
@@ -545,7 +588,7 @@ pub fn reaction_probe(l: &Loaded, p: &crate::case::ProbeSection, face: &str, d: 
     let Some(&(_, f)) = FACES[..2 * d].iter().find(|f| f.0 == face) else {
         return Err(l.error_at("probe", "face", format!("is `{face}` (probe `{}`); this kind has the faces {}", p.name, face_names(d))));
     };
-    if p.x.is_some() || p.y.is_some() {
+    if p.x.is_some() || p.y.is_some() || p.z.is_some() {
         return Err(l.error_at("probe", "face", format!("probe `{}` is a reaction on a face: give `face` or a position (`x`, `y`), not both", p.name)));
     }
     match p.field.as_deref() {

@@ -47,8 +47,7 @@ fn deliverable_speed(s: &Setup) -> f64 {
     let mut v = 0.0;
     if let Some(faces) = &s.boundary {
         for f in faces {
-            let values = [Some(&f.normal), f.shear.as_ref()];
-            for tf in values.into_iter().flatten() {
+            for tf in std::iter::once(&f.normal).chain(f.shear.iter()) {
                 v += match f.kind {
                     crate::faces::Kind::Velocity => peak(tf),
                     crate::faces::Kind::Traction => peak(tf) / z,

@@ -17,6 +17,7 @@ pub mod alloc;
 pub mod analytic;
 pub mod bar;
 pub mod bench;
+pub mod block;
 pub mod case;
 pub mod check;
 pub mod checkpoint;

@@ -4,7 +4,7 @@ use crate::bar::{self, ProbeMetrics};
 use crate::checkpoint::Checkpoint;
 use crate::case::InputError;
 use crate::output::{write_atomic, HistoryWriter};
-use crate::setup::{Geometry, Method, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
+use crate::setup::{Geometry, Method, Setup, BAR_CAPACITY, BLOCK_CAPACITY, SPECIMEN_CAPACITY};
 use crate::specimen::{self, BandReport};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -17,6 +17,9 @@ pub const BAR_ENTRIES: usize = 4 * BAR_CAPACITY;
 /// Operator entries per operator for the specimen (interior particles have 4 neighbours, edge
 /// particles with grown supports up to about 20).
 pub const SPECIMEN_ENTRIES: usize = 8 * SPECIMEN_CAPACITY;
+/// Operator entries per operator for the 3D block (interior particles have 8 neighbours; edge
+/// and corner particles with grown supports more).
+pub const BLOCK_ENTRIES: usize = 16 * BLOCK_CAPACITY;
 
 /// How a run failed.
 #[derive(Debug)]
@@ -129,6 +132,12 @@ pub struct Snapshot {
     pub disp: Vec<[f64; 2]>,
     /// Unknowns.
     pub fields: Vec<Fields<f64>>,
+    /// Real particles along z (1 below 3D).
+    pub nz: usize,
+    /// Reference z [m] (3D; empty below).
+    pub z_reference: Vec<f64>,
+    /// Displacement along z [m] (3D; empty below).
+    pub z_disp: Vec<f64>,
 }
 
 impl Snapshot {
@@ -156,12 +165,16 @@ impl Snapshot {
                 evp: f.evp.f64(),
             })
             .collect();
+        let three = D > 2;
         Snapshot {
             t: s.steps() as f64 * s.problem().dt.f64(),
             dims,
             reference,
             disp,
             fields,
+            nz: if three { c[D - 1] } else { 1 },
+            z_reference: if three { (0..lat.len(Set::Real)).map(|i| lat.position(Set::Real, i)[D - 1].f64()).collect() } else { Vec::new() },
+            z_disp: if three { s.displacement().iter().map(|u| u[D - 1].f64()).collect() } else { Vec::new() },
         }
     }
 }
@@ -222,6 +235,9 @@ fn expected_outputs(s: &Setup) -> Vec<String> {
     v.extend(s.probes.iter().map(|p| format!("{}.svg", p.name)));
     if matches!(s.geometry, Geometry::Specimen { .. }) {
         v.extend(["fields.csv".to_string(), "evp.svg".into(), "deformed.svg".into(), format!("{}.pvd", s.name)]);
+    }
+    if matches!(s.geometry, Geometry::Block { .. }) {
+        v.extend(["fields.csv".to_string(), "plane.svg".into(), format!("{}.pvd", s.name)]);
     }
     v
 }
@@ -290,6 +306,10 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
         (_, false, false) if s.method == Method::Newmark => drive_newmark::<f64, BAR_CAPACITY>(s, out, c),
         (1, true, true) => drive::<f32, 1, SMALL, SE>(s, out, c),
         (1, false, true) => drive::<f64, 1, SMALL, SE>(s, out, c),
+        (3, true, true) => drive::<f32, 3, SMALL, SE>(s, out, c),
+        (3, false, true) => drive::<f64, 3, SMALL, SE>(s, out, c),
+        (3, true, false) => drive::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, out, c),
+        (3, false, false) => drive::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, out, c),
         (_, true, true) => drive::<f32, 2, SMALL, SE>(s, out, c),
         (_, false, true) => drive::<f64, 2, SMALL, SE>(s, out, c),
         (1, true, false) => drive::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
@@ -617,7 +637,13 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         if let Some(sn) = run.snapshot() {
             let name = vtu_name(s, run.steps());
             let p = out.join(&name);
-            let bytes = if s.vtu_ascii { specimen::vtu(&sn).into_bytes() } else { specimen::vtu_binary(&sn) };
+            let bytes = if sn.nz > 1 {
+                crate::block::vtu(s, &sn)
+            } else if s.vtu_ascii {
+                specimen::vtu(&sn).into_bytes()
+            } else {
+                specimen::vtu_binary(&sn)
+            };
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
@@ -709,6 +735,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                 let at = match run.locate(&e).as_deref() {
                     Some([x]) => format!(", at x = {x:.6e} m"),
                     Some([x, y]) => format!(", at (x, y) = ({x:.6e}, {y:.6e}) m"),
+                    Some([x, y, z]) => format!(", at (x, y, z) = ({x:.6e}, {y:.6e}, {z:.6e}) m"),
                     _ => String::new(),
                 };
                 failure = Some(format!(
@@ -763,6 +790,12 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
             }
             None
         }
+        Geometry::Block { .. } if r.failure.is_none() => {
+            if let Some(last) = &r.last {
+                crate::block::finish(s, out, last, &r.vtu)?;
+            }
+            None
+        }
         _ => None,
     };
     let mut vtu = r.vtu.clone();
@@ -791,6 +824,9 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
     if r.failure.is_some() {
         if matches!(s.geometry, Geometry::Specimen { .. }) {
             missing.extend(["fields.csv", "evp.svg", "deformed.svg"].map(String::from));
+        }
+        if matches!(s.geometry, Geometry::Block { .. }) {
+            missing.extend(["fields.csv", "plane.svg"].map(String::from));
         }
         missing.push(format!("history.csv after step {}", r.steps));
     }
@@ -888,6 +924,10 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
     match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
         (1, true, true) => go::<f32, 1, SMALL, SE>(s, steps),
         (1, false, true) => go::<f64, 1, SMALL, SE>(s, steps),
+        (3, true, true) => go::<f32, 3, SMALL, SE>(s, steps),
+        (3, false, true) => go::<f64, 3, SMALL, SE>(s, steps),
+        (3, true, false) => go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, steps),
+        (3, false, false) => go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, steps),
         (_, true, true) => go::<f32, 2, SMALL, SE>(s, steps),
         (_, false, true) => go::<f64, 2, SMALL, SE>(s, steps),
         (1, true, false) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
@@ -956,9 +996,15 @@ pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
         }
         return Ok((0, t0.elapsed().as_secs_f64() / n.max(1) as f64, n));
     }
+    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
     match (s.geometry.dim(), s.precision == "f32") {
         (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
         (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
+        // The 3D runs' own tiers (no further instances of the solver).
+        (3, true) if fits_small(s) => go::<f32, 3, SMALL, SE>(s),
+        (3, false) if fits_small(s) => go::<f64, 3, SMALL, SE>(s),
+        (3, true) => go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
+        (3, false) => go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
         (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
         (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
     }
@@ -1022,6 +1068,10 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
     match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
         (1, true, true) => go::<f32, 1, SMALL, SE>(s, max_steps),
         (1, false, true) => go::<f64, 1, SMALL, SE>(s, max_steps),
+        (3, true, true) => go::<f32, 3, SMALL, SE>(s, max_steps),
+        (3, false, true) => go::<f64, 3, SMALL, SE>(s, max_steps),
+        (3, true, false) => go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, max_steps),
+        (3, false, false) => go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, max_steps),
         (_, true, true) => go::<f32, 2, SMALL, SE>(s, max_steps),
         (_, false, true) => go::<f64, 2, SMALL, SE>(s, max_steps),
         (1, true, false) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),

@@ -14,6 +14,8 @@ pub const BAR_CAPACITY: usize = 1 << 20;
 /// a 2D specimen this host can hold: 401 x 801 = 321 201 real particles and their 640 000
 /// triangles fit.
 pub const SPECIMEN_CAPACITY: usize = 1 << 20;
+/// Largest real-particle count of a 3D block this host can hold (a 101 x 101 x 101 block fits).
+pub const BLOCK_CAPACITY: usize = 1 << 20;
 /// Most steps one run may take.
 pub const MAX_STEPS: f64 = 1e8;
 
@@ -70,6 +72,21 @@ pub enum Geometry {
         /// Real particles along y.
         ny: usize,
     },
+    /// 3D block on `[0, width] x [0, height] x [0, depth]`, loaded by its `[[boundary]]` entries.
+    Block {
+        /// Width along x [m].
+        width: f64,
+        /// Height along y [m].
+        height: f64,
+        /// Depth along z [m].
+        depth: f64,
+        /// Real particles along x.
+        nx: usize,
+        /// Real particles along y.
+        ny: usize,
+        /// Real particles along z.
+        nz: usize,
+    },
 }
 
 impl Geometry {
@@ -78,6 +95,7 @@ impl Geometry {
         match self {
             Geometry::Bar { .. } => 1,
             Geometry::Specimen { .. } => 2,
+            Geometry::Block { .. } => 3,
         }
     }
 
@@ -86,6 +104,7 @@ impl Geometry {
         match self {
             Geometry::Bar { .. } => "bar1d",
             Geometry::Specimen { .. } => "specimen2d",
+            Geometry::Block { .. } => "block3d",
         }
     }
 
@@ -104,6 +123,7 @@ impl Geometry {
         match *self {
             Geometry::Bar { particles, .. } => (particles, particles - 1),
             Geometry::Specimen { nx, ny, .. } => (nx * ny, (nx - 1) * (ny - 1)),
+            Geometry::Block { nx, ny, nz, .. } => (nx * ny * nz, (nx - 1) * (ny - 1) * (nz - 1)),
         }
     }
 
@@ -117,6 +137,9 @@ impl Geometry {
                 nx,
                 ny,
             } => (width / (nx - 1) as f64).min(height / (ny - 1) as f64),
+            Geometry::Block { width, height, depth, nx, ny, nz } => {
+                (width / (nx - 1) as f64).min(height / (ny - 1) as f64).min(depth / (nz - 1) as f64)
+            }
         }
     }
 }
@@ -217,6 +240,10 @@ pub struct Setup {
     pub boundary: Option<Vec<crate::faces::FaceSpec>>,
     /// `[initial]` state, if given (otherwise at rest and unstressed).
     pub initial: Option<crate::faces::Initial>,
+    /// `output.plane_z` [m]: the plane of the block's `plane.svg` (0 for other kinds).
+    pub plane_z: f64,
+    /// `output.plane_field`: the field of the block's `plane.svg`.
+    pub plane_field: String,
 }
 
 /// Checks that every number of an `f32` case is representable in f32: zero or a normal f32
@@ -224,10 +251,11 @@ pub struct Setup {
 fn f32_range(l: &Loaded) -> Result<(), InputError> {
     let c = &l.case;
     let (g, m, ld, t, k, o) = (&c.geometry, &c.material, &c.loading, &c.time, &c.kernel, &c.output);
-    let keys: [(&str, &str, Option<f64>); 18] = [
+    let keys: [(&str, &str, Option<f64>); 19] = [
         ("geometry", "length", g.length),
         ("geometry", "width", g.width),
         ("geometry", "height", g.height),
+        ("geometry", "depth", g.depth),
         ("material", "density", Some(m.density)),
         ("material", "young", Some(m.young)),
         ("material", "poisson", m.poisson),
@@ -257,7 +285,7 @@ fn f32_range(l: &Loaded) -> Result<(), InputError> {
         }
     }
     for (i, p) in c.probe.iter().enumerate() {
-        for (key, v) in [("x", p.x), ("y", p.y)] {
+        for (key, v) in [("x", p.x), ("y", p.y), ("z", p.z)] {
             if let Some(v) = v.filter(|&v| !fits(v)) {
                 return Err(l.error_at_probe(i, key, msg(v)));
             }
@@ -281,8 +309,11 @@ fn parse_field(name: &str, d: usize) -> Option<Field> {
         "syy" => Field::Stress(1),
         "szz" => Field::Stress(2),
         "sxy" => Field::Stress(3),
+        "syz" => Field::Stress(4),
+        "szx" => Field::Stress(5),
         "v" | "vx" | "velocity" => Field::Velocity(0),
         "vy" => Field::Velocity(1),
+        "vz" => Field::Velocity(2),
         "evp" => Field::Evp,
         _ => return None,
     };
@@ -378,7 +409,14 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let kind = c.case.kind.as_str();
     let geometry = match kind {
         "bar1d" => {
-            for (k, p) in [("width", g.width.is_some()), ("height", g.height.is_some()), ("nx", g.nx.is_some()), ("ny", g.ny.is_some())] {
+            for (k, p) in [
+                ("width", g.width.is_some()),
+                ("height", g.height.is_some()),
+                ("depth", g.depth.is_some()),
+                ("nx", g.nx.is_some()),
+                ("ny", g.ny.is_some()),
+                ("nz", g.nz.is_some()),
+            ] {
                 unused(l, "geometry", k, p, kind)?;
             }
             Geometry::Bar {
@@ -387,7 +425,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             }
         }
         "specimen2d" => {
-            for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some())] {
+            for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some()), ("depth", g.depth.is_some()), ("nz", g.nz.is_some())] {
                 unused(l, "geometry", k, p, kind)?;
             }
             let width = extent(l, "width", g.width, kind)?;
@@ -438,11 +476,59 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                 ny,
             }
         }
+        "block3d" => {
+            for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some())] {
+                unused(l, "geometry", k, p, kind)?;
+            }
+            if c.case.method != "tsph" {
+                return Err(l.error_at(
+                    "case",
+                    "method",
+                    format!("is `{}`; a block3d case runs `tsph` only (Taylor-Galerkin and Newmark exist in 1D and 2D)", clip(&c.case.method)),
+                ));
+            }
+            let ext = [extent(l, "width", g.width, kind)?, extent(l, "height", g.height, kind)?, extent(l, "depth", g.depth, kind)?];
+            // At least 3 per axis, as for the specimen.
+            let n = [
+                count(l, "nx", g.nx, 3, BLOCK_CAPACITY, kind)?,
+                count(l, "ny", g.ny, 3, BLOCK_CAPACITY, kind)?,
+                count(l, "nz", g.nz, 3, BLOCK_CAPACITY, kind)?,
+            ];
+            let total = n[0].saturating_mul(n[1]).saturating_mul(n[2]);
+            if total > BLOCK_CAPACITY {
+                return Err(l.error_at(
+                    "geometry",
+                    "nz",
+                    format!("nx * ny * nz = {total} real particles; at most {BLOCK_CAPACITY} fit"),
+                ));
+            }
+            let h: Vec<f64> = (0..3).map(|k| ext[k] / (n[k] - 1) as f64).collect();
+            let (hmin, hmax) = (h.iter().cloned().fold(f64::INFINITY, f64::min), h.iter().cloned().fold(0.0, f64::max));
+            if hmax / hmin > SPACING_RATIO_MAX {
+                let k = (0..3).max_by(|&a, &b| h[a].total_cmp(&h[b])).unwrap_or(0);
+                let key = ["nx", "ny", "nz"][k];
+                return Err(l.error_at(
+                    "geometry",
+                    key,
+                    format!(
+                        "= {} gives spacings dx = {} m, dy = {} m, dz = {} m, a ratio of {} > {SPACING_RATIO_MAX}: \
+                         the corrected kernels need spacings within a factor {SPACING_RATIO_MAX} of each other; use more particles along {}",
+                        n[k],
+                        short(h[0]),
+                        short(h[1]),
+                        short(h[2]),
+                        fixed(hmax / hmin, 2),
+                        ["x", "y", "z"][k]
+                    ),
+                ));
+            }
+            Geometry::Block { width: ext[0], height: ext[1], depth: ext[2], nx: n[0], ny: n[1], nz: n[2] }
+        }
         other => {
             return Err(l.error_at(
                 "case",
                 "kind",
-                format!("is `{}`; valid kinds: `bar1d`, `specimen2d`", clip(other)),
+                format!("is `{}`; valid kinds: `bar1d`, `specimen2d`, `block3d`", clip(other)),
             ))
         }
     };
@@ -558,6 +644,13 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     };
     material.validate().map_err(|e| core_input_error(l, e))?;
     let (v0, duration) = match (&c.loading, c.boundary.is_empty()) {
+        (Some(_), true) if d == 3 => {
+            return Err(l.error_at(
+                "loading",
+                "velocity",
+                "is not used by a block3d case (it has no paper conditions); describe its faces with [[boundary]] entries".into(),
+            ))
+        }
         (Some(ld), true) => {
             if !ld.velocity.is_finite() {
                 return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
@@ -611,6 +704,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match geometry {
         Geometry::Bar { length, particles } => (vec![length], vec![particles]),
         Geometry::Specimen { width, height, nx, ny } => (vec![width, height], vec![nx, ny]),
+        Geometry::Block { width, height, depth, nx, ny, nz } => (vec![width, height, depth], vec![nx, ny, nz]),
     };
     let boundary = if c.boundary.is_empty() {
         None
@@ -733,7 +827,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         (_, Some(iv)) => ((iv / t.dt).round() as u64).max(1),
         _ => (steps / 10).max(1),
     };
-    if d == 2 && steps / vtu_every > MAX_SNAPSHOTS {
+    if d >= 2 && steps / vtu_every > MAX_SNAPSHOTS {
         return Err(l.error_at(
             "output",
             "interval",
@@ -758,6 +852,27 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         None | Some("binary") => false,
         Some("ascii") => true,
         Some(v) => return Err(l.error_at("output", "vtu", format!("must be \"binary\" or \"ascii\" (got {v:?})"))),
+    };
+    let (plane_z, plane_field) = match geometry {
+        Geometry::Block { depth, .. } => {
+            let z = match o.plane_z {
+                Some(z) if !(z.is_finite() && (0.0..=depth).contains(&z)) => {
+                    return Err(l.error_at("output", "plane_z", format!("must be between 0 and the depth {} m (got {})", short(depth), short(z))))
+                }
+                Some(z) => z,
+                None => 0.5 * depth,
+            };
+            let f = o.plane_field.clone().unwrap_or_else(|| "syy".into());
+            if !crate::block::PLANE_FIELDS.contains(&f.as_str()) {
+                return Err(l.error_at("output", "plane_field", format!("is `{}`; valid: {}", clip(&f), crate::block::PLANE_FIELDS.join(", "))));
+            }
+            (z, f)
+        }
+        _ => {
+            unused(l, "output", "plane_z", o.plane_z.is_some(), kind)?;
+            unused(l, "output", "plane_field", o.plane_field.is_some(), kind)?;
+            (0.0, String::new())
+        }
     };
     let name = match &c.case.name {
         Some(n) => {
@@ -798,6 +913,8 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         limiter,
         boundary,
         initial,
+        plane_z,
+        plane_field,
     })
 }
 
@@ -886,6 +1003,7 @@ pub fn reserved_probe_names(geometry: &Geometry) -> &'static [&'static str] {
     match geometry {
         Geometry::Bar { .. } => &["t"],
         Geometry::Specimen { .. } => &["t", "evp", "deformed"],
+        Geometry::Block { .. } => &["t", "plane"],
     }
 }
 
@@ -894,6 +1012,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
     let defaults: &[&str] = match geometry {
         Geometry::Bar { .. } => &["sigma_L", "v_mid"],
         Geometry::Specimen { .. } => &["vy_top", "syy_bottom", "evp_A"],
+        Geometry::Block { .. } => &["vy_top", "syy_bottom"],
     };
     let sections: Vec<ProbeSection> = if l.case.probe.is_empty() {
         defaults
@@ -903,6 +1022,7 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
                 field: None,
                 x: None,
                 y: None,
+                z: None,
                 face: None,
                 reference: None,
             })
@@ -934,6 +1054,8 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             (Geometry::Specimen { height, .. }, "vy_top") => Some((Field::Velocity(1), [0.0, *height, 0.0])),
             (Geometry::Specimen { .. }, "syy_bottom") => Some((Field::Stress(1), [0.0, 0.0, 0.0])),
             (Geometry::Specimen { width, .. }, "evp_A") => Some((Field::Evp, [*width, 0.0, 0.0])),
+            (Geometry::Block { width, height, depth, .. }, "vy_top") => Some((Field::Velocity(1), [0.5 * width, *height, 0.5 * depth])),
+            (Geometry::Block { width, depth, .. }, "syy_bottom") => Some((Field::Stress(1), [0.5 * width, 0.0, 0.5 * depth])),
             _ => None,
         };
         let reaction = match &p.face {
@@ -944,17 +1066,26 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             _ if reaction.is_some() => (Field::Stress(0), [0.0; 3]),
             (Some(f), Some(x), _) => {
                 let field = parse_field(f, d).ok_or_else(|| {
-                    let valid = if d == 1 { "sigma, v, evp" } else { "sxx, syy, szz, sxy, vx, vy, evp" };
+                    let valid = match d {
+                        1 => "sigma, v, evp",
+                        2 => "sxx, syy, szz, sxy, vx, vy, evp",
+                        _ => "sxx, syy, szz, sxy, syz, szx, vx, vy, vz, evp",
+                    };
                     err("field", format!("`{}` is not a {d}D field; valid: {valid}", clip(f)))
                 })?;
                 let y = match (d, p.y) {
                     (1, Some(_)) => return Err(err("y", "is not used by a bar1d case".into())),
-                    (2, None) => return Err(err("y", format!("is required for probe `{}` of a specimen2d case", p.name))),
+                    (2 | 3, None) => return Err(err("y", format!("is required for probe `{}` of a {} case", p.name, geometry.kind()))),
                     (_, y) => y.unwrap_or(0.0),
                 };
-                (field, [x, y, 0.0])
+                let z = match (d, p.z) {
+                    (1 | 2, Some(_)) => return Err(err("z", format!("is not used by a {} case", geometry.kind()))),
+                    (3, None) => return Err(err("z", format!("is required for probe `{}` of a block3d case", p.name))),
+                    (_, z) => z.unwrap_or(0.0),
+                };
+                (field, [x, y, z])
             }
-            (None, None, Some(pre)) if p.y.is_none() => pre,
+            (None, None, Some(pre)) if p.y.is_none() && p.z.is_none() => pre,
             _ => {
                 let pre: Vec<&str> = defaults.to_vec();
                 return Err(err(
@@ -962,7 +1093,11 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
                     format!(
                         "`{}` needs `field` and the position (`x`{}); predefined names: {}",
                         p.name,
-                        if d == 2 { ", `y`" } else { "" },
+                        match d {
+                            1 => "",
+                            2 => ", `y`",
+                            _ => ", `y`, `z`",
+                        },
                         pre.join(", ")
                     ),
                 ));
@@ -972,6 +1107,9 @@ fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError>
             Geometry::Bar { length, .. } => (0.0..=length).contains(&x[0]),
             Geometry::Specimen { width, height, .. } => {
                 (0.0..=width).contains(&x[0]) && (0.0..=height).contains(&x[1])
+            }
+            Geometry::Block { width, height, depth, .. } => {
+                (0.0..=width).contains(&x[0]) && (0.0..=height).contains(&x[1]) && (0.0..=depth).contains(&x[2])
             }
         };
         if !(x.iter().all(|v| v.is_finite()) && inside) {
@@ -1032,6 +1170,20 @@ impl Setup {
             }
             Geometry::Specimen { width, height, nx, ny } => {
                 let b = tsph::cases::specimen(T::of(width), T::of(height), nx, ny, material, v0, tf, dt, kernel)?;
+                convert(b)
+            }
+            Geometry::Block { width, height, depth, nx, ny, nz } => {
+                // No paper conditions: the faces come from the [[boundary]] entries below.
+                let b = Problem::<T, 3> {
+                    lattice: tsph::Lattice::new([nx, ny, nz], [T::of(width), T::of(height), T::of(depth)])?,
+                    material,
+                    boundary: tsph::Boundary::new(),
+                    dt,
+                    kernel,
+                    method: tsph::Method::Tsph,
+                    allow_unstable: false,
+                    limiter: tsph::Limiter::None,
+                };
                 convert(b)
             }
         };

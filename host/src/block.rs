@@ -1,0 +1,263 @@
+//! Outputs of a 3D block (`block3d`): VTU snapshots with hexahedral cells, `fields.csv` with
+//! every component, and `plane.svg`, a map of one field on the lattice plane `z = output.plane_z`.
+
+use crate::output::write_atomic;
+use crate::run::{io, RunError, Snapshot};
+use crate::setup::{Geometry, Setup};
+use crate::svg::esc;
+use std::fmt::Write;
+use std::path::Path;
+
+/// Names of the stress components in the layout `xx, yy, zz, xy, yz, zx`.
+const STRESS: [&str; 6] = ["sxx", "syy", "szz", "sxy", "syz", "szx"];
+
+/// Lattice dimensions of a 3D snapshot.
+fn dims(s: &Snapshot) -> [usize; 3] {
+    [s.dims[0], s.dims[1], s.nz.max(1)]
+}
+
+/// The eight corners of every lattice cell (VTK_HEXAHEDRON, type 12: the bottom face
+/// counter-clockwise, then the top face).
+fn hexahedra(d: [usize; 3]) -> Vec<[usize; 8]> {
+    let [nx, ny, nz] = d;
+    let idx = |i: usize, j: usize, k: usize| i + nx * (j + ny * k);
+    let mut c = Vec::with_capacity(nx.saturating_sub(1) * ny.saturating_sub(1) * nz.saturating_sub(1));
+    for k in 0..nz.saturating_sub(1) {
+        for j in 0..ny.saturating_sub(1) {
+            for i in 0..nx.saturating_sub(1) {
+                c.push([
+                    idx(i, j, k),
+                    idx(i + 1, j, k),
+                    idx(i + 1, j + 1, k),
+                    idx(i, j + 1, k),
+                    idx(i, j, k + 1),
+                    idx(i + 1, j, k + 1),
+                    idx(i + 1, j + 1, k + 1),
+                    idx(i, j + 1, k + 1),
+                ]);
+            }
+        }
+    }
+    c
+}
+
+/// The point arrays of a snapshot: name, components and values (point-major).
+fn point_arrays(s: &Snapshot) -> Vec<(&'static str, usize, Vec<f64>)> {
+    let n = s.reference.len();
+    let mut a: Vec<(&'static str, usize, Vec<f64>)> = vec![
+        ("velocity", 3, (0..n).flat_map(|i| s.fields[i].v).collect()),
+        ("displacement", 3, (0..n).flat_map(|i| [s.disp[i][0], s.disp[i][1], s.z_disp.get(i).copied().unwrap_or(0.0)]).collect()),
+        ("evp", 1, (0..n).map(|i| s.fields[i].evp).collect()),
+    ];
+    for (c, name) in STRESS.iter().enumerate() {
+        a.push((name, 1, (0..n).map(|i| s.fields[i].s[c]).collect()));
+    }
+    a
+}
+
+fn points(s: &Snapshot) -> Vec<f64> {
+    (0..s.reference.len())
+        .flat_map(|i| [s.reference[i][0], s.reference[i][1], s.z_reference.get(i).copied().unwrap_or(0.0)])
+        .collect()
+}
+
+/// The VTU of a 3D snapshot, binary: each array zlib-compressed as one block and appended raw
+/// (the encoding of [`crate::specimen::vtu_binary`]), hexahedral cells, every stress component.
+pub fn vtu_binary(s: &Snapshot) -> Vec<u8> {
+    use flate2::{write::ZlibEncoder, Compression};
+    use std::io::Write as _;
+    let n = s.reference.len();
+    let hex = hexahedra(dims(s));
+    let f64s = |v: &[f64]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    let conn: Vec<u8> = hex.iter().flatten().flat_map(|&q| (q as i64).to_le_bytes()).collect();
+    let offsets: Vec<u8> = (0..hex.len()).flat_map(|c| (8 * (c as i64 + 1)).to_le_bytes()).collect();
+    let mut arrays: Vec<(String, &str, usize, Vec<u8>)> = vec![
+        ("Points".into(), "Float64", 3, f64s(&points(s))),
+        ("connectivity".into(), "Int64", 1, conn),
+        ("offsets".into(), "Int64", 1, offsets),
+        ("types".into(), "UInt8", 1, vec![12u8; hex.len()]),
+    ];
+    for (name, nc, v) in point_arrays(s) {
+        arrays.push((name.into(), "Float64", nc, f64s(&v)));
+    }
+    let mut blob = Vec::new();
+    let mut at = Vec::new();
+    for (_, _, _, raw) in &arrays {
+        at.push(blob.len());
+        let mut z = ZlibEncoder::new(Vec::new(), Compression::default());
+        let _ = z.write_all(raw);
+        let packed = z.finish().unwrap_or_default();
+        for h in [1u64, raw.len() as u64, raw.len() as u64, packed.len() as u64] {
+            blob.extend_from_slice(&h.to_le_bytes());
+        }
+        blob.extend_from_slice(&packed);
+    }
+    let da = |k: usize| {
+        let (name, ty, nc, _) = &arrays[k];
+        let comps = if *nc > 1 { format!(r#" NumberOfComponents="{nc}""#) } else { String::new() };
+        let name = if name == "Points" { String::new() } else { format!(r#" Name="{name}""#) };
+        format!(r#"<DataArray type="{ty}"{name}{comps} format="appended" offset="{}"/>"#, at[k])
+    };
+    let mut o = String::new();
+    let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
+    let _ = writeln!(o, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64" compressor="vtkZLibDataCompressor">"#);
+    let _ = writeln!(o, "<UnstructuredGrid>");
+    let _ = writeln!(o, r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{:e}</DataArray></FieldData>"#, s.t);
+    let _ = writeln!(o, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{}">"#, hex.len());
+    let _ = writeln!(o, "<Points>{}</Points>", da(0));
+    let _ = writeln!(o, "<Cells>{}{}{}</Cells>", da(1), da(2), da(3));
+    let _ = writeln!(o, r#"<PointData Scalars="evp" Vectors="velocity">"#);
+    for k in 4..arrays.len() {
+        let _ = writeln!(o, "{}", da(k));
+    }
+    let _ = writeln!(o, "</PointData>");
+    let _ = writeln!(o, "</Piece></UnstructuredGrid>");
+    let _ = write!(o, r#"<AppendedData encoding="raw">"#);
+    o.push('_');
+    let mut b = o.into_bytes();
+    b.extend_from_slice(&blob);
+    b.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+    b
+}
+
+/// The VTU of a 3D snapshot, ASCII (`output.vtu = "ascii"`): the arrays of [`vtu_binary`].
+pub fn vtu_ascii(s: &Snapshot) -> String {
+    let n = s.reference.len();
+    let hex = hexahedra(dims(s));
+    let mut o = String::with_capacity(300 * n);
+    let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
+    let _ = writeln!(o, r#"<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">"#);
+    let _ = writeln!(o, "<UnstructuredGrid>");
+    let _ = writeln!(o, r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{:e}</DataArray></FieldData>"#, s.t);
+    let _ = writeln!(o, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{}">"#, hex.len());
+    let list = |o: &mut String, v: &[f64], per: usize| {
+        for row in v.chunks(per) {
+            let r: Vec<String> = row.iter().map(|x| format!("{x:e}")).collect();
+            let _ = writeln!(o, "{}", r.join(" "));
+        }
+    };
+    let _ = writeln!(o, r#"<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">"#);
+    list(&mut o, &points(s), 3);
+    let _ = writeln!(o, "</DataArray></Points>");
+    let _ = writeln!(o, r#"<Cells><DataArray type="Int64" Name="connectivity" format="ascii">"#);
+    for c in &hex {
+        let r: Vec<String> = c.iter().map(|q| q.to_string()).collect();
+        let _ = writeln!(o, "{}", r.join(" "));
+    }
+    let _ = writeln!(o, r#"</DataArray><DataArray type="Int64" Name="offsets" format="ascii">"#);
+    for c in 0..hex.len() {
+        let _ = writeln!(o, "{}", 8 * (c + 1));
+    }
+    let _ = writeln!(o, r#"</DataArray><DataArray type="UInt8" Name="types" format="ascii">"#);
+    for _ in 0..hex.len() {
+        let _ = writeln!(o, "12");
+    }
+    let _ = writeln!(o, "</DataArray></Cells>");
+    let _ = writeln!(o, r#"<PointData Scalars="evp" Vectors="velocity">"#);
+    for (name, nc, v) in point_arrays(s) {
+        let comps = if nc > 1 { format!(r#" NumberOfComponents="{nc}""#) } else { String::new() };
+        let _ = writeln!(o, r#"<DataArray type="Float64" Name="{name}"{comps} format="ascii">"#);
+        list(&mut o, &v, nc);
+        let _ = writeln!(o, "</DataArray>");
+    }
+    let _ = writeln!(o, "</PointData>");
+    let _ = writeln!(o, "</Piece></UnstructuredGrid></VTKFile>");
+    o
+}
+
+/// The VTU bytes of a 3D snapshot in the case's encoding.
+pub fn vtu(s: &Setup, sn: &Snapshot) -> Vec<u8> {
+    if s.vtu_ascii {
+        vtu_ascii(sn).into_bytes()
+    } else {
+        vtu_binary(sn)
+    }
+}
+
+/// The value of field `name` (`output.plane_field`) of one particle.
+fn field_value(name: &str, f: &tsph::Fields<f64>) -> f64 {
+    match name {
+        "vx" => f.v[0],
+        "vy" => f.v[1],
+        "vz" => f.v[2],
+        "evp" => f.evp,
+        other => STRESS.iter().position(|s| *s == other).map_or(0.0, |c| f.s[c]),
+    }
+}
+
+/// Fields a plane map can show (`output.plane_field`).
+pub const PLANE_FIELDS: [&str; 10] = ["sxx", "syy", "szz", "sxy", "syz", "szx", "vx", "vy", "vz", "evp"];
+
+/// The index of the lattice plane nearest to `z` [m] on `nz` particles over `depth`.
+pub fn plane_index(z: f64, depth: f64, nz: usize) -> usize {
+    let h = depth / (nz.max(2) - 1) as f64;
+    ((z / h).round().max(0.0) as usize).min(nz.saturating_sub(1))
+}
+
+/// `plane.svg`: the field `s.plane_field` on the lattice plane nearest `z = s.plane_z`, one pixel
+/// per particle, a diverging colour scale symmetric about zero (blue negative, red positive).
+pub fn plane_svg(s: &Setup, last: &Snapshot) -> String {
+    let Geometry::Block { width, height, depth, .. } = s.geometry else {
+        return String::new();
+    };
+    let [nx, ny, nz] = dims(last);
+    let k = plane_index(s.plane_z, depth, nz);
+    let z = k as f64 * depth / (nz - 1) as f64;
+    let vals: Vec<f64> = (0..nx * ny).map(|q| last.fields.get(q + nx * ny * k).map_or(0.0, |f| field_value(&s.plane_field, f))).collect();
+    let vmax = vals.iter().fold(0.0_f64, |a, v| a.max(v.abs())).max(f64::MIN_POSITIVE);
+    let colour = |v: f64| -> [u8; 3] {
+        let t = (v / vmax).clamp(-1.0, 1.0);
+        let w = |a: f64| (255.0 * (1.0 - a)).round() as u8;
+        if t >= 0.0 { [255, w(t), w(t)] } else { [w(-t), w(-t), 255] }
+    };
+    let mut cv = crate::raster::Canvas::new(nx, ny);
+    for (q, &v) in vals.iter().enumerate() {
+        cv.set((q % nx) as i64, (ny - 1 - q / nx) as i64, colour(v));
+    }
+    let sc = (560.0 / height).min(480.0 / width);
+    let (ml, mt, mr, mb) = (60.0, 60.0, 150.0, 50.0);
+    let (pw, ph) = (ml + mr + width * sc, (mt + mb + height * sc).max(380.0));
+    let mut o = String::new();
+    let _ = writeln!(o, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{pw:.1}" height="{ph:.1}" font-family="sans-serif" font-size="12">"#);
+    let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let title = format!("{}: {} on the plane z = {} m (lattice plane {k} of {nz})", s.name, s.plane_field, crate::case::short(z));
+    let _ = writeln!(o, r#"<text x="{:.1}" y="24" text-anchor="middle" font-size="14">{}</text>"#, pw / 2.0, esc(&title));
+    let _ = writeln!(o, r#"<text x="{:.1}" y="42" text-anchor="middle">t = {:.3} ms</text>"#, pw / 2.0, last.t * 1e3);
+    let _ = writeln!(o, "{}", cv.svg_image(ml, mt, width * sc, height * sc));
+    let _ = writeln!(o, r#"<rect x="{ml}" y="{mt}" width="{:.2}" height="{:.2}" fill="none" stroke="black"/>"#, width * sc, height * sc);
+    let _ = writeln!(o, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">x [m] (0 to {width})</text>"#, ml + width * sc / 2.0, mt + height * sc + 30.0);
+    let _ = writeln!(o, r#"<text x="20" y="{0:.1}" text-anchor="middle" transform="rotate(-90 20 {0:.1})">y [m] (0 to {height})</text>"#, mt + height * sc / 2.0);
+    let (bx, by, bh) = (pw - mr + 50.0, mt + 10.0, 300.0);
+    for q in 0..50 {
+        let t0 = 1.0 - 2.0 * (q as f64 + 0.5) / 50.0;
+        let [r, g, b] = colour(t0 * vmax);
+        let _ = writeln!(o, r##"<rect x="{bx}" y="{:.2}" width="18" height="{:.2}" fill="#{r:02x}{g:02x}{b:02x}"/>"##, by + bh * q as f64 / 50.0, bh / 50.0 + 0.5);
+    }
+    let _ = writeln!(o, r#"<text x="{}" y="{}">{:.3e}</text>"#, bx + 22.0, by + 4.0, vmax);
+    let _ = writeln!(o, r#"<text x="{}" y="{}">0</text>"#, bx + 22.0, by + bh / 2.0 + 4.0);
+    let _ = writeln!(o, r#"<text x="{}" y="{}">{:.3e}</text>"#, bx + 22.0, by + bh + 4.0, -vmax);
+    let _ = writeln!(o, r#"<text x="{}" y="{}">{}</text>"#, bx, by - 6.0, esc(&s.plane_field));
+    o.push_str("</svg>\n");
+    o
+}
+
+/// Writes the end-of-run outputs of a block: `fields.csv` (reference and current positions,
+/// the six stresses, the velocity and evp of every real particle, x fastest), the `.pvd`
+/// collection and `plane.svg`.
+pub fn finish(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> Result<(), RunError> {
+    let mut csv = String::from("X,Y,Z,x,y,z,sxx,syy,szz,sxy,syz,szx,vx,vy,vz,evp\n");
+    for (i, f) in last.fields.iter().enumerate() {
+        let (p, u) = (last.reference[i], last.disp[i]);
+        let (pz, uz) = (last.z_reference.get(i).copied().unwrap_or(0.0), last.z_disp.get(i).copied().unwrap_or(0.0));
+        let _ = write!(csv, "{:e},{:e},{:e},{:e},{:e},{:e}", p[0], p[1], pz, p[0] + u[0], p[1] + u[1], pz + uz);
+        for c in 0..6 {
+            let _ = write!(csv, ",{:e}", f.s[c]);
+        }
+        let _ = writeln!(csv, ",{:e},{:e},{:e},{:e}", f.v[0], f.v[1], f.v[2], f.evp);
+    }
+    let path = out.join("fields.csv");
+    write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
+    crate::specimen::write_pvd(s, out, vtu)?;
+    let path = out.join("plane.svg");
+    write_atomic(&path, plane_svg(s, last).as_bytes()).map_err(io(&path))
+}
