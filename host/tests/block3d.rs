@@ -1,0 +1,374 @@
+//! The 3D block (`block3d`), against answers from the physics: the 2D specimen as a 3D slab with
+//! symmetric z faces (plane strain is the slab's exact state), the 1D P-wave bar (a block with
+//! symmetric sides is in uniaxial strain), and energy conservation once the load is off.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use tsph_host::analytic::ElasticBar;
+use tsph_host::metrics::compare;
+
+fn case(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)
+}
+
+fn out_dir(tag: &str) -> PathBuf {
+    let out = std::env::temp_dir().join(format!("tsph-b3-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    out
+}
+
+/// Runs `file` with `--set` overrides into a fresh folder, which it returns (with the summary).
+fn run(file: &Path, tag: &str, set: &[&str]) -> (PathBuf, serde_json::Value) {
+    let out = out_dir(tag);
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
+    c.arg("run").arg(file).arg("--out").arg(&out).arg("--quiet");
+    for s in set {
+        c.arg("--set").arg(s);
+    }
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{tag}: {}", String::from_utf8_lossy(&o.stderr));
+    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    (out, s)
+}
+
+/// Writes `text` as a case file of its own folder and returns the file.
+fn case_text(tag: &str, text: &str) -> PathBuf {
+    let dir = out_dir(&format!("{tag}-case"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join(format!("{tag}.toml"));
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+/// A CSV file as its header and rows.
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let names = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    (names, rows)
+}
+
+fn col(names: &[String], name: &str) -> usize {
+    names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name} in {names:?}"))
+}
+
+/// P-wave (uniaxial strain) modulus `E (1 - nu) / ((1 + nu)(1 - 2 nu))`.
+fn p_modulus(e: f64, nu: f64) -> f64 {
+    e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+}
+
+/// The paper's specimen (host/cases/specimen_2d.toml: Perzyna, softening, the top pushed down
+/// for 8 ms) written as a block3d slab of `nz = 3` with both z faces `symmetry`; the four other
+/// faces are the specimen's paper conditions as `[[boundary]]` entries.
+fn slab(nx: usize, ny: usize, end: f64) -> String {
+    let dz = 0.5 / (nx - 1) as f64;
+    format!(
+        r#"
+[case]
+kind = "block3d"
+[geometry]
+width = 0.5
+height = 1.0
+depth = {depth}
+nx = {nx}
+ny = {ny}
+nz = 3
+[material]
+density = 2000.0
+young = 8.0e7
+poisson = 0.3
+model = "perzyna"
+yield_stress = 5.0e5
+hardening = -8.0e6
+fluidity = 25.0
+exponent = 1.0
+residual_yield = 1.0e5
+[[boundary]]
+face = "x-"
+type = "symmetry"
+[[boundary]]
+face = "x+"
+type = "free"
+[[boundary]]
+face = "y-"
+type = "fixed"
+[[boundary]]
+face = "y+"
+type = "velocity"
+normal = -1.0
+time = {{ shape = "pulse", duration = 8.0e-3 }}
+[[boundary]]
+face = "z-"
+type = "symmetry"
+[[boundary]]
+face = "z+"
+type = "symmetry"
+[time]
+dt = 4.0e-5
+end = {end}
+[scheme]
+limiter = "none"
+[kernel]
+h_over_dx = 0.6
+[output]
+interval = 1.0e-3
+"#,
+        depth = 2.0 * dz
+    )
+}
+
+/// Compares the slab's `fields.csv` (every z plane) with the 2D specimen's: returns the largest
+/// out-of-plane component relative to the 2D run's largest stress, speed and displacement
+/// (`vz`, `syz`, `szx`, `z - Z`: zero in plane strain), and per in-plane field the relative L2
+/// difference over the particles of the worst z plane.
+fn slab_difference(d2: &Path, d3: &Path) -> (f64, Vec<(&'static str, f64)>) {
+    let (n2, r2) = csv(&d2.join("fields.csv"));
+    let (n3, r3) = csv(&d3.join("fields.csv"));
+    let per_plane = r2.len();
+    assert_eq!(r3.len(), 3 * per_plane, "the slab has three planes of the 2D lattice");
+    let mut l2 = Vec::new();
+    for f in ["sxx", "syy", "szz", "sxy", "vx", "vy"] {
+        let (k2, k3) = (col(&n2, f), col(&n3, f));
+        let norm: f64 = r2.iter().map(|r| r[k2] * r[k2]).sum::<f64>().sqrt();
+        let mut worst = 0.0_f64;
+        for plane in 0..3 {
+            let mut e = 0.0;
+            for (i, a) in r2.iter().enumerate() {
+                let b = &r3[plane * per_plane + i];
+                // Same particle: the reference positions agree.
+                assert_eq!((a[col(&n2, "X")], a[col(&n2, "Y")]), (b[col(&n3, "X")], b[col(&n3, "Y")]));
+                e += (a[k2] - b[k3]).powi(2);
+            }
+            worst = worst.max(e.sqrt() / norm);
+        }
+        l2.push((f, worst));
+    }
+    let mut out_of_plane = 0.0_f64;
+    let big = |names: &[String], rows: &[Vec<f64>], fs: &[&str]| fs.iter().map(|f| rows.iter().map(|r| r[col(names, f)].abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
+    let (smax, vmax) = (big(&n2, &r2, &["sxx", "syy", "sxy"]), big(&n2, &r2, &["vx", "vy"]));
+    for (f, scale) in [("vz", vmax), ("syz", smax), ("szx", smax)] {
+        let k = col(&n3, f);
+        for r in &r3 {
+            out_of_plane = out_of_plane.max(r[k].abs() / scale);
+        }
+    }
+    let umax = r2.iter().map(|r| (r[col(&n2, "y")] - r[col(&n2, "Y")]).abs()).fold(0.0, f64::max);
+    let (z, zk) = (col(&n3, "z"), col(&n3, "Z"));
+    for r in &r3 {
+        out_of_plane = out_of_plane.max((r[z] - r[zk]).abs() / umax);
+    }
+    (out_of_plane, l2)
+}
+
+/// (a) The 2D specimen is the plane-strain state of a slab whose z faces are symmetry planes:
+/// `vz = 0` and `syz = szx = 0` hold everywhere, so the 3D equations reduce to the 2D ones
+/// exactly. The slab (21 x 41 x 3) keeps plane strain to round-off (checked to 1e-9 of the
+/// largest stress, speed and displacement).
+///
+/// It does NOT reproduce the 2D fields to round-off: the real particles on the slab's edges
+/// parallel to z (the lines where a z face meets an x or y face) have all their virtual
+/// neighbours on one side in two directions, a singular correction matrix in 3D, and so a grown
+/// support that the 2D lattice does not use. The two are different discretisations of the same
+/// problem there. Measured in the elastic phase (2 ms, before any yielding): relative L2
+/// differences of 1 to 6 % (sxy the largest), concentrated at the corners; at 10 ms, after the
+/// band has softened corner A, 3 to 24 %. The bound here is on the elastic phase.
+#[test]
+fn specimen_as_a_3d_slab_keeps_plane_strain() {
+    let (d2, s2) = run(&case("specimen_2d.toml"), "spec2d", &["time.end=2e-3"]);
+    let f = case_text("slab", &slab(21, 41, 2e-3));
+    let (d3, s3) = run(&f, "slab", &[]);
+    assert_eq!(s2["complete"], true);
+    assert_eq!(s3["complete"], true);
+    let (out_of_plane, l2) = slab_difference(&d2, &d3);
+    println!("specimen as a 3D slab (21 x 41 x 3, 2 ms): out-of-plane components {out_of_plane:.3e} of the in-plane scales; relative L2 from the 2D fields {l2:?}");
+    assert!(out_of_plane < 1e-9, "{out_of_plane}");
+    for (f, e) in &l2 {
+        assert!(*e < 0.1, "{f}: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&d2);
+    let _ = std::fs::remove_dir_all(&d3);
+}
+
+/// (b) `block3d_pulse.toml`: symmetric sides keep the block in uniaxial strain, the 1D P-wave
+/// problem: the bottom stress is the exact d'Alembert wall stress of a bar with the P-wave
+/// modulus, pushed at the top (the bar's x = 0) for 2 ms and fixed at the bottom (x = L).
+#[test]
+fn block_with_symmetric_sides_is_the_p_wave_bar() {
+    let (d, s) = run(&case("block3d_pulse.toml"), "pulse", &[]);
+    assert_eq!(s["complete"], true);
+    let bar = ElasticBar { length: 1.0, density: 2000.0, young: p_modulus(8e7, 0.3), v0: 1.0, duration: 2e-3 };
+    let (names, rows) = csv(&d.join("history.csv"));
+    let series = |name: &str| -> Vec<(f64, f64)> {
+        let k = col(&names, name);
+        rows.iter().map(|r| (r[0], r[k])).collect()
+    };
+    let zp = (2000.0 * bar.young).sqrt();
+    for (name, limiter) in [("syy_bottom", "monotone"), ("bottom_traction", "monotone")] {
+        let m = compare(&series(name), 10e-3, |t| bar.stress(1.0, t)).unwrap();
+        println!("block3d_pulse ({limiter}): L1 of {name} against the P-wave bar {:.4}, plateau {:.4}, overshoot {:.4}, peak {:.4e} Pa", m.l1, m.plateau, m.overshoot, m.peak);
+        // Reflected at the fixed bottom: twice the incident amplitude rho c_p v0.
+        assert!((m.peak - 2.0 * zp).abs() < 1e-3 * zp, "{name} peak {}", m.peak);
+        assert!(m.l1 < 0.15, "{name} L1 {}", m.l1);
+    }
+    // Arrival within 3 steps of H / c_p.
+    let first = series("syy_bottom").into_iter().find(|p| p.1 < -0.5 * zp).unwrap().0;
+    assert!((first - 1.0 / bar.c()).abs() <= 3.0 * 4e-5, "arrival {first} vs {}", 1.0 / bar.c());
+    // Uniaxial strain: the exact motion is vertical. The lattice's is nearly so: the operators
+    // of the particles on the vertical edges (where two symmetry faces meet, their supports
+    // grown) see a y-varying field as slightly x- and z-dependent; the lateral speed measured is
+    // 0.22 % of the largest vertical one at 10 ms (the 2D plane wave has none: it has no such
+    // edges). It must stay small, and the solution must keep the block's two mirror symmetries
+    // (x -> W - x, z -> D - z), which an indexing error along one axis would break.
+    let (n, f) = csv(&d.join("fields.csv"));
+    let (vx, vz, vy) = (col(&n, "vx"), col(&n, "vz"), col(&n, "vy"));
+    let vmax = f.iter().map(|r| r[vy].abs()).fold(0.0, f64::max);
+    let lateral = f.iter().map(|r| r[vx].abs().max(r[vz].abs())).fold(0.0, f64::max);
+    println!("block3d_pulse: largest lateral speed {:.3e} of the largest vertical one", lateral / vmax);
+    assert!(lateral <= 5e-3 * vmax, "lateral motion {lateral} of {vmax}");
+    let at = |i: usize, j: usize, k: usize| &f[i + 11 * (j + 41 * k)];
+    for k in 0..11 {
+        for j in 0..41 {
+            for i in 0..11 {
+                let (a, b, c) = (at(i, j, k), at(10 - i, j, k), at(i, j, 10 - k));
+                assert!((a[vx] + b[vx]).abs() <= 1e-12 * vmax && (a[vy] - b[vy]).abs() <= 1e-12 * vmax, "x mirror at {i} {j} {k}");
+                assert!((a[vz] + c[vz]).abs() <= 1e-12 * vmax && (a[vy] - c[vy]).abs() <= 1e-12 * vmax, "z mirror at {i} {j} {k}");
+                // The diagonal mirror x <-> z of the square cross-section.
+                let e = at(k, j, i);
+                assert!((a[vx] - e[vz]).abs() <= 1e-12 * vmax, "diagonal mirror at {i} {j} {k}");
+            }
+        }
+    }
+    // The scheme as printed (no limiter), too.
+    let (d2, _) = run(&case("block3d_pulse.toml"), "pulse-none", &["scheme.limiter=none"]);
+    let (names, rows) = csv(&d2.join("history.csv"));
+    let k = col(&names, "syy_bottom");
+    let m = compare(&rows.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>(), 10e-3, |t| bar.stress(1.0, t)).unwrap();
+    println!("block3d_pulse (scheme.limiter = none): L1 of syy_bottom {:.4}, overshoot {:.4}", m.l1, m.overshoot);
+    assert!(m.l1 < 0.40, "L1 {}", m.l1);
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(&d2);
+}
+
+/// A closed box: every face fixed, the top pushed down by a smooth velocity pulse
+/// `sin^2(pi t / 4 ms)` (a table of 16 points) and fixed from 4 ms on.
+fn closed_box(n: usize) -> String {
+    let period = 4e-3;
+    let ts: Vec<f64> = (0..15).map(|k| period * k as f64 / 14.0).collect();
+    let vs: Vec<f64> = ts.iter().map(|t| (std::f64::consts::PI * t / period).sin().powi(2)).collect();
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", ");
+    let mut faces = String::new();
+    for f in ["x-", "x+", "y-", "z-", "z+"] {
+        faces += &format!("[[boundary]]\nface = \"{f}\"\ntype = \"fixed\"\n");
+    }
+    format!(
+        r#"
+[case]
+kind = "block3d"
+[geometry]
+width = 0.4
+height = 0.4
+depth = 0.4
+nx = {n}
+ny = {n}
+nz = {n}
+[material]
+density = 2000.0
+young = 8.0e7
+poisson = 0.25
+model = "elastic"
+{faces}
+[[boundary]]
+face = "y+"
+type = "velocity"
+normal = -1.0
+time = {{ shape = "table", t = [{t}, {tend:e}], value = [{v}, 0.0] }}
+[time]
+dt = {dt:e}
+end = 20.0e-3
+[[probe]]
+name = "vy_top"
+"#,
+        t = list(&ts),
+        tend = 1.01 * period,
+        v = list(&vs),
+        dt = 4e-4 / (n - 1) as f64,
+    )
+}
+
+/// The largest relative change of kinetic + elastic energy after the load, and the work.
+fn drift_after_load(tag: &str, n: usize, limiter: &str) -> f64 {
+    let f = case_text(tag, &closed_box(n));
+    let (d, s) = run(&f, tag, &[&format!("scheme.limiter={limiter}")]);
+    assert_eq!(s["complete"], true);
+    let (names, rows) = csv(&d.join("energy.csv"));
+    let (t, ke, el, w) = (col(&names, "t"), col(&names, "kinetic"), col(&names, "elastic"), col(&names, "work"));
+    let after: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] > 4.04e-3 + 1e-9).collect();
+    assert!(after.len() > 100);
+    let (e0, w0) = (after[0][ke] + after[0][el], after[0][w]);
+    let mut drift = 0.0_f64;
+    for r in &after {
+        // No work crosses a fixed face: the work column stays where the pulse left it.
+        assert_eq!(r[w], w0, "{tag}: work after the load at t = {}", r[t]);
+        drift = drift.max(((r[ke] + r[el]) - e0).abs() / e0);
+    }
+    println!(
+        "block3d energy ({n}^3, limiter {limiter}): after the load kinetic + elastic stays within {drift:.3e} of {e0:.4e} J for 16 ms; energy_balance_error {}",
+        s["energy_balance_error"]
+    );
+    let _ = std::fs::remove_dir_all(&d);
+    drift
+}
+
+/// (c) Energy: once the pulse is over every face of the closed box is fixed, so no work crosses
+/// the boundary and kinetic + stored elastic energy is constant (conservation of energy). The
+/// scheme is dissipative at the lattice scale (the two-step Taylor scheme damps short waves, the
+/// limiter more so), so the lattice keeps it to a tolerance that falls with refinement (measured
+/// with the scheme as printed: 1.8 % on 11^3, 0.7 % on 21^3 over 16 ms).
+#[test]
+fn energy_is_conserved_after_the_load() {
+    let coarse = drift_after_load("e11", 11, "none");
+    let fine = drift_after_load("e21", 21, "none");
+    assert!(coarse < 3e-2 && fine < 1.5e-2, "{coarse} {fine}");
+    assert!(fine < 0.6 * coarse, "the drift does not fall with refinement: {coarse} -> {fine}");
+    let limited = drift_after_load("e11m", 11, "monotone");
+    assert!(limited < 2e-2, "{limited}");
+}
+
+/// Bad 3D input: each a clear error at the key, exit 2.
+#[test]
+fn bad_3d_input_is_refused() {
+    let base = std::fs::read_to_string(case("block3d_pulse.toml")).unwrap();
+    let cases: &[(&str, &str, &[&str])] = &[
+        ("shear = [0.0, 0.0]", "shear = 0.0", &["boundary.shear", "[t1, t2]"]),
+        ("shear = [0.0, 0.0]", "shear = [0.0, 0.0]\nrange = [0.0, 0.1]", &["boundary.range", "[[lo, hi], [lo, hi]]"]),
+        ("shear = [0.0, 0.0]", "shear = [0.0, 0.0]\nrange = [[0.0, 0.1], [0.0, 0.3]]", &["boundary.range", "outside"]),
+        ("nz = 11 ", "nz = 2 ", &["geometry.nz", "between 3"]),
+        ("method = \"tsph\"", "method = \"tg\"", &["case.method", "tsph"]),
+        ("plane_z = 0.125", "plane_z = 0.5", &["output.plane_z", "depth"]),
+        ("plane_field = \"syy\"", "plane_field = \"p\"", &["output.plane_field", "valid"]),
+        ("z = 0.125\n[[probe]]\nname = \"vy_mid\"", "[[probe]]\nname = \"vy_mid\"", &["probe", "z", "required"]),
+    ];
+    for (k, (from, to, want)) in cases.iter().enumerate() {
+        assert!(base.contains(from), "{from}");
+        let text = base.replacen(from, to, 1);
+        let f = case_text(&format!("bad{k}"), &text);
+        let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("check").arg(&f).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        for w in *want {
+            assert!(err.contains(w), "{to}: `{w}` not in {err}");
+        }
+    }
+    // Two velocity entries meeting at an edge with different values: an error naming both.
+    let text = base.replacen(
+        "[[boundary]]\nface = \"x-\"\ntype = \"symmetry\"",
+        "[[boundary]]\nface = \"x-\"\ntype = \"velocity\"\nnormal = 0.0\nshear = [0.5, 0.0]",
+        1,
+    );
+    let f = case_text("edge", &text);
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("check").arg(&f).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("both prescribe v") && err.contains("entry 1") && err.contains("x-") && err.contains("y+"), "{err}");
+}
