@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::Reversed;
+use common::{block, Reversed};
 use tsph::{cases, Diagonal, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Serial, Solver, Workspace};
 
 fn material(residual: f64) -> Material<f64> {
@@ -61,4 +61,38 @@ fn chunked_runs_report_the_same_error() {
         }
     };
     assert_eq!(run(false), run(true));
+}
+
+/// 3D: chunked runs in reverse order give the serial bits (Perzyna with the band's softening,
+/// and the limited scheme), and the same error when the yield stress softens to zero.
+#[test]
+fn chunked_3d_runs_are_bit_identical() {
+    for (m, limiter) in [(material(1e5), tsph::Limiter::None), (material(1e5), tsph::Limiter::MONOTONE)] {
+        let p = || block([9, 17, 7], m, 2e-5, limiter);
+        let (mut wa, mut wb) = (Workspace::<f64, 3, 2048, 32768>::boxed(), Workspace::<f64, 3, 2048, 32768>::boxed());
+        let mut a = Solver::new(p(), &mut wa).unwrap();
+        let mut b = Solver::new(p(), &mut wb).unwrap();
+        for n in 0..300 {
+            let ra = a.step_with(&Serial).unwrap();
+            let rb = b.step_with(&Reversed(37)).unwrap();
+            assert_eq!(ra.max_speed.to_bits(), rb.max_speed.to_bits(), "step {n}");
+        }
+        assert!(a.real().iter().any(|f| f.evp > 0.0), "the block yields");
+        assert_eq!(bits(a.real()), bits(b.real()), "{limiter:?}");
+        assert_eq!(bits(a.virtual_fields()), bits(b.virtual_fields()));
+    }
+    let run = |chunked: bool| {
+        let p = block([9, 17, 7], material(0.0), 4e-5, tsph::Limiter::None);
+        let mut ws = Workspace::<f64, 3, 2048, 32768>::boxed();
+        let mut s = Solver::new(p, &mut ws).unwrap();
+        for _ in 0..5000 {
+            let r = if chunked { s.step_with(&Reversed(16)) } else { s.step() };
+            if let Err(e) = r {
+                return Some((e, s.steps()));
+            }
+        }
+        None
+    };
+    let serial = run(false);
+    assert_eq!(serial, run(true));
 }

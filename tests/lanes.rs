@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{big_stack, bits};
+use common::{big_stack, bits, block};
 use tsph::{cases, Diagonal, FemWorkspace, Gradient, Interpolation, Kernel, Mass, Material, Method, Model, Perzyna, Problem, Solver, Workspace};
 
 const N: usize = 2048;
@@ -115,6 +115,20 @@ fn other_kernels_on_a_big_stack() {
     }
 }
 
+/// 3D (six stress components, 3D Perzyna, every kind of face, edge and corner): the groups
+/// compute the scalar path's bits, with the scheme as printed and with the limiter.
+#[test]
+fn block_3d() {
+    big_stack(block_3d_on_a_big_stack);
+}
+
+fn block_3d_on_a_big_stack() {
+    let share = same_bits(|| block([9, 17, 7], material(1e5, 1.0), 2e-5, tsph::Limiter::None), 300);
+    assert!(share > 0.3, "lane groups used for {share} of the targets");
+    let elastic = Material { density: 2000.0, young: 8e7, poisson: 0.3, model: Model::Elastic };
+    let share = same_bits(|| block([8, 15, 6], elastic, 4e-5, tsph::Limiter::MONOTONE), 200);
+    assert!(share > 0.3, "{share}");
+}
 
 /// The components a dimension does not use stay zero, which the lane groups rely on: `restore`
 /// refuses a state with anything else there, and stores a `-0.0` there as `+0.0`.

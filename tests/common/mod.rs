@@ -44,3 +44,29 @@ pub fn bits<const D: usize, const N: usize, const E: usize>(s: &Solver<'_, f64, 
     }
     b
 }
+
+/// A 3D block `0.3 x 0.6 x 0.2` m on `n` particles per axis, pressed down on its top (velocity
+/// pulse) and fixed at the bottom; symmetric at `x = 0`, the other sides free: every kind of
+/// face, edge and corner, with virtual particles in the interior and on every boundary.
+pub fn block(n: [usize; 3], material: tsph::Material<f64>, dt: f64, limiter: tsph::Limiter) -> tsph::Problem<f64, 3> {
+    use tsph::{Boundary, Face, Kernel, Lattice, Method, Problem, TimeFunction};
+    let mut b = Boundary::new();
+    b.traction_free(Face::high(0), 3).unwrap();
+    b.traction_free(Face::low(2), 3).unwrap();
+    b.traction_free(Face::high(2), 3).unwrap();
+    b.symmetry(Face::low(0), 3).unwrap();
+    b.velocity(Face::high(1), 1, TimeFunction::Pulse { value: -1.0, duration: 5e-3 }).unwrap();
+    b.stress(Face::high(1), 3, TimeFunction::Constant(0.0)).unwrap();
+    b.stress(Face::high(1), 4, TimeFunction::Constant(0.0)).unwrap();
+    b.fixed(Face::low(1), 3).unwrap();
+    Problem {
+        lattice: Lattice::new(n, [0.3, 0.6, 0.2]).unwrap(),
+        material,
+        boundary: b,
+        dt,
+        kernel: Kernel::default(),
+        method: Method::Tsph,
+        allow_unstable: false,
+        limiter,
+    }
+}
