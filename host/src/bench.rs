@@ -159,7 +159,23 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         let l = crate::shipped::load(cases, "specimen_2d.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
-    const NAMES: [&str; 5] = ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801"];
+    // The 3D block: block3d_pulse.toml (elastic, a velocity pulse on the top, symmetric sides) on
+    // 0.5 x 1 x 0.5 m with equal spacings and the case's Courant number 0.37.
+    let block = |nx: usize, ny: usize, nz: usize| -> Result<Setup, RunError> {
+        let set = vec![
+            "geometry.width=0.5".into(),
+            "geometry.depth=0.5".into(),
+            format!("geometry.nx={nx}"),
+            format!("geometry.ny={ny}"),
+            format!("geometry.nz={nz}"),
+            format!("time.dt={:e}", 4e-5 * 40.0 / (ny - 1) as f64),
+            "time.end=1.0".into(),
+            "output.plane_z=0.25".into(),
+        ];
+        let l = crate::shipped::load(cases, "block3d_pulse.toml", &set)?;
+        Ok(setup::prepare(&l)?)
+    };
+    const NAMES: [&str; 7] = ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801", "block_41x81x41", "block_61x121x61"];
     if let Some(o) = only.filter(|o| !NAMES.contains(o)) {
         return Err(RunError::Input(crate::case::InputError {
             location: "--only".into(),
@@ -233,6 +249,28 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         }
         if tg_on {
             push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
+        }
+    }
+    const NB: usize = setup::BLOCK_CAPACITY;
+    const EB: usize = crate::run::BLOCK_ENTRIES;
+    for (name, nx, ny, nz, steps) in [("block_41x81x41", 41, 81, 41, 20u64), ("block_61x121x61", 61, 121, 61, 6)] {
+        if !want(name) {
+            continue;
+        }
+        let b = block(nx, ny, nz)?;
+        if tsph_on {
+            push(time::<f64, 3, NB, EB>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps))?);
+            if crate::par::threads() > 1 {
+                let e = crate::par::host_exec();
+                push(time_with::<f64, 3, NB, EB, _>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps), &e, crate::par::threads())?);
+            }
+        }
+        if mono_on {
+            push(relabel(time::<f64, 3, NB, EB>(&monotone(&b), name, q(steps))?));
+            if crate::par::threads() > 1 {
+                let e = crate::par::host_exec();
+                push(relabel(time_with::<f64, 3, NB, EB, _>(&monotone(&b), name, q(steps), &e, crate::par::threads())?));
+            }
         }
     }
     Ok(Report {

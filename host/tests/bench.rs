@@ -19,7 +19,7 @@ fn bench_json_has_every_workload_and_reproducible_checksums() {
     let a = run();
     assert!(a["machine"].as_str().is_some());
     let w = a["workloads"].as_array().unwrap();
-    for name in ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801"] {
+    for name in ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801", "block_41x81x41", "block_61x121x61"] {
         assert!(w.iter().any(|x| x["name"] == name && x["method"] == "tsph"), "{name} missing");
     }
     for x in w {
