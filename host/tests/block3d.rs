@@ -166,28 +166,34 @@ fn slab_difference(d2: &Path, d3: &Path) -> (f64, Vec<(&'static str, f64)>) {
 /// exactly. The slab (21 x 41 x 3) keeps plane strain to round-off (checked to 1e-9 of the
 /// largest stress, speed and displacement).
 ///
-/// It does NOT reproduce the 2D fields to round-off: the real particles on the slab's edges
-/// parallel to z (the lines where a z face meets an x or y face) have all their virtual
-/// neighbours on one side in two directions, a singular correction matrix in 3D, and so a grown
-/// support that the 2D lattice does not use. The two are different discretisations of the same
-/// problem there. Measured in the elastic phase (2 ms, before any yielding): relative L2
-/// differences of 1 to 6 % (sxy the largest), concentrated at the corners; at 10 ms, after the
-/// band has softened corner A, 3 to 24 %. The bound here is on the elastic phase.
+/// Its in-plane fields are the 2D specimen's only to the lattice's accuracy, not to round-off.
+/// With the paper's construction of the supports (`kernel.symmetry = "grow"`, the default of the
+/// paper's scheme) a real particle on an edge of the slab (a z face meeting an x or y face) has
+/// all its virtual neighbours on one side along two axes and grows its support, where the 2D
+/// particle it stands for uses its nearest neighbours: relative L2 differences of 1 to 6 % at
+/// 2 ms (measured). With mirrored supports on symmetry faces (`kernel.symmetry = "mirror"`, in
+/// both runs) the z faces see the interior's support and the difference falls to below 1e-3
+/// (measured 1.3e-4 to 9.1e-4 at 2 ms); what is left comes from the corners of the free face
+/// (x+ meeting y- and y+), whose grown 3D supports reach the second z layer of virtual particles.
 #[test]
 fn specimen_as_a_3d_slab_keeps_plane_strain() {
-    let (d2, s2) = run(&case("specimen_2d.toml"), "spec2d", &["time.end=2e-3"]);
     let f = case_text("slab", &slab(21, 41, 2e-3));
-    let (d3, s3) = run(&f, "slab", &[]);
-    assert_eq!(s2["complete"], true);
-    assert_eq!(s3["complete"], true);
-    let (out_of_plane, l2) = slab_difference(&d2, &d3);
-    println!("specimen as a 3D slab (21 x 41 x 3, 2 ms): out-of-plane components {out_of_plane:.3e} of the in-plane scales; relative L2 from the 2D fields {l2:?}");
-    assert!(out_of_plane < 1e-9, "{out_of_plane}");
-    for (f, e) in &l2 {
-        assert!(*e < 0.1, "{f}: {e}");
+    for (sym, bound) in [("mirror", 3e-3), ("grow", 0.1)] {
+        let set = ["time.end=2e-3".to_string(), format!("kernel.symmetry={sym}")];
+        let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
+        let (d2, s2) = run(&case("specimen_2d.toml"), &format!("spec2d-{sym}"), &set);
+        let (d3, s3) = run(&f, &format!("slab-{sym}"), &set[1..]);
+        assert_eq!(s2["complete"], true);
+        assert_eq!(s3["complete"], true);
+        let (out_of_plane, l2) = slab_difference(&d2, &d3);
+        println!("specimen as a 3D slab (21 x 41 x 3, 2 ms, kernel.symmetry = {sym}): out-of-plane components {out_of_plane:.3e} of the in-plane scales; relative L2 from the 2D fields {l2:?}");
+        assert!(out_of_plane < 1e-9, "{sym}: {out_of_plane}");
+        for (f, e) in &l2 {
+            assert!(*e < bound, "{sym}, {f}: {e}");
+        }
+        let _ = std::fs::remove_dir_all(&d2);
+        let _ = std::fs::remove_dir_all(&d3);
     }
-    let _ = std::fs::remove_dir_all(&d2);
-    let _ = std::fs::remove_dir_all(&d3);
 }
 
 /// (b) `block3d_pulse.toml`: symmetric sides keep the block in uniaxial strain, the 1D P-wave
@@ -214,18 +220,16 @@ fn block_with_symmetric_sides_is_the_p_wave_bar() {
     // Arrival within 3 steps of H / c_p.
     let first = series("syy_bottom").into_iter().find(|p| p.1 < -0.5 * zp).unwrap().0;
     assert!((first - 1.0 / bar.c()).abs() <= 3.0 * 4e-5, "arrival {first} vs {}", 1.0 / bar.c());
-    // Uniaxial strain: the exact motion is vertical. The lattice's is nearly so: the operators
-    // of the particles on the vertical edges (where two symmetry faces meet, their supports
-    // grown) see a y-varying field as slightly x- and z-dependent; the lateral speed measured is
-    // 0.22 % of the largest vertical one at 10 ms (the 2D plane wave has none: it has no such
-    // edges). It must stay small, and the solution must keep the block's two mirror symmetries
-    // (x -> W - x, z -> D - z), which an indexing error along one axis would break.
+    // Uniaxial strain: the exact motion is vertical, and so is the lattice's with the default
+    // scheme (its symmetry faces mirror their supports): no lateral speed beyond round-off. The
+    // solution keeps the block's mirror symmetries (x -> W - x, z -> D - z, x <-> z), which an
+    // indexing error along one axis would break.
     let (n, f) = csv(&d.join("fields.csv"));
     let (vx, vz, vy) = (col(&n, "vx"), col(&n, "vz"), col(&n, "vy"));
     let vmax = f.iter().map(|r| r[vy].abs()).fold(0.0, f64::max);
     let lateral = f.iter().map(|r| r[vx].abs().max(r[vz].abs())).fold(0.0, f64::max);
     println!("block3d_pulse: largest lateral speed {:.3e} of the largest vertical one", lateral / vmax);
-    assert!(lateral <= 5e-3 * vmax, "lateral motion {lateral} of {vmax}");
+    assert!(lateral <= 1e-12 * vmax, "lateral motion {lateral} of {vmax}");
     let at = |i: usize, j: usize, k: usize| &f[i + 11 * (j + 41 * k)];
     for k in 0..11 {
         for j in 0..41 {
@@ -239,7 +243,20 @@ fn block_with_symmetric_sides_is_the_p_wave_bar() {
             }
         }
     }
-    // The scheme as printed (no limiter), too.
+    // The 2D plane wave (`plane_wave_2d.toml`: the same lattice along y, the same load) is the
+    // same uniaxial-strain problem: the block's probes equal its probes to round-off.
+    let (d2d, _) = run(&case("plane_wave_2d.toml"), "pulse-2d", &[]);
+    let (n2, r2) = csv(&d2d.join("history.csv"));
+    for name in ["syy_bottom", "vy_mid", "bottom_traction"] {
+        let (a, b) = (col(&n2, name), col(&names, name));
+        let scale = r2.iter().map(|r| r[a].abs()).fold(0.0, f64::max);
+        let diff = r2.iter().zip(rows.iter()).map(|(x, y)| (x[a] - y[b]).abs()).fold(0.0, f64::max);
+        println!("block3d_pulse against plane_wave_2d: {name} differs by {:.3e} of its peak", diff / scale);
+        assert!(diff <= 1e-12 * scale, "{name}: {diff}");
+    }
+    let _ = std::fs::remove_dir_all(&d2d);
+    // The scheme as printed (no limiter), too (its supports grow on the symmetry faces, so the
+    // vertical edges see a slightly x- and z-dependent field: lateral speed 0.25 % measured).
     let (d2, _) = run(&case("block3d_pulse.toml"), "pulse-none", &["scheme.limiter=none"]);
     let (names, rows) = csv(&d2.join("history.csv"));
     let k = col(&names, "syy_bottom");
