@@ -389,3 +389,30 @@ fn bad_3d_input_is_refused() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("both prescribe v") && err.contains("entry 1") && err.contains("x-") && err.contains("y+"), "{err}");
 }
+
+/// A 3D run killed after a checkpoint (`kill -9` simulated by the test hook) and resumed gives
+/// the uninterrupted run's outputs byte for byte (runs are deterministic; the checkpoint holds
+/// the whole 3D state: six stresses, three velocities, three displacements per particle).
+#[test]
+fn a_killed_3d_run_resumes_to_the_same_bytes() {
+    let (full, s_full) = run(&case("block3d_pulse.toml"), "ck-full", &[]);
+    let out = out_dir("ck-killed");
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+        .arg("run")
+        .arg(case("block3d_pulse.toml"))
+        .args(["--out", out.to_str().unwrap(), "--quiet", "--checkpoint-every", "50"])
+        .env("TSPH_TEST_ABORT_AFTER_STEP", "130")
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "the hook aborts the run");
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("resume").arg(&out).arg("--quiet").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["complete"], true);
+    assert_eq!(s["checksum"], s_full["checksum"]);
+    for f in ["history.csv", "fields.csv", "energy.csv", "plane.svg", "vtu/block3d_pulse_000250.vtu"] {
+        assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(full.join(f)).unwrap(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(&full);
+}
