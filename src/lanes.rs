@@ -28,12 +28,22 @@ pub const LANES: usize = 2;
 pub trait Arith<T>: Copy + Add<Output = Self> + Mul<Output = Self> + AddAssign {
     /// The scalar `x` in every lane.
     fn splat(x: T) -> Self;
+    /// Zero where a value is below zero, the value elsewhere (a NaN stays NaN).
+    fn non_negative(self) -> Self;
 }
 
 impl<T: Real> Arith<T> for T {
     #[inline(always)]
     fn splat(x: T) -> Self {
         x
+    }
+    #[inline(always)]
+    fn non_negative(self) -> Self {
+        if self < T::ZERO {
+            T::ZERO
+        } else {
+            self
+        }
     }
 }
 
@@ -86,6 +96,14 @@ impl<T: Real> Arith<T> for Lane<T> {
     #[inline(always)]
     fn splat(x: T) -> Self {
         Lane([x; LANES])
+    }
+    #[inline(always)]
+    fn non_negative(self) -> Self {
+        let mut r = self.0;
+        for a in r.iter_mut() {
+            *a = a.non_negative();
+        }
+        Lane(r)
     }
 }
 
@@ -143,6 +161,13 @@ pub fn zero<T: Real, V: Arith<T>>() -> Fields<V> {
 /// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` (only the in-plane
 /// components are read) and the viscoplastic source (`src_s`, `src_evp`): `d sigma/dt =
 /// D^e : sym(grad v) + S`, `d v_a/dt = (sum_b d sigma_ab / d x_b) / rho`, `d evp/dt = gamma <phi>`.
+///
+/// `src_evp` is an interpolation of the neighbours' `gamma <phi>`, each non-negative; near a
+/// boundary the corrected weights extrapolate (some are negative) and the sum can fall below zero.
+/// The rate of `evp` is then taken as zero: an equivalent plastic strain never decreases (eq. 6:
+/// `evp` is the time integral of `gamma <phi> >= 0`). Departs from the printed scheme, which
+/// interpolates `evp`'s source like the others; inside the body the weights are positive and
+/// nothing changes.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn rates<T: Real, V: Arith<T>, const D: usize>(
@@ -166,7 +191,7 @@ pub fn rates<T: Real, V: Arith<T>, const D: usize>(
         }
         r.v[a] = div * V::splat(inv_rho);
     }
-    r.evp = src_evp;
+    r.evp = src_evp.non_negative();
     r
 }
 

@@ -1491,7 +1491,13 @@ fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
         let done = (0..3).all(|k| change[k] <= limit[k]);
         if done {
             for (u, x) in real.iter_mut().zip(f.x.iter()) {
+                // `evp` never decreases (eq. 6): where the solve's increment of it is negative
+                // (the consistent mass spreads the neighbours' increments), it is taken as zero.
+                let evp = u.evp;
                 *u = *x;
+                if u.evp < evp {
+                    u.evp = evp;
+                }
             }
             return Ok(it);
         }
@@ -1604,7 +1610,8 @@ mod tests {
 
     /// The consistent-mass Jacobi solve against a direct solve (Gaussian elimination with partial
     /// pivoting of the dense matrix, written here) on a small 2D mesh: M x = m r, for each
-    /// component, to 1e-10 relative.
+    /// component, to 1e-10 relative; for `evp` the solution floored at its old value (0 here),
+    /// as the step keeps `evp` from decreasing.
     #[test]
     fn jacobi_matches_a_direct_solve() {
         const N: usize = 64;
@@ -1661,6 +1668,12 @@ mod tests {
                 x[k] = s / a[k][k];
             }
             let scale = x.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+            if comp == 2 {
+                assert!(x.iter().any(|&v| v < 0.0), "the floor is exercised");
+                for v in x.iter_mut() {
+                    *v = v.max(0.0);
+                }
+            }
             for i in 0..n {
                 assert!((pick(&real[i]) - x[i]).abs() <= 1e-10 * scale, "comp {comp} node {i}: {} vs {}", pick(&real[i]), x[i]);
             }
