@@ -1,7 +1,15 @@
 """Reads a specimen run's VTU snapshots back with meshio (an independent reader) and checks the
-last one against fields.csv: every field, bit for bit.
+last one against fields.csv, every field.
 
-usage: python3 vtu_check.py DIR CASE_NAME
+usage: python3 vtu_check.py DIR CASE_NAME [f32|f64]
+
+f64 (output.vtu_precision = "f64"): every array is Float64 and equal to fields.csv bit for bit,
+and x = X + displacement, y = Y + displacement exactly (the host computes them so).
+f32 (the default): every float array is Float32 and equal, bit for bit, to fields.csv's value
+rounded to the nearest f32 (the CSV keeps full precision); fields.csv has no displacement column,
+so the current positions x, y are checked against X + u with the bound of the two roundings:
+|X32 + u32 - x| <= 2^-24 (|X| + |u|) + 2^-24 |x| (each f32 value is within half an f32 ulp,
+2^-24 relative, of the f64 one).
 """
 import csv
 import re
@@ -11,6 +19,9 @@ import meshio
 import numpy as np
 
 out, name = sys.argv[1], sys.argv[2]
+precision = sys.argv[3] if len(sys.argv) > 3 else "f32"
+assert precision in ("f32", "f64"), precision
+want = np.float32 if precision == "f32" else np.float64
 pvd = open(f"{out}/{name}.pvd").read()
 files = re.findall(r'file="([^"]+)"', pvd)
 assert files, "the PVD lists no snapshot"
@@ -21,11 +32,11 @@ rows = list(csv.DictReader(open(f"{out}/fields.csv")))
 col = lambda k: np.array([float(r[k]) for r in rows])
 m = meshio.read(f"{out}/{files[-1]}")
 pd = m.point_data
+for k, v in list(pd.items()) + [("Points", m.points)]:
+    assert v.dtype == want, f"{k} is {v.dtype}, expected {want.__name__}"
 checks = {
     "X": m.points[:, 0],
     "Y": m.points[:, 1],
-    "x": m.points[:, 0] + pd["displacement"][:, 0],
-    "y": m.points[:, 1] + pd["displacement"][:, 1],
     "vx": pd["velocity"][:, 0],
     "vy": pd["velocity"][:, 1],
     "sxx": pd["sxx"],
@@ -34,12 +45,26 @@ checks = {
     "szz": pd["szz"],
     "evp": pd["evp"],
 }
+if precision == "f64":
+    checks["x"] = m.points[:, 0] + pd["displacement"][:, 0]
+    checks["y"] = m.points[:, 1] + pd["displacement"][:, 1]
 for k, v in checks.items():
-    c = col(k)
+    c = col(k).astype(want)
     assert v.shape == c.shape, (k, v.shape, c.shape)
     bad = np.flatnonzero(v != c)
     assert bad.size == 0, f"{k}: {bad.size} values differ from fields.csv, first at row {bad[0]}: {v[bad[0]]!r} vs {c[bad[0]]!r}"
+if precision == "f32":
+    eps = 2.0**-24
+    for k, K, a in [("x", "X", 0), ("y", "Y", 1)]:
+        x, X = col(k), col(K)
+        p, u = m.points[:, a].astype(np.float64), pd["displacement"][:, a].astype(np.float64)
+        err = np.abs(p + u - x)
+        bound = eps * (np.abs(X) + np.abs(x - X)) * 1.000001 + eps * np.abs(x)
+        bad = np.flatnonzero(err > bound)
+        assert bad.size == 0, f"{k}: X + u off by {err[bad[0]]!r} > {bound[bad[0]]!r} at row {bad[0]}"
+    checks["x"], checks["y"] = None, None
 assert np.all(m.points[:, 2] == 0.0)
 quads = m.cells_dict["quad"]
 assert quads.shape[1] == 4 and quads.max() < len(m.points)
-print(f"{out}: {len(files)} snapshots read by meshio {meshio.__version__}; the last equals fields.csv in {len(checks)} fields, {len(rows)} particles")
+print(f"{out}: {len(files)} snapshots read by meshio {meshio.__version__}; the last equals fields.csv "
+      f"({precision}) in {len(checks)} fields, {len(rows)} particles")

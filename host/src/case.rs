@@ -95,6 +95,9 @@ pub struct OutputSection {
     pub magnify: Option<f64>,
     /// VTU encoding: `"binary"` (zlib-compressed, appended; the default) or `"ascii"`.
     pub vtu: Option<String>,
+    /// Precision of the VTU's float arrays: `"f32"` (the default) or `"f64"` (bit for bit the
+    /// values of `fields.csv`).
+    pub vtu_precision: Option<String>,
 }
 
 /// `[material]`

@@ -7,12 +7,14 @@ use crate::run::RunError;
 use crate::setup::{Geometry, Method, Setup};
 use std::fmt::Write as _;
 
-/// Bytes per real particle and snapshot of a binary VTU, measured on the 81 x 161 specimen
-/// (9.36 MB for 11 snapshots of 13 041 particles); ASCII: 228 bytes.
-const VTU_BINARY_BYTES: f64 = 65.0;
-const VTU_ASCII_BYTES: f64 = 228.0;
-/// Bytes per particle of `fields.csv` (11 numbers in shortest round-trip form).
-const FIELDS_BYTES: f64 = 250.0;
+/// Bytes per real particle and snapshot of a VTU, measured on the 201 x 401 specimen (11
+/// snapshots of 80 601 particles, 10 ms, docs/outputs.md): binary with `Float32` arrays (the
+/// default) 29.8 MB, with `Float64` 57.7 MB; ASCII 140.3 MB and 204.5 MB.
+const VTU_BINARY_BYTES: [f64; 2] = [33.6, 65.0];
+const VTU_ASCII_BYTES: [f64; 2] = [158.0, 231.0];
+/// Bytes per particle of `fields.csv` (11 numbers in shortest round-trip form; 16.9 MB for the
+/// 80 601 particles of the 201 x 401 specimen at 10 ms).
+const FIELDS_BYTES: f64 = 210.0;
 /// Bytes per sample in `history.csv`.
 const SAMPLE_BYTES: f64 = 23.0;
 
@@ -75,8 +77,9 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
     let mut files = vec![("history.csv".to_string(), SAMPLE_BYTES * history)];
     if let Geometry::Specimen { .. } = s.geometry {
         let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
-        let per = if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES };
-        files.push((format!("{snaps} VTU snapshots ({})", if s.vtu_ascii { "ascii" } else { "binary" }), snaps as f64 * per * nr as f64));
+        let per = if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES }[usize::from(s.vtu_f64)];
+        let kind = format!("{}, {}", if s.vtu_ascii { "ascii" } else { "binary" }, if s.vtu_f64 { "f64" } else { "f32" });
+        files.push((format!("{snaps} VTU snapshots ({kind})"), snaps as f64 * per * nr as f64));
         files.push(("fields.csv".into(), FIELDS_BYTES * nr as f64));
         let maps = if nr > crate::specimen::RASTER_ABOVE { 2.0e6 } else { 2.0 * 75.0 * nr as f64 };
         files.push(("evp.svg, deformed.svg".into(), maps));

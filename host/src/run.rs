@@ -617,7 +617,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         if let Some(sn) = run.snapshot() {
             let name = vtu_name(s, run.steps());
             let p = out.join(&name);
-            let bytes = if s.vtu_ascii { specimen::vtu(&sn).into_bytes() } else { specimen::vtu_binary(&sn) };
+            let bytes = specimen::vtu_bytes(s, &sn);
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
@@ -773,7 +773,7 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         if let Some(sn) = replay(s, r.steps)? {
             let name = vtu_name(s, r.steps);
             let p = out.join(&name);
-            let bytes = if s.vtu_ascii { specimen::vtu(&sn).into_bytes() } else { specimen::vtu_binary(&sn) };
+            let bytes = specimen::vtu_bytes(s, &sn);
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }

@@ -208,6 +208,9 @@ pub struct Setup {
     pub magnify: f64,
     /// Write VTU snapshots as ASCII (`output.vtu = "ascii"`) instead of binary.
     pub vtu_ascii: bool,
+    /// Write the VTU's float arrays as `Float64` (`output.vtu_precision = "f64"`) instead of
+    /// `Float32`.
+    pub vtu_f64: bool,
     /// `time.allow_unstable`.
     pub allow_unstable: bool,
     /// `scheme.limiter`.
@@ -759,6 +762,11 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         Some("ascii") => true,
         Some(v) => return Err(l.error_at("output", "vtu", format!("must be \"binary\" or \"ascii\" (got {v:?})"))),
     };
+    let vtu_f64 = match o.vtu_precision.as_deref() {
+        None | Some("f32") => false,
+        Some("f64") => true,
+        Some(v) => return Err(l.error_at("output", "vtu_precision", format!("must be \"f32\" or \"f64\" (got {v:?})"))),
+    };
     let name = match &c.case.name {
         Some(n) => {
             check_name("the case name", n).map_err(|m| l.error_at("case", "name", m))?;
@@ -794,6 +802,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         vtu_every,
         magnify,
         vtu_ascii,
+        vtu_f64,
         allow_unstable: t.allow_unstable,
         limiter,
         boundary,
