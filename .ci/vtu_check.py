@@ -1,5 +1,6 @@
 """Reads a specimen run's VTU snapshots back with meshio (an independent reader) and checks the
-last one against fields.csv, every field.
+last one against fields.csv, every field; then reads them with VTK's own XML reader (the one
+ParaView uses) and checks that it sees the same points, cells and arrays.
 
 usage: python3 vtu_check.py DIR CASE_NAME [f32|f64]
 
@@ -66,5 +67,23 @@ if precision == "f32":
 assert np.all(m.points[:, 2] == 0.0)
 quads = m.cells_dict["quad"]
 assert quads.shape[1] == 4 and quads.max() < len(m.points)
-print(f"{out}: {len(files)} snapshots read by meshio {meshio.__version__}; the last equals fields.csv "
-      f"({precision}) in {len(checks)} fields, {len(rows)} particles")
+
+# The reader ParaView uses (VTK's vtkXMLUnstructuredGridReader): every snapshot opens, and the
+# last one's points, cells and arrays equal meshio's bit for bit.
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+for f in files:
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(f"{out}/{f}")
+    r.Update()
+    g = r.GetOutput()
+    assert g.GetNumberOfPoints() == len(m.points) and g.GetNumberOfCells() == len(quads), f
+pts = vtk_to_numpy(g.GetPoints().GetData())
+assert pts.dtype == want and np.array_equal(pts, m.points), "VTK points differ from meshio's"
+assert all(g.GetCellType(c) == 9 for c in range(g.GetNumberOfCells())), "VTK cells are not all quads"
+for k, v in pd.items():
+    a = vtk_to_numpy(g.GetPointData().GetArray(k))
+    assert a.dtype == want and np.array_equal(a, v), f"VTK's {k} differs from meshio's"
+print(f"{out}: {len(files)} snapshots read by meshio {meshio.__version__} and VTK {vtk.vtkVersion.GetVTKVersion()}; "
+      f"the last equals fields.csv ({precision}) in {len(checks)} fields, {len(rows)} particles")
