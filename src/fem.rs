@@ -30,7 +30,8 @@
 
 use crate::error::{Error, Result, Set};
 use crate::lattice::Lattice;
-use crate::operator::{fits, Filler, GradientOp, InterpolationOp, Stencil, ENTRIES};
+use crate::operator::{fits, Filler, Stencil, ENTRIES};
+use crate::rows::{GradRows, InterpRows};
 use crate::Real;
 
 /// The diagonal along which each lattice cell is split into two triangles (2D only). It biases a
@@ -166,10 +167,10 @@ fn elements_of<T: Real, const D: usize, F: FnMut(usize, usize) -> Result<()>>(
 pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
     lat: &Lattice<T, D>,
     diag: Diagonal,
-    r2v: &mut InterpolationOp<T, N, E>,
-    r2v_grad: &mut GradientOp<T, D, N, E>,
-    v2r: &mut InterpolationOp<T, N, E>,
-    v2r_grad: &mut GradientOp<T, D, N, E>,
+    r2v: &mut InterpRows<T, N, E>,
+    r2v_grad: &mut GradRows<T, D, N, E>,
+    v2r: &mut InterpRows<T, N, E>,
+    v2r_grad: &mut GradRows<T, D, N, E>,
 ) -> Result<()> {
     if D > 2 {
         return Err(Error::Invalid {
@@ -189,23 +190,20 @@ pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
     }
     // Every element has D + 1 nodes: each operator has (D + 1) ne entries.
     fits::<E>(ENTRIES, (D + 1) * ne)?;
-    r2v.stencil.reset();
-    r2v_grad.stencil.reset();
-    v2r.stencil.reset();
-    v2r_grad.stencil.reset();
+    r2v.reset();
+    r2v_grad.reset();
+    v2r.reset();
+    v2r_grad.reset();
     let third = T::ONE / T::of((D + 1) as f64);
     for e in 0..ne {
         let nodes = element_nodes(lat, e, diag);
         let (_, g) = element_geometry(lat, &nodes);
         for k in 0..=D {
-            r2v.stencil.push_entry(nodes[k], third)?;
-            r2v_grad.stencil.push_entry(nodes[k], g[k])?;
+            r2v.push_entry(nodes[k], third)?;
+            r2v_grad.push_entry(nodes[k], g[k])?;
         }
-        r2v.stencil.end_row()?;
-        r2v_grad.stencil.end_row()?;
-        if let Some(o) = r2v_grad.own.get_mut(e) {
-            *o = [T::ZERO; D];
-        }
+        r2v.end_row(())?;
+        r2v_grad.end_row([T::ZERO; D])?;
     }
     for i in 0..nn {
         let mut m = T::ZERO;
@@ -217,21 +215,21 @@ pub fn build_operators<T: Real, const D: usize, const N: usize, const E: usize>(
         let mut own = [T::ZERO; D];
         elements_of(lat, i, diag, |e, local| {
             let (size, g) = element_geometry(lat, &element_nodes(lat, e, diag));
-            v2r.stencil.push_entry(e, size * third / m)?;
+            v2r.push_entry(e, size * third / m)?;
             let mut w = [T::ZERO; D];
             for k in 0..D {
                 w[k] = -size * g[local][k] / m;
                 own[k] -= w[k];
             }
-            v2r_grad.stencil.push_entry(e, w)
+            v2r_grad.push_entry(e, w)
         })?;
-        v2r.stencil.end_row()?;
-        v2r_grad.stencil.end_row()?;
-        if let Some(o) = v2r_grad.own.get_mut(i) {
-            *o = own;
-        }
+        v2r.end_row(())?;
+        v2r_grad.end_row(own)?;
     }
-    Ok(())
+    r2v.finish()?;
+    r2v_grad.finish()?;
+    v2r.finish()?;
+    v2r_grad.finish()
 }
 
 /// Builds the consistent mass matrix `M_ij = int N_i N_j dV` row by row (neighbours in increasing

@@ -138,6 +138,7 @@ pub mod material;
 pub mod newmark;
 pub mod operator;
 pub mod probe;
+pub mod rows;
 pub mod sizing;
 mod real;
 pub mod state;

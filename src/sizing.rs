@@ -22,7 +22,7 @@
 //! assert!(need.fits::<251, 502>() && !need.fits::<251, 501>());
 //! // The bytes of a workspace sized exactly for it:
 //! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 502>>());
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 108_016);
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 116_192);
 //! # Ok::<(), tsph::Error>(())
 //! ```
 
@@ -139,6 +139,13 @@ const fn stencil_bytes(n: usize, e: usize, w: usize) -> usize {
     round_up(2 * size_of::<usize>() + 4 * n + 4 * e + w * e, align_of_stencil())
 }
 
+/// Bytes of one operator stored as row classes ([`crate::rows::Rows`]) with weights of `w` bytes
+/// and own weights of `o` bytes: six counters, a zero own weight, per target its class and base
+/// and per class its end (`u32`) and own weight, per entry an offset (`u32`) and a weight.
+const fn rows_bytes(n: usize, e: usize, w: usize, o: usize) -> usize {
+    round_up(6 * size_of::<usize>() + o + 12 * n + o * n + 4 * e + w * e, align_of_stencil())
+}
+
 const fn align_of_stencil() -> usize {
     core::mem::align_of::<usize>()
 }
@@ -152,17 +159,20 @@ const fn align_of_stencil() -> usize {
 ///
 /// - per particle slot (`n`): the real and virtual [`Fields`] and sources (`2 F + 2 * 7 t`),
 ///   the displacement (`D t`), the limiter's characteristic differences (`2 D D t`), three mask
-///   bytes, the four operators' row ends (`4 * 4`) and the two gradients' own weights (`2 D t`);
-/// - per entry slot (`e`): the four operators' neighbour indices (`4 * 4`), the two
+///   bytes, the four operators' row classes, bases and class ends (`4 * 3 * 4`) and the two
+///   gradients' own weights per class (`2 D t`);
+/// - per entry slot (`e`): the four operators' neighbour offsets (`4 * 4`), the two
 ///   interpolations' weights (`2 t`) and the two gradients' weight vectors (`2 D t`);
-/// - four counters pairs (`4 * 2 * 8`), and each operator rounded up to 8 bytes.
+/// - six counters per operator (`4 * 6` words), the gradients' zero own weights (`2 D t`), and
+///   each operator rounded up to a word.
 ///
-/// For `f64` in 2D that is `403 n + 64 e` bytes plus at most a few words: about 660 bytes per
-/// particle with `E = 4 N`.
+/// For `f64` in 2D that is `435 n + 64 e` bytes plus at most a few words: about 690 bytes per
+/// particle with `E = 4 N`. (`E` counts neighbour pairs, as [`Requirements::entries`] does; the
+/// classes themselves hold far fewer entries.)
 pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usize {
     let t = size_of::<T>();
-    let interp = stencil_bytes(n, e, t);
-    let grad = round_up(stencil_bytes(n, e, D * t) + D * t * n, align_of_stencil());
+    let interp = rows_bytes(n, e, t, 0);
+    let grad = rows_bytes(n, e, D * t, D * t);
     // Fields and sources of both sets, displacement, the limiter's characteristic differences
     // (2 D D scalars), the boundary-condition mask (u32) and two mask bytes (lane shifts, limiter
     // edges).

@@ -26,7 +26,8 @@ use crate::lanes::{self, Lane, LANES};
 use crate::lattice::Lattice;
 use crate::limiter::{Chars, Limiter, Waves};
 use crate::material::{Exhausted, Material, Moduli, Source};
-use crate::operator::{Gradient, GradientOp, Interpolation, InterpolationOp, SymmetryPlanes};
+use crate::operator::{Gradient, Interpolation, SymmetryPlanes};
+use crate::rows::{GradRows, InterpRows};
 use crate::state::{stress_count, Fields};
 use crate::Real;
 
@@ -236,10 +237,12 @@ impl<T: Real, const D: usize> Problem<T, D> {
 ///
 /// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
 /// per particle slot the real and virtual [`Fields`] and sources, the displacement, the
-/// limiter's characteristic differences, three mask bytes, four row ends and two gradients' own
-/// weights; per entry slot four neighbour indices, two scalar and two `D`-vector weights. For
-/// `f64` on a 64-bit target that is `331 N + 48 E` bytes in 1D and `403 N + 64 E` in 2D, plus 64
-/// bytes of counters, rounded up to 8. The numbers `N` and `E`
+/// limiter's characteristic differences, three mask bytes, the four operators' row classes
+/// ([`crate::rows`]: per target a class and a base, per class an end) and two gradients' own
+/// weights per class; per entry slot four neighbour offsets, two scalar and two `D`-vector
+/// weights. For `f64` on a 64-bit target that is `366 N + 48 E` bytes in 1D and `435 N + 64 E`
+/// in 2D, plus 208 (1D) or 224 (2D) bytes of counters and zero own weights, rounded up to 8.
+/// The numbers `N` and `E`
 /// a problem needs come from [`Problem::requirements`].
 ///
 /// # Examples
@@ -255,7 +258,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
 /// assert_eq!((need.particles, need.entries), (100, 200));
 /// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 200);
 /// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 200>>(), BYTES);
-/// assert_eq!(BYTES, 43_064); // 334 N + 48 E + 64, rounded up to 8
+/// assert_eq!(BYTES, 46_408); // 366 N + 48 E + 208, rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 200>::new();
 /// let solver = Solver::new(bar, &mut ws)?;
@@ -264,10 +267,10 @@ impl<T: Real, const D: usize> Problem<T, D> {
 /// ```
 #[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
-    r2v: InterpolationOp<T, N, E>,
-    r2v_grad: GradientOp<T, D, N, E>,
-    v2r: InterpolationOp<T, N, E>,
-    v2r_grad: GradientOp<T, D, N, E>,
+    r2v: InterpRows<T, N, E>,
+    r2v_grad: GradRows<T, D, N, E>,
+    v2r: InterpRows<T, N, E>,
+    v2r_grad: GradRows<T, D, N, E>,
     real: [Fields<T>; N],
     real_src: [Source<T>; N],
     virt: [Fields<T>; N],
@@ -297,10 +300,10 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
             }
         }
         Workspace {
-            r2v: InterpolationOp::new(),
-            r2v_grad: GradientOp::new(),
-            v2r: InterpolationOp::new(),
-            v2r_grad: GradientOp::new(),
+            r2v: InterpRows::new(T::ZERO, ()),
+            r2v_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
+            v2r: InterpRows::new(T::ZERO, ()),
+            v2r_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
             real: [Fields::ZERO; N],
             real_src: [zsrc(); N],
             virt: [Fields::ZERO; N],
@@ -692,7 +695,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             + D * size_of::<T>()
             + 3 * size_of::<u8>()
             + size_of::<Chars<T, D>>()
-            + 4 * size_of::<u32>()
+            + 4 * 3 * size_of::<u32>()
             + 2 * D * size_of::<T>();
         let per_entry = 4 * size_of::<u32>() + 2 * size_of::<T>() + 2 * D * size_of::<T>();
         n * per_particle + e * per_entry
@@ -723,10 +726,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// Neighbour pairs stored by the four operators, for reporting.
     pub fn operator_entries(&self) -> [usize; 4] {
         [
-            self.ws.r2v.stencil.entries(),
-            self.ws.r2v_grad.stencil.entries(),
-            self.ws.v2r.stencil.entries(),
-            self.ws.v2r_grad.stencil.entries(),
+            self.ws.r2v.pairs(),
+            self.ws.r2v_grad.pairs(),
+            self.ws.v2r.pairs(),
+            self.ws.v2r_grad.pairs(),
         ]
     }
 
@@ -1056,8 +1059,8 @@ struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     inv_rho: T,
     boundary: &'a Boundary<T>,
     mean: &'a [T; crate::boundary::MAX_CONDITIONS],
-    interp: &'a InterpolationOp<T, N, E>,
-    grad: &'a GradientOp<T, D, N, E>,
+    interp: &'a InterpRows<T, N, E>,
+    grad: &'a GradRows<T, D, N, E>,
     virt: &'a [Fields<T>],
     virt_src: &'a [Source<T>],
     faces: &'a [u32],
@@ -1096,8 +1099,8 @@ struct FullStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     half: T,
     dt: T,
     step: u64,
-    interp: &'a InterpolationOp<T, N, E>,
-    grad: &'a GradientOp<T, D, N, E>,
+    interp: &'a InterpRows<T, N, E>,
+    grad: &'a GradRows<T, D, N, E>,
     real: &'a [Fields<T>],
     real_src: &'a [Source<T>],
 }
@@ -1218,7 +1221,7 @@ fn window<X>(data: &[X], j: usize) -> Result<&[X; LANES]> {
 /// Interpolation of `data` and of `srcs` (the components dimension `D` uses) by row `i` of `op`.
 #[inline(always)]
 fn interp_one<T: Real, const D: usize, const N: usize, const E: usize>(
-    op: &InterpolationOp<T, N, E>,
+    op: &InterpRows<T, N, E>,
     i: usize,
     data: &[Fields<T>],
     srcs: &[Source<T>],
@@ -1226,9 +1229,7 @@ fn interp_one<T: Real, const D: usize, const N: usize, const E: usize>(
     let ns = stress_count(D);
     let mut u = Fields::ZERO;
     let mut src = Source::default();
-    let (ix, w) = op.stencil.row(i);
-    for (&j, &wj) in ix.iter().zip(w.iter()) {
-        let j = j as usize;
+    for (j, wj) in op.row(i).pairs() {
         if let (Some(f), Some(s)) = (data.get(j), srcs.get(j)) {
             u.add_scaled_in::<D>(wj, f);
             for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
@@ -1245,7 +1246,7 @@ fn interp_one<T: Real, const D: usize, const N: usize, const E: usize>(
 #[inline(always)]
 #[allow(clippy::type_complexity)]
 fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
-    op: &InterpolationOp<T, N, E>,
+    op: &InterpRows<T, N, E>,
     v: usize,
     data: &[Fields<T>],
     srcs: &[Source<T>],
@@ -1254,9 +1255,7 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
     let mut u = lanes::zero::<T, Lane<T>>();
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
-    let (ix, w) = op.stencil.row(v);
-    for (&j, &wj) in ix.iter().zip(w.iter()) {
-        let j = j as usize;
+    for (j, wj) in op.row(v).pairs() {
         let f = lanes::load::<T, D>(window(data, j)?);
         let (sl, el) = lanes::load_sources::<T, D>(window(srcs, j)?);
         let wl = Lane::splat(wj);
@@ -1273,14 +1272,14 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
 #[inline(always)]
 #[allow(clippy::type_complexity)]
 fn gradients_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
-    op: &GradientOp<T, D, N, E>,
+    op: &GradRows<T, D, N, E>,
     v: usize,
     own: &Fields<Lane<T>>,
     data: &[Fields<T>],
 ) -> Result<([[Lane<T>; D]; D], [[Lane<T>; D]; 6])> {
     let planes = in_plane(D);
-    let (ix, w) = op.stencil.row(v);
-    let o = op.own.get(v).copied().unwrap_or([T::ZERO; D]);
+    let row = op.row(v);
+    let o = row.own;
     let z = Lane::splat(T::ZERO);
     let mut gv = [[z; D]; D];
     let mut gs = [[z; D]; 6];
@@ -1295,8 +1294,8 @@ fn gradients_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
             }
         }
     }
-    for (&j, wj) in ix.iter().zip(w.iter()) {
-        let f = lanes::load::<T, D>(window(data, j as usize)?);
+    for (j, wj) in row.pairs() {
+        let f = lanes::load::<T, D>(window(data, j)?);
         for k in 0..D {
             let wk = Lane::splat(wj[k]);
             for a in 0..D {
@@ -1504,17 +1503,17 @@ fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
 
 /// The velocity gradient `gv[a][k] = d v_a / d x_k` and the gradients of the in-plane stress
 /// components `gs[c][k]` at target `i`, in one pass over its neighbours. Each component is summed
-/// in the order of [`GradientOp::apply`]: the own term, then the neighbours in stencil order.
+/// in the order of [`crate::operator::GradientOp::apply`]: the own term, then the neighbours in stencil order.
 #[inline(always)]
 fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
-    op: &GradientOp<T, D, N, E>,
+    op: &GradRows<T, D, N, E>,
     i: usize,
     own: &Fields<T>,
     data: &[Fields<T>],
 ) -> ([[T; D]; D], [[T; D]; 6]) {
     let planes = in_plane(D);
-    let (ix, w) = op.stencil.row(i);
-    let o = op.own.get(i).copied().unwrap_or([T::ZERO; D]);
+    let row = op.row(i);
+    let o = row.own;
     let mut gv = [[T::ZERO; D]; D];
     let mut gs = [[T::ZERO; D]; 6];
     // `planes` holds stress indices below 6; `get` keeps the loop free of panicking branches.
@@ -1528,8 +1527,8 @@ fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
             }
         }
     }
-    for (&j, wj) in ix.iter().zip(w.iter()) {
-        if let Some(f) = data.get(j as usize) {
+    for (j, wj) in row.pairs() {
+        if let Some(f) = data.get(j) {
             for k in 0..D {
                 for a in 0..D {
                     gv[a][k] += wj[k] * f.v[a];
