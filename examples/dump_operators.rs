@@ -124,6 +124,8 @@ fn main() -> Result<(), tsph::Error> {
     line(&mut o, "mask", (0..lat.len(Set::Real)).map(|i| b.mask_of(&lat, i) as f64));
     let mut ws = Workspace::<f64, 2, N, E>::boxed();
     let mut solver = Solver::new(problem, &mut ws)?;
+    // Row classes (src/rows.rs) of the four operators: (classes, class entries) against pairs.
+    eprintln!("{nx} x {ny}: row classes (classes, entries) {:?}, pairs {:?}", solver.operator_classes(), solver.operator_entries());
     for _ in 0..steps {
         solver.step()?;
     }

@@ -14,19 +14,25 @@
 //! [`Stencil`](crate::operator::Stencil): bit-identical results, from a few kilobytes of weights
 //! that stay in cache instead of a stream of indices and weights per neighbour pair.
 //!
-//! A new row is compared with the class of the previous target and with the [`RECENT`] most
-//! recent classes, bit for bit (`0.0` and `-0.0` differ); a row equal to an older class gets a new
-//! class (correct, only less compact). Two consecutive targets are "shifted copies" (the lane
-//! groups of [`crate::lanes`]) exactly when they share a class and their bases differ by one.
+//! A new row is compared with the class of the previous target and of the one before, bit for bit
+//! (`0.0` and `-0.0` differ); a row equal to an older class gets a new class (correct, only less compact: a 2D
+//! lattice gets a few classes per lattice line, still a few thousand entries where the pairs
+//! number millions). That rule needs only the two previous rows, so [`Problem::requirements`]
+//! (crate::Problem::requirements) counts the class entries exactly without storing them
+//! (`counts_for`). Two consecutive targets are "shifted copies" (the lane groups of
+//! [`crate::lanes`]) exactly when they share a class and their bases differ by one.
+//!
+//! **Capacity.** `E` is the number of class entries (and at least the number of classes) the
+//! largest operator needs, not its neighbour pairs: on the shipped lattices a few dozen to a few
+//! thousand.
 
 use crate::error::{Error, Result, Set};
 use crate::lattice::Lattice;
-use crate::operator::{fits, gradient_weights, interpolation_weights, At, Gradient, Interpolation, ENTRIES, MAX_LOCAL};
-use crate::Real;
+use crate::operator::{fits, gradient_weights, interpolation_weights, At, Gradient, Interpolation, MAX_LOCAL};
 
-/// How many of the most recent classes a new row is compared with (besides the previous target's
-/// class).
-pub const RECENT: usize = 8;
+/// What [`Error::Capacity`] calls the class entries of an operator.
+pub const CLASS_ENTRIES: &str = "operator class entries";
+use crate::Real;
 
 /// Equality to the bit, for weights and own weights.
 pub trait Same: Copy {
@@ -78,31 +84,34 @@ impl<W: Copy, O: Copy> Row<'_, W, O> {
     }
 }
 
-/// An operator as row classes: `N` targets (and at most `N` classes), `E` class entries.
+/// An operator as row classes: `N` targets, `E` class entries (and at most `E` classes).
 ///
-/// Size: `12 N + (N + 1) size_of::<O>() + (4 + size_of::<W>()) E` bytes plus six words, rounded
-/// up to a multiple of 8.
+/// Size: `8 N + (8 + size_of::<O>() + size_of::<W>()) E + size_of::<O>()` bytes plus five words
+/// and one `u32`, rounded up to a word.
 #[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct Rows<W: Copy, O: Copy, const N: usize, const E: usize> {
     targets: usize,
     classes: usize,
     /// Class entries stored.
     entries: usize,
-    /// Entries of the row being filled (stored after `entries` while they fit).
+    /// Entries of the row being filled (written after `entries` while they fit).
     pending: usize,
     /// Neighbour pairs of all targets.
     pairs: usize,
-    /// Class entries a workspace needs: the most `entries + pending` reached (or, once something
-    /// did not fit, an upper bound).
-    needed: usize,
+    /// The row being filled equals the previous target's class so far; its first neighbour.
+    /// ... and the class of the target before it.
+    matching: [bool; 2],
+    pending_base: u32,
+    /// A class did not fit: from then on every row counts as a new class (an upper bound).
+    overflowed: bool,
     /// The zero own weight (of an out-of-range row).
     zero: O,
     class: [u32; N],
     base: [u32; N],
     /// Per class, the end of its entries.
-    end: [u32; N],
+    end: [u32; E],
     /// Per class, its own weight.
-    own: [O; N],
+    own: [O; E],
     offset: [u32; E],
     weight: [W; E],
 }
@@ -116,12 +125,14 @@ impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
             entries: 0,
             pending: 0,
             pairs: 0,
-            needed: 0,
+            matching: [true; 2],
+            pending_base: 0,
+            overflowed: false,
             zero: zo,
             class: [0; N],
             base: [0; N],
-            end: [0; N],
-            own: [zo; N],
+            end: [0; E],
+            own: [zo; E],
             offset: [0; E],
             weight: [zw; E],
         }
@@ -134,7 +145,8 @@ impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
         self.entries = 0;
         self.pending = 0;
         self.pairs = 0;
-        self.needed = 0;
+        self.matching = [true; 2];
+        self.overflowed = false;
     }
 
     /// Number of targets.
@@ -157,10 +169,9 @@ impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
         self.entries
     }
 
-    /// The entry capacity `E` this operator's build needs (stored entries plus the room of the
-    /// row being compared, at its largest).
+    /// The capacity `E` this operator needs: its class entries, and at least its classes.
     pub fn needed(&self) -> usize {
-        self.needed
+        self.entries.max(self.classes)
     }
 
     /// Appends neighbour `j` with weight `w` to the current row.
@@ -170,17 +181,36 @@ impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
     /// None: an entry that does not fit is counted, and [`Rows::finish`] reports the capacity
     /// error with the number of entries needed.
     pub fn push_entry(&mut self, j: usize, w: W) -> Result<()> {
-        let e = self.entries + self.pending;
+        let p = self.pending;
+        if p == 0 {
+            self.pending_base = j as u32;
+        }
+        let off = (j as u32).wrapping_sub(self.pending_base);
+        for back in 0..2 {
+            if self.matching[back] {
+                // Entry p of the class of target t - 1 - back.
+                let prev = self.targets.checked_sub(1 + back).and_then(|t| self.class.get(t)).map(|&c| self.span(c as usize));
+                self.matching[back] = match prev {
+                    Some((a, b)) if a + p < b => {
+                        self.offset.get(a + p) == Some(&off) && self.weight.get(a + p).is_some_and(|x| x.same(&w))
+                    }
+                    _ => false,
+                };
+            }
+        }
+        let e = self.entries + p;
         if let (Some(ix), Some(wx)) = (self.offset.get_mut(e), self.weight.get_mut(e)) {
-            *ix = j as u32;
+            *ix = off;
             *wx = w;
         }
-        self.pending += 1;
+        self.pending = p + 1;
         Ok(())
     }
 
-    /// Closes the current row with own weight `own`: it joins the previous target's class or a
-    /// recent one if equal to the bit, else becomes a new class.
+    /// Closes the current row with own weight `own`: it joins the previous target's class if
+    /// equal to the bit (offsets, weights, own weight), else the class of the target before
+    /// (rows that alternate, like the up and down triangles of Taylor-Galerkin), else it becomes a
+    /// new class.
     ///
     /// # Errors
     ///
@@ -194,43 +224,38 @@ impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
                 capacity: N,
             });
         }
-        let (a, n) = (self.entries, self.pending);
+        let n = self.pending;
+        let base = if n == 0 { 0 } else { self.pending_base };
         self.pending = 0;
         self.pairs += n;
-        let stored = a + n <= E;
-        self.needed = self.needed.max(a + n);
-        let mut base = 0u32;
-        if stored {
-            // Absolute indices to offsets from the first neighbour.
-            base = self.offset.get(a).copied().unwrap_or(0);
-            if let Some(offs) = self.offset.get_mut(a..a + n) {
-                for o in offs.iter_mut() {
-                    *o = o.wrapping_sub(base);
-                }
-            }
-        }
+        // The class of target t - 1, else that of t - 2, if the row equals it.
         let mut found = None;
-        if stored {
-            let prev = t.checked_sub(1).and_then(|p| self.class.get(p)).map(|&c| c as usize);
-            let recent = self.classes.saturating_sub(RECENT)..self.classes;
-            for c in prev.into_iter().chain(recent.rev()) {
-                if c < self.classes && self.equal(c, a, n, &own) {
-                    found = Some(c);
-                    break;
-                }
+        for back in 0..2 {
+            let prev = t.checked_sub(1 + back).and_then(|p| self.class.get(p)).map(|&c| c as usize);
+            let same = self.matching[back]
+                && !self.overflowed
+                && prev.is_some_and(|c| {
+                    let (a, b) = self.span(c);
+                    b - a == n && self.own.get(c).is_some_and(|o| o.same(&own)) && self.stored(c)
+                });
+            if same && found.is_none() {
+                found = prev;
             }
         }
+        self.matching = [true; 2];
         let c = match found {
             Some(c) => c,
             None => {
-                // A new class (or, not stored, a placeholder: `finish` fails the build).
                 let c = self.classes;
-                if let (Some(e), Some(o)) = (self.end.get_mut(c), self.own.get_mut(c)) {
-                    *e = (a + n).min(E) as u32;
+                let fits = self.entries + n <= E && c < E;
+                if let (true, Some(e), Some(o)) = (fits, self.end.get_mut(c), self.own.get_mut(c)) {
+                    *e = (self.entries + n) as u32;
                     *o = own;
+                } else {
+                    self.overflowed = true;
                 }
                 self.classes = c + 1;
-                self.entries = a + n;
+                self.entries += n;
                 c
             }
         };
@@ -242,16 +267,9 @@ impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
         Ok(())
     }
 
-    /// True when class `c` equals the `n` entries at `a` with own weight `own`.
-    fn equal(&self, c: usize, a: usize, n: usize, own: &O) -> bool {
-        let (s, e) = self.span(c);
-        if e - s != n || !self.own.get(c).is_some_and(|o| o.same(own)) {
-            return false;
-        }
-        match (self.offset.get(s..e), self.offset.get(a..a + n), self.weight.get(s..e), self.weight.get(a..a + n)) {
-            (Some(o1), Some(o2), Some(w1), Some(w2)) => o1 == o2 && w1.iter().zip(w2.iter()).all(|(x, y)| x.same(y)),
-            _ => false,
-        }
+    /// True when class `c` is stored (before any overflow, every class is).
+    fn stored(&self, c: usize) -> bool {
+        c < self.classes.min(E)
     }
 
     /// Entries of class `c`.
@@ -262,16 +280,14 @@ impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
         (a, b.max(a))
     }
 
-    /// `Ok` if the neighbour pairs fit the capacity `E`, else the capacity error with their
-    /// number. `E` keeps the meaning it has for [`crate::operator::Stencil`] (and in
-    /// [`crate::Requirements`]): the operator's neighbour pairs. The classes never need more
-    /// ([`Rows::needed`] is at most the pairs), usually far fewer.
+    /// `Ok` if the classes fit the capacity `E` ([`Rows::needed`]), else the capacity error with
+    /// the number needed.
     ///
     /// # Errors
     ///
-    /// [`Error::Capacity`] (operator entries) when the operator has more than `E` pairs.
+    /// [`Error::Capacity`] (operator class entries) when the classes need more than `E`.
     pub fn finish(&self) -> Result<()> {
-        fits::<E>(ENTRIES, self.pairs.max(self.needed))
+        fits::<E>(CLASS_ENTRIES, self.needed())
     }
 
     /// Row of target `t` (empty if out of range).
@@ -373,7 +389,41 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
             }
             self.end_row(())?;
         }
-        self.finish()
+        if self.finish().is_err() {
+            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, mirror)?.1);
+        }
+        Ok(())
+    }
+
+    /// The neighbour pairs and the capacity `E` [`Rows::build`] needs for these arguments,
+    /// without storing anything (the same weights are computed, so this costs as much as the
+    /// build).
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::operator::InterpolationOp::entries_for`].
+    pub fn counts_for<const D: usize>(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation) -> Result<(usize, usize)> {
+        Self::counts_for_mirrored(lat, src, dst, h0, form, |_| 0)
+    }
+
+    /// [`InterpRows::counts_for`] of [`InterpRows::build_mirrored`].
+    ///
+    /// # Errors
+    ///
+    /// As [`InterpRows::counts_for`].
+    pub fn counts_for_mirrored<const D: usize>(
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Interpolation,
+        mirror: impl Fn(usize) -> u8,
+    ) -> Result<(usize, usize)> {
+        class_entries(lat.len(dst), |i, row: &mut heapless::Vec<(u32, T), MAX_LOCAL>| {
+            let p = At::particle(lat, dst, i).mirrored(mirror(i));
+            interpolation_weights(lat, src, &p, h0, form, row).map_err(|e| at(e, dst, i))?;
+            Ok(())
+        })
     }
 }
 
@@ -414,6 +464,105 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
             }
             self.end_row(own)?;
         }
-        self.finish()
+        if self.finish().is_err() {
+            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, mirror)?.1);
+        }
+        Ok(())
     }
+
+    /// The neighbour pairs and the capacity `E` [`Rows::build`] needs for these arguments,
+    /// without storing anything (the same weights are computed, so this costs as much as the
+    /// build).
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::operator::GradientOp::entries_for`].
+    pub fn counts_for(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<(usize, usize)> {
+        Self::counts_for_mirrored(lat, src, dst, h0, form, |_| 0)
+    }
+
+    /// [`GradRows::counts_for`] of [`GradRows::build_mirrored`].
+    ///
+    /// # Errors
+    ///
+    /// As [`GradRows::counts_for`].
+    pub fn counts_for_mirrored(
+        lat: &Lattice<T, D>,
+        src: Set,
+        dst: Set,
+        h0: T,
+        form: Gradient,
+        mirror: impl Fn(usize) -> u8,
+    ) -> Result<(usize, usize)> {
+        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
+        let mut count = Count::<[T; D], [T; D]>::new();
+        for i in 0..lat.len(dst) {
+            let p = At::particle(lat, dst, i).mirrored(mirror(i));
+            let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+            count.row(&w, own);
+        }
+        Ok((count.pairs, count.needed()))
+    }
+}
+
+/// Counts the classes [`Rows`] forms from a sequence of rows (each compared with the previous
+/// one): their entries and their number.
+struct Count<W, O> {
+    /// The rows (offsets from their first neighbour) of the two previous targets.
+    prev: [heapless::Vec<(u32, W), MAX_LOCAL>; 2],
+    prev_own: [Option<O>; 2],
+    entries: usize,
+    classes: usize,
+    pairs: usize,
+}
+
+impl<W: Same, O: Same> Count<W, O> {
+    fn new() -> Self {
+        Count { prev: [heapless::Vec::new(), heapless::Vec::new()], prev_own: [None, None], entries: 0, classes: 0, pairs: 0 }
+    }
+
+    /// Takes the next target's row (absolute neighbour indices) and own weight.
+    fn row(&mut self, row: &[(u32, W)], own: O) {
+        self.pairs += row.len();
+        let base = row.first().map_or(0, |r| r.0);
+        let equal = |prev: &heapless::Vec<(u32, W), MAX_LOCAL>, po: &Option<O>| {
+            po.is_some_and(|o| o.same(&own))
+                && prev.len() == row.len()
+                && prev.iter().zip(row.iter()).all(|(a, b)| a.0 == b.0.wrapping_sub(base) && a.1.same(&b.1))
+        };
+        if !(equal(&self.prev[0], &self.prev_own[0]) || equal(&self.prev[1], &self.prev_own[1])) {
+            self.entries += row.len();
+            self.classes += 1;
+        }
+        // This row becomes the previous one.
+        self.prev.swap(0, 1);
+        self.prev_own.swap(0, 1);
+        let p = &mut self.prev[0];
+        p.clear();
+        for &(j, w) in row {
+            // Cannot fail: `row` holds at most MAX_LOCAL entries too.
+            let _ = p.push((j.wrapping_sub(base), w));
+        }
+        self.prev_own[0] = Some(own);
+    }
+
+    /// The capacity `E` the classes need.
+    fn needed(&self) -> usize {
+        self.entries.max(self.classes)
+    }
+}
+
+/// [`Count`] over `n` interpolation rows produced by `fill(i, row)`: the pairs and the capacity
+/// the classes need.
+fn class_entries<T: Real>(
+    n: usize,
+    mut fill: impl FnMut(usize, &mut heapless::Vec<(u32, T), MAX_LOCAL>) -> Result<()>,
+) -> Result<(usize, usize)> {
+    let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
+    let mut count = Count::<T, ()>::new();
+    for i in 0..n {
+        fill(i, &mut w)?;
+        count.row(&w, ());
+    }
+    Ok((count.pairs, count.needed()))
 }

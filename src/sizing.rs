@@ -2,8 +2,9 @@
 //! workspace of given capacities takes.
 //!
 //! A workspace `Workspace<T, D, N, E>` fits a problem when `N` is at least the larger of its real
-//! and virtual particle counts and `E` at least the largest of its four operators' entries
-//! (neighbour pairs). [`Problem::requirements`] computes these numbers exactly, by running the
+//! and virtual particle counts and `E` at least the largest of its four operators' class entries
+//! (the operators are stored once per row class, [`crate::rows`]; for Taylor-Galerkin the
+//! neighbour pairs, and the consistent mass matrix's entries). [`Problem::requirements`] computes these numbers exactly, by running the
 //! operators' neighbour search and weight computation without storing anything (so it costs
 //! about as much as [`crate::Solver::new`]'s setup); [`workspace_bytes`] gives the size of the
 //! workspace that results, as a `const fn`.
@@ -17,12 +18,14 @@
 //! let bar = cases::bar(1.0, 251, m, 1.0, 2.5e-3, 1.5e-5, Kernel::default())?;
 //! let need = bar.requirements()?;
 //! assert_eq!((need.real, need.virtual_particles), (251, 250));
+//! // Neighbour pairs per operator; the row classes' entries (what the workspace stores).
 //! assert_eq!(need.operator_entries, [500, 500, 502, 500]);
-//! assert_eq!((need.particles, need.entries), (251, 502));
-//! assert!(need.fits::<251, 502>() && !need.fits::<251, 501>());
+//! assert_eq!(need.class_entries, [6, 6, 6, 4]);
+//! assert_eq!((need.particles, need.entries), (251, 6));
+//! assert!(need.fits::<251, 6>() && !need.fits::<251, 5>());
 //! // The bytes of a workspace sized exactly for it:
-//! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 502>>());
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 502), 116_192);
+//! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6>>());
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 84_528);
 //! # Ok::<(), tsph::Error>(())
 //! ```
 
@@ -30,7 +33,7 @@ use core::mem::size_of;
 
 use crate::error::{Result, Set};
 use crate::material::Source;
-use crate::operator::{GradientOp, InterpolationOp};
+use crate::rows::{GradRows, InterpRows};
 use crate::state::Fields;
 use crate::taylor::{Method, Problem};
 use crate::Real;
@@ -49,9 +52,12 @@ pub struct Requirements {
     /// [`crate::Solver::operator_entries`]: real-to-virtual interpolation and gradient,
     /// virtual-to-real interpolation and gradient.
     pub operator_entries: [usize; 4],
+    /// The capacity each operator's row classes ([`crate::rows`]) need: their entries, and at
+    /// least their number (TSPH: exact; Taylor-Galerkin: the pairs, an upper bound).
+    pub class_entries: [usize; 4],
     /// Entries of the consistent mass matrix (Taylor-Galerkin with a consistent mass; else 0).
     pub mass_entries: usize,
-    /// The smallest capacity `E`: the largest of `operator_entries` and `mass_entries`.
+    /// The smallest capacity `E`: the largest of `class_entries` and `mass_entries`.
     pub entries: usize,
 }
 
@@ -89,20 +95,20 @@ impl<T: Real, const D: usize> Problem<T, D> {
         self.validate()?;
         let lat = &self.lattice;
         let real = lat.len(Set::Real);
-        let (virtual_particles, operator_entries, mass_entries) = match self.method {
+        let (virtual_particles, operator_entries, class_entries, mass_entries) = match self.method {
             Method::Tsph => {
                 let (h0, k) = (self.h0(), self.kernel);
                 let ops = [
-                    InterpolationOp::<T, 0, 0>::entries_for(lat, Set::Real, Set::Virtual, h0, k.interpolation)?,
-                    GradientOp::<T, D, 0, 0>::entries_for(lat, Set::Real, Set::Virtual, h0, k.gradient)?,
-                    InterpolationOp::<T, 0, 0>::entries_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.interpolation, |i| {
+                    InterpRows::<T, 0, 0>::counts_for(lat, Set::Real, Set::Virtual, h0, k.interpolation)?,
+                    GradRows::<T, D, 0, 0>::counts_for(lat, Set::Real, Set::Virtual, h0, k.gradient)?,
+                    InterpRows::<T, 0, 0>::counts_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.interpolation, |i| {
                         self.symmetry_planes(i)
                     })?,
-                    GradientOp::<T, D, 0, 0>::entries_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.gradient, |i| {
+                    GradRows::<T, D, 0, 0>::counts_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.gradient, |i| {
                         self.symmetry_planes(i)
                     })?,
                 ];
-                (lat.len(Set::Virtual), ops, 0)
+                (lat.len(Set::Virtual), ops.map(|o| o.0), ops.map(|o| o.1), 0)
             }
             Method::TaylorGalerkin { mass, diagonal } => {
                 let e = crate::fem::operator_entries(lat);
@@ -110,11 +116,12 @@ impl<T: Real, const D: usize> Problem<T, D> {
                     crate::fem::Mass::Consistent { .. } => crate::fem::mass_entries(lat, diagonal)?,
                     crate::fem::Mass::Lumped => 0,
                 };
-                (crate::fem::element_count(lat), [e; 4], m)
+                // The element operators' classes are not counted ahead: their pairs bound them.
+                (crate::fem::element_count(lat), [e; 4], [e; 4], m)
             }
         };
         let mut entries = mass_entries;
-        for e in operator_entries {
+        for e in class_entries {
             entries = entries.max(e);
         }
         Ok(Requirements {
@@ -122,6 +129,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
             virtual_particles,
             particles: real.max(virtual_particles),
             operator_entries,
+            class_entries,
             mass_entries,
             entries,
         })
@@ -140,10 +148,11 @@ const fn stencil_bytes(n: usize, e: usize, w: usize) -> usize {
 }
 
 /// Bytes of one operator stored as row classes ([`crate::rows::Rows`]) with weights of `w` bytes
-/// and own weights of `o` bytes: six counters, a zero own weight, per target its class and base
-/// and per class its end (`u32`) and own weight, per entry an offset (`u32`) and a weight.
+/// and own weights of `o` bytes: five counters, a `u32` and two flags, a zero own weight, per
+/// target its class and base (`u32`), per entry slot a class end (`u32`) and own weight (room for
+/// as many classes as entries), an offset (`u32`) and a weight.
 const fn rows_bytes(n: usize, e: usize, w: usize, o: usize) -> usize {
-    round_up(6 * size_of::<usize>() + o + 12 * n + o * n + 4 * e + w * e, align_of_stencil())
+    round_up(5 * size_of::<usize>() + 4 + 2 + o + 8 * n + (8 + o + w) * e, align_of_stencil())
 }
 
 const fn align_of_stencil() -> usize {
@@ -159,16 +168,15 @@ const fn align_of_stencil() -> usize {
 ///
 /// - per particle slot (`n`): the real and virtual [`Fields`] and sources (`2 F + 2 * 7 t`),
 ///   the displacement (`D t`), the limiter's characteristic differences (`2 D D t`), three mask
-///   bytes, the four operators' row classes, bases and class ends (`4 * 3 * 4`) and the two
-///   gradients' own weights per class (`2 D t`);
-/// - per entry slot (`e`): the four operators' neighbour offsets (`4 * 4`), the two
-///   interpolations' weights (`2 t`) and the two gradients' weight vectors (`2 D t`);
-/// - six counters per operator (`4 * 6` words), the gradients' zero own weights (`2 D t`), and
-///   each operator rounded up to a word.
+///   bytes, and the four operators' row class and base per target (`4 * 2 * 4`);
+/// - per entry slot (`e`, the class entries, [`crate::rows`]): the four operators' neighbour
+///   offsets and class ends (`4 * 2 * 4`), the two interpolations' weights (`2 t`), the two
+///   gradients' weight vectors and own weights (`4 D t`);
+/// - per operator five counters, a `u32` and two flags, the gradients' zero own weights
+///   (`2 D t`), each operator rounded up to a word.
 ///
-/// For `f64` in 2D that is `435 n + 64 e` bytes plus at most a few words: about 690 bytes per
-/// particle with `E = 4 N`. (`E` counts neighbour pairs, as [`Requirements::entries`] does; the
-/// classes themselves hold far fewer entries.)
+/// For `f64` in 2D that is `390 n + 112 e + 216` bytes plus rounding: with the specimen's `e` of a
+/// few dozen to a few thousand (a few classes per lattice line) about 390-400 bytes per particle.
 pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usize {
     let t = size_of::<T>();
     let interp = rows_bytes(n, e, t, 0);

@@ -237,11 +237,11 @@ impl<T: Real, const D: usize> Problem<T, D> {
 ///
 /// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
 /// per particle slot the real and virtual [`Fields`] and sources, the displacement, the
-/// limiter's characteristic differences, three mask bytes, the four operators' row classes
-/// ([`crate::rows`]: per target a class and a base, per class an end) and two gradients' own
-/// weights per class; per entry slot four neighbour offsets, two scalar and two `D`-vector
-/// weights. For `f64` on a 64-bit target that is `366 N + 48 E` bytes in 1D and `435 N + 64 E`
-/// in 2D, plus 208 (1D) or 224 (2D) bytes of counters and zero own weights, rounded up to 8.
+/// limiter's characteristic differences, three mask bytes and the four operators' row class and
+/// base per target; per entry slot (`E` counts the operators' row-class entries,
+/// [`crate::rows`], not their neighbour pairs) four neighbour offsets and class ends, two scalar
+/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `334 N +
+/// 80 E + 200` bytes in 1D and `390 N + 112 E + 216` in 2D, each operator rounded up to 8.
 /// The numbers `N` and `E`
 /// a problem needs come from [`Problem::requirements`].
 ///
@@ -255,12 +255,13 @@ impl<T: Real, const D: usize> Problem<T, D> {
 /// let m = Material::<f64> { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
 /// let bar = cases::bar(1.0, 100, m, 1.0, 2.5e-3, 5e-5, Kernel::default())?;
 /// let need = bar.requirements()?;
-/// assert_eq!((need.particles, need.entries), (100, 200));
-/// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 200);
-/// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 200>>(), BYTES);
-/// assert_eq!(BYTES, 46_408); // 366 N + 48 E + 208, rounded up to 8
+/// // 200 neighbour pairs in the largest operator, 6 entries in its row classes.
+/// assert_eq!((need.particles, need.operator_entries[2], need.entries), (100, 200, 6));
+/// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 6);
+/// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6>>(), BYTES);
+/// assert_eq!(BYTES, 34_088); // 334 N + 80 E + 200, each operator rounded up to 8
 ///
-/// let mut ws = Workspace::<f64, 1, 100, 200>::new();
+/// let mut ws = Workspace::<f64, 1, 100, 6>::new();
 /// let solver = Solver::new(bar, &mut ws)?;
 /// assert_eq!(solver.operator_entries()[2], 200);
 /// # Ok::<(), tsph::Error>(())
@@ -684,21 +685,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     }
 
     /// Bytes of workspace this run uses: what a workspace sized exactly for it (capacities
-    /// `N = max(real, virtual)` particles and `E` = the largest operator's neighbour pairs) takes,
-    /// from the sizes of its arrays.
+    /// `N = max(real, virtual)` particles and `E` = the largest operator's class entries,
+    /// [`crate::rows::Rows::needed`]) takes: [`crate::workspace_bytes`].
     pub fn used_bytes(&self) -> usize {
-        use core::mem::size_of;
         let n = self.n_real.max(self.n_virt);
-        let e = self.operator_entries().iter().copied().max().unwrap_or(0);
-        let per_particle = 2 * size_of::<Fields<T>>()
-            + 2 * size_of::<Source<T>>()
-            + D * size_of::<T>()
-            + 3 * size_of::<u8>()
-            + size_of::<Chars<T, D>>()
-            + 4 * 3 * size_of::<u32>()
-            + 2 * D * size_of::<T>();
-        let per_entry = 4 * size_of::<u32>() + 2 * size_of::<T>() + 2 * D * size_of::<T>();
-        n * per_particle + e * per_entry
+        let e = [self.ws.r2v.needed(), self.ws.r2v_grad.needed(), self.ws.v2r.needed(), self.ws.v2r_grad.needed()];
+        let e = e.iter().copied().max().unwrap_or(0);
+        crate::sizing::workspace_bytes::<T, D>(n, e)
     }
 
     /// Targets computed in lane groups: virtual targets
@@ -730,6 +723,17 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             self.ws.r2v_grad.pairs(),
             self.ws.v2r.pairs(),
             self.ws.v2r_grad.pairs(),
+        ]
+    }
+
+    /// Row classes and class entries of the four operators (order of
+    /// [`Solver::operator_entries`]), for reporting: how few distinct rows the lattice has.
+    pub fn operator_classes(&self) -> [(usize, usize); 4] {
+        [
+            (self.ws.r2v.classes(), self.ws.r2v.entries()),
+            (self.ws.r2v_grad.classes(), self.ws.r2v_grad.entries()),
+            (self.ws.v2r.classes(), self.ws.v2r.entries()),
+            (self.ws.v2r_grad.classes(), self.ws.v2r_grad.entries()),
         ]
     }
 

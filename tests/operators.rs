@@ -140,3 +140,52 @@ fn capacity_overflow_is_an_error() {
     let e = few.build(&lat, Set::Real, Set::Virtual, 0.6 / 49.0, Interpolation::Linear);
     assert!(matches!(e, Err(tsph::Error::Capacity { .. })), "{e:?}");
 }
+
+/// Row classes ([`tsph::rows`]) store each operator's rows once per class: every target's row,
+/// rebuilt from its class and base, is the per-pair stencil's row to the bit (the same
+/// neighbours in the same order, the same weights and own weight). Expected values: the per-pair
+/// stencil built by `InterpolationOp`/`GradientOp` (an independent storage of the same weights).
+/// On the larger lattices the classes are far fewer than the targets (translates share one).
+#[test]
+fn row_classes_reproduce_every_row_bit_for_bit() {
+    use tsph::rows::{GradRows, InterpRows};
+    fn check<const D: usize>(lat: &Lattice<f64, D>, compact: bool) {
+        let h0 = 0.6 * lat.min_spacing();
+        for (src, dst) in [(Set::Real, Set::Virtual), (Set::Virtual, Set::Real)] {
+            let mut interp = tsph::boxed_zeroed::<InterpolationOp<f64, N, E>>();
+            interp.build(lat, src, dst, h0, Interpolation::Linear).unwrap();
+            let mut rows = tsph::boxed_zeroed::<InterpRows<f64, N, E>>();
+            rows.build(lat, src, dst, h0, Interpolation::Linear).unwrap();
+            let mut grad = tsph::boxed_zeroed::<GradientOp<f64, D, N, E>>();
+            grad.build(lat, src, dst, h0, Gradient::Difference).unwrap();
+            let mut grows = tsph::boxed_zeroed::<GradRows<f64, D, N, E>>();
+            grows.build(lat, src, dst, h0, Gradient::Difference).unwrap();
+            let n = lat.len(dst);
+            assert_eq!((rows.targets(), grows.targets()), (n, n));
+            assert_eq!((rows.pairs(), grows.pairs()), (interp.stencil.entries(), grad.stencil.entries()));
+            for t in 0..n {
+                let (ix, w) = interp.stencil.row(t);
+                let got: Vec<(usize, u64)> = rows.row(t).pairs().map(|(j, x)| (j, x.to_bits())).collect();
+                let want: Vec<(usize, u64)> = ix.iter().zip(w).map(|(&j, x)| (j as usize, x.to_bits())).collect();
+                assert_eq!(got, want, "{src}->{dst} interpolation row {t}");
+                let (ix, w) = grad.stencil.row(t);
+                let r = grows.row(t);
+                let got: Vec<(usize, Vec<u64>)> = r.pairs().map(|(j, g)| (j, g.iter().map(|x| x.to_bits()).collect())).collect();
+                let want: Vec<(usize, Vec<u64>)> = ix.iter().zip(w).map(|(&j, g)| (j as usize, g.iter().map(|x| x.to_bits()).collect())).collect();
+                assert_eq!(got, want, "{src}->{dst} gradient row {t}");
+                let own: Vec<u64> = r.own.iter().map(|x| x.to_bits()).collect();
+                let own_want: Vec<u64> = grad.own[t].iter().map(|x| x.to_bits()).collect();
+                assert_eq!(own, own_want, "{src}->{dst} gradient own weight {t}");
+                assert_eq!(rows.shifted(t), interp.shifted(t), "{src}->{dst} interpolation shift {t}");
+                assert_eq!(grows.shifted(t), grad.shifted(t), "{src}->{dst} gradient shift {t}");
+            }
+            // A few classes per lattice line: far fewer than the targets on the larger lattices.
+            if compact {
+                assert!(rows.classes() * 4 < n && grows.classes() * 4 < n, "{src}->{dst}: {} and {} classes for {n} targets", rows.classes(), grows.classes());
+            }
+        }
+    }
+    check(&Lattice::<f64, 1>::new([100], [1.0]).unwrap(), true);
+    check(&Lattice::<f64, 2>::new([21, 41], [0.5, 1.0]).unwrap(), true);
+    check(&Lattice::<f64, 2>::new([13, 7], [1.2, 0.5]).unwrap(), false);
+}

@@ -231,30 +231,36 @@ fn capacity_is_checked() {
 }
 
 /// The capacities can be known before building, and the capacity error names the exact need.
-/// Expected: the 251-particle bar needs 502 entries in its virtual-to-real interpolation (each of
-/// the 249 interior real particles has two virtual neighbours, the ends grow their supports to
-/// reach two more: 2 * 249 + 2 * 2, found independently by bisection of `E` in the issue that
-/// asked for this), 500 in the other three (two neighbours per virtual particle); a workspace of
-/// exactly that size builds, one entry fewer is refused with the exact number, at every
-/// capacity below.
+/// Expected: the 251-particle bar has 502 neighbour pairs in its virtual-to-real interpolation
+/// (each of the 249 interior real particles has two virtual neighbours, the ends grow their
+/// supports to reach two more: 2 * 249 + 2 * 2, found independently by bisection of `E` in the
+/// issue that asked for this), 500 in the other three (two neighbours per virtual particle). The
+/// operators are stored as row classes (translates share one, `tsph::rows`): each operator has the
+/// left end's, the interior's and the right end's class (the end rows' weights come from other
+/// inputs: an end real particle owns half a cell, an end real target has a grown support), so
+/// 2 + 2 + 2 = 6 entries, except the virtual-to-real gradient's 1 + 2 + 1 = 4 (an end
+/// particle's gradient has its one inner neighbour: 500 = 2 * 249 + 2 pairs). So `E = 6` builds;
+/// one entry fewer is refused with the exact number, at every capacity below.
 #[test]
 fn requirements_are_exact_and_the_capacity_error_names_them() {
     let p = bar(251, 1.5e-5, Model::Elastic);
     let need = p.requirements().unwrap();
     assert_eq!(need.operator_entries, [500, 500, 502, 500]);
-    assert_eq!((need.real, need.virtual_particles, need.particles, need.entries), (251, 250, 251, 502));
-    let mut ws = Workspace::<f64, 1, 251, 502>::boxed();
+    assert_eq!(need.class_entries, [6, 6, 6, 4]);
+    assert_eq!((need.real, need.virtual_particles, need.particles, need.entries), (251, 250, 251, 6));
+    let mut ws = Workspace::<f64, 1, 251, 6>::boxed();
     let s = Solver::new(p.clone(), &mut ws).unwrap();
     assert_eq!(s.operator_entries(), need.operator_entries);
-    let want = Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 502, capacity: 501 });
-    let mut ws = Workspace::<f64, 1, 251, 501>::boxed();
-    assert_eq!(Solver::new(p.clone(), &mut ws).err(), want);
-    let mut ws = Workspace::<f64, 1, 251, 300>::boxed();
-    assert_eq!(
-        Solver::new(p.clone(), &mut ws).err(),
-        Some(Error::Capacity { what: "operator entries (neighbour pairs)", needed: 502, capacity: 300 })
-    );
-    let mut ws = Workspace::<f64, 1, 250, 502>::boxed();
+    assert_eq!(s.operator_classes(), [(3, 6), (3, 6), (3, 6), (3, 4)]);
+    for e in [5, 3] {
+        let want = Some(Error::Capacity { what: "operator class entries", needed: 6, capacity: e });
+        let got = match e {
+            5 => Solver::new(p.clone(), &mut Workspace::<f64, 1, 251, 5>::boxed()).err(),
+            _ => Solver::new(p.clone(), &mut Workspace::<f64, 1, 251, 3>::boxed()).err(),
+        };
+        assert_eq!(got, want, "E = {e}");
+    }
+    let mut ws = Workspace::<f64, 1, 250, 6>::boxed();
     assert_eq!(
         Solver::new(p, &mut ws).err(),
         Some(Error::Capacity { what: "real particles", needed: 251, capacity: 250 })

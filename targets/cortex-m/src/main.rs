@@ -42,8 +42,9 @@ include!(concat!(env!("OUT_DIR"), "/cases.rs"));
 
 /// Particles per set.
 const N: usize = MAX_PARTICLES;
-/// Operator entries: two neighbours per target, a few more at the ends.
-const E: usize = 2 * N + 16;
+/// Operator row-class entries (`tsph::rows`): a 1D lattice has the left end's, the interior's
+/// and the right end's class per operator, a few neighbours each (the bars need 6).
+const E: usize = 32;
 
 type Ws<T> = Workspace<T, 1, N, E>;
 
