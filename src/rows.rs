@@ -17,10 +17,10 @@
 //! A new row is compared with the class of the previous target and of the one before, bit for bit
 //! (`0.0` and `-0.0` differ); a row equal to an older class gets a new class (correct, only less compact: a 2D
 //! lattice gets a few classes per lattice line, still a few thousand entries where the pairs
-//! number millions). That rule needs only the two previous rows, so [`Problem::requirements`]
-//! (crate::Problem::requirements) counts the class entries exactly without storing them
+//! number millions). That rule needs only the two previous rows, so
+//! [`crate::Problem::requirements`] counts the class entries exactly without storing them
 //! (`counts_for`). Two consecutive targets are "shifted copies" (the lane groups of
-//! [`crate::lanes`]) exactly when they share a class and their bases differ by one.
+//! `lanes.rs`) exactly when they share a class and their bases differ by one.
 //!
 //! **Capacity.** `E` is the number of class entries (and at least the number of classes) the
 //! largest operator needs, not its neighbour pairs: on the shipped lattices a few dozen to a few
