@@ -20,8 +20,8 @@
 
 use tsph::{cases, Kernel, Material, Model, Problem, Solver, Workspace};
 
-/// The bar's capacities: 100 particles per set, 200 neighbour pairs per operator (what
-/// `Problem::requirements` reports for it; the host part checks that they fit).
+/// The bar's capacities: 100 particles per set, room for 200 row-class entries per operator (the
+/// bar needs 6, `Problem::requirements`; the host part checks that they fit).
 const BAR_N: usize = 100;
 const BAR_E: usize = 200;
 /// The bar's workspace: `f32`, the M4F's hardware floating point.
@@ -119,10 +119,11 @@ fn main() -> Result<(), tsph::Error> {
     let specimen = cases::specimen(0.5, 1.0, 201, 401, m, 1.0, 8e-3, 4e-6, Kernel::default())?;
     let need = specimen.requirements()?;
     println!(
-        "specimen 201 x 401: needs N = {}, E = {} ({:?} per operator): {:.1} MB exactly; \
-         compiled in N = {SPEC_N}, E = {SPEC_E}: {:.1} MB",
+        "specimen 201 x 401: needs N = {}, E = {} (row-class entries {:?}, neighbour pairs {:?} per operator): \
+         {:.1} MB exactly; compiled in N = {SPEC_N}, E = {SPEC_E}: {:.1} MB",
         need.particles,
         need.entries,
+        need.class_entries,
         need.operator_entries,
         need.workspace_bytes::<f64, 2>() as f64 / 1e6,
         tsph::workspace_bytes::<f64, 2>(SPEC_N, SPEC_E) as f64 / 1e6
