@@ -103,6 +103,9 @@ pub struct OutputSection {
     pub plane_z: Option<f64>,
     /// The field of the `plane.svg` map (block3d; default `syy`).
     pub plane_field: Option<String>,
+    /// Precision of the VTU's float arrays: `"f32"` (the default) or `"f64"` (bit for bit the
+    /// values of `fields.csv`).
+    pub vtu_precision: Option<String>,
 }
 
 /// `[material]`
