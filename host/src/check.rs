@@ -89,8 +89,8 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
     }
     if let Geometry::Block { .. } = s.geometry {
         let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
-        // A hexahedral snapshot has nine point arrays plus the cells: about twice a 2D one.
-        let per = 2.0 * if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES };
+        // A hexahedral snapshot (Float64) has nine point arrays plus the cells: about twice a 2D one.
+        let per = 2.0 * if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES }[1];
         files.push((format!("{snaps} VTU snapshots ({})", if s.vtu_ascii { "ascii" } else { "binary" }), snaps as f64 * per * nr as f64));
         files.push(("fields.csv".into(), 1.5 * FIELDS_BYTES * nr as f64));
         files.push(("plane.svg".into(), 20_000.0 + 4.0 * (nr as f64).powf(2.0 / 3.0)));
