@@ -19,7 +19,8 @@ viscoplasticity.\n\nUnits are SI throughout (m, s, kg, Pa); stress is tension po
 Exit codes: 0 success, 1 numerical failure or an output that could not be written (outputs up \
 to the last good step are kept), 2 bad input (the message names the file, key and line; also a \
 folder holding another run's files or in use by another run), 130 stopped by SIGINT, 143 by \
-SIGTERM and 129 by SIGHUP (checkpoint and outputs written; `tsph resume DIR` continues). A closed stdout is not an \
+SIGTERM and 129 by SIGHUP, 128 + N by the other signals that would end the process (QUIT, USR1, USR2, ALRM, XCPU) \
+(checkpoint and outputs written; `tsph resume DIR` continues). A closed stdout is not an \
 error. See docs/outputs.md."
 )]
 struct Cli {
@@ -276,7 +277,8 @@ fn remove_if_empty(dir: &std::path::Path) {
     let _ = std::fs::remove_dir(dir);
 }
 
-/// SIGINT, SIGTERM and SIGHUP stop a run after the current step, with its work kept.
+/// SIGINT, SIGTERM, SIGHUP and the other terminating signals (QUIT, USR1, USR2, ALRM, XCPU) stop a
+/// run after the current step, with its work kept.
 fn install_signals() {
     if let Err(e) = tsph_host::signals::install() {
         note!("warning: cannot install the SIGINT/SIGTERM handlers ({e}): an interrupt ends the run without a checkpoint");

@@ -291,6 +291,16 @@ fn sigterm_keeps_the_work_and_resume_completes_it() {
     interrupt_and_resume("-TERM", 143, "term", true);
 }
 
+/// The other signals whose default action would end the process (a batch system's CPU limit, a
+/// stray `kill -USR1`) get the same treatment, with 128 + the signal's number as exit code
+/// (POSIX numbers on Linux: QUIT 3, USR1 10, XCPU 24).
+#[test]
+fn other_terminating_signals_keep_the_work_too() {
+    for (sig, code, name) in [("-USR1", 138, "usr1"), ("-QUIT", 131, "quit"), ("-XCPU", 152, "xcpu")] {
+        interrupt_and_resume(sig, code, name, true);
+    }
+}
+
 /// A second Ctrl-C does not wait for the step: the process ends at once with 130, and the
 /// folder is left as after a kill (only complete files, `.part` files, and a summary that says
 /// the run is not complete).
