@@ -361,8 +361,8 @@ fn conditions_of<T: Real>(f: &FaceSpec, d: usize, material: &Material<T>) -> Vec
     let mut push = |component: Component, value: TimeFunction<T>| {
         let mut c = Condition::new(f.face, component, value);
         if let Some(r) = f.range {
-            for k in 0..2 {
-                c.range[k] = [T::of(r[k][0]), T::of(r[k][1])];
+            for (slot, rk) in c.range.iter_mut().zip(r.iter()) {
+                *slot = [T::of(rk[0]), T::of(rk[1])];
             }
         }
         out.push(c);
