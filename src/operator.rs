@@ -772,15 +772,12 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         let mut fill = Filler::new(&mut self.stencil);
-        let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
-        for i in 0..n {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
-            for &(j, wj) in w.iter() {
+        interpolation_rows(lat, (src, dst, n), h0, form, mirror, |_, w| {
+            for &(j, wj) in w {
                 fill.push(j as usize, wj);
             }
-            fill.end_row()?;
-        }
+            fill.end_row()
+        })?;
         fill.finish()
     }
 
@@ -813,13 +810,11 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         form: Interpolation,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<usize> {
-        let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
         let mut total = 0;
-        for i in 0..lat.len(dst) {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, w| {
             total += w.len();
-        }
+            Ok(())
+        })?;
         Ok(total)
     }
 
@@ -895,18 +890,16 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         let mut fill = Filler::new(&mut self.stencil);
-        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
-        for i in 0..n {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
-            if let Some(o) = self.own.get_mut(i) {
+        let own_weights = &mut self.own;
+        gradient_rows(lat, (src, dst, n), h0, form, mirror, |i, own, w| {
+            if let Some(o) = own_weights.get_mut(i) {
                 *o = own;
             }
-            for &(j, g) in w.iter() {
+            for &(j, g) in w {
                 fill.push(j as usize, g);
             }
-            fill.end_row()?;
-        }
+            fill.end_row()
+        })?;
         fill.finish()
     }
 
@@ -933,13 +926,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         form: Gradient,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<usize> {
-        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         let mut total = 0;
-        for i in 0..lat.len(dst) {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, _, w| {
             total += w.len();
-        }
+            Ok(())
+        })?;
         Ok(total)
     }
 
@@ -990,6 +981,44 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Gradie
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// Calls `row(i, weights)` with the interpolation weights of each of the first `n` targets of
+/// `dst` in order (target `i` on the symmetry planes `mirror(i)`): the one loop behind every
+/// build and count of interpolation operators, whatever their storage.
+pub(crate) fn interpolation_rows<T: Real, const D: usize>(
+    lat: &Lattice<T, D>,
+    (src, dst, n): (Set, Set, usize),
+    h0: T,
+    form: Interpolation,
+    mirror: impl Fn(usize) -> u8,
+    mut row: impl FnMut(usize, &[(u32, T)]) -> Result<()>,
+) -> Result<()> {
+    let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
+    for i in 0..n {
+        let p = At::particle(lat, dst, i).mirrored(mirror(i));
+        interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+        row(i, &w)?;
+    }
+    Ok(())
+}
+
+/// As [`interpolation_rows`] for the gradient: `row(i, own weight, neighbour weights)`.
+pub(crate) fn gradient_rows<T: Real, const D: usize>(
+    lat: &Lattice<T, D>,
+    (src, dst, n): (Set, Set, usize),
+    h0: T,
+    form: Gradient,
+    mirror: impl Fn(usize) -> u8,
+    mut row: impl FnMut(usize, [T; D], &[(u32, [T; D])]) -> Result<()>,
+) -> Result<()> {
+    let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
+    for i in 0..n {
+        let p = At::particle(lat, dst, i).mirrored(mirror(i));
+        let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
+        row(i, own, &w)?;
+    }
+    Ok(())
 }
 
 /// `n` if `n` targets fit the capacity `N`.

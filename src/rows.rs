@@ -28,7 +28,7 @@
 
 use crate::error::{Error, Result, Set};
 use crate::lattice::Lattice;
-use crate::operator::{fits, gradient_weights, interpolation_weights, At, Gradient, Interpolation, MAX_LOCAL};
+use crate::operator::{fits, gradient_rows, interpolation_rows, Gradient, Interpolation, MAX_LOCAL};
 
 /// What [`Error::Capacity`] calls the class entries of an operator.
 pub const CLASS_ENTRIES: &str = "operator class entries";
@@ -344,14 +344,6 @@ fn targets<const N: usize>(n: usize) -> Result<usize> {
     Ok(n)
 }
 
-/// Attaches the target particle to an `IllConditioned` error.
-fn at(e: Error, set: Set, particle: usize) -> Error {
-    match e {
-        Error::IllConditioned { .. } => Error::IllConditioned { set, particle },
-        other => other,
-    }
-}
-
 impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     /// The weights of [`crate::operator::InterpolationOp::build`] (the same calls, target by
     /// target), stored as row classes.
@@ -380,15 +372,12 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         self.reset();
-        let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
-        for i in 0..n {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
-            for &(j, wj) in w.iter() {
+        interpolation_rows(lat, (src, dst, n), h0, form, &mirror, |_, w| {
+            for &(j, wj) in w {
                 self.push_entry(j as usize, wj)?;
             }
-            self.end_row(())?;
-        }
+            self.end_row(())
+        })?;
         if self.finish().is_err() {
             return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, mirror)?.1);
         }
@@ -419,11 +408,12 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
         form: Interpolation,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<(usize, usize)> {
-        class_entries(lat.len(dst), |i, row: &mut heapless::Vec<(u32, T), MAX_LOCAL>| {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            interpolation_weights(lat, src, &p, h0, form, row).map_err(|e| at(e, dst, i))?;
+        let mut count = Count::<T, ()>::new();
+        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, w| {
+            count.row(w, ());
             Ok(())
-        })
+        })?;
+        Ok((count.pairs, count.needed()))
     }
 }
 
@@ -455,15 +445,12 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         self.reset();
-        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
-        for i in 0..n {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
-            for &(j, g) in w.iter() {
+        gradient_rows(lat, (src, dst, n), h0, form, &mirror, |_, own, w| {
+            for &(j, g) in w {
                 self.push_entry(j as usize, g)?;
             }
-            self.end_row(own)?;
-        }
+            self.end_row(own)
+        })?;
         if self.finish().is_err() {
             return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, mirror)?.1);
         }
@@ -494,13 +481,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
         form: Gradient,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<(usize, usize)> {
-        let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
         let mut count = Count::<[T; D], [T; D]>::new();
-        for i in 0..lat.len(dst) {
-            let p = At::particle(lat, dst, i).mirrored(mirror(i));
-            let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
-            count.row(&w, own);
-        }
+        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, own, w| {
+            count.row(w, own);
+            Ok(())
+        })?;
         Ok((count.pairs, count.needed()))
     }
 }
@@ -552,17 +537,3 @@ impl<W: Same, O: Same> Count<W, O> {
     }
 }
 
-/// [`Count`] over `n` interpolation rows produced by `fill(i, row)`: the pairs and the capacity
-/// the classes need.
-fn class_entries<T: Real>(
-    n: usize,
-    mut fill: impl FnMut(usize, &mut heapless::Vec<(u32, T), MAX_LOCAL>) -> Result<()>,
-) -> Result<(usize, usize)> {
-    let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
-    let mut count = Count::<T, ()>::new();
-    for i in 0..n {
-        fill(i, &mut w)?;
-        count.row(&w, ());
-    }
-    Ok((count.pairs, count.needed()))
-}
