@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::lattice::{Face, Lattice};
 use crate::limiter::Limiter;
 use crate::material::Material;
-use crate::taylor::{Kernel, Method, Problem};
+use crate::problem::{Kernel, Method, Problem};
 use crate::Real;
 
 /// The 1D bar of section 4.1: `particles` real particles on `[0, length]`, pushed at `x = 0`

@@ -138,6 +138,7 @@ pub mod material;
 pub mod newmark;
 pub mod operator;
 pub mod probe;
+pub mod problem;
 pub mod rows;
 pub mod sizing;
 mod real;
@@ -162,7 +163,8 @@ pub use real::Real;
 pub use state::Fields;
 pub use fem::{Diagonal, Mass};
 pub use exec::{Exec, Parts, Serial};
-pub use taylor::{Energy, FemWorkspace, Kernel, Method, Problem, Solver, StepReport, Workspace};
+pub use problem::{Kernel, Method, Problem};
+pub use taylor::{Energy, FemWorkspace, Solver, StepReport, Workspace};
 
 /// The README's code blocks, compiled and run as doctests so that the README cannot drift.
 #[cfg(doctest)]

@@ -35,7 +35,7 @@ use crate::error::{Result, Set};
 use crate::material::Source;
 use crate::rows::{GradRows, InterpRows};
 use crate::state::Fields;
-use crate::taylor::{Method, Problem};
+use crate::problem::{Method, Problem};
 use crate::Real;
 
 /// What a problem needs of a workspace, counted exactly ([`Problem::requirements`]).
