@@ -13,7 +13,7 @@ extern crate alloc;
 use alloc::boxed::Box;
 
 use crate::newmark::NewmarkWorkspace;
-use crate::taylor::{FemWorkspace, Workspace};
+use crate::workspace::{FemWorkspace, Workspace};
 use crate::Real;
 use bytemuck::Zeroable;
 

@@ -144,6 +144,7 @@ pub mod sizing;
 mod real;
 pub mod state;
 pub mod taylor;
+pub mod workspace;
 
 pub use boundary::{Boundary, Component, Condition, TimeFunction};
 #[cfg(feature = "alloc")]
@@ -164,7 +165,8 @@ pub use state::Fields;
 pub use fem::{Diagonal, Mass};
 pub use exec::{Exec, Parts, Serial};
 pub use problem::{Kernel, Method, Problem};
-pub use taylor::{Energy, FemWorkspace, Solver, StepReport, Workspace};
+pub use taylor::{Energy, Solver, StepReport};
+pub use workspace::{FemWorkspace, Workspace};
 
 /// The README's code blocks, compiled and run as doctests so that the README cannot drift.
 #[cfg(doctest)]

@@ -199,7 +199,7 @@ pub const fn fem_workspace_bytes<T: Real>(n: usize, e: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::taylor::{FemWorkspace, Workspace};
+    use crate::workspace::{FemWorkspace, Workspace};
 
     /// Expected: the formula equals the compiler's layout, for odd and even capacities, both
     /// scalars and every dimension (an exact identity, checked with `size_of`).

@@ -1,0 +1,137 @@
+//! The storage of a run: the [`Workspace`] (the four precomputed operators and the particles'
+//! unknowns, sources, displacements and step masks) and the [`FemWorkspace`] (the consistent
+//! mass of the Taylor-Galerkin method and its Jacobi iterates). Both are sized at compile time by
+//! const generics and hold only numbers, so the all-zero bit pattern is a valid, empty workspace.
+//! How many bytes they take, and what capacities a problem needs, is in [`crate::sizing`].
+
+use crate::limiter::Chars;
+use crate::material::Source;
+use crate::rows::{GradRows, InterpRows};
+use crate::state::Fields;
+use crate::Real;
+#[cfg(doc)]
+use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
+
+/// The storage a run needs, sized at compile time: `N` particles per set, `E` operator entries
+/// (neighbour pairs) per operator. Only numbers: the all-zero bit pattern is a valid (empty)
+/// workspace, so a host may allocate a large one zeroed on the heap (`Workspace::boxed()`,
+/// feature `alloc`); firmware puts it in a `static` with [`Workspace::new`].
+///
+/// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
+/// per particle slot the real and virtual [`Fields`] and sources, the displacement, the
+/// limiter's characteristic differences, three mask bytes and the four operators' row class and
+/// base per target; per entry slot (`E` counts the operators' row-class entries,
+/// [`crate::rows`], not their neighbour pairs) four neighbour offsets and class ends, two scalar
+/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `334 N +
+/// 80 E + 200` bytes in 1D and `390 N + 112 E + 216` in 2D, each operator rounded up to 8.
+/// The numbers `N` and `E`
+/// a problem needs come from [`Problem::requirements`].
+///
+/// # Examples
+///
+/// The paper's bar in a workspace of exactly the size it needs:
+///
+/// ```
+/// use tsph::{cases, Kernel, Material, Model, Solver, Workspace};
+///
+/// let m = Material::<f64> { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
+/// let bar = cases::bar(1.0, 100, m, 1.0, 2.5e-3, 5e-5, Kernel::default())?;
+/// let need = bar.requirements()?;
+/// // 200 neighbour pairs in the largest operator, 6 entries in its row classes.
+/// assert_eq!((need.particles, need.operator_entries[2], need.entries), (100, 200, 6));
+/// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 6);
+/// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6>>(), BYTES);
+/// assert_eq!(BYTES, 34_088); // 334 N + 80 E + 200, each operator rounded up to 8
+///
+/// let mut ws = Workspace::<f64, 1, 100, 6>::new();
+/// let solver = Solver::new(bar, &mut ws)?;
+/// assert_eq!(solver.operator_entries()[2], 200);
+/// # Ok::<(), tsph::Error>(())
+/// ```
+#[derive(Debug, Clone, bytemuck::Zeroable)]
+pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
+    pub(crate) r2v: InterpRows<T, N, E>,
+    pub(crate) r2v_grad: GradRows<T, D, N, E>,
+    pub(crate) v2r: InterpRows<T, N, E>,
+    pub(crate) v2r_grad: GradRows<T, D, N, E>,
+    pub(crate) real: [Fields<T>; N],
+    pub(crate) real_src: [Source<T>; N],
+    pub(crate) virt: [Fields<T>; N],
+    pub(crate) virt_src: [Source<T>; N],
+    pub(crate) disp: [[T; D]; N],
+    /// The boundary conditions acting on each real particle (mask of condition indices,
+    /// [`Boundary::mask_of`]), for the boundary data.
+    pub(crate) faces: [u32; N],
+    /// Per target: bit 0, its step-1 rows (virtual target) are the previous target's moved by
+    /// one source index with equal weights; bit 1, the same for its step-2 rows (real target).
+    /// Such targets are computed in lane groups ([`crate::lanes`]).
+    pub(crate) shift: [u8; N],
+    /// Characteristic differences of each virtual particle at the half step (limiter only).
+    pub(crate) chars: [Chars<T, D>; N],
+    /// Per virtual particle: which lattice neighbours along each axis it has
+    /// ([`Waves::edges`]).
+    pub(crate) edges: [u8; N],
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
+    /// An empty workspace (usable in a `static`).
+    pub const fn new() -> Self {
+        const fn zsrc<T: Real>() -> Source<T> {
+            Source {
+                stress: [T::ZERO; 6],
+                evp: T::ZERO,
+            }
+        }
+        Workspace {
+            r2v: InterpRows::new(T::ZERO, ()),
+            r2v_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
+            v2r: InterpRows::new(T::ZERO, ()),
+            v2r_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
+            real: [Fields::ZERO; N],
+            real_src: [zsrc(); N],
+            virt: [Fields::ZERO; N],
+            virt_src: [zsrc(); N],
+            disp: [[T::ZERO; D]; N],
+            faces: [0; N],
+            shift: [0; N],
+            chars: [[[[T::ZERO; D]; D]; 2]; N],
+            edges: [0; N],
+        }
+    }
+}
+
+impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Workspace<T, D, N, E> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Extra storage of the Taylor-Galerkin method with a consistent mass: the mass matrix and the
+/// Jacobi iterates. Only numbers (zero is a valid empty value), like [`Workspace`].
+#[derive(Debug, Clone, bytemuck::Zeroable)]
+pub struct FemWorkspace<T: Real, const N: usize, const E: usize> {
+    pub(crate) mass: crate::operator::Stencil<T, N, E>,
+    pub(crate) lumped: [T; N],
+    pub(crate) rhs: [Fields<T>; N],
+    pub(crate) x: [Fields<T>; N],
+    pub(crate) y: [Fields<T>; N],
+}
+
+impl<T: Real, const N: usize, const E: usize> FemWorkspace<T, N, E> {
+    /// Empty storage.
+    pub const fn new() -> Self {
+        FemWorkspace {
+            mass: crate::operator::Stencil::new(T::ZERO),
+            lumped: [T::ZERO; N],
+            rhs: [Fields::ZERO; N],
+            x: [Fields::ZERO; N],
+            y: [Fields::ZERO; N],
+        }
+    }
+}
+
+impl<T: Real, const N: usize, const E: usize> Default for FemWorkspace<T, N, E> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
