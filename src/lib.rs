@@ -141,6 +141,7 @@ pub mod probe;
 pub mod problem;
 pub mod rows;
 pub mod sizing;
+pub mod solver;
 mod real;
 pub mod state;
 pub mod taylor;
@@ -165,7 +166,7 @@ pub use state::Fields;
 pub use fem::{Diagonal, Mass};
 pub use exec::{Exec, Parts, Serial};
 pub use problem::{Kernel, Method, Problem};
-pub use taylor::{Energy, Solver, StepReport};
+pub use solver::{Energy, Solver, StepReport};
 pub use workspace::{FemWorkspace, Workspace};
 
 /// The README's code blocks, compiled and run as doctests so that the README cannot drift.
