@@ -27,11 +27,15 @@
 //! prescribed components held at their boundary values; the iteration stops when the largest change of any
 //! component, relative to the largest increment of its kind (stress, velocity, strain), is below
 //! the tolerance, or below 16 ulp of the values themselves (round-off, where nothing changes).
+//! The solve is `jacobi` below, called by step 2 of [`crate::taylor`] after the lumped update.
 
+use crate::boundary::Boundary;
 use crate::error::{Error, Result, Set};
 use crate::lattice::Lattice;
 use crate::operator::{fits, Filler, Stencil, ENTRIES};
 use crate::rows::{GradRows, InterpRows};
+use crate::state::Fields;
+use crate::workspace::FemWorkspace;
 use crate::Real;
 
 /// The diagonal along which each lattice cell is split into two triangles (2D only). It biases a
@@ -320,6 +324,123 @@ pub fn mass_entries<T: Real, const D: usize>(lat: &Lattice<T, D>, diag: Diagonal
     Ok(total)
 }
 
+/// Jacobi iterations for the consistent mass (eq. 36): solves `M U^{n+1} = M U^n + m dU_lumped`
+/// for `U^{n+1}` (in `real`, which holds `U^n` on entry), starting from the lumped solution, with
+/// the prescribed components held at their values at `t1`. Returns the iterations used.
+///
+/// The iteration is Jacobi's with the lumped mass in place of the diagonal,
+/// `x <- x + M_L^-1 (b - M x)` (the form Taylor-Galerkin codes use, after Donea): the plain
+/// diagonal iteration does not converge for linear triangles (its iteration matrix has the
+/// eigenvalue -1 on the constant mode, since a T3 row's off-diagonal sum equals its diagonal),
+/// while this one contracts by 2/3 per iteration in 1D and 3/4 on the T3 lattice (the extreme
+/// eigenvalues of `M_L^-1 M` are 1/3 and 1/4).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
+    f: &mut FemWorkspace<T, N, E>,
+    real: &mut [Fields<T>],
+    boundary: &Boundary<T>,
+    lat: &Lattice<T, D>,
+    t1: T,
+    ns: usize,
+    tol: T,
+    max_iterations: u32,
+    step: u64,
+) -> Result<u32> {
+    let n = real.len().min(N);
+    // b = M U^n + m * lumped increment (f.rhs), and the start x = U^n + lumped increment.
+    for i in 0..n {
+        let (ix, w) = f.mass.row(i);
+        let mut b = Fields::ZERO;
+        for (&j, &wj) in ix.iter().zip(w.iter()) {
+            if let Some(u) = real.get(j as usize) {
+                b.add_scaled(wj, u);
+            }
+        }
+        let (m, r) = (f.lumped.get(i).copied().unwrap_or(T::ONE), f.rhs.get(i).copied().unwrap_or(Fields::ZERO));
+        b.add_scaled(m, &r);
+        let mut x = real.get(i).copied().unwrap_or(Fields::ZERO);
+        x.add_scaled(T::ONE, &r);
+        // Row i of b needs only rhs[i]: overwrite it in place.
+        if let (Some(xs), Some(bs)) = (f.x.get_mut(i), f.rhs.get_mut(i)) {
+            *xs = x;
+            *bs = b;
+        }
+    }
+    boundary.apply(lat, t1, &mut f.x[..n]);
+    // Scale of the increments per kind, for the relative stopping test, and of the values
+    // themselves: a change below 16 ulp of the values is round-off and counts as converged.
+    let mut scale = [T::ZERO; 3];
+    let mut mag = [T::ZERO; 3];
+    for i in 0..n {
+        if let (Some(x), Some(u)) = (f.x.get(i), real.get(i)) {
+            for (a, b) in x.s.iter().zip(u.s.iter()).take(ns) {
+                scale[0] = scale[0].r_max((*a - *b).r_abs());
+                mag[0] = mag[0].r_max(a.r_abs());
+            }
+            for c in 0..D {
+                scale[1] = scale[1].r_max((x.v[c] - u.v[c]).r_abs());
+                mag[1] = mag[1].r_max(x.v[c].r_abs());
+            }
+            scale[2] = scale[2].r_max((x.evp - u.evp).r_abs());
+            mag[2] = mag[2].r_max(x.evp.r_abs());
+        }
+    }
+    let mut limit = [T::ZERO; 3];
+    for k in 0..3 {
+        limit[k] = (tol * scale[k]).r_max(T::of(16.0) * T::EPS * mag[k]);
+    }
+    for it in 1..=max_iterations {
+        let mut change = [T::ZERO; 3];
+        for i in 0..n {
+            let (ix, w) = f.mass.row(i);
+            // Residual b - M x.
+            let mut res = f.rhs.get(i).copied().unwrap_or(Fields::ZERO);
+            for (&j, &wj) in ix.iter().zip(w.iter()) {
+                if let Some(xj) = f.x.get(j as usize) {
+                    res.add_scaled(-wj, xj);
+                }
+            }
+            let mut y = f.x.get(i).copied().unwrap_or(Fields::ZERO);
+            let m = f.lumped.get(i).copied().unwrap_or(T::ONE);
+            y.add_scaled(T::ONE / m, &res);
+            if let Some(slot) = f.y.get_mut(i) {
+                *slot = y;
+            }
+        }
+        boundary.apply(lat, t1, &mut f.y[..n]);
+        for i in 0..n {
+            if let (Some(x), Some(y)) = (f.x.get(i), f.y.get(i)) {
+                for (a, b) in y.s.iter().zip(x.s.iter()).take(ns) {
+                    change[0] = change[0].r_max((*a - *b).r_abs());
+                }
+                for c in 0..D {
+                    change[1] = change[1].r_max((y.v[c] - x.v[c]).r_abs());
+                }
+                change[2] = change[2].r_max((y.evp - x.evp).r_abs());
+            }
+        }
+        // Only the used part is copied (the arrays may be far larger than the mesh).
+        f.x[..n].copy_from_slice(&f.y[..n]);
+        let done = (0..3).all(|k| change[k] <= limit[k]);
+        if done {
+            for (u, x) in real.iter_mut().zip(f.x.iter()) {
+                // `evp` never decreases (eq. 6): where the solve's increment of it is negative
+                // (the consistent mass spreads the neighbours' increments), it is taken as zero.
+                let evp = u.evp;
+                *u = *x;
+                if u.evp < evp {
+                    u.evp = evp;
+                }
+            }
+            return Ok(it);
+        }
+    }
+    Err(Error::NotConverged {
+        step,
+        iterations: max_iterations,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -362,5 +483,77 @@ mod tests {
         let (ix, w) = m.row(2);
         assert_eq!(ix, &[1, 2, 3]);
         assert!((w[0] - 0.5 / 6.0).abs() < 1e-15 && (w[1] - 2.0 * 0.5 / 3.0).abs() < 1e-15);
+    }
+
+    /// The consistent-mass Jacobi solve against a direct solve (Gaussian elimination with partial
+    /// pivoting of the dense matrix, written here) on a small 2D mesh: M x = m r, for each
+    /// component, to 1e-10 relative; for `evp` the solution floored at its old value (0 here),
+    /// as the step keeps `evp` from decreasing.
+    #[test]
+    fn jacobi_matches_a_direct_solve() {
+        const N: usize = 64;
+        const E: usize = 512;
+        let lat = Lattice::<f64, 2>::new([5, 4], [1.0, 0.6]).unwrap();
+        let n = lat.len(Set::Real);
+        let mut f = std::boxed::Box::new(FemWorkspace::<f64, N, E>::new());
+        build_mass(&lat, Diagonal::Up, &mut f.mass, &mut f.lumped).unwrap();
+        let mut real = [Fields::<f64>::ZERO; 20];
+        for i in 0..n {
+            let x = i as f64;
+            f.rhs[i].s[0] = (0.3 * x).sin() * 1e5;
+            f.rhs[i].v[1] = (0.7 * x).cos();
+            f.rhs[i].evp = 1e-3 * x;
+        }
+        let rhs: std::vec::Vec<Fields<f64>> = f.rhs[..n].to_vec();
+        let lumped = f.lumped;
+        let it = jacobi(&mut f, &mut real, &Boundary::new(), &lat, 0.0, 4, 1e-14, 500, 1).unwrap();
+        assert!(it > 3 && it < 500, "{it}");
+        // Dense M and Gaussian elimination.
+        let mut m = std::vec![std::vec![0.0; n]; n];
+        for i in 0..n {
+            let (ix, w) = f.mass.row(i);
+            for (&j, &wj) in ix.iter().zip(w.iter()) {
+                m[i][j as usize] = wj;
+            }
+        }
+        for comp in 0..3 {
+            let pick = |u: &Fields<f64>| match comp {
+                0 => u.s[0],
+                1 => u.v[1],
+                _ => u.evp,
+            };
+            let mut a = m.clone();
+            let mut b: std::vec::Vec<f64> = (0..n).map(|i| lumped[i] * pick(&rhs[i])).collect();
+            for k in 0..n {
+                let p = (k..n).max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs())).unwrap();
+                a.swap(k, p);
+                b.swap(k, p);
+                for r in k + 1..n {
+                    let q = a[r][k] / a[k][k];
+                    for c in k..n {
+                        a[r][c] -= q * a[k][c];
+                    }
+                    b[r] -= q * b[k];
+                }
+            }
+            let mut x = std::vec![0.0; n];
+            for k in (0..n).rev() {
+                let mut s = b[k];
+                for c in k + 1..n {
+                    s -= a[k][c] * x[c];
+                }
+                x[k] = s / a[k][k];
+            }
+            let scale = x.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+            if comp == 2 {
+                assert!(x.iter().any(|&v| v < 0.0), "the floor is exercised");
+                for v in x.iter_mut() {
+                    *v = v.max(0.0);
+                }
+            }
+            for i in 0..n {
+                assert!((pick(&real[i]) - x[i]).abs() <= 1e-10 * scale, "comp {comp} node {i}: {} vs {}", pick(&real[i]), x[i]);
+            }
+        }
     }
 }
