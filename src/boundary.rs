@@ -784,6 +784,7 @@ impl<T: Real> Boundary<T> {
 
     /// Overwrites the prescribed components at time `t` in `fields` (indexed like the real
     /// particles of `lat`).
+    #[inline]
     pub fn apply<const D: usize>(&self, lat: &Lattice<T, D>, t: T, fields: &mut [Fields<T>]) {
         if self.conditions.is_empty() {
             return;

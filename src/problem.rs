@@ -93,6 +93,7 @@ pub struct Problem<T: Real, const D: usize> {
 impl<T: Real, const D: usize> Problem<T, D> {
     /// `true` if the real particles on symmetry faces take mirror images into their supports
     /// ([`SymmetryPlanes`]; `Auto` mirrors with a limited half step).
+    #[inline]
     pub fn mirrors(&self) -> bool {
         match self.kernel.symmetry {
             SymmetryPlanes::Auto => self.limiter != Limiter::None,
@@ -104,6 +105,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
     /// The symmetry planes through real particle `i` that its supports mirror across (see
     /// [`Problem::mirrors`] and [`Boundary::symmetry_planes`]); 0 when the problem does not
     /// mirror.
+    #[inline]
     pub fn symmetry_planes(&self, i: usize) -> u8 {
         if self.mirrors() {
             self.boundary.symmetry_planes(&self.lattice, i)

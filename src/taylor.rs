@@ -458,6 +458,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
 }
 
 /// Marks the targets whose rows are shifted copies of the previous target's (`Workspace::shift`).
+#[inline]
 pub(crate) fn mark_shifted<T: Real, const D: usize, const N: usize, const E: usize>(
     ws: &mut Workspace<T, D, N, E>,
     n_real: usize,
