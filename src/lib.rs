@@ -54,14 +54,16 @@
 //!   [`Material`] (elastic or [`Perzyna`]), the [`Boundary`] conditions on the lattice's
 //!   [`Face`]s (velocity or stress components as [`TimeFunction`]s), the time step, the
 //!   [`Kernel`] (smoothing length and the forms of eq. 28 and 29) and the [`Method`] (TSPH or
-//!   Taylor-Galerkin). [`cases`] builds the paper's problems.
+//!   Taylor-Galerkin). [`cases`] builds the paper's problems. (Module [`problem`].)
 //! - A [`Workspace`] is the storage of a run: the four precomputed operators and the particles'
-//!   [`Fields`]. Its capacities are const generics (see below); it holds only numbers.
+//!   [`Fields`]. Its capacities are const generics (see below); it holds only numbers. (Module
+//!   [`workspace`].)
 //! - A [`Solver`] is a run: [`Solver::new`] validates the problem and builds the operators into
 //!   the workspace, [`Solver::step`] advances one time step, and [`Solver::real`],
 //!   [`Solver::virtual_fields`], [`Solver::displacement`] and [`Solver::energy`] read the
 //!   result. [`Solver::step_with`] runs the loops over particles on an executor ([`Exec`]),
-//!   for instance a thread pool, with bit-identical results.
+//!   for instance a thread pool, with bit-identical results. (Module [`solver`]; the two Taylor
+//!   steps themselves, eq. 31-34, are in [`taylor`].)
 //! - [`Fields`] are one particle's unknowns: Cauchy stress `s` (`xx, yy, zz, xy, yz, zx`, Pa,
 //!   tension positive), velocity `v` (m/s) and the equivalent viscoplastic strain `evp`.
 //! - A [`Probe`] samples a field at a point; [`Checksum`] hashes a history to the bit.

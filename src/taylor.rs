@@ -18,6 +18,28 @@
 //! viscoplastic strain is carried as one more unknown with zero flux and source `gamma <phi>`, so
 //! it goes through the same two steps. Real particles also integrate their displacement,
 //! `u^{n+1} = u^n + dt v^{n+1/2}` (Lagrangian kernel: positions never enter the operators).
+//!
+//! # Where each equation is computed
+//!
+//! Everything here is private to the crate; [`Solver::step`] and [`Solver::step_with`]
+//! ([`crate::solver`]) call `Solver::step_inner`, which runs the two steps below in order.
+//!
+//! | equation | what | function (this file unless named) |
+//! | --- | --- | --- |
+//! | eq. 31-32, step 1 | half-step value of one virtual particle and its source | `FullStep::one` (`FullStep`: what step 1 reads) |
+//! | eq. 31-32, step 1 | the same for a lane group of shifted rows | `FullStep::lanes`, dispatched by `group` over `Workspace::shift` (set by `mark_shifted`) |
+//! | eq. 31-32 + limiter | the paper's half-step value and its characteristic differences, then limited | `FullStep::one_chars`, `FullStep::lanes_chars`, then [`crate::limiter::Waves`] |
+//! | eq. 33-34, step 2 | rate and own value of one real particle from the virtual ones | `HalfStep::rate` (`HalfStep`: what step 2 reads), `HalfStep::lanes` for a lane group |
+//! | eq. 34 | the update `U += dt rate`, boundary data at `t^{n+1}`, new sources | the lumped-mass branch of `Solver::step_inner` |
+//! | eq. 35-36 | consistent-mass solve (Taylor-Galerkin) | `jacobi` in [`crate::fem`] |
+//! | eq. 28 | corrected interpolation of values and sources | `interp_one`, `interp_lanes` |
+//! | eq. 29-30 | corrected gradient (difference form) of velocity and in-plane stress | `gradients`, `gradients_lanes` |
+//! | eq. 14 | rates `dU/dt` from the gradients and the source | `Solver::rates` (formulas in `lanes::rates`, shared by both paths) |
+//! | eq. 2-7 | Perzyna source of a particle | `particle_source`, `checked_source`, `sources` (formulas in [`crate::material`]) |
+//! | - | finiteness check naming the step, set, particle and field | `check` |
+//!
+//! The problem and its checks are in [`crate::problem`], the storage in [`crate::workspace`],
+//! the operators' weights in [`crate::operator`] and [`crate::rows`].
 
 use crate::boundary::Boundary;
 use crate::error::{Error, Result, Set};
