@@ -11,7 +11,7 @@
 //! (`ulimit -v`, an exhausted machine) into [`RunError::Io`] naming what and how much, exit code 1,
 //! instead of the allocator's abort.
 
-use crate::run::RunError;
+use crate::error::RunError;
 use crate::setup::Setup;
 
 /// Particle capacity of the small workspaces.

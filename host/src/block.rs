@@ -2,7 +2,8 @@
 //! every component, and `plane.svg`, a map of one field on the lattice plane `z = output.plane_z`.
 
 use crate::output::write_atomic;
-use crate::run::{io, RunError, Snapshot};
+use crate::error::{io, RunError};
+use crate::snapshot::Snapshot;
 use crate::setup::{Geometry, Setup};
 use crate::svg::esc;
 use std::fmt::Write;

@@ -3,7 +3,7 @@
 //! the stability limit, particle counts, steps, memory, output volume, and a run time estimated
 //! from a few timed steps. Writes nothing.
 
-use crate::run::RunError;
+use crate::error::RunError;
 use crate::setup::{Geometry, Method, Setup};
 use std::fmt::Write as _;
 

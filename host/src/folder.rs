@@ -11,7 +11,7 @@
 //! with `--force`.
 
 use crate::case::InputError;
-use crate::run::RunError;
+use crate::error::RunError;
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
@@ -44,7 +44,7 @@ impl Lock {
     /// Creates `dir` if needed and locks it. A folder locked by another process is refused
     /// (exit code 2) with that process's id; a stale lock is taken over.
     pub fn acquire(dir: &Path) -> Result<Lock, RunError> {
-        std::fs::create_dir_all(dir).map_err(crate::run::io(dir))?;
+        std::fs::create_dir_all(dir).map_err(crate::error::io(dir))?;
         let p = dir.join(LOCK);
         if std::fs::symlink_metadata(&p).is_ok_and(|m| !m.file_type().is_file()) {
             return Err(input(dir, format!("{LOCK} is not a regular file (a link?); refusing to use this folder")));

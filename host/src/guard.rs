@@ -18,7 +18,7 @@
 //! `rho c 10 |v0|`, would have a square outside the scalar type's range, so that the bound is
 //! reached before the arithmetic of the step (which squares speeds and stresses) overflows.
 
-use crate::run::Summary;
+use crate::summary::Summary;
 use crate::setup::Setup;
 
 /// Largest speed of a run, in units of the largest prescribed speed (see the module docs).

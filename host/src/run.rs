@@ -1,16 +1,19 @@
 //! `tsph run`: drive the core over a validated [`Setup`], sample the probes, write the outputs.
 
-use crate::bar::{self, ProbeMetrics};
+use crate::bar;
 use crate::checkpoint::Checkpoint;
 use crate::case::InputError;
 use crate::output::{write_atomic, HistoryWriter};
 use crate::setup::{Geometry, Method, Setup, BAR_CAPACITY, BLOCK_CAPACITY, SPECIMEN_CAPACITY};
-use crate::specimen::{self, BandReport};
-use serde::Serialize;
-use std::collections::BTreeMap;
+use crate::specimen;
 use std::path::Path;
 use std::time::Instant;
 use tsph::{Fields, Probe, Real, Set, Solver, Workspace};
+
+pub use crate::error::RunError;
+pub(crate) use crate::error::io;
+pub use crate::snapshot::Snapshot;
+pub use crate::summary::Summary;
 
 /// Operator entries (neighbour pairs) per operator for the bar.
 pub const BAR_ENTRIES: usize = 4 * BAR_CAPACITY;
@@ -21,162 +24,11 @@ pub const SPECIMEN_ENTRIES: usize = 8 * SPECIMEN_CAPACITY;
 /// and corner particles with grown supports more).
 pub const BLOCK_ENTRIES: usize = 16 * BLOCK_CAPACITY;
 
-/// How a run failed.
-#[derive(Debug)]
-pub enum RunError {
-    /// Bad input (exit code 2).
-    Input(InputError),
-    /// The computation failed (exit code 1); outputs up to the last good step are written.
-    Numerical(String),
-    /// An output could not be written (exit code 1).
-    Io(String),
-    /// Stopped by SIGINT, SIGTERM or SIGHUP after a checkpoint and every output were written
-    /// (exit code 130, 143 or 129).
-    Interrupted(crate::signals::Signal, String),
-}
-
-impl std::fmt::Display for RunError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            RunError::Input(e) => write!(f, "{e}"),
-            RunError::Numerical(m) | RunError::Io(m) | RunError::Interrupted(_, m) => write!(f, "{m}"),
-        }
-    }
-}
-
-impl From<InputError> for RunError {
-    fn from(e: InputError) -> Self {
-        RunError::Input(e)
-    }
-}
-
-pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
-    move |e| RunError::Io(format!("cannot write {}: {e}", path.display()))
-}
-
 fn setup_error(what: &str, e: tsph::Error) -> RunError {
     RunError::Input(InputError {
         location: String::new(),
         message: format!("{what}: {e}{}", crate::setup::setup_hint(&e)),
     })
-}
-
-/// A finished (or failed) run's figures, as written to `summary.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct Summary {
-    /// Case name.
-    pub case: String,
-    /// Case hash (of the case text and the `--set` overrides, 16 hex digits): a checkpoint in
-    /// this folder must carry the same.
-    pub case_hash: String,
-    /// Case kind.
-    pub kind: String,
-    /// Method.
-    pub method: String,
-    /// Largest number of Jacobi iterations in one step (Taylor-Galerkin, consistent mass).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub jacobi_iterations_max: Option<u32>,
-    /// Scalar type.
-    pub precision: String,
-    /// Steps taken.
-    pub steps: u64,
-    /// Time step [s].
-    pub dt: f64,
-    /// Time reached [s].
-    pub end_time: f64,
-    /// Real particles.
-    pub n_real: usize,
-    /// Virtual particles.
-    pub n_virtual: usize,
-    /// Smoothing length over spacing.
-    pub h_over_dx: f64,
-    /// Courant number `c dt / dx` of the fastest wave.
-    pub courant: f64,
-    /// Wall-clock seconds of the time loop (all pieces of a resumed run).
-    pub wall_seconds: f64,
-    /// Largest `|v|` over all particles and steps [m/s].
-    pub max_speed: f64,
-    /// History checksum (FNV-1a 64, 16 hex digits).
-    pub checksum: String,
-    /// L1 error of each probe that has an analytical solution.
-    pub errors: BTreeMap<String, f64>,
-    /// All error figures of those probes.
-    pub metrics: BTreeMap<String, ProbeMetrics>,
-    /// Time of the first viscoplastic flow at a real particle [s], if any.
-    pub first_yield_time: Option<f64>,
-    /// Largest `|balance|` of `energy.csv` relative to the largest energy in play (TSPH and
-    /// Taylor-Galerkin runs).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub energy_balance_error: Option<f64>,
-    /// Shear band figures (specimen).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub band: Option<BandReport>,
-    /// `true` if the run reached its end time.
-    pub complete: bool,
-    /// Why it stopped early.
-    pub failure: Option<String>,
-    /// The outputs of a complete run that this folder lacks (empty if complete).
-    pub missing: Vec<String>,
-}
-
-/// The state of the real particles at one time, in f64.
-#[derive(Debug, Clone)]
-pub struct Snapshot {
-    /// Time [s].
-    pub t: f64,
-    /// Real particles per axis (1 for unused axes).
-    pub dims: [usize; 2],
-    /// Reference positions [m].
-    pub reference: Vec<[f64; 2]>,
-    /// Displacements [m].
-    pub disp: Vec<[f64; 2]>,
-    /// Unknowns.
-    pub fields: Vec<Fields<f64>>,
-    /// Real particles along z (1 below 3D).
-    pub nz: usize,
-    /// Reference z [m] (3D; empty below).
-    pub z_reference: Vec<f64>,
-    /// Displacement along z [m] (3D; empty below).
-    pub z_disp: Vec<f64>,
-}
-
-impl Snapshot {
-    fn of<T: Real, const D: usize, const N: usize, const E: usize>(s: &Solver<T, D, N, E>) -> Self {
-        let lat = s.problem().lattice;
-        let c = lat.counts();
-        let dims = [c[0], if D > 1 { c[1] } else { 1 }];
-        let reference = (0..lat.len(Set::Real))
-            .map(|i| {
-                let x = lat.position(Set::Real, i);
-                [x[0].f64(), if D > 1 { x[1].f64() } else { 0.0 }]
-            })
-            .collect();
-        let disp = s
-            .displacement()
-            .iter()
-            .map(|u| [u[0].f64(), if D > 1 { u[1].f64() } else { 0.0 }])
-            .collect();
-        let fields = s
-            .real()
-            .iter()
-            .map(|f| Fields {
-                s: f.s.map(|x| x.f64()),
-                v: f.v.map(|x| x.f64()),
-                evp: f.evp.f64(),
-            })
-            .collect();
-        let three = D > 2;
-        Snapshot {
-            t: s.steps() as f64 * s.problem().dt.f64(),
-            dims,
-            reference,
-            disp,
-            fields,
-            nz: if three { c[D - 1] } else { 1 },
-            z_reference: if three { (0..lat.len(Set::Real)).map(|i| lat.position(Set::Real, i)[D - 1].f64()).collect() } else { Vec::new() },
-            z_disp: if three { s.displacement().iter().map(|u| u[D - 1].f64()).collect() } else { Vec::new() },
-        }
-    }
 }
 
 /// Everything a run produced in memory.

@@ -2,7 +2,8 @@
 //! viscoplastic strain and of the deformed particles, and the shear band figures.
 
 use crate::output::write_atomic;
-use crate::run::{io, RunError, Snapshot};
+use crate::error::{io, RunError};
+use crate::snapshot::Snapshot;
 use crate::setup::{Geometry, Setup};
 use crate::svg::esc;
 use serde::Serialize;
