@@ -149,25 +149,14 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
         None => crate::folder::claim(out, c.force)?,
     }
     write_placeholder(s, out, hash)?;
-    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
     // Workspaces sized for the case: the small capacities when it surely fits (crate::alloc).
-    let raw = match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
-        (_, true, true) if s.method == Method::Newmark => drive_newmark::<f32, SMALL>(s, out, c),
-        (_, false, true) if s.method == Method::Newmark => drive_newmark::<f64, SMALL>(s, out, c),
-        (_, true, false) if s.method == Method::Newmark => drive_newmark::<f32, BAR_CAPACITY>(s, out, c),
-        (_, false, false) if s.method == Method::Newmark => drive_newmark::<f64, BAR_CAPACITY>(s, out, c),
-        (1, true, true) => drive::<f32, 1, SMALL, SE>(s, out, c),
-        (1, false, true) => drive::<f64, 1, SMALL, SE>(s, out, c),
-        (3, true, true) => drive::<f32, 3, SMALL, SE>(s, out, c),
-        (3, false, true) => drive::<f64, 3, SMALL, SE>(s, out, c),
-        (3, true, false) => drive::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, out, c),
-        (3, false, false) => drive::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, out, c),
-        (_, true, true) => drive::<f32, 2, SMALL, SE>(s, out, c),
-        (_, false, true) => drive::<f64, 2, SMALL, SE>(s, out, c),
-        (1, true, false) => drive::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
-        (1, false, false) => drive::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, out, c),
-        (_, true, false) => drive::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
-        (_, false, false) => drive::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, out, c),
+    let small = crate::alloc::fits_small(s);
+    let raw = match (s.method == Method::Newmark, s.precision == "f32", small) {
+        (true, true, true) => drive_newmark::<f32, { crate::alloc::SMALL }>(s, out, c),
+        (true, false, true) => drive_newmark::<f64, { crate::alloc::SMALL }>(s, out, c),
+        (true, true, false) => drive_newmark::<f32, BAR_CAPACITY>(s, out, c),
+        (true, false, false) => drive_newmark::<f64, BAR_CAPACITY>(s, out, c),
+        (false, ..) => dispatch(s, small, Drive { out, c }),
     };
     let raw = match raw {
         Err(RunError::Input(e)) if c.resume.is_none() => {
@@ -380,7 +369,40 @@ impl<T: Real, const N: usize> Stepper for NewmarkRun<'_, T, N> {
     }
 }
 
-fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
+/// A computation over a solver of any workspace tier: see [`dispatch`].
+trait Tiered {
+    /// What it returns.
+    type Out;
+    /// Runs it with the scalar type `T`, dimension `D` and capacities `N`, `E`.
+    fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError>;
+}
+
+/// Calls `job` with the workspace tier of an SPH case: its scalar type and dimension, and the
+/// small capacities of [`crate::alloc`] if `small`, else those of its kind.
+fn dispatch<J: Tiered>(s: &Setup, small: bool, job: J) -> Result<J::Out, RunError> {
+    use crate::alloc::{SMALL, SMALL_ENTRIES as SE};
+    match (s.geometry.dim(), s.precision == "f32", small) {
+        (1, true, true) => job.go::<f32, 1, SMALL, SE>(s),
+        (1, false, true) => job.go::<f64, 1, SMALL, SE>(s),
+        (3, true, true) => job.go::<f32, 3, SMALL, SE>(s),
+        (3, false, true) => job.go::<f64, 3, SMALL, SE>(s),
+        (3, true, false) => job.go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
+        (3, false, false) => job.go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
+        (_, true, true) => job.go::<f32, 2, SMALL, SE>(s),
+        (_, false, true) => job.go::<f64, 2, SMALL, SE>(s),
+        (1, true, false) => job.go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
+        (1, false, false) => job.go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
+        (_, true, false) => job.go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
+        (_, false, false) => job.go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
+    }
+}
+
+/// Builds the case's problem, a zeroed workspace (and a FEM one for the consistent mass) and
+/// the solver on them, and hands `body` the solver, the problem's `h0` and its lattice.
+fn with_solver<T: Real, const D: usize, const N: usize, const E: usize, R>(
+    s: &Setup,
+    body: impl for<'w> FnOnce(Solver<'w, T, D, N, E>, T, tsph::Lattice<T, D>) -> Result<R, RunError>,
+) -> Result<R, RunError> {
     let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
     let h0 = problem.h0();
     let lat = problem.lattice;
@@ -390,24 +412,43 @@ fn drive<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, out
         tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
     );
     let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
-    let mut solver = match fem.as_deref_mut() {
+    let solver = match fem.as_deref_mut() {
         Some(f) => Solver::with_fem(problem, &mut ws, f),
         None => Solver::new(problem, &mut ws),
     }
     .map_err(|e| setup_error("setting up the particles failed", e))?;
-    set_initial(s, &mut solver)?;
-    let probes: Vec<Probe<T>> = s
-        .probes
+    body(solver, h0, lat)
+}
+
+/// The case's probes on the lattice.
+fn probes_of<T: Real, const D: usize>(s: &Setup, lat: &tsph::Lattice<T, D>, h0: T) -> Result<Vec<Probe<T>>, RunError> {
+    s.probes
         .iter()
         .map(|p| {
             let x: [T; D] = core::array::from_fn(|k| T::of(p.x[k]));
-            Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))
+            Probe::new(lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))
         })
-        .collect::<Result<_, _>>()?;
-    let mut ledger = crate::energy::Ledger::default();
-    ledger.record(&solver);
-    let reactions = s.probes.iter().map(|p| p.reaction).collect();
-    run_loop(s, out, &mut SphRun { solver, probes, reactions, ledger }, true, c)
+        .collect()
+}
+
+/// A run of an SPH case (TSPH or Taylor-Galerkin) into `out`.
+struct Drive<'a> {
+    out: &'a Path,
+    c: &'a Control,
+}
+
+impl Tiered for Drive<'_> {
+    type Out = Raw;
+    fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Raw, RunError> {
+        with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
+            set_initial(s, &mut solver)?;
+            let probes = probes_of(s, &lat, h0)?;
+            let mut ledger = crate::energy::Ledger::default();
+            ledger.record(&solver);
+            let reactions = s.probes.iter().map(|p| p.reaction).collect();
+            run_loop(s, self.out, &mut SphRun { solver, probes, reactions, ledger }, true, self.c)
+        })
+    }
 }
 
 /// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.
@@ -419,12 +460,13 @@ fn set_initial<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setu
     solver.restore(0, &real, &disp).map_err(|e| setup_error("setting the initial state failed", e))
 }
 
-fn drive_newmark<T: Real, const N: usize>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
+/// The case's bar for Newmark (`what` says why a case of another kind is refused).
+fn newmark_bar<T: Real>(s: &Setup, what: &'static str) -> Result<tsph::NewmarkBar<T>, RunError> {
     let Geometry::Bar { length, particles } = s.geometry else {
-        return Err(setup_error("newmark", tsph::Error::Invalid { what: "Newmark runs the bar only" }));
+        return Err(setup_error("newmark", tsph::Error::Invalid { what }));
     };
     let m = s.problem::<T, 1>().map_err(|e| setup_error("building the problem", e))?.material;
-    let bar = tsph::NewmarkBar {
+    Ok(tsph::NewmarkBar {
         length: T::of(length),
         nodes: particles,
         material: m,
@@ -433,7 +475,11 @@ fn drive_newmark<T: Real, const N: usize>(s: &Setup, out: &Path, c: &Control) ->
             duration: T::of(s.duration),
         },
         dt: T::of(s.dt),
-    };
+    })
+}
+
+fn drive_newmark<T: Real, const N: usize>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
+    let bar = newmark_bar::<T>(s, "Newmark runs the bar only")?;
     let mut ws = zeroed::<tsph::NewmarkWorkspace<T, N>>()?;
     let nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
     let probes = s.probes.iter().map(|p| (p.field, T::of(p.x[0]))).collect();
@@ -743,44 +789,24 @@ fn vtu_name(s: &Setup, step: u64) -> String {
 /// The real particles after `steps` steps of a validated SPH case, computed again from the
 /// start (for the last good state of a failed run); `None` for Newmark.
 fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
-    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
-        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
-        let mut ws = workspace::<T, D, N, E>()?;
-        let consistent = matches!(
-            problem.method,
-            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
-        );
-        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
-        let mut solver = match fem.as_deref_mut() {
-            Some(f) => Solver::with_fem(problem, &mut ws, f),
-            None => Solver::new(problem, &mut ws),
+    struct Replay(u64);
+    impl Tiered for Replay {
+        type Out = Option<Snapshot>;
+        fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError> {
+            with_solver::<T, D, N, E, _>(s, |mut solver, _, _| {
+                for _ in 0..self.0 {
+                    solver
+                        .step_with(&crate::par::host_exec())
+                        .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
+                }
+                Ok(Some(Snapshot::of(&solver)))
+            })
         }
-        .map_err(|e| setup_error("setting up the particles failed", e))?;
-        for _ in 0..steps {
-            solver
-                .step_with(&crate::par::host_exec())
-                .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
-        }
-        Ok(Some(Snapshot::of(&solver)))
     }
     if s.method == Method::Newmark {
         return Ok(None);
     }
-    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
-    match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
-        (1, true, true) => go::<f32, 1, SMALL, SE>(s, steps),
-        (1, false, true) => go::<f64, 1, SMALL, SE>(s, steps),
-        (3, true, true) => go::<f32, 3, SMALL, SE>(s, steps),
-        (3, false, true) => go::<f64, 3, SMALL, SE>(s, steps),
-        (3, true, false) => go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, steps),
-        (3, false, false) => go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, steps),
-        (_, true, true) => go::<f32, 2, SMALL, SE>(s, steps),
-        (_, false, true) => go::<f64, 2, SMALL, SE>(s, steps),
-        (1, true, false) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
-        (1, false, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, steps),
-        (_, true, false) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
-        (_, false, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, steps),
-    }
+    dispatch(s, crate::alloc::fits_small(s), Replay(steps))
 }
 
 /// For `tsph check`: sets a validated case up (as a run does, so the core's own refusals show)
@@ -789,47 +815,26 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
 pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
     const BUDGET: f64 = 0.5;
     const MAX: u64 = 200;
-    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup) -> Result<(usize, f64, u64), RunError> {
-        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
-        let h0 = problem.h0();
-        let lat = problem.lattice;
-        let mut ws = workspace::<T, D, N, E>()?;
-        let consistent = matches!(
-            problem.method,
-            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
-        );
-        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
-        let mut solver = match fem.as_deref_mut() {
-            Some(f) => Solver::with_fem(problem, &mut ws, f),
-            None => Solver::new(problem, &mut ws),
+    struct Estimate;
+    impl Tiered for Estimate {
+        type Out = (usize, f64, u64);
+        fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError> {
+            with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
+                probes_of(s, &lat, h0)?;
+                let t0 = Instant::now();
+                let mut n = 0;
+                while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
+                    if solver.step_with(&crate::par::host_exec()).is_err() {
+                        break;
+                    }
+                    n += 1;
+                }
+                Ok((solver.used_bytes(), t0.elapsed().as_secs_f64() / n.max(1) as f64, n))
+            })
         }
-        .map_err(|e| setup_error("setting up the particles failed", e))?;
-        for p in &s.probes {
-            let x: [T; D] = core::array::from_fn(|k| T::of(p.x[k]));
-            Probe::new(&lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))?;
-        }
-        let t0 = Instant::now();
-        let mut n = 0;
-        while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
-            if solver.step_with(&crate::par::host_exec()).is_err() {
-                break;
-            }
-            n += 1;
-        }
-        Ok((solver.used_bytes(), t0.elapsed().as_secs_f64() / n.max(1) as f64, n))
     }
     if s.method == Method::Newmark {
-        let Geometry::Bar { length, particles } = s.geometry else {
-            return Err(setup_error("newmark", tsph::Error::Invalid { what: "Newmark runs the bar only" }));
-        };
-        let m = s.problem::<f64, 1>().map_err(|e| setup_error("building the problem", e))?.material;
-        let bar = tsph::NewmarkBar {
-            length,
-            nodes: particles,
-            material: m,
-            loading: tsph::TimeFunction::Pulse { value: s.v0, duration: s.duration },
-            dt: s.dt,
-        };
+        let bar = newmark_bar::<f64>(s, "Newmark runs the bar only")?;
         let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>()?;
         let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
         let t0 = Instant::now();
@@ -842,64 +847,39 @@ pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
         }
         return Ok((0, t0.elapsed().as_secs_f64() / n.max(1) as f64, n));
     }
-    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
-    match (s.geometry.dim(), s.precision == "f32") {
-        (1, true) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
-        (1, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
-        // The 3D runs' own tiers (no further instances of the solver).
-        (3, true) if fits_small(s) => go::<f32, 3, SMALL, SE>(s),
-        (3, false) if fits_small(s) => go::<f64, 3, SMALL, SE>(s),
-        (3, true) => go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
-        (3, false) => go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
-        (_, true) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
-        (_, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
-    }
+    // The bar and the specimen at the capacities of their kind; the 3D runs at their own tiers
+    // (no further instances of the solver).
+    dispatch(s, s.geometry.dim() == 3 && crate::alloc::fits_small(s), Estimate)
 }
 
 /// Runs at most `max_steps` steps of a validated case without writing anything, and checks that
 /// every unknown stays finite: for fuzzing and property tests. Returns the largest speed.
 pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
-    fn go<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
-        let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
-        let mut ws = workspace::<T, D, N, E>()?;
-        let consistent = matches!(
-            problem.method,
-            tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
-        );
-        let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
-        let mut solver = match fem.as_deref_mut() {
-            Some(f) => Solver::with_fem(problem, &mut ws, f),
-            None => Solver::new(problem, &mut ws),
+    struct Smoke(u64);
+    impl Tiered for Smoke {
+        type Out = f64;
+        fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<f64, RunError> {
+            with_solver::<T, D, N, E, _>(s, |mut solver, _, _| {
+                set_initial(s, &mut solver)?;
+                let mut vmax = 0.0_f64;
+                for _ in 0..s.steps.min(self.0) {
+                    let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+                    crate::guard::check_speed(s, r.max_speed.f64(), solver.steps()).map_err(RunError::Numerical)?;
+                    vmax = vmax.max(r.max_speed.f64());
+                    let ok = solver
+                        .real()
+                        .iter()
+                        .all(|f| f.s.iter().chain(f.v.iter()).all(|x| x.r_finite()) && f.evp.r_finite());
+                    if !ok || !vmax.is_finite() {
+                        return Err(RunError::Numerical("non-finite state not caught by the core".into()));
+                    }
+                }
+                Ok(vmax)
+            })
         }
-        .map_err(|e| setup_error("setting up the particles failed", e))?;
-        set_initial(s, &mut solver)?;
-        let mut vmax = 0.0_f64;
-        for _ in 0..s.steps.min(max_steps) {
-            let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
-            crate::guard::check_speed(s, r.max_speed.f64(), solver.steps()).map_err(RunError::Numerical)?;
-            vmax = vmax.max(r.max_speed.f64());
-            let ok = solver
-                .real()
-                .iter()
-                .all(|f| f.s.iter().chain(f.v.iter()).all(|x| x.r_finite()) && f.evp.r_finite());
-            if !ok || !vmax.is_finite() {
-                return Err(RunError::Numerical("non-finite state not caught by the core".into()));
-            }
-        }
-        Ok(vmax)
     }
     if s.method == Method::Newmark {
-        let Geometry::Bar { length, particles } = s.geometry else {
-            return Err(setup_error("newmark", tsph::Error::Invalid { what: "bar only" }));
-        };
-        let m = s.problem::<f64, 1>().map_err(|e| setup_error("building the problem", e))?.material;
-        let bar = tsph::NewmarkBar {
-            length,
-            nodes: particles,
-            material: m,
-            loading: tsph::TimeFunction::Pulse { value: s.v0, duration: s.duration },
-            dt: s.dt,
-        };
+        let bar = newmark_bar::<f64>(s, "bar only")?;
         let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>()?;
         let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("newmark", e))?;
         let mut vmax = 0.0_f64;
@@ -910,19 +890,5 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
         }
         return Ok(vmax);
     }
-    use crate::alloc::{fits_small, SMALL, SMALL_ENTRIES as SE};
-    match (s.geometry.dim(), s.precision == "f32", fits_small(s)) {
-        (1, true, true) => go::<f32, 1, SMALL, SE>(s, max_steps),
-        (1, false, true) => go::<f64, 1, SMALL, SE>(s, max_steps),
-        (3, true, true) => go::<f32, 3, SMALL, SE>(s, max_steps),
-        (3, false, true) => go::<f64, 3, SMALL, SE>(s, max_steps),
-        (3, true, false) => go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, max_steps),
-        (3, false, false) => go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s, max_steps),
-        (_, true, true) => go::<f32, 2, SMALL, SE>(s, max_steps),
-        (_, false, true) => go::<f64, 2, SMALL, SE>(s, max_steps),
-        (1, true, false) => go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
-        (1, false, false) => go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s, max_steps),
-        (_, true, false) => go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
-        (_, false, false) => go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s, max_steps),
-    }
+    dispatch(s, crate::alloc::fits_small(s), Smoke(max_steps))
 }
