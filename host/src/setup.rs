@@ -408,133 +408,192 @@ fn unused(l: &Loaded, section: &str, key: &str, present: bool, kind: &str) -> Re
 /// Validates a loaded case and resolves it into a [`Setup`].
 pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let c = &l.case;
+    let geometry = geometry(l)?;
+    let method = method(l, &geometry)?;
+    precision(l)?;
+    let d = geometry.dim();
+    let material = material(l, d)?;
+    let (v0, duration) = loading(l, d, &material)?;
+    let (boundary, initial) = boundary(l, &geometry, method)?;
+    let steps = time(l, &geometry, &material, method)?;
+    let kernel = kernel(l)?;
+    let limiter = limiter(l, &c.scheme, method, d)?;
+    let probes = probes(l, &geometry, method)?;
+    let output = output(l, &geometry, steps)?;
+    let name = name(l)?;
+    Ok(Setup {
+        name,
+        precision: c.case.precision.clone(),
+        geometry,
+        material,
+        v0,
+        duration,
+        dt: c.time.dt,
+        steps,
+        kernel,
+        probes,
+        method,
+        vtu_every: output.vtu_every,
+        magnify: output.magnify,
+        vtu_ascii: output.vtu_ascii,
+        vtu_f64: output.vtu_f64,
+        allow_unstable: c.time.allow_unstable,
+        limiter,
+        boundary,
+        initial,
+        plane_z: output.plane_z,
+        plane_field: output.plane_field,
+    })
+}
+
+/// `[geometry]` (with `case.kind`): the lattice of the case's kind.
+fn geometry(l: &Loaded) -> Result<Geometry, InputError> {
+    match l.case.case.kind.as_str() {
+        "bar1d" => bar_geometry(l),
+        "specimen2d" => specimen_geometry(l),
+        "block3d" => block_geometry(l),
+        other => Err(l.error_at(
+            "case",
+            "kind",
+            format!("is `{}`; valid kinds: `bar1d`, `specimen2d`, `block3d`", clip(other)),
+        )),
+    }
+}
+
+/// `[geometry]` of a `bar1d` case.
+fn bar_geometry(l: &Loaded) -> Result<Geometry, InputError> {
+    let g = &l.case.geometry;
+    let kind = "bar1d";
+    for (k, p) in [
+        ("width", g.width.is_some()),
+        ("height", g.height.is_some()),
+        ("depth", g.depth.is_some()),
+        ("nx", g.nx.is_some()),
+        ("ny", g.ny.is_some()),
+        ("nz", g.nz.is_some()),
+    ] {
+        unused(l, "geometry", k, p, kind)?;
+    }
+    Ok(Geometry::Bar {
+        length: extent(l, "length", g.length, kind)?,
+        particles: count(l, "particles", g.particles, 2, BAR_CAPACITY, kind)?,
+    })
+}
+
+/// `[geometry]` of a `specimen2d` case (the spacings checked against `case.method`).
+fn specimen_geometry(l: &Loaded) -> Result<Geometry, InputError> {
+    let c = &l.case;
     let g = &c.geometry;
+    let kind = "specimen2d";
+    for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some()), ("depth", g.depth.is_some()), ("nz", g.nz.is_some())] {
+        unused(l, "geometry", k, p, kind)?;
+    }
+    let width = extent(l, "width", g.width, kind)?;
+    let height = extent(l, "height", g.height, kind)?;
+    // At least 3 per axis: a 2 x 2 lattice has one virtual particle, which cannot carry
+    // a gradient.
+    let nx = count(l, "nx", g.nx, 3, SPECIMEN_CAPACITY, kind)?;
+    let ny = count(l, "ny", g.ny, 3, SPECIMEN_CAPACITY, kind)?;
+    if nx * ny > SPECIMEN_CAPACITY {
+        return Err(l.error_at(
+            "geometry",
+            "ny",
+            format!("nx * ny = {} real particles; at most {SPECIMEN_CAPACITY} fit", nx * ny),
+        ));
+    }
+    let triangles = 2 * (nx - 1) * (ny - 1);
+    if c.case.method == "tg" && triangles > SPECIMEN_CAPACITY {
+        return Err(l.error_at(
+            "geometry",
+            "ny",
+            format!("{triangles} triangles for Taylor-Galerkin; at most {SPECIMEN_CAPACITY} fit"),
+        ));
+    }
+    let (dx, dy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
+    let ratio = dx.max(dy) / dx.min(dy);
+    if c.case.method != "tg" && ratio > SPACING_RATIO_MAX {
+        // The corrected kernels of a virtual particle need real neighbours along both
+        // axes within the largest support (4 h0, h0 from the smaller spacing).
+        let (key, along, n, ext, other) = if dx > dy { ("nx", "x", nx, width, dy) } else { ("ny", "y", ny, height, dx) };
+        let even = (ext / other).round() as u64 + 1;
+        return Err(l.error_at(
+            "geometry",
+            key,
+            format!(
+                "= {n} gives spacings dx = {} m and dy = {} m, a ratio of {} > {SPACING_RATIO_MAX}: \
+                 the corrected kernels (TSPH) need spacings within a factor {SPACING_RATIO_MAX} \
+                 of each other; use more particles along {along} ({key} = {even} gives equal spacings)",
+                short(dx),
+                short(dy),
+                fixed(ratio, 2)
+            ),
+        ));
+    }
+    Ok(Geometry::Specimen {
+        width,
+        height,
+        nx,
+        ny,
+    })
+}
+
+/// `[geometry]` of a `block3d` case (which runs `tsph` only).
+fn block_geometry(l: &Loaded) -> Result<Geometry, InputError> {
+    let c = &l.case;
+    let g = &c.geometry;
+    let kind = "block3d";
+    for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some())] {
+        unused(l, "geometry", k, p, kind)?;
+    }
+    if c.case.method != "tsph" {
+        return Err(l.error_at(
+            "case",
+            "method",
+            format!("is `{}`; a block3d case runs `tsph` only (Taylor-Galerkin and Newmark exist in 1D and 2D)", clip(&c.case.method)),
+        ));
+    }
+    let ext = [extent(l, "width", g.width, kind)?, extent(l, "height", g.height, kind)?, extent(l, "depth", g.depth, kind)?];
+    // At least 3 per axis, as for the specimen.
+    let n = [
+        count(l, "nx", g.nx, 3, BLOCK_CAPACITY, kind)?,
+        count(l, "ny", g.ny, 3, BLOCK_CAPACITY, kind)?,
+        count(l, "nz", g.nz, 3, BLOCK_CAPACITY, kind)?,
+    ];
+    let total = n[0].saturating_mul(n[1]).saturating_mul(n[2]);
+    if total > BLOCK_CAPACITY {
+        return Err(l.error_at(
+            "geometry",
+            "nz",
+            format!("nx * ny * nz = {total} real particles; at most {BLOCK_CAPACITY} fit"),
+        ));
+    }
+    let h: Vec<f64> = (0..3).map(|k| ext[k] / (n[k] - 1) as f64).collect();
+    let (hmin, hmax) = (h.iter().cloned().fold(f64::INFINITY, f64::min), h.iter().cloned().fold(0.0, f64::max));
+    if hmax / hmin > SPACING_RATIO_MAX {
+        let k = (0..3).max_by(|&a, &b| h[a].total_cmp(&h[b])).unwrap_or(0);
+        let key = ["nx", "ny", "nz"][k];
+        return Err(l.error_at(
+            "geometry",
+            key,
+            format!(
+                "= {} gives spacings dx = {} m, dy = {} m, dz = {} m, a ratio of {} > {SPACING_RATIO_MAX}: \
+                 the corrected kernels need spacings within a factor {SPACING_RATIO_MAX} of each other; use more particles along {}",
+                n[k],
+                short(h[0]),
+                short(h[1]),
+                short(h[2]),
+                fixed(hmax / hmin, 2),
+                ["x", "y", "z"][k]
+            ),
+        ));
+    }
+    Ok(Geometry::Block { width: ext[0], height: ext[1], depth: ext[2], nx: n[0], ny: n[1], nz: n[2] })
+}
+
+/// `case.method` and `[fem]`.
+fn method(l: &Loaded, geometry: &Geometry) -> Result<Method, InputError> {
+    let c = &l.case;
     let kind = c.case.kind.as_str();
-    let geometry = match kind {
-        "bar1d" => {
-            for (k, p) in [
-                ("width", g.width.is_some()),
-                ("height", g.height.is_some()),
-                ("depth", g.depth.is_some()),
-                ("nx", g.nx.is_some()),
-                ("ny", g.ny.is_some()),
-                ("nz", g.nz.is_some()),
-            ] {
-                unused(l, "geometry", k, p, kind)?;
-            }
-            Geometry::Bar {
-                length: extent(l, "length", g.length, kind)?,
-                particles: count(l, "particles", g.particles, 2, BAR_CAPACITY, kind)?,
-            }
-        }
-        "specimen2d" => {
-            for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some()), ("depth", g.depth.is_some()), ("nz", g.nz.is_some())] {
-                unused(l, "geometry", k, p, kind)?;
-            }
-            let width = extent(l, "width", g.width, kind)?;
-            let height = extent(l, "height", g.height, kind)?;
-            // At least 3 per axis: a 2 x 2 lattice has one virtual particle, which cannot carry
-            // a gradient.
-            let nx = count(l, "nx", g.nx, 3, SPECIMEN_CAPACITY, kind)?;
-            let ny = count(l, "ny", g.ny, 3, SPECIMEN_CAPACITY, kind)?;
-            if nx * ny > SPECIMEN_CAPACITY {
-                return Err(l.error_at(
-                    "geometry",
-                    "ny",
-                    format!("nx * ny = {} real particles; at most {SPECIMEN_CAPACITY} fit", nx * ny),
-                ));
-            }
-            let triangles = 2 * (nx - 1) * (ny - 1);
-            if c.case.method == "tg" && triangles > SPECIMEN_CAPACITY {
-                return Err(l.error_at(
-                    "geometry",
-                    "ny",
-                    format!("{triangles} triangles for Taylor-Galerkin; at most {SPECIMEN_CAPACITY} fit"),
-                ));
-            }
-            let (dx, dy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
-            let ratio = dx.max(dy) / dx.min(dy);
-            if c.case.method != "tg" && ratio > SPACING_RATIO_MAX {
-                // The corrected kernels of a virtual particle need real neighbours along both
-                // axes within the largest support (4 h0, h0 from the smaller spacing).
-                let (key, along, n, ext, other) = if dx > dy { ("nx", "x", nx, width, dy) } else { ("ny", "y", ny, height, dx) };
-                let even = (ext / other).round() as u64 + 1;
-                return Err(l.error_at(
-                    "geometry",
-                    key,
-                    format!(
-                        "= {n} gives spacings dx = {} m and dy = {} m, a ratio of {} > {SPACING_RATIO_MAX}: \
-                         the corrected kernels (TSPH) need spacings within a factor {SPACING_RATIO_MAX} \
-                         of each other; use more particles along {along} ({key} = {even} gives equal spacings)",
-                        short(dx),
-                        short(dy),
-                        fixed(ratio, 2)
-                    ),
-                ));
-            }
-            Geometry::Specimen {
-                width,
-                height,
-                nx,
-                ny,
-            }
-        }
-        "block3d" => {
-            for (k, p) in [("length", g.length.is_some()), ("particles", g.particles.is_some())] {
-                unused(l, "geometry", k, p, kind)?;
-            }
-            if c.case.method != "tsph" {
-                return Err(l.error_at(
-                    "case",
-                    "method",
-                    format!("is `{}`; a block3d case runs `tsph` only (Taylor-Galerkin and Newmark exist in 1D and 2D)", clip(&c.case.method)),
-                ));
-            }
-            let ext = [extent(l, "width", g.width, kind)?, extent(l, "height", g.height, kind)?, extent(l, "depth", g.depth, kind)?];
-            // At least 3 per axis, as for the specimen.
-            let n = [
-                count(l, "nx", g.nx, 3, BLOCK_CAPACITY, kind)?,
-                count(l, "ny", g.ny, 3, BLOCK_CAPACITY, kind)?,
-                count(l, "nz", g.nz, 3, BLOCK_CAPACITY, kind)?,
-            ];
-            let total = n[0].saturating_mul(n[1]).saturating_mul(n[2]);
-            if total > BLOCK_CAPACITY {
-                return Err(l.error_at(
-                    "geometry",
-                    "nz",
-                    format!("nx * ny * nz = {total} real particles; at most {BLOCK_CAPACITY} fit"),
-                ));
-            }
-            let h: Vec<f64> = (0..3).map(|k| ext[k] / (n[k] - 1) as f64).collect();
-            let (hmin, hmax) = (h.iter().cloned().fold(f64::INFINITY, f64::min), h.iter().cloned().fold(0.0, f64::max));
-            if hmax / hmin > SPACING_RATIO_MAX {
-                let k = (0..3).max_by(|&a, &b| h[a].total_cmp(&h[b])).unwrap_or(0);
-                let key = ["nx", "ny", "nz"][k];
-                return Err(l.error_at(
-                    "geometry",
-                    key,
-                    format!(
-                        "= {} gives spacings dx = {} m, dy = {} m, dz = {} m, a ratio of {} > {SPACING_RATIO_MAX}: \
-                         the corrected kernels need spacings within a factor {SPACING_RATIO_MAX} of each other; use more particles along {}",
-                        n[k],
-                        short(h[0]),
-                        short(h[1]),
-                        short(h[2]),
-                        fixed(hmax / hmin, 2),
-                        ["x", "y", "z"][k]
-                    ),
-                ));
-            }
-            Geometry::Block { width: ext[0], height: ext[1], depth: ext[2], nx: n[0], ny: n[1], nz: n[2] }
-        }
-        other => {
-            return Err(l.error_at(
-                "case",
-                "kind",
-                format!("is `{}`; valid kinds: `bar1d`, `specimen2d`, `block3d`", clip(other)),
-            ))
-        }
-    };
     let method = match c.case.method.as_str() {
         "tsph" => Method::Tsph,
         "tg" => {
@@ -586,13 +645,25 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     if c.fem.is_some() && !matches!(method, Method::Tg { .. }) {
         return Err(l.error_at("fem", "mass", format!("[fem] is used only by `case.method = \"tg\"`, not by `{}`; remove it", method.name())));
     }
+    Ok(method)
+}
+
+/// `case.precision` (and, for `f32`, the case's numbers inside its range).
+fn precision(l: &Loaded) -> Result<(), InputError> {
+    let c = &l.case;
     if !matches!(c.case.precision.as_str(), "f64" | "f32") {
         return Err(l.error_at("case", "precision", "must be `f64` or `f32`".into()));
     }
     if c.case.precision == "f32" {
         f32_range(l)?;
     }
-    let d = geometry.dim();
+    Ok(())
+}
+
+/// `[material]` in `d` dimensions.
+fn material(l: &Loaded, d: usize) -> Result<Material<f64>, InputError> {
+    let c = &l.case;
+    let kind = c.case.kind.as_str();
     let m = &c.material;
     let pos = |key: &str, v: f64| -> Result<f64, InputError> {
         if v.is_finite() && v > 0.0 {
@@ -646,7 +717,16 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         model,
     };
     material.validate().map_err(|e| core_input_error(l, e))?;
-    let (v0, duration) = match (&c.loading, c.boundary.is_empty()) {
+    Ok(material)
+}
+
+/// `[loading]` (the paper's conditions): the velocity and the pulse duration, `(0, 0)` for a
+/// case with `[[boundary]]` entries.
+fn loading(l: &Loaded, d: usize, material: &Material<f64>) -> Result<(f64, f64), InputError> {
+    let c = &l.case;
+    let kind = c.case.kind.as_str();
+    let density = material.density;
+    match (&c.loading, c.boundary.is_empty()) {
         (Some(_), true) if d == 3 => {
             return Err(l.error_at(
                 "loading",
@@ -683,7 +763,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                     format!("must be zero or positive (got {})", short(ld.duration)),
                 ));
             }
-            (ld.velocity, ld.duration)
+            Ok((ld.velocity, ld.duration))
         }
         (Some(_), false) => {
             return Err(l.error_at(
@@ -702,9 +782,16 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                 ),
             })
         }
-        (None, false) => (0.0, 0.0),
-    };
-    let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match geometry {
+        (None, false) => Ok((0.0, 0.0)),
+    }
+}
+
+/// `[[boundary]]` and `[initial]`.
+#[allow(clippy::type_complexity)]
+fn boundary(l: &Loaded, geometry: &Geometry, method: Method) -> Result<(Option<Vec<crate::faces::FaceSpec>>, Option<crate::faces::Initial>), InputError> {
+    let c = &l.case;
+    let d = geometry.dim();
+    let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match *geometry {
         Geometry::Bar { length, particles } => (vec![length], vec![particles]),
         Geometry::Specimen { width, height, nx, ny } => (vec![width, height], vec![nx, ny]),
         Geometry::Block { width, height, depth, nx, ny, nz } => (vec![width, height, depth], vec![nx, ny, nz]),
@@ -722,6 +809,13 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             "`newmark` runs the paper's bar only ([loading], at rest); [[boundary]] and [initial] need `tsph` or `tg`".into(),
         ));
     }
+    Ok((boundary, initial))
+}
+
+/// `[time]`: the number of steps (`dt` checked against the method's stability limit).
+fn time(l: &Loaded, geometry: &Geometry, material: &Material<f64>, method: Method) -> Result<u64, InputError> {
+    let c = &l.case;
+    let d = geometry.dim();
     let t = &c.time;
     if !(t.dt.is_finite() && t.dt > 0.0) {
         return Err(l.error_at("time", "dt", format!("must be positive (got {})", short(t.dt))));
@@ -768,6 +862,12 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             ));
         }
     }
+    Ok(steps)
+}
+
+/// `[kernel]`.
+fn kernel(l: &Loaded) -> Result<Kernel<f64>, InputError> {
+    let c = &l.case;
     let k = &c.kernel;
     let interpolation = match k.interpolation.as_str() {
         "linear" => Interpolation::Linear,
@@ -810,7 +910,17 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             format!("must be between 0.5 and 4 (got {})", short(k.h_over_dx)),
         ));
     }
-    let limiter = limiter(l, &c.scheme, method, d)?;
+    Ok(Kernel {
+        h_over_dx: k.h_over_dx,
+        interpolation,
+        gradient,
+        symmetry,
+    })
+}
+
+/// The `[[probe]]` entries.
+fn probes(l: &Loaded, geometry: &Geometry, method: Method) -> Result<Vec<ProbeSpec>, InputError> {
+    let c = &l.case;
     if c.probe.len() > MAX_PROBES {
         return Err(l.error_at_probe(
             MAX_PROBES,
@@ -818,10 +928,29 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
             format!("{} probes; at most {MAX_PROBES} (each writes a column and a plot)", c.probe.len()),
         ));
     }
-    let probes = probes(l, &geometry)?;
+    let probes = probe_entries(l, geometry)?;
     if method == Method::Newmark && probes.iter().any(|p| p.reaction.is_some()) {
         return Err(l.error_at("case", "method", "`newmark` has no reaction probes (`face`); use `tsph` or `tg`".into()));
     }
+    Ok(probes)
+}
+
+/// What `[output]` resolves to.
+struct Output {
+    vtu_every: u64,
+    magnify: f64,
+    vtu_ascii: bool,
+    vtu_f64: bool,
+    plane_z: f64,
+    plane_field: String,
+}
+
+/// `[output]`, for a run of `steps` steps.
+fn output(l: &Loaded, geometry: &Geometry, steps: u64) -> Result<Output, InputError> {
+    let c = &l.case;
+    let kind = c.case.kind.as_str();
+    let d = geometry.dim();
+    let t = &c.time;
     let o = &c.output;
     let vtu_every = match (d, o.interval) {
         (_, Some(iv)) if !(iv.is_finite() && iv > 0.0) => {
@@ -856,7 +985,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         Some("ascii") => true,
         Some(v) => return Err(l.error_at("output", "vtu", format!("must be \"binary\" or \"ascii\" (got {v:?})"))),
     };
-    let (plane_z, plane_field) = match geometry {
+    let (plane_z, plane_field) = match *geometry {
         Geometry::Block { depth, .. } => {
             let z = match o.plane_z {
                 Some(z) if !(z.is_finite() && (0.0..=depth).contains(&z)) => {
@@ -879,7 +1008,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     };
     // The 3D writer keeps Float64 (bit for bit the values of fields.csv): the key is the 2D and
     // 1D writers'.
-    if matches!(geometry, Geometry::Block { .. }) {
+    if matches!(*geometry, Geometry::Block { .. }) {
         unused(l, "output", "vtu_precision", o.vtu_precision.is_some(), kind)?;
     }
     let vtu_f64 = match o.vtu_precision.as_deref() {
@@ -887,10 +1016,23 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         Some("f64") => true,
         Some(v) => return Err(l.error_at("output", "vtu_precision", format!("must be \"f32\" or \"f64\" (got {v:?})"))),
     };
-    let name = match &c.case.name {
+    Ok(Output {
+        vtu_every,
+        magnify,
+        vtu_ascii,
+        vtu_f64,
+        plane_z,
+        plane_field,
+    })
+}
+
+/// `case.name` (by default the file name's stem).
+fn name(l: &Loaded) -> Result<String, InputError> {
+    let c = &l.case;
+    match &c.case.name {
         Some(n) => {
             check_name("the case name", n).map_err(|m| l.error_at("case", "name", m))?;
-            n.clone()
+            Ok(n.clone())
         }
         None => {
             let stem = Path::new(&l.file)
@@ -899,37 +1041,9 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
                 .unwrap_or_else(|| "case".into());
             check_name("the case name (the file name's stem by default)", &stem)
                 .map_err(|m| l.error_at("case", "name", format!("{m}; set `case.name`")))?;
-            stem
+            Ok(stem)
         }
-    };
-    Ok(Setup {
-        name,
-        precision: c.case.precision.clone(),
-        geometry,
-        material,
-        v0,
-        duration,
-        dt: t.dt,
-        steps,
-        kernel: Kernel {
-            h_over_dx: k.h_over_dx,
-            interpolation,
-            gradient,
-            symmetry,
-        },
-        probes,
-        method,
-        vtu_every,
-        magnify,
-        vtu_ascii,
-        vtu_f64,
-        allow_unstable: t.allow_unstable,
-        limiter,
-        boundary,
-        initial,
-        plane_z,
-        plane_field,
-    })
+    }
 }
 
 /// `scheme.limiter`: the names, and where each may be used.
@@ -1021,7 +1135,7 @@ pub fn reserved_probe_names(geometry: &Geometry) -> &'static [&'static str] {
     }
 }
 
-fn probes(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError> {
+fn probe_entries(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, InputError> {
     let d = geometry.dim();
     let defaults: &[&str] = match geometry {
         Geometry::Bar { .. } => &["sigma_L", "v_mid"],
