@@ -727,13 +727,11 @@ fn loading(l: &Loaded, d: usize, material: &Material<f64>) -> Result<(f64, f64),
     let kind = c.case.kind.as_str();
     let density = material.density;
     match (&c.loading, c.boundary.is_empty()) {
-        (Some(_), true) if d == 3 => {
-            return Err(l.error_at(
-                "loading",
-                "velocity",
-                "is not used by a block3d case (it has no paper conditions); describe its faces with [[boundary]] entries".into(),
-            ))
-        }
+        (Some(_), true) if d == 3 => Err(l.error_at(
+            "loading",
+            "velocity",
+            "is not used by a block3d case (it has no paper conditions); describe its faces with [[boundary]] entries".into(),
+        )),
         (Some(ld), true) => {
             if !ld.velocity.is_finite() {
                 return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
@@ -765,23 +763,19 @@ fn loading(l: &Loaded, d: usize, material: &Material<f64>) -> Result<(f64, f64),
             }
             Ok((ld.velocity, ld.duration))
         }
-        (Some(_), false) => {
-            return Err(l.error_at(
-                "loading",
-                "velocity",
-                "cannot be combined with [[boundary]] entries ([loading] is shorthand for the kind's paper conditions, \
-                 see docs/case-files.md); write the loaded face as a [[boundary]] entry instead"
-                    .into(),
-            ))
-        }
-        (None, true) => {
-            return Err(InputError {
-                location: l.file.clone(),
-                message: format!(
-                    "a {kind} case needs either a [loading] section (the paper's conditions) or [[boundary]] entries"
-                ),
-            })
-        }
+        (Some(_), false) => Err(l.error_at(
+            "loading",
+            "velocity",
+            "cannot be combined with [[boundary]] entries ([loading] is shorthand for the kind's paper conditions, \
+             see docs/case-files.md); write the loaded face as a [[boundary]] entry instead"
+                .into(),
+        )),
+        (None, true) => Err(InputError {
+            location: l.file.clone(),
+            message: format!(
+                "a {kind} case needs either a [loading] section (the paper's conditions) or [[boundary]] entries"
+            ),
+        }),
         (None, false) => Ok((0.0, 0.0)),
     }
 }
