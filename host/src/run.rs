@@ -794,6 +794,8 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
         type Out = Option<Snapshot>;
         fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError> {
             with_solver::<T, D, N, E, _>(s, |mut solver, _, _| {
+                // From the same start as the run: its `[initial]` state, if any.
+                set_initial(s, &mut solver)?;
                 for _ in 0..self.0 {
                     solver
                         .step_with(&crate::par::host_exec())
