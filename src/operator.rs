@@ -1022,7 +1022,7 @@ pub(crate) fn gradient_rows<T: Real, const D: usize>(
 }
 
 /// `n` if `n` targets fit the capacity `N`.
-fn targets<const N: usize>(n: usize) -> Result<usize> {
+pub(crate) fn targets<const N: usize>(n: usize) -> Result<usize> {
     if n > N {
         return Err(Error::Capacity {
             what: "particles (operator targets)",

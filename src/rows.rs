@@ -28,7 +28,7 @@
 
 use crate::error::{Error, Result, Set};
 use crate::lattice::Lattice;
-use crate::operator::{fits, gradient_rows, interpolation_rows, Gradient, Interpolation, MAX_LOCAL};
+use crate::operator::{fits, gradient_rows, interpolation_rows, targets, Gradient, Interpolation, MAX_LOCAL};
 
 /// What [`Error::Capacity`] calls the class entries of an operator.
 pub const CLASS_ENTRIES: &str = "operator class entries";
@@ -332,17 +332,6 @@ pub type InterpRows<T, const N: usize, const E: usize> = Rows<T, (), N, E>;
 /// Gradient from one particle set to another, as row classes (own weight per class).
 pub type GradRows<T, const D: usize, const N: usize, const E: usize> = Rows<[T; D], [T; D], N, E>;
 
-/// `n` if `n` targets fit the capacity `N`.
-fn targets<const N: usize>(n: usize) -> Result<usize> {
-    if n > N {
-        return Err(Error::Capacity {
-            what: "particles (operator targets)",
-            needed: n,
-            capacity: N,
-        });
-    }
-    Ok(n)
-}
 
 impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     /// The weights of [`crate::operator::InterpolationOp::build`] (the same calls, target by
