@@ -156,6 +156,7 @@ pub use boxed::{boxed_zeroed, try_boxed_zeroed};
 /// workspace type of the core.
 pub use bytemuck::Zeroable;
 pub use error::{Error, Field, Result, Set};
+pub use kernel::KernelShape;
 pub use lattice::{Face, Lattice};
 pub use limiter::Limiter;
 pub use material::{Material, Model, Perzyna};

@@ -28,7 +28,7 @@
 //! [`Error::IllConditioned`].
 
 use crate::error::{Error, Result, Set};
-use crate::kernel;
+use crate::kernel::{self, KernelShape};
 use crate::lattice::Lattice;
 use crate::Real;
 use nalgebra::{Matrix3, Matrix4};
@@ -273,6 +273,8 @@ pub struct At<T, const D: usize> {
     /// `k`): the support is completed by the mirror images of the source particles across them
     /// instead of growing (see [`At::mirrored`]). 0: none.
     pub mirror: u8,
+    /// The kernel's extension to `D` dimensions (radial, the paper's, by default).
+    pub shape: KernelShape,
 }
 
 impl<T: Real, const D: usize> At<T, D> {
@@ -282,6 +284,7 @@ impl<T: Real, const D: usize> At<T, D> {
             point,
             lattice: None,
             mirror: 0,
+            shape: KernelShape::Radial,
         }
     }
 
@@ -303,6 +306,11 @@ impl<T: Real, const D: usize> At<T, D> {
         At { mirror: mask, ..self }
     }
 
+    /// The same target with the kernel of shape `shape` (see [`KernelShape`]).
+    pub fn with_shape(self, shape: KernelShape) -> Self {
+        At { shape, ..self }
+    }
+
     /// Particle `i` of `set`.
     pub fn particle(lat: &Lattice<T, D>, set: Set, i: usize) -> Self {
         let m = lat.multi_index(set, i);
@@ -314,6 +322,7 @@ impl<T: Real, const D: usize> At<T, D> {
             point: lat.position(set, i),
             lattice: Some(q),
             mirror: 0,
+            shape: KernelShape::Radial,
         }
     }
 }
@@ -335,7 +344,11 @@ fn gather<T: Real, const D: usize>(
     out: &mut Local<T, D>,
 ) -> Result<()> {
     out.clear();
-    let radius = T::of(kernel::KAPPA) * h;
+    // The ball that holds the support: the support itself (radial) or the box's circumsphere.
+    let radius = match at.shape {
+        KernelShape::Radial => T::of(kernel::KAPPA) * h,
+        KernelShape::Product => T::of(kernel::KAPPA * libm::sqrt(D as f64)) * h,
+    };
     let p = &at.point;
     let dx = lat.spacing();
     lat.for_each_within(src, p, radius, |j, xj| {
@@ -353,7 +366,11 @@ fn gather<T: Real, const D: usize>(
                 }
             }
         }
-        push_local(out, (j as u32, d, lat.volume(src, j), 0))
+        if at.shape == KernelShape::Radial || kernel::inside(at.shape, &d, h) {
+            push_local(out, (j as u32, d, lat.volume(src, j), 0))
+        } else {
+            Ok(())
+        }
     })?;
     let mirror = at.mirror & axes_mask(D);
     if mirror == 0 {
@@ -475,8 +492,8 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
         gather(lat, src, at, h, &mut local)?;
         out.clear();
         let ok = match form {
-            Interpolation::Shepard => shepard(&local, h, out)?,
-            Interpolation::Linear => linear(&local, h, out)?,
+            Interpolation::Shepard => shepard(&local, at.shape, h, out)?,
+            Interpolation::Linear => linear(&local, at.shape, h, out)?,
         };
         if ok {
             return Ok(h);
@@ -493,7 +510,7 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
     for _ in 0..GROWTH_ATTEMPTS {
         gather(lat, src, at, h, &mut local)?;
         out.clear();
-        if shepard(&local, h, out)? {
+        if shepard(&local, at.shape, h, out)? {
             return Ok(h);
         }
         h *= T::of(GROWTH_STEP);
@@ -536,18 +553,19 @@ fn push_out<T: Real, const M: usize>(out: &mut heapless::Vec<(u32, T), M>, e: (u
 
 fn shepard<T: Real, const D: usize, const M: usize>(
     local: &Local<T, D>,
+    shape: KernelShape,
     h: T,
     out: &mut heapless::Vec<(u32, T), M>,
 ) -> Result<bool> {
     let mut sum = T::ZERO;
     for (_, d, v, _) in local.iter() {
-        sum += kernel::value(d, h) * *v;
+        sum += kernel::value_of(shape, d, h) * *v;
     }
     if !(sum > T::ZERO) {
         return Ok(false);
     }
     for (j, d, v, s) in local.iter() {
-        let w = kernel::value(d, h) * *v / sum;
+        let w = kernel::value_of(shape, d, h) * *v / sum;
         if *s == 0 {
             push_out(out, (*j, w))?;
         } else {
@@ -559,6 +577,7 @@ fn shepard<T: Real, const D: usize, const M: usize>(
 
 fn linear<T: Real, const D: usize, const M: usize>(
     local: &Local<T, D>,
+    shape: KernelShape,
     h: T,
     out: &mut heapless::Vec<(u32, T), M>,
 ) -> Result<bool> {
@@ -572,7 +591,7 @@ fn linear<T: Real, const D: usize, const M: usize>(
         a[(k, k)] = T::ONE;
     }
     for (_, d, v, _) in local.iter() {
-        let w = kernel::value(d, h) * *v;
+        let w = kernel::value_of(shape, d, h) * *v;
         let pj = basis(d, h);
         for r in 0..=D {
             for c in 0..=D {
@@ -587,7 +606,7 @@ fn linear<T: Real, const D: usize, const M: usize>(
         return Ok(false);
     }
     for (j, d, v, s) in local.iter() {
-        let w = kernel::value(d, h) * *v;
+        let w = kernel::value_of(shape, d, h) * *v;
         let pj = basis(d, h);
         let mut phi = T::ZERO;
         for c in 0..=D {
@@ -633,7 +652,7 @@ pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
     for _ in 0..GROWTH_ATTEMPTS {
         gather(lat, src, at, h, &mut local)?;
         out.clear();
-        if let Some(own) = gradient_at(&local, h, form, out)? {
+        if let Some(own) = gradient_at(&local, at.shape, h, form, out)? {
             return Ok(own);
         }
         h *= T::of(GROWTH_STEP);
@@ -649,6 +668,7 @@ pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
 
 fn gradient_at<T: Real, const D: usize, const M: usize>(
     local: &Local<T, D>,
+    shape: KernelShape,
     h: T,
     form: Gradient,
     out: &mut heapless::Vec<(u32, [T; D]), M>,
@@ -664,7 +684,7 @@ fn gradient_at<T: Real, const D: usize, const M: usize>(
     }
     for (_, d, v, _) in local.iter() {
         let neg = neg(d);
-        let g = kernel::gradient(&neg, h);
+        let g = kernel::gradient_of(shape, &neg, h);
         for r in 0..D {
             for c in 0..D {
                 m[(r, c)] += g[r] * *v * d[c];
@@ -679,7 +699,7 @@ fn gradient_at<T: Real, const D: usize, const M: usize>(
     }
     let mut own = [T::ZERO; D];
     for (j, d, v, s) in local.iter() {
-        let g = kernel::gradient(&neg(d), h);
+        let g = kernel::gradient_of(shape, &neg(d), h);
         let mut gw = [T::ZERO; D];
         for r in 0..D {
             for c in 0..D {
@@ -752,15 +772,16 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         h0: T,
         form: Interpolation,
     ) -> Result<()> {
-        self.build_mirrored(lat, src, dst, h0, form, |_| 0)
+        self.build_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
-    /// [`InterpolationOp::build`] with target `i` on the symmetry planes `mirror(i)` (see
-    /// [`At::mirrored`]).
+    /// [`InterpolationOp::build`] with the kernel of shape `shape` ([`KernelShape`]) and target
+    /// `i` on the symmetry planes `mirror(i)` (see [`At::mirrored`]).
     ///
     /// # Errors
     ///
     /// As [`InterpolationOp::build`].
+    #[allow(clippy::too_many_arguments)]
     pub fn build_mirrored<const D: usize>(
         &mut self,
         lat: &Lattice<T, D>,
@@ -768,11 +789,12 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         dst: Set,
         h0: T,
         form: Interpolation,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         let mut fill = Filler::new(&mut self.stencil);
-        interpolation_rows(lat, (src, dst, n), h0, form, mirror, |_, w| {
+        interpolation_rows(lat, (src, dst, n), h0, form, shape, mirror, |_, w| {
             for &(j, wj) in w {
                 fill.push(j as usize, wj);
             }
@@ -794,7 +816,7 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         h0: T,
         form: Interpolation,
     ) -> Result<usize> {
-        Self::entries_for_mirrored(lat, src, dst, h0, form, |_| 0)
+        Self::entries_for_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
     /// [`InterpolationOp::entries_for`] of [`InterpolationOp::build_mirrored`].
@@ -808,10 +830,11 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
         dst: Set,
         h0: T,
         form: Interpolation,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<usize> {
         let mut total = 0;
-        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, w| {
+        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, w| {
             total += w.len();
             Ok(())
         })?;
@@ -870,15 +893,16 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         h0: T,
         form: Gradient,
     ) -> Result<()> {
-        self.build_mirrored(lat, src, dst, h0, form, |_| 0)
+        self.build_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
-    /// [`GradientOp::build`] with target `i` on the symmetry planes `mirror(i)` (see
-    /// [`At::mirrored`]).
+    /// [`GradientOp::build`] with the kernel of shape `shape` ([`KernelShape`]) and target `i`
+    /// on the symmetry planes `mirror(i)` (see [`At::mirrored`]).
     ///
     /// # Errors
     ///
     /// As [`GradientOp::build`].
+    #[allow(clippy::too_many_arguments)]
     pub fn build_mirrored(
         &mut self,
         lat: &Lattice<T, D>,
@@ -886,12 +910,13 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         dst: Set,
         h0: T,
         form: Gradient,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         let mut fill = Filler::new(&mut self.stencil);
         let own_weights = &mut self.own;
-        gradient_rows(lat, (src, dst, n), h0, form, mirror, |i, own, w| {
+        gradient_rows(lat, (src, dst, n), h0, form, shape, mirror, |i, own, w| {
             if let Some(o) = own_weights.get_mut(i) {
                 *o = own;
             }
@@ -910,7 +935,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     ///
     /// [`gradient_weights`]'s errors, with the target particle named.
     pub fn entries_for(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<usize> {
-        Self::entries_for_mirrored(lat, src, dst, h0, form, |_| 0)
+        Self::entries_for_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
     /// [`GradientOp::entries_for`] of [`GradientOp::build_mirrored`].
@@ -924,10 +949,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
         dst: Set,
         h0: T,
         form: Gradient,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<usize> {
         let mut total = 0;
-        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, _, w| {
+        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, _, w| {
             total += w.len();
             Ok(())
         })?;
@@ -984,19 +1010,20 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Gradie
 }
 
 /// Calls `row(i, weights)` with the interpolation weights of each of the first `n` targets of
-/// `dst` in order (target `i` on the symmetry planes `mirror(i)`): the one loop behind every
+/// `dst` in order (kernel `shape`, target `i` on the symmetry planes `mirror(i)`): the one loop behind every
 /// build and count of interpolation operators, whatever their storage.
 pub(crate) fn interpolation_rows<T: Real, const D: usize>(
     lat: &Lattice<T, D>,
     (src, dst, n): (Set, Set, usize),
     h0: T,
     form: Interpolation,
+    shape: KernelShape,
     mirror: impl Fn(usize) -> u8,
     mut row: impl FnMut(usize, &[(u32, T)]) -> Result<()>,
 ) -> Result<()> {
     let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
     for i in 0..n {
-        let p = At::particle(lat, dst, i).mirrored(mirror(i));
+        let p = At::particle(lat, dst, i).mirrored(mirror(i)).with_shape(shape);
         interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
         row(i, &w)?;
     }
@@ -1009,12 +1036,13 @@ pub(crate) fn gradient_rows<T: Real, const D: usize>(
     (src, dst, n): (Set, Set, usize),
     h0: T,
     form: Gradient,
+    shape: KernelShape,
     mirror: impl Fn(usize) -> u8,
     mut row: impl FnMut(usize, [T; D], &[(u32, [T; D])]) -> Result<()>,
 ) -> Result<()> {
     let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
     for i in 0..n {
-        let p = At::particle(lat, dst, i).mirrored(mirror(i));
+        let p = At::particle(lat, dst, i).mirrored(mirror(i)).with_shape(shape);
         let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
         row(i, own, &w)?;
     }

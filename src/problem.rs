@@ -7,6 +7,7 @@
 
 use crate::boundary::Boundary;
 use crate::error::{positive, Error, Result};
+use crate::kernel::KernelShape;
 use crate::lattice::Lattice;
 use crate::limiter::Limiter;
 use crate::material::Material;
@@ -25,6 +26,9 @@ pub struct Kernel<T> {
     pub gradient: Gradient,
     /// Supports of the real particles on symmetry faces.
     pub symmetry: SymmetryPlanes,
+    /// The kernel's extension to several dimensions: radial (eq. 24, default) or the separable
+    /// product of 1D kernels ([`KernelShape`]).
+    pub shape: KernelShape,
 }
 
 impl<T: Real> Default for Kernel<T> {
@@ -34,6 +38,7 @@ impl<T: Real> Default for Kernel<T> {
             interpolation: Interpolation::Linear,
             gradient: Gradient::Difference,
             symmetry: SymmetryPlanes::Auto,
+            shape: KernelShape::Radial,
         }
     }
 }

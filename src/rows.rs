@@ -27,6 +27,7 @@
 //! thousand.
 
 use crate::error::{Error, Result, Set};
+use crate::kernel::KernelShape;
 use crate::lattice::Lattice;
 use crate::operator::{fits, gradient_rows, interpolation_rows, targets, Gradient, Interpolation, MAX_LOCAL};
 
@@ -341,15 +342,16 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     ///
     /// As [`crate::operator::InterpolationOp::build`], the entries counted as class entries.
     pub fn build<const D: usize>(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation) -> Result<()> {
-        self.build_mirrored(lat, src, dst, h0, form, |_| 0)
+        self.build_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
-    /// [`crate::operator::InterpolationOp::build_mirrored`]'s weights (target `i` on the
-    /// symmetry planes `mirror(i)`), stored as row classes.
+    /// [`crate::operator::InterpolationOp::build_mirrored`]'s weights (kernel `shape`, target `i`
+    /// on the symmetry planes `mirror(i)`), stored as row classes.
     ///
     /// # Errors
     ///
     /// As [`InterpRows::build`].
+    #[allow(clippy::too_many_arguments)]
     pub fn build_mirrored<const D: usize>(
         &mut self,
         lat: &Lattice<T, D>,
@@ -357,18 +359,19 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
         dst: Set,
         h0: T,
         form: Interpolation,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         self.reset();
-        interpolation_rows(lat, (src, dst, n), h0, form, &mirror, |_, w| {
+        interpolation_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, w| {
             for &(j, wj) in w {
                 self.push_entry(j as usize, wj)?;
             }
             self.end_row(())
         })?;
         if self.finish().is_err() {
-            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, mirror)?.1);
+            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, shape, mirror)?.1);
         }
         Ok(())
     }
@@ -381,7 +384,7 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     ///
     /// As [`crate::operator::InterpolationOp::entries_for`].
     pub fn counts_for<const D: usize>(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation) -> Result<(usize, usize)> {
-        Self::counts_for_mirrored(lat, src, dst, h0, form, |_| 0)
+        Self::counts_for_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
     /// [`InterpRows::counts_for`] of [`InterpRows::build_mirrored`].
@@ -395,10 +398,11 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
         dst: Set,
         h0: T,
         form: Interpolation,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<(usize, usize)> {
         let mut count = Count::<T, ()>::new();
-        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, w| {
+        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, w| {
             count.row(w, ());
             Ok(())
         })?;
@@ -414,15 +418,16 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
     ///
     /// As [`crate::operator::GradientOp::build`], the entries counted as class entries.
     pub fn build(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<()> {
-        self.build_mirrored(lat, src, dst, h0, form, |_| 0)
+        self.build_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
-    /// [`crate::operator::GradientOp::build_mirrored`]'s weights (target `i` on the symmetry
-    /// planes `mirror(i)`), stored as row classes.
+    /// [`crate::operator::GradientOp::build_mirrored`]'s weights (kernel `shape`, target `i` on
+    /// the symmetry planes `mirror(i)`), stored as row classes.
     ///
     /// # Errors
     ///
     /// As [`GradRows::build`].
+    #[allow(clippy::too_many_arguments)]
     pub fn build_mirrored(
         &mut self,
         lat: &Lattice<T, D>,
@@ -430,18 +435,19 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
         dst: Set,
         h0: T,
         form: Gradient,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<()> {
         let n = targets::<N>(lat.len(dst))?;
         self.reset();
-        gradient_rows(lat, (src, dst, n), h0, form, &mirror, |_, own, w| {
+        gradient_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, own, w| {
             for &(j, g) in w {
                 self.push_entry(j as usize, g)?;
             }
             self.end_row(own)
         })?;
         if self.finish().is_err() {
-            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, mirror)?.1);
+            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, shape, mirror)?.1);
         }
         Ok(())
     }
@@ -454,7 +460,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
     ///
     /// As [`crate::operator::GradientOp::entries_for`].
     pub fn counts_for(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<(usize, usize)> {
-        Self::counts_for_mirrored(lat, src, dst, h0, form, |_| 0)
+        Self::counts_for_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
     /// [`GradRows::counts_for`] of [`GradRows::build_mirrored`].
@@ -468,10 +474,11 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
         dst: Set,
         h0: T,
         form: Gradient,
+        shape: KernelShape,
         mirror: impl Fn(usize) -> u8,
     ) -> Result<(usize, usize)> {
         let mut count = Count::<[T; D], [T; D]>::new();
-        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, mirror, |_, own, w| {
+        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, own, w| {
             count.row(w, own);
             Ok(())
         })?;

@@ -99,12 +99,12 @@ impl<T: Real, const D: usize> Problem<T, D> {
             Method::Tsph => {
                 let (h0, k) = (self.h0(), self.kernel);
                 let ops = [
-                    InterpRows::<T, 0, 0>::counts_for(lat, Set::Real, Set::Virtual, h0, k.interpolation)?,
-                    GradRows::<T, D, 0, 0>::counts_for(lat, Set::Real, Set::Virtual, h0, k.gradient)?,
-                    InterpRows::<T, 0, 0>::counts_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.interpolation, |i| {
+                    InterpRows::<T, 0, 0>::counts_for_mirrored(lat, Set::Real, Set::Virtual, h0, k.interpolation, k.shape, |_| 0)?,
+                    GradRows::<T, D, 0, 0>::counts_for_mirrored(lat, Set::Real, Set::Virtual, h0, k.gradient, k.shape, |_| 0)?,
+                    InterpRows::<T, 0, 0>::counts_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.interpolation, k.shape, |i| {
                         self.symmetry_planes(i)
                     })?,
-                    GradRows::<T, D, 0, 0>::counts_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.gradient, |i| {
+                    GradRows::<T, D, 0, 0>::counts_for_mirrored(lat, Set::Virtual, Set::Real, h0, k.gradient, k.shape, |i| {
                         self.symmetry_planes(i)
                     })?,
                 ];

@@ -161,12 +161,12 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 // All four are built even when one overflows, so that a capacity error names the
                 // `E` that fits every operator.
                 largest_need([
-                    ws.r2v.build(&lat, Set::Real, Set::Virtual, h0, k.interpolation),
-                    ws.r2v_grad.build(&lat, Set::Real, Set::Virtual, h0, k.gradient),
-                    ws.v2r.build_mirrored(&lat, Set::Virtual, Set::Real, h0, k.interpolation, |i| {
+                    ws.r2v.build_mirrored(&lat, Set::Real, Set::Virtual, h0, k.interpolation, k.shape, |_| 0),
+                    ws.r2v_grad.build_mirrored(&lat, Set::Real, Set::Virtual, h0, k.gradient, k.shape, |_| 0),
+                    ws.v2r.build_mirrored(&lat, Set::Virtual, Set::Real, h0, k.interpolation, k.shape, |i| {
                         problem.symmetry_planes(i)
                     }),
-                    ws.v2r_grad.build_mirrored(&lat, Set::Virtual, Set::Real, h0, k.gradient, |i| {
+                    ws.v2r_grad.build_mirrored(&lat, Set::Virtual, Set::Real, h0, k.gradient, k.shape, |i| {
                         problem.symmetry_planes(i)
                     }),
                 ])?;

@@ -173,6 +173,10 @@ pub struct KernelSection {
     /// limiter, `grow` with `limiter = "none"`), `mirror` or `grow`.
     #[serde(default = "default_symmetry")]
     pub symmetry: String,
+    /// The kernel's extension to several dimensions: `radial` (default, eq. 24) or `product`
+    /// (separable: a 3D slab computes the 2D problem exactly).
+    #[serde(default = "default_shape")]
+    pub shape: String,
 }
 
 fn default_h() -> f64 {
@@ -187,6 +191,9 @@ fn default_grad() -> String {
 fn default_symmetry() -> String {
     "auto".into()
 }
+fn default_shape() -> String {
+    "radial".into()
+}
 
 impl Default for KernelSection {
     fn default() -> Self {
@@ -195,6 +202,7 @@ impl Default for KernelSection {
             interpolation: default_interp(),
             gradient: default_grad(),
             symmetry: default_symmetry(),
+            shape: default_shape(),
         }
     }
 }

@@ -897,6 +897,17 @@ fn kernel(l: &Loaded) -> Result<Kernel<f64>, InputError> {
             ))
         }
     };
+    let shape = match k.shape.as_str() {
+        "radial" => tsph::KernelShape::Radial,
+        "product" => tsph::KernelShape::Product,
+        other => {
+            return Err(l.error_at(
+                "kernel",
+                "shape",
+                format!("is `{}`; valid: `radial`, `product`", clip(other)),
+            ))
+        }
+    };
     if !(k.h_over_dx.is_finite() && (0.5..=4.0).contains(&k.h_over_dx)) {
         return Err(l.error_at(
             "kernel",
@@ -909,6 +920,7 @@ fn kernel(l: &Loaded) -> Result<Kernel<f64>, InputError> {
         interpolation,
         gradient,
         symmetry,
+        shape,
     })
 }
 
@@ -1281,6 +1293,7 @@ impl Setup {
             interpolation: self.kernel.interpolation,
             gradient: self.kernel.gradient,
             symmetry: self.kernel.symmetry,
+            shape: self.kernel.shape,
         };
         let (v0, tf, dt) = (T::of(self.v0), T::of(self.duration), T::of(self.dt));
         // The kind fixes the dimension; the generic D must agree (a 1D problem converts to

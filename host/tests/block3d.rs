@@ -128,7 +128,7 @@ fn slab_difference(d2: &Path, d3: &Path) -> (f64, Vec<(&'static str, f64)>) {
     let per_plane = r2.len();
     assert_eq!(r3.len(), 3 * per_plane, "the slab has three planes of the 2D lattice");
     let mut l2 = Vec::new();
-    for f in ["sxx", "syy", "szz", "sxy", "vx", "vy"] {
+    for f in ["sxx", "syy", "szz", "sxy", "vx", "vy", "evp"] {
         let (k2, k3) = (col(&n2, f), col(&n3, f));
         let norm: f64 = r2.iter().map(|r| r[k2] * r[k2]).sum::<f64>().sqrt();
         let mut worst = 0.0_f64;
@@ -140,7 +140,8 @@ fn slab_difference(d2: &Path, d3: &Path) -> (f64, Vec<(&'static str, f64)>) {
                 assert_eq!((a[col(&n2, "X")], a[col(&n2, "Y")]), (b[col(&n3, "X")], b[col(&n3, "Y")]));
                 e += (a[k2] - b[k3]).powi(2);
             }
-            worst = worst.max(e.sqrt() / norm);
+            // (evp is zero everywhere before the first yield: then the difference itself.)
+            worst = worst.max(if norm > 0.0 { e.sqrt() / norm } else { e.sqrt() });
         }
         l2.push((f, worst));
     }
@@ -166,30 +167,50 @@ fn slab_difference(d2: &Path, d3: &Path) -> (f64, Vec<(&'static str, f64)>) {
 /// exactly. The slab (21 x 41 x 3) keeps plane strain to round-off (checked to 1e-9 of the
 /// largest stress, speed and displacement).
 ///
-/// Its in-plane fields are the 2D specimen's only to the lattice's accuracy, not to round-off.
-/// With the paper's construction of the supports (`kernel.symmetry = "grow"`, the default of the
-/// paper's scheme) a real particle on an edge of the slab (a z face meeting an x or y face) has
-/// all its virtual neighbours on one side along two axes and grows its support, where the 2D
-/// particle it stands for uses its nearest neighbours: relative L2 differences of 1 to 6 % at
-/// 2 ms (measured). With mirrored supports on symmetry faces (`kernel.symmetry = "mirror"`, in
-/// both runs) the z faces see the interior's support and the difference falls to below 1e-3
-/// (measured 1.3e-4 to 9.1e-4 at 2 ms); what is left comes from the corners of the free face
-/// (x+ meeting y- and y+), whose grown 3D supports reach the second z layer of virtual particles.
+/// Its in-plane fields are the 2D specimen's to round-off when the lattice's weights reduce
+/// exactly to the 2D ones, which takes two things (docs/method.md, "Kernel shape"):
+/// - mirrored supports on the symmetry faces (`kernel.symmetry = "mirror"`): with the paper's
+///   grown supports (`"grow"`) a real particle on an edge of the slab (a z face meeting an x or y
+///   face) has all its virtual neighbours on one side along two axes and grows its support where
+///   the 2D particle it stands for uses its nearest neighbours: relative L2 differences of 1 to
+///   6 % at 2 ms (measured);
+/// - a separable kernel (`kernel.shape = "product"`): the free and loaded faces' particles need
+///   grown, one-sided supports in 2D and in 3D alike; with the radial kernel the z offset
+///   `dz / 2` of their 3D neighbours changes the neighbours' relative weights (`w(sqrt(r^2 +
+///   z^2))` is not proportional to `w(r)`): measured 1.3e-4 to 9.1e-4 at 2 ms. With the product
+///   kernel the z direction contributes one common factor that the corrections divide out.
+///
+/// The expected value of the product-kernel rows is therefore the 2D run itself, to round-off (1e-9
+/// relative, the bound) over the whole 10 ms run, through the yielding and the band.
+///
+/// The last row is a lattice and support the shipped case does not use (31 x 61, `h0 = 0.7 dx`,
+/// another time step): the reduction holds for any lattice as long as a virtual particle's
+/// support holds just its cell's corners (`h0 < 0.75 dx`; docs/method.md).
 #[test]
 fn specimen_as_a_3d_slab_keeps_plane_strain() {
-    let f = case_text("slab", &slab(21, 41, 2e-3));
-    for (sym, bound) in [("mirror", 3e-3), ("grow", 0.1)] {
-        let set = ["time.end=2e-3".to_string(), format!("kernel.symmetry={sym}")];
+    let runs = [
+        (21, 41, "mirror", "product", 10e-3, 1e-9, vec![]),
+        (21, 41, "mirror", "radial", 2e-3, 3e-3, vec![]),
+        (21, 41, "grow", "radial", 2e-3, 0.1, vec![]),
+        (31, 61, "mirror", "product", 6e-3, 1e-9, vec!["geometry.nx=31", "geometry.ny=61", "kernel.h_over_dx=0.7", "time.dt=2.5e-5"]),
+    ];
+    for (nx, ny, sym, shape, end, bound, extra) in runs {
+        let tag = format!("{nx}-{sym}-{shape}");
+        let f = case_text(&format!("slab-{tag}"), &slab(nx, ny, end));
+        let mut set = vec![format!("time.end={end}"), format!("kernel.symmetry={sym}"), format!("kernel.shape={shape}")];
+        set.extend(extra.iter().map(|s| s.to_string()));
         let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
-        let (d2, s2) = run(&case("specimen_2d.toml"), &format!("spec2d-{sym}"), &set);
-        let (d3, s3) = run(&f, &format!("slab-{sym}"), &set[1..]);
+        let (d2, s2) = run(&case("specimen_2d.toml"), &format!("spec2d-{tag}"), &set);
+        // The slab's text has its lattice already; the other overrides apply to both runs.
+        let set3: Vec<&str> = set[1..].iter().copied().filter(|s| !s.starts_with("geometry.")).collect();
+        let (d3, s3) = run(&f, &format!("slab-{tag}"), &set3);
         assert_eq!(s2["complete"], true);
         assert_eq!(s3["complete"], true);
         let (out_of_plane, l2) = slab_difference(&d2, &d3);
-        println!("specimen as a 3D slab (21 x 41 x 3, 2 ms, kernel.symmetry = {sym}): out-of-plane components {out_of_plane:.3e} of the in-plane scales; relative L2 from the 2D fields {l2:?}");
-        assert!(out_of_plane < 1e-9, "{sym}: {out_of_plane}");
+        println!("specimen as a 3D slab ({nx} x {ny} x 3, {end} s, kernel.symmetry = {sym}, kernel.shape = {shape}, {extra:?}): out-of-plane components {out_of_plane:.3e} of the in-plane scales; relative L2 from the 2D fields {l2:?}");
+        assert!(out_of_plane < 1e-9, "{tag}: {out_of_plane}");
         for (f, e) in &l2 {
-            assert!(*e < bound, "{sym}, {f}: {e}");
+            assert!(*e < bound, "{tag}, {f}: {e}");
         }
         let _ = std::fs::remove_dir_all(&d2);
         let _ = std::fs::remove_dir_all(&d3);
