@@ -289,15 +289,17 @@ fn block_with_symmetric_sides_is_the_p_wave_bar() {
 }
 
 /// A closed box: every face fixed, the top pushed down by a smooth velocity pulse
-/// `sin^2(pi t / 4 ms)` (a table of 16 points) and fixed from 4 ms on.
-fn closed_box(n: usize) -> String {
+/// `sin^2(pi t / 4 ms)` (a table of 16 points) and fixed from 4 ms on; or (`free`) every face
+/// free, the top pressed by a traction pulse of the same shape (1e5 Pa) and free from 4 ms on.
+fn closed_box(n: usize, free: bool) -> String {
     let period = 4e-3;
     let ts: Vec<f64> = (0..15).map(|k| period * k as f64 / 14.0).collect();
     let vs: Vec<f64> = ts.iter().map(|t| (std::f64::consts::PI * t / period).sin().powi(2)).collect();
     let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", ");
     let mut faces = String::new();
+    let (kind, top, amplitude) = if free { ("free", "traction", -1e5) } else { ("fixed", "velocity", -1.0) };
     for f in ["x-", "x+", "y-", "z-", "z+"] {
-        faces += &format!("[[boundary]]\nface = \"{f}\"\ntype = \"fixed\"\n");
+        faces += &format!("[[boundary]]\nface = \"{f}\"\ntype = \"{kind}\"\n");
     }
     format!(
         r#"
@@ -318,8 +320,8 @@ model = "elastic"
 {faces}
 [[boundary]]
 face = "y+"
-type = "velocity"
-normal = -1.0
+type = "{top}"
+normal = {amplitude:e}
 time = {{ shape = "table", t = [{t}, {tend:e}], value = [{v}, 0.0] }}
 [time]
 dt = {dt:e}
@@ -335,8 +337,8 @@ name = "vy_top"
 }
 
 /// The largest relative change of kinetic + elastic energy after the load, and the work.
-fn drift_after_load(tag: &str, n: usize, limiter: &str) -> f64 {
-    let f = case_text(tag, &closed_box(n));
+fn drift_after_load(tag: &str, n: usize, limiter: &str, free: bool) -> f64 {
+    let f = case_text(tag, &closed_box(n, free));
     let (d, s) = run(&f, tag, &[&format!("scheme.limiter={limiter}")]);
     assert_eq!(s["complete"], true);
     let (names, rows) = csv(&d.join("energy.csv"));
@@ -346,31 +348,45 @@ fn drift_after_load(tag: &str, n: usize, limiter: &str) -> f64 {
     let (e0, w0) = (after[0][ke] + after[0][el], after[0][w]);
     let mut drift = 0.0_f64;
     for r in &after {
-        // No work crosses a fixed face: the work column stays where the pulse left it.
+        // No work crosses a fixed or free face: the work column stays where the pulse left it.
         assert_eq!(r[w], w0, "{tag}: work after the load at t = {}", r[t]);
         drift = drift.max(((r[ke] + r[el]) - e0).abs() / e0);
     }
     println!(
-        "block3d energy ({n}^3, limiter {limiter}): after the load kinetic + elastic stays within {drift:.3e} of {e0:.4e} J for 16 ms; energy_balance_error {}",
-        s["energy_balance_error"]
+        "block3d energy ({n}^3, {}, limiter {limiter}): after the load kinetic + elastic stays within {drift:.3e} of {e0:.4e} J for 16 ms; energy_balance_error {}",
+        if free { "free faces" } else { "fixed faces" },
+        s["energy_balance_error"],
     );
     let _ = std::fs::remove_dir_all(&d);
     drift
 }
 
-/// (c) Energy: once the pulse is over every face of the closed box is fixed, so no work crosses
-/// the boundary and kinetic + stored elastic energy is constant (conservation of energy). The
-/// scheme is dissipative at the lattice scale (the two-step Taylor scheme damps short waves, the
-/// limiter more so), so the lattice keeps it to a tolerance that falls with refinement (measured
-/// with the scheme as printed: 1.8 % on 11^3, 0.7 % on 21^3 over 16 ms).
+/// (c) Energy: once the pulse is over every face of the box is fixed (or every face free), so no
+/// work crosses the boundary and kinetic + stored elastic energy is constant (conservation of
+/// energy; a free body also keeps the momentum the pulse gave it, whose kinetic energy is part
+/// of the sum). The scheme is dissipative at the lattice scale (the two-step Taylor scheme damps
+/// short waves), so the lattice keeps it to a tolerance that falls with refinement (measured with
+/// the scheme as printed, over 16 ms: fixed 1.8 % on 11^3, 0.7 % on 21^3; free 13.9 % on 11^3,
+/// 1.9 % on 21^3, where the free edges and corners carry the short waves).
+///
+/// With a limiter the result depends on it: MC (and minmod, van Leer) dissipate too; superbee,
+/// which `monotone` applies to the longitudinal waves, is compressive and *gains* energy in a
+/// free body (21^3: +2.4 % in 16 ms; the 2D square +17 % in 76 ms): it squares smooth waves up
+/// to their extrema (docs/shock-capturing.md, "Energy"). The limited rows here check MC.
 #[test]
 fn energy_is_conserved_after_the_load() {
-    let coarse = drift_after_load("e11", 11, "none");
-    let fine = drift_after_load("e21", 21, "none");
+    let coarse = drift_after_load("e11", 11, "none", false);
+    let fine = drift_after_load("e21", 21, "none", false);
     assert!(coarse < 3e-2 && fine < 1.5e-2, "{coarse} {fine}");
     assert!(fine < 0.6 * coarse, "the drift does not fall with refinement: {coarse} -> {fine}");
-    let limited = drift_after_load("e11m", 11, "monotone");
+    let limited = drift_after_load("e11m", 11, "monotone", false);
     assert!(limited < 2e-2, "{limited}");
+    let coarse = drift_after_load("f11", 11, "none", true);
+    let fine = drift_after_load("f21", 21, "none", true);
+    assert!(fine < 3e-2, "free faces: {fine}");
+    assert!(fine < 0.25 * coarse, "free faces: the drift does not fall with refinement: {coarse} -> {fine}");
+    let limited = drift_after_load("f21mc", 21, "mc", true);
+    assert!(limited < 3e-2, "free faces, MC: {limited}");
 }
 
 /// Bad 3D input: each a clear error at the key, exit 2.
