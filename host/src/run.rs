@@ -691,14 +691,18 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         _ => None,
     };
     let mut vtu = r.vtu.clone();
-    if r.failure.is_some() && matches!(s.geometry, Geometry::Specimen { .. }) && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
+    let snapshots = matches!(s.geometry, Geometry::Specimen { .. } | Geometry::Block { .. });
+    if r.failure.is_some() && snapshots && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
         // The solver's state is that of the failed step: the last good one is computed again
         // (runs are deterministic: the same steps give the same bits) and written as a snapshot.
         note!("writing the last good state (step {}): replaying the run up to it", r.steps);
         if let Some(sn) = replay(s, r.steps)? {
             let name = vtu_name(s, r.steps);
             let p = out.join(&name);
-            let bytes = specimen::vtu_bytes(s, &sn);
+            let bytes = match s.geometry {
+                Geometry::Block { .. } => crate::block::vtu(s, &sn),
+                _ => specimen::vtu_bytes(s, &sn),
+            };
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }

@@ -453,3 +453,42 @@ fn a_killed_3d_run_resumes_to_the_same_bytes() {
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&full);
 }
+
+/// A 3D run that fails numerically keeps its last good state, as a 2D run does: the snapshot of
+/// that step is computed again (runs are deterministic) and listed in the PVD. The failure: the
+/// specimen slab with a residual yield stress of 0 (its softening drives the yield stress to 0,
+/// and the viscoplastic rate `((F - F0) / F0)^N` overflows). Expected bytes: the snapshot an
+/// identical run writes at that step in the ordinary way (its snapshot interval divides it).
+#[test]
+fn a_failed_3d_run_writes_the_last_good_state() {
+    let f = case_text("fail3d", &slab(21, 41, 10e-3));
+    let go = |tag: &str, interval: &str| {
+        let out = out_dir(tag);
+        let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+            .arg("run")
+            .arg(&f)
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .args(["--set", "material.residual_yield=0", "--set", interval])
+            .output()
+            .unwrap();
+        (out, o)
+    };
+    let (a, o) = go("fail3d-a", "output.interval=1.2e-3");
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let msg = String::from_utf8_lossy(&o.stderr).to_string();
+    let steps: u64 = msg.split("the last good step is ").nth(1).and_then(|t| t.split(|c: char| !c.is_ascii_digit()).next()).and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("no last good step in {msg}"));
+    assert!(msg.contains("at (x, y, z) = ("), "the message names the particle: {msg}");
+    let name = format!("vtu/fail3d_{steps:06}.vtu");
+    let pvd = std::fs::read_to_string(a.join("fail3d.pvd")).unwrap();
+    assert!(pvd.contains(&name), "{name} not in the PVD: {pvd}");
+    // A snapshot interval of `steps` steps (dt = 4e-5 s) writes that step in the ordinary way.
+    let (b, o) = go("fail3d-b", &format!("output.interval={:e}", steps as f64 * 4e-5));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(std::fs::read(a.join(&name)).unwrap() == std::fs::read(b.join(&name)).unwrap(), "the last good state differs from the ordinary snapshot");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["complete"], false);
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
