@@ -38,8 +38,9 @@ pub enum TimeFunction<T> {
     /// exactly `k` steps. (Taking the paper's `t <= tf` literally switches the velocity off between
     /// `t^n` and `t^{n+1/2}` of one step, which measured a 17 % stress undershoot after the pulse
     /// on the paper's bar, against 5.7 % at the front.) The comparison is made with a relative
-    /// tolerance of 1e-9, so that `t = n dt` computed in floating point falls on the side of the
-    /// jump it is meant to.
+    /// tolerance ([`jump_tolerance`]: 1e-9 in `f64`, 64 units of roundoff, 7.6e-6, in `f32`),
+    /// so that `t = n dt` computed in floating point falls on the side of the jump it is meant
+    /// to.
     Pulse {
         /// Value during the pulse.
         value: T,
@@ -84,6 +85,21 @@ pub enum TimeFunction<T> {
     },
 }
 
+/// Relative tolerance within which a time lies on a pulse's jump: `max(1e-9, 64 eps)` of the
+/// scalar type (1e-9 in `f64`; 7.6e-6 in `f32`, where `t = n dt` rounds by several 1e-8 of `t`
+/// and `1 - 1e-9` would round to 1). A pulse of `duration = k dt` then lasts exactly `k` steps in
+/// both precisions: in `f32` with 1e-9 the limited scheme's boundary datum put the end of the
+/// 2 ms pulse of `plane_wave_2d` half a step late (6.6 % of the peak at the pulse's tail).
+pub fn jump_tolerance<T: Real>() -> T {
+    let eps = T::of(64.0) * T::EPS;
+    let floor = T::of(1e-9);
+    if eps > floor {
+        eps
+    } else {
+        floor
+    }
+}
+
 impl<T: Real> TimeFunction<T> {
     /// `true` if the function is zero at every time (a zero constant, or a zero value or
     /// amplitude of any shape).
@@ -104,7 +120,7 @@ impl<T: Real> TimeFunction<T> {
         match *self {
             TimeFunction::Constant(v) => v,
             TimeFunction::Pulse { value, duration } => {
-                if t < duration * T::of(1.0 - 1e-9) {
+                if t < duration * (T::ONE - jump_tolerance::<T>()) {
                     value
                 } else {
                     T::ZERO
@@ -267,7 +283,7 @@ impl<T: Real> TimeFunction<T> {
         match *self {
             TimeFunction::Constant(v) => v,
             TimeFunction::Pulse { value, duration } => {
-                if t <= duration * T::of(1.0 + 1e-9) {
+                if t <= duration * (T::ONE + jump_tolerance::<T>()) {
                     value
                 } else {
                     T::ZERO
@@ -296,14 +312,14 @@ impl<T: Real> TimeFunction<T> {
     /// stands for the whole step `[t^n, t^{n+1}]`: using the step's mean there instead of a point
     /// sample keeps a jump inside a step consistent with the values at `t^n` and `t^{n+1}`. For
     /// data that are constant over the step (every step of a pulse whose duration is a whole number
-    /// of steps) the mean is the point value. A jump within 1e-9 (relative) of `t0` or `t1` is
-    /// taken to be at it. The smooth shapes use their exact integral over the step.
+    /// of steps) the mean is the point value. A jump within [`jump_tolerance`] (relative) of `t0`
+    /// or `t1` is taken to be at it. The smooth shapes use their exact integral over the step.
     #[inline]
     pub fn mean(&self, t0: T, t1: T) -> T {
         match *self {
             TimeFunction::Constant(v) => v,
             TimeFunction::Pulse { value, duration } => {
-                let tol = T::of(1e-9) * duration;
+                let tol = jump_tolerance::<T>() * duration;
                 let mut d = duration;
                 if (t1 - d).r_abs() <= tol {
                     d = t1;
@@ -853,6 +869,29 @@ impl<T: Real> Boundary<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A pulse of `duration = k dt` lasts exactly `k` steps when `t = n dt` is computed in the
+    /// scalar type, in `f32` as in `f64` (the convention of [`TimeFunction::Pulse`]): `at` is the
+    /// value for `n < k`, `before` for `n <= k`, and the limited scheme's half-step datum is the
+    /// whole value for the steps `n < k`, zero after. Expected: the definition of the pulse.
+    #[test]
+    fn a_pulse_of_whole_steps_lasts_them_in_both_precisions() {
+        fn check<T: Real>(dt: f64, k: u32) {
+            let dt_t = T::of(dt);
+            let f = TimeFunction::Pulse { value: T::ONE, duration: T::of(k as f64 * dt) };
+            for n in 0..(2 * k) {
+                let (t0, t1) = (T::of(n as f64) * dt_t, T::of((n + 1) as f64) * dt_t);
+                assert_eq!(f.at(t0) == T::ONE, n < k, "at, step {n} of {k}, dt {dt}");
+                assert_eq!(f.before(t0) == T::ONE, n <= k, "before, step {n} of {k}, dt {dt}");
+                let m = f.inner_mean(t0, t1);
+                assert_eq!(m.f64(), if n < k { 1.0 } else { 0.0 }, "inner mean, step {n} of {k}, dt {dt}");
+            }
+        }
+        for (dt, k) in [(4e-5, 50), (5e-5, 20), (1e-4, 30), (2.5e-5, 160), (3.3e-5, 77)] {
+            check::<f64>(dt, k);
+            check::<f32>(dt, k);
+        }
+    }
 
     /// Expected values from the definition: the pulse is 2 on [0, 1), 0 after.
     #[test]

@@ -492,3 +492,33 @@ fn a_failed_3d_run_writes_the_last_good_state() {
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }
+
+/// The 3D block in `f32` (`case.precision = "f32"`): the same scheme in single precision, so its
+/// bottom stress is the `f64` run's up to rounding (`f32`'s unit roundoff 6e-8 per step, over the
+/// run's 250 steps: bound 2e-5 of the peak), and its error against the exact P-wave bar (the
+/// d'Alembert solution, as in test (b)) is the `f64` run's to 1e-4. (Before the pulse's jump
+/// tolerance was made relative to `f32`'s precision, the limited scheme ended the 2 ms pulse half
+/// a step late in `f32`: 6.6 % of the peak.)
+#[test]
+fn the_3d_block_in_f32_is_the_f64_run_to_rounding() {
+    let (d64, _) = run(&case("block3d_pulse.toml"), "p64", &[]);
+    let (d32, s32) = run(&case("block3d_pulse.toml"), "p32", &["case.precision=f32"]);
+    assert_eq!(s32["complete"], true);
+    assert_eq!(s32["precision"], "f32");
+    let series = |d: &Path| -> Vec<(f64, f64)> {
+        let (names, rows) = csv(&d.join("history.csv"));
+        let k = col(&names, "syy_bottom");
+        rows.iter().map(|r| (r[0], r[k])).collect()
+    };
+    let (a, b) = (series(&d64), series(&d32));
+    assert_eq!(a.len(), b.len());
+    let peak = a.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+    let worst = a.iter().zip(&b).map(|(x, y)| (x.1 - y.1).abs()).fold(0.0, f64::max) / peak;
+    let bar = ElasticBar { length: 1.0, density: 2000.0, young: p_modulus(8e7, 0.3), v0: 1.0, duration: 2e-3 };
+    let (m64, m32) = (compare(&a, 10e-3, |t| bar.stress(1.0, t)).unwrap(), compare(&b, 10e-3, |t| bar.stress(1.0, t)).unwrap());
+    println!("block3d_pulse in f32: largest difference from f64 {worst:.3e} of the peak; L1 against the P-wave bar {:.5} (f64 {:.5})", m32.l1, m64.l1);
+    assert!(worst < 2e-5, "{worst}");
+    assert!((m32.l1 - m64.l1).abs() < 1e-4, "{} {}", m32.l1, m64.l1);
+    let _ = std::fs::remove_dir_all(&d64);
+    let _ = std::fs::remove_dir_all(&d32);
+}
