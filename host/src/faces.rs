@@ -494,7 +494,9 @@ fn conflicts_on<const D: usize>(l: &Loaded, entries: &[FaceSpec], lat: &Lattice<
             }
             for ca in &conds[i] {
                 for cb in &conds[j] {
-                    if ca.component != cb.component || ca.value == cb.value {
+                    // The same time function, or two that are zero at all times whatever their
+                    // form (a constant 0 and a pulse of 0), prescribe the same values.
+                    if ca.component != cb.component || ca.value == cb.value || ca.value.is_zero() && cb.value.is_zero() {
                         continue;
                     }
                     // Only the particles of `a`'s face can be reached by both.

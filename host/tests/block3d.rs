@@ -425,6 +425,16 @@ fn bad_3d_input_is_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("both prescribe v") && err.contains("entry 1") && err.contains("x-") && err.contains("y+"), "{err}");
+    // Two velocity entries that prescribe the same values in different forms (vx = 0 as a pulse
+    // of 0 on x-, as a constant on y-, which is `fixed` written as a velocity) do not conflict
+    // where they meet (the x- / y- edge).
+    let text = base
+        .replacen("[[boundary]]\nface = \"x-\"\ntype = \"symmetry\"", "[[boundary]]\nface = \"x-\"\ntype = \"velocity\"\nnormal = 0.0\ntime = { shape = \"pulse\", duration = 1e-3 }", 1)
+        .replacen("[[boundary]]\nface = \"y-\"\ntype = \"fixed\"", "[[boundary]]\nface = \"y-\"\ntype = \"velocity\"\nnormal = 0.0\nshear = [0.0, 0.0]", 1);
+    assert!(text.contains("duration = 1e-3") && text.contains("face = \"y-\"\ntype = \"velocity\""));
+    let f = case_text("same-values", &text);
+    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("check").arg(&f).output().unwrap();
+    assert!(o.status.success(), "zero in two forms is no conflict: {}", String::from_utf8_lossy(&o.stderr));
 }
 
 /// A 3D run killed after a checkpoint (`kill -9` simulated by the test hook) and resumed gives
