@@ -305,8 +305,8 @@ type Traces = (f64, Vec<f64>, Vec<f64>);
 
 /// Runs `lamb_2d.toml` refined `k` times (dx / k, dt / k, the same loaded width in particles and
 /// the same force: traction x k), with `set` overrides; returns the measures at 3 m and 6 m and
-/// the traces (t, simulated, exact).
-fn lamb(k: usize, material: (f64, f64, f64), set: &[&str]) -> (Vec<Trace>, Vec<f64>, Vec<Traces>) {
+/// the traces (t, simulated, exact), and the run's history (for the buried receivers).
+fn lamb(k: usize, material: (f64, f64, f64), set: &[&str]) -> (Vec<Trace>, Vec<f64>, Vec<Traces>, Record) {
     // The case's data (host/cases/lamb_2d.toml); the material (density, Young's modulus,
     // Poisson's ratio) must be the case's or `set`'s.
     let (density, young, poisson) = material;
@@ -396,7 +396,7 @@ fn lamb(k: usize, material: (f64, f64, f64), set: &[&str]) -> (Vec<Trace>, Vec<f
         traces.push(Trace { x, p_lag, r_lag, r_ratio: ps.0 / pe.0, r_peak_exact: pe, r_peak_sim: ps });
         plots.push((x, sim, exact));
     }
-    (traces, t, plots)
+    (traces, t, plots, Record { names, rows, dt, width, force })
 }
 
 /// Arrival times within 3 % of the travel times, the Rayleigh peak within 10 % (same sign).
@@ -420,12 +420,17 @@ fn check(traces: &[Trace], cp: f64, cr: f64) {
 #[test]
 fn lamb_2d_surface_velocity_matches_the_exact_solution() {
     let material = (2000.0, 5e7, 0.25);
-    let (traces, t, plots) = lamb(1, material, &[]);
+    let (traces, t, plots, record) = lamb(1, material, &[]);
     if let Ok(path) = std::env::var("TSPH_LAMB_SVG") {
         figure(&path, &t, &plots);
     }
     let l = Lamb::new(material.0, material.1, material.2);
     check(&traces, 1.0 / l.a, 1.0 / l.p_r);
+    let (buried, plots) = buried(&l, &record);
+    if let Ok(path) = std::env::var("TSPH_LAMB_BURIED_SVG") {
+        buried_figure(&path, &t, &plots);
+    }
+    check_buried(&buried);
 }
 
 /// An unseen case: Poisson's ratio 1/3 (c_p = 2 c_s), another density and modulus.
@@ -433,9 +438,10 @@ fn lamb_2d_surface_velocity_matches_the_exact_solution() {
 fn lamb_2d_another_material() {
     let material = (2700.0, 6e7, 1.0 / 3.0);
     let set = ["material.density=2700.0", "material.young=6e7", "material.poisson=0.3333333333333333"];
-    let (traces, _, _) = lamb(1, material, &set);
+    let (traces, _, _, record) = lamb(1, material, &set);
     let l = Lamb::new(material.0, material.1, material.2);
     check(&traces, 1.0 / l.a, 1.0 / l.p_r);
+    check_buried(&buried(&l, &record).0);
 }
 
 /// By hand: `TSPH_LAMB_REFINE=2` (dx / 2, dt / 2; about 100 k particles, a few minutes) and/or
@@ -448,12 +454,17 @@ fn lamb_2d_by_hand() {
     let set = std::env::var("TSPH_LAMB_SET").unwrap_or_default();
     let set: Vec<&str> = set.split(',').filter(|s| !s.is_empty()).collect();
     let material = (2000.0, 5e7, 0.25);
-    let (traces, t, plots) = lamb(k, material, &set);
+    let (traces, t, plots, record) = lamb(k, material, &set);
     if let Ok(path) = std::env::var("TSPH_LAMB_SVG") {
         figure(&path, &t, &plots);
     }
     let l = Lamb::new(material.0, material.1, material.2);
     check(&traces, 1.0 / l.a, 1.0 / l.p_r);
+    let (buried, plots) = buried(&l, &record);
+    if let Ok(path) = std::env::var("TSPH_LAMB_BURIED_SVG") {
+        buried_figure(&path, &t, &plots);
+    }
+    check_buried(&buried);
 }
 
 fn figure(path: &str, t: &[f64], plots: &[Traces]) {
@@ -477,6 +488,450 @@ fn figure(path: &str, t: &[f64], plots: &[Traces]) {
         title: "Lamb's problem: vertical surface velocity, Ricker line load (50 Hz)".into(),
         xlabel: "t [ms]".into(),
         ylabel: "vy [m/s] (upwards)".into(),
+        series,
+        log_x: false,
+        log_y: false,
+    };
+    std::fs::write(path, plot.to_svg()).unwrap();
+    println!("wrote {path}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Buried receivers: the P and S waves apart.
+//
+// The exact solution at depth `z > 0` below the surface, offset `x > 0` from the line load
+// (same conventions as above: z down, `sigma_zz = -F(t) delta(x)`, `sigma_xz = 0` on `z = 0`).
+// Displacement potentials `u_x = phi_x - psi_z`, `u_z = phi_z + psi_x`, each a superposition of
+// `exp(-s (p x + alpha z))` (P) and `exp(-s (p x + beta z))` (S) over the imaginary p axis. The two
+// surface conditions give the amplitudes, and
+//
+// `u_z(x, z, s) = F(s) / (2 pi i mu) int [alpha (b^2 - 2 p^2) / R exp(-s alpha z) + 2 p^2 alpha / R exp(-s beta z)] exp(-s p x) dp`,
+// `u_x(x, z, s) = F(s) / (2 pi i mu) int [p (b^2 - 2 p^2) / R exp(-s alpha z) - 2 p alpha beta / R exp(-s beta z)] exp(-s p x) dp`;
+//
+// at `z = 0` the two terms of `u_z` add up to the surface solution's `b^2 alpha / R`. Each term
+// goes onto its own Cagniard path, on which its exponent is `-s t` with `t` real:
+//
+// - P: `t = p x + alpha z`, `p = (t x + i z q) / r^2`, `alpha = (t z - i x q) / r^2`,
+//   `q = sqrt(t^2 - a^2 r^2)`, from the P arrival `t = a r` (`r^2 = x^2 + z^2`);
+// - S: `t = p x + beta z`, the same with `b`, from the S arrival `b r`;
+// - S head wave: beyond the critical angle (`x / r > a / b`, the ray more than
+//   `asin(c_s / c_p)` from the vertical) the S path meets the real axis at `b x / r > a`, past the
+//   branch point of `alpha`, and the contour wraps the cut between: for
+//   `a x + sqrt(b^2 - a^2) z < t < b r`, `p = (t x - z sqrt(b^2 r^2 - t^2)) / r^2` is real, `beta`
+//   real, `alpha = -i sqrt(p^2 - a^2)` (the upper side of the cut).
+//
+// On each, the Green's function (displacement per unit impulse) is `Im[f(p) dp/dt] / (pi mu)`
+// with `f` the term's integrand; both paths start with an inverse square root at their arrival,
+// removed by `t = t_arrival + sigma^2` (`t = b r - sigma^2` for the head wave). The velocity is
+// `F' * G`, a sum over the quadrature nodes, since `G` does not depend on the observation time.
+// The Rayleigh pole lies outside both contours: at depth the Rayleigh wave is part of these
+// integrals (it decays as `exp(-k z sqrt(1 - c_R^2 / c_s^2))` and more: 2 % of its surface
+// amplitude at 3 m here).
+//
+// Self-checks of this solution (each able to fail):
+// - depth -> 0: it tends to the surface solution above, an independent computation (`K`, the
+//   Hilbert transform; Lamb's formula) (`lamb_buried_solution_tends_to_the_surface_one`);
+// - the plane wave: a uniform pressure (the line load summed over all positions) sends a plane P
+//   wave, so `int v_z dx = F(t - a z) / (rho c_p)` at every depth (p = 0 of the transform: this
+//   fixes the P term's amplitude by the physics, whatever the derivation above), and the first
+//   moment `int x v_x dx = [Fi(t - a z) / b^2 - 2 a Fi(t - b z) / b^3] / mu` (`Fi` the running
+//   integral of `F`; the p-derivative of the integrands at 0) separates the P and S terms in
+//   time, which checks the S path and the head wave at depth
+//   (`lamb_buried_solution_has_the_plane_wave_moments`).
+
+/// A complex number (the Cagniard paths).
+#[derive(Clone, Copy, Debug)]
+struct Cx {
+    re: f64,
+    im: f64,
+}
+
+impl Cx {
+    fn new(re: f64, im: f64) -> Self {
+        Cx { re, im }
+    }
+    fn real(re: f64) -> Self {
+        Cx { re, im: 0.0 }
+    }
+    fn mul(self, o: Cx) -> Cx {
+        Cx::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
+    }
+    fn div(self, o: Cx) -> Cx {
+        let d = o.re * o.re + o.im * o.im;
+        Cx::new((self.re * o.re + self.im * o.im) / d, (self.im * o.re - self.re * o.im) / d)
+    }
+    fn add(self, o: Cx) -> Cx {
+        Cx::new(self.re + o.re, self.im + o.im)
+    }
+    fn scale(self, k: f64) -> Cx {
+        Cx::new(self.re * k, self.im * k)
+    }
+    /// The principal square root (`Re >= 0`, the cut along the negative reals).
+    fn sqrt(self) -> Cx {
+        let m = self.re.hypot(self.im);
+        let re = (0.5 * (m + self.re)).max(0.0).sqrt();
+        let im = (0.5 * (m - self.re)).max(0.0).sqrt();
+        Cx::new(re, if self.im < 0.0 { -im } else { im })
+    }
+}
+
+/// One quadrature node of a buried receiver's Green's functions: the time `tau` [s] and the
+/// downward and horizontal displacements per unit impulse of the line force, times the node's
+/// share of `dtau` [m / (N s / m) s].
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    tau: f64,
+    gz: f64,
+    gx: f64,
+}
+
+/// Which Cagniard path a node lies on.
+#[derive(Clone, Copy, PartialEq)]
+enum Route {
+    P,
+    S,
+    Head,
+}
+
+impl Lamb {
+    /// `R(p) = (b^2 - 2 p^2)^2 + 4 p^2 alpha beta` for complex `p` and the radicals given.
+    fn rayleigh_c(&self, p: Cx, al: Cx, be: Cx) -> Cx {
+        let p2 = p.mul(p);
+        let d = Cx::real(self.b * self.b).add(p2.scale(-2.0));
+        d.mul(d).add(p2.mul(al).mul(be).scale(4.0))
+    }
+
+    /// The Green's functions' nodes at `(x, z)` for `tau` up to `t_max`, `n` nodes on each
+    /// path (`n / 4` on the head wave's).
+    fn buried_nodes(&self, x: f64, z: f64, t_max: f64, n: usize) -> Vec<Node> {
+        let (a, b) = (self.a, self.b);
+        let r2 = x * x + z * z;
+        let r = r2.sqrt();
+        let mut nodes = Vec::new();
+        let k = 1.0 / (PI * self.mu);
+        for route in [Route::P, Route::S, Route::Head] {
+            // (start, sigma range, count).
+            let (t_k, s_top, m) = match route {
+                Route::P => (a * r, (t_max - a * r).max(0.0).sqrt(), n),
+                Route::S => (b * r, (t_max - b * r).max(0.0).sqrt(), n),
+                Route::Head => {
+                    if x / r <= a / b {
+                        continue;
+                    }
+                    let th = a * x + (b * b - a * a).sqrt() * z;
+                    (b * r, (b * r - th.min(t_max)).max(0.0).sqrt(), n / 4)
+                }
+            };
+            if s_top <= 0.0 {
+                continue;
+            }
+            let ds = s_top / m as f64;
+            for i in 0..m {
+                let s = ds * (i as f64 + 0.5);
+                let (t, p, al, be, jac) = match route {
+                    Route::P | Route::S => {
+                        let t = t_k + s * s;
+                        let root = (s * s + 2.0 * t_k).sqrt();
+                        let q = s * root;
+                        let p = Cx::new(t * x / r2, z * q / r2);
+                        let own = Cx::new(t * z / r2, -x * q / r2);
+                        // dp/dt dt = (x + i z t / q) / r^2 2 sigma dsigma.
+                        let jac = Cx::new(2.0 * s * x / r2, 2.0 * z * t / (root * r2));
+                        if route == Route::P {
+                            let be = Cx::real(b * b).add(p.mul(p).scale(-1.0)).sqrt();
+                            (t, p, own, be, jac)
+                        } else {
+                            let al = Cx::real(a * a).add(p.mul(p).scale(-1.0)).sqrt();
+                            (t, p, al, own, jac)
+                        }
+                    }
+                    Route::Head => {
+                        let t = t_k - s * s;
+                        let root = (2.0 * t_k - s * s).sqrt();
+                        let pr = (t * x - z * s * root) / r2;
+                        let al = Cx::new(0.0, -(pr * pr - a * a).max(0.0).sqrt());
+                        let be = Cx::real((b * b - pr * pr).max(0.0).sqrt());
+                        let jac = Cx::real((2.0 * s * x + 2.0 * z * t / root) / r2);
+                        (t, Cx::real(pr), al, be, jac)
+                    }
+                };
+                let rr = self.rayleigh_c(p, al, be);
+                let (fz, fx) = if route == Route::P {
+                    let d = Cx::real(b * b).add(p.mul(p).scale(-2.0));
+                    (al.mul(d).div(rr), p.mul(d).div(rr))
+                } else {
+                    let p2 = p.mul(p);
+                    (p2.mul(al).scale(2.0).div(rr), p.mul(al).mul(be).scale(-2.0).div(rr))
+                };
+                nodes.push(Node { tau: t, gz: k * fz.mul(jac).im * ds, gx: k * fx.mul(jac).im * ds });
+            }
+        }
+        nodes
+    }
+
+    /// Downward and horizontal velocity [m/s] at the nodes' receiver at time `t` for the line
+    /// force whose derivative is `fd`, nonzero only for `|t - t0| < w`.
+    fn buried_velocity(nodes: &[Node], t: f64, fd: &dyn Fn(f64) -> f64, t0: f64, w: f64) -> (f64, f64) {
+        let (mut vz, mut vx) = (0.0, 0.0);
+        for nd in nodes {
+            let u = t - nd.tau;
+            if (u - t0).abs() < w {
+                let f = fd(u);
+                vz += f * nd.gz;
+                vx += f * nd.gx;
+            }
+        }
+        (vz, vx)
+    }
+
+    /// The nodes of the strip load `|x'| < width / 2` (total force `F`), as a list per
+    /// Gauss-Legendre point with its weight.
+    fn buried_strip(&self, x: f64, z: f64, width: f64, t_max: f64, n: usize) -> Vec<Node> {
+        const G: [(f64, f64); 4] = [
+            (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+            (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+            (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+            (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+        ];
+        let mut all = Vec::new();
+        for (g, wg) in G {
+            for nd in self.buried_nodes(x - 0.5 * width * g, z, t_max, n) {
+                all.push(Node { tau: nd.tau, gz: 0.5 * wg * nd.gz, gx: 0.5 * wg * nd.gx });
+            }
+        }
+        all
+    }
+}
+
+/// The Ricker wavelet `(1 - 2 A) exp(-A)`, `A = (pi f (t - t0))^2`.
+fn ricker(f: f64, t0: f64) -> impl Fn(f64) -> f64 {
+    move |t: f64| {
+        let a = (PI * f * (t - t0)).powi(2);
+        (1.0 - 2.0 * a) * (-a).exp()
+    }
+}
+
+/// The relative L2 difference of `a` from `b`.
+fn rel_l2(a: &[f64], b: &[f64]) -> f64 {
+    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum();
+    let n: f64 = b.iter().map(|y| y * y).sum();
+    (d / n).sqrt()
+}
+
+#[test]
+fn lamb_buried_solution_tends_to_the_surface_one() {
+    // The vertical velocity at x = 3 m, depth z -> 0 (a point load), against the surface
+    // solution (`Lamb::velocity`: the pole's Hilbert transform and Lamb's G on the real axis),
+    // over 0 to 100 ms. The Rayleigh wave decays with depth (its amplitude falls linearly at
+    // first), so the difference falls in proportion to z.
+    let l = Lamb::new(2000.0, 5e7, 0.25);
+    let (freq, t0, force, w) = (50.0, 0.03, 3e4, 0.03);
+    let fd0 = ricker_derivative(freq, t0);
+    let fd = move |t: f64| force * fd0(t);
+    let x = 3.0;
+    let ts: Vec<f64> = (0..400).map(|i| 0.25e-3 * i as f64).collect();
+    let surface: Vec<f64> = ts.iter().map(|&t| l.velocity(x, t, &fd, t0, 3.0 / freq)).collect();
+    let (zs, mut d, mut traces) = ([0.01, 0.02, 0.04], Vec::new(), Vec::new());
+    for z in zs {
+        let nodes = l.buried_nodes(x, z, 0.1 - t0 + w, 8000);
+        let v: Vec<f64> = ts.iter().map(|&t| Lamb::buried_velocity(&nodes, t, &fd, t0, w).0).collect();
+        d.push(rel_l2(&v, &surface));
+        println!("Lamb buried, x = {x} m, depth {z} m: relative L2 difference from the surface solution {:.3e}", d[d.len() - 1]);
+        traces.push(v);
+    }
+    // The Rayleigh wave decays with depth, so the difference grows as z at first (1.0e-2 at
+    // 1 cm); extrapolated to z = 0 through the three depths (Lagrange, a quadratic in z:
+    // 8/3 v(z) - 2 v(2 z) + 1/3 v(4 z)) the trace is the surface one. A sign or factor error in
+    // the S or the head-wave term would leave a difference of order 1 (at z -> 0 the head wave
+    // is the surface trace between the P and S arrivals).
+    let v0: Vec<f64> = (0..ts.len()).map(|i| 8.0 / 3.0 * traces[0][i] - 2.0 * traces[1][i] + traces[2][i] / 3.0).collect();
+    let d0 = rel_l2(&v0, &surface);
+    println!("Lamb buried, x = {x} m, extrapolated to depth 0: relative L2 difference {d0:.3e}");
+    assert!(d[0] < 0.02 && d[0] < d[1] && d[1] < d[2], "{d:?}");
+    assert!(d0 < 2e-3, "{d0}");
+}
+
+#[test]
+fn lamb_buried_solution_has_the_plane_wave_moments() {
+    // At depth z: int v_z dx = F(t - a z) / (rho c_p) (the plane P wave of a uniform pressure)
+    // and int x v_x dx = [Fi(t - a z) / b^2 - 2 a Fi(t - b z) / b^3] / mu, over all x (v_z is
+    // even in x, v_x odd: twice the integral over x > 0), at times across both arrivals.
+    let l = Lamb::new(2000.0, 5e7, 0.25);
+    let (freq, t0, force, w) = (50.0, 0.03, 3e4, 0.03);
+    let (a, b, mu) = (l.a, l.b, l.mu);
+    let rho = mu * b * b;
+    let fd0 = ricker_derivative(freq, t0);
+    let fd = move |t: f64| force * fd0(t);
+    let f0 = ricker(freq, t0);
+    let fi = |t: f64| force * (t - t0) * (-(PI * freq * (t - t0)).powi(2)).exp();
+    for z in [3.0, 1.0] {
+        let ts: Vec<f64> = (0..).map(|i| t0 + a * z - 0.02 + 2e-3 * i as f64).take_while(|&t| t < t0 + b * z + 0.02).collect();
+        let t_max = ts[ts.len() - 1] - t0 + w;
+        // Beyond r = c_p t_max nothing has arrived by the last time.
+        let (x_max, m) = (t_max / a, 1200);
+        let hx = x_max / m as f64;
+        let (mut iz, mut ix) = (vec![0.0; ts.len()], vec![0.0; ts.len()]);
+        for j in 0..m {
+            let x = hx * (j as f64 + 0.5);
+            let nodes = l.buried_nodes(x, z, t_max, 1500);
+            for (k, &t) in ts.iter().enumerate() {
+                let (vz, vx) = Lamb::buried_velocity(&nodes, t, &fd, t0, w);
+                iz[k] += 2.0 * vz * hx;
+                ix[k] += 2.0 * x * vx * hx;
+            }
+        }
+        let ez: Vec<f64> = ts.iter().map(|&t| force * f0(t - a * z) * a / rho).collect();
+        let ex: Vec<f64> = ts.iter().map(|&t| (fi(t - a * z) / (b * b) - 2.0 * a * fi(t - b * z) / b.powi(3)) / mu).collect();
+        let (sz, sx) = (ez.iter().fold(0.0f64, |m, v| m.max(v.abs())), ex.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+        let dz = iz.iter().zip(&ez).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / sz;
+        let dx = ix.iter().zip(&ex).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / sx;
+        println!("Lamb buried, depth {z} m, {} times: int v_z dx within {dz:.2e}, int x v_x dx within {dx:.2e} of the plane-wave moments (of their largest values)", ts.len());
+        // Measured: 3.8e-6 and 2.3e-5 at 3 m, 1.4e-5 and 4.8e-5 at 1 m (the quadratures in x and t).
+        assert!(dz < 2e-4 && dx < 2e-4, "depth {z}: {dz} {dx}");
+    }
+}
+
+/// A run's history and the load it was driven by.
+struct Record {
+    names: Vec<String>,
+    rows: Vec<Vec<f64>>,
+    dt: f64,
+    /// Loaded width [m] and force amplitude [N/m] of the line load.
+    width: f64,
+    force: f64,
+}
+
+/// The measures of one buried receiver.
+struct BuriedTrace {
+    x: f64,
+    depth: f64,
+    /// Travel times r / c_p, r / c_s [s].
+    tp: f64,
+    ts: f64,
+    /// Onset picks, simulated minus exact [s].
+    p_lag: f64,
+    s_lag: f64,
+    /// Peaks (value, time) of the P wave on v_r and the S wave on v_theta, exact and simulated.
+    p_peak: ((f64, f64), (f64, f64)),
+    s_peak: ((f64, f64), (f64, f64)),
+}
+
+/// A buried receiver's label and its traces: simulated and exact v_r, v_theta [m/s].
+type BuriedTraces = (String, [Vec<f64>; 4]);
+
+/// The buried receivers of `lamb_2d.toml` (offset x, depth, probes of vx and vy), measured in the
+/// ray's frame: `v_r` along the ray from the load (away from it), `v_theta` across it
+/// (`v_theta = vx cos(theta) - v_z sin(theta)`, theta from the downward vertical), the P and S
+/// waves' directions of motion in the far field.
+fn buried(l: &Lamb, rec: &Record) -> (Vec<BuriedTrace>, Vec<BuriedTraces>) {
+    let (freq, t0, w) = (50.0, 0.03, 0.03);
+    let (cp, cs) = (1.0 / l.a, 1.0 / l.b);
+    let fd = ricker_derivative(freq, t0);
+    let force = rec.force;
+    let fd = move |t: f64| force * fd(t);
+    let t: Vec<f64> = rec.rows.iter().map(|r| r[0]).collect();
+    let t_end = t[t.len() - 1];
+    let dt = rec.dt;
+    let mut out = Vec::new();
+    let mut plots = Vec::new();
+    for (x, depth, px, py) in [(2.0f64, 3.0, "vx_2m_deep", "vy_2m_deep"), (4.0, 3.0, "vx_4m_deep", "vy_4m_deep")] {
+        let r = x.hypot(depth);
+        let (sn, cn) = (x / r, depth / r);
+        let nodes = l.buried_strip(x, depth, rec.width, t_end - t0 + w, 3000);
+        let (mut er, mut et) = (Vec::new(), Vec::new());
+        for &ti in &t {
+            let (vz, vx) = Lamb::buried_velocity(&nodes, ti, &fd, t0, w);
+            er.push(vx * sn + vz * cn);
+            et.push(vx * cn - vz * sn);
+        }
+        // The code's vy is upwards: v_z = -vy.
+        let (sx, sy) = (column(&rec.names, &rec.rows, px), column(&rec.names, &rec.rows, py));
+        let sr: Vec<f64> = sx.iter().zip(&sy).map(|(vx, vy)| vx * sn - vy * cn).collect();
+        let st: Vec<f64> = sx.iter().zip(&sy).map(|(vx, vy)| vx * cn + vy * sn).collect();
+        let (tp, ts) = (r / cp, r / cs);
+        let mid = t0 + 0.5 * (tp + ts);
+        let pw = (t0 + tp - 1.5 / freq, mid);
+        let sw = (mid, t0 + ts + 1.0 / freq);
+        let p_lag = onset(&sr, dt, pw) - onset(&er, dt, pw);
+        let s_lag = onset(&st, dt, sw) - onset(&et, dt, sw);
+        let p_peak = (peak(&er, dt, pw), peak(&sr, dt, pw));
+        let s_peak = (peak(&et, dt, sw), peak(&st, dt, sw));
+        let p_xc = lag(&sr, &er, dt, pw, 0.25 / freq);
+        let s_xc = lag(&st, &et, dt, sw, 0.25 / freq);
+        // After the S wave: what the absorbing bottom and side send back.
+        let late = ((sw.1 + 0.5 / freq) / dt).round() as usize;
+        let res = |s: &[f64], e: &[f64]| s[late..].iter().zip(&e[late..]).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "Lamb buried x = {x} m, depth {depth} m (r {r:.3} m, {:.1} deg): P travel time {:.3} ms, onset lag {:+.3} ms ({:+.2} %), \
+             cross-correlation lag {:+.3} ms; S travel time {:.3} ms, onset lag {:+.3} ms ({:+.2} %), cross-correlation lag {:+.3} ms; \
+             P peak v_r exact {:.5} m/s at {:.2} ms, simulated {:.5} at {:.2} ms (ratio {:.3}); \
+             S peak v_theta exact {:.5} at {:.2} ms, simulated {:.5} at {:.2} ms (ratio {:.3}); \
+             after {:.1} ms: largest difference v_r {:.2e}, v_theta {:.2e} m/s",
+            sn.asin().to_degrees(),
+            tp * 1e3,
+            p_lag * 1e3,
+            100.0 * p_lag / tp,
+            p_xc * 1e3,
+            ts * 1e3,
+            s_lag * 1e3,
+            100.0 * s_lag / ts,
+            s_xc * 1e3,
+            p_peak.0 .0,
+            p_peak.0 .1 * 1e3,
+            p_peak.1 .0,
+            p_peak.1 .1 * 1e3,
+            p_peak.1 .0 / p_peak.0 .0,
+            s_peak.0 .0,
+            s_peak.0 .1 * 1e3,
+            s_peak.1 .0,
+            s_peak.1 .1 * 1e3,
+            s_peak.1 .0 / s_peak.0 .0,
+            late as f64 * dt * 1e3,
+            res(&sr, &er),
+            res(&st, &et),
+        );
+        out.push(BuriedTrace { x, depth, tp, ts, p_lag, s_lag, p_peak, s_peak });
+        plots.push((format!("x = {x} m, {depth} m deep"), [sr, er, st, et]));
+    }
+    (out, plots)
+}
+
+/// P and S onsets within 3 % of the travel times, the peaks (same sign) within 10 %.
+fn check_buried(traces: &[BuriedTrace]) {
+    for b in traces {
+        let (x, z) = (b.x, b.depth);
+        assert!(b.p_lag.abs() < 0.03 * b.tp, "x = {x}, depth {z}: P lag {}", b.p_lag);
+        assert!(b.s_lag.abs() < 0.03 * b.ts, "x = {x}, depth {z}: S lag {}", b.s_lag);
+        for (what, (e, s)) in [("P", b.p_peak), ("S", b.s_peak)] {
+            assert!((s.0 / e.0 - 1.0).abs() < 0.1, "x = {x}, depth {z}: {what} peak {s:?} vs exact {e:?}");
+        }
+    }
+}
+
+fn buried_figure(path: &str, t: &[f64], plots: &[BuriedTraces]) {
+    use tsph_host::svg::{Plot, Series};
+    let mut series = Vec::new();
+    let colors = [("#1f77b4", "black"), ("#d62728", "#555")];
+    for ((label, [sr, er, st, et]), c) in plots.iter().zip(colors) {
+        for (what, sim, exact) in [("v_r", sr, er), ("v_theta", st, et)] {
+            series.push(Series {
+                label: format!("TSPH {what}, {label}"),
+                color: c.0,
+                dashed: false,
+                points: t.iter().zip(sim).map(|(a, b)| (a * 1e3, *b)).collect(),
+            });
+            series.push(Series {
+                label: format!("exact {what}, {label}"),
+                color: c.1,
+                dashed: true,
+                points: t.iter().zip(exact).map(|(a, b)| (a * 1e3, *b)).collect(),
+            });
+        }
+    }
+    let plot = Plot {
+        title: "Lamb's problem: buried receivers, velocity along (v_r) and across (v_theta) the ray".into(),
+        xlabel: "t [ms]".into(),
+        ylabel: "v [m/s]".into(),
         series,
         log_x: false,
         log_y: false,
