@@ -5,7 +5,8 @@ use std::fmt::Write;
 /// One line of a plot.
 #[derive(Debug, Clone)]
 pub struct Series {
-    /// Legend text.
+    /// Legend text; an empty label gives the line no legend entry (a second line of a kind
+    /// already named).
     pub label: String,
     /// CSS colour.
     pub color: &'static str,
@@ -193,16 +194,18 @@ impl Plot {
             mt + (h - mt - mb) / 2.0,
             esc(&self.ylabel)
         );
-        if !self.series.is_empty() {
+        let named = self.series.iter().filter(|se| !se.label.is_empty()).count();
+        if named > 0 {
             let _ = writeln!(
                 s,
                 r##"<rect x="{:.1}" y="{:.1}" width="224" height="{:.1}" fill="white" fill-opacity="0.85" stroke="#999"/>"##,
                 w - mr - 236.0,
                 mt + 4.0,
-                18.0 * self.series.len() as f64 + 6.0
+                18.0 * named as f64 + 6.0
             );
         }
-        for (k, se) in self.series.iter().enumerate() {
+        let mut k = 0;
+        for se in &self.series {
             let mut d = String::new();
             for &(x, y) in se.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
                 let _ = write!(d, "{:.2},{:.2} ", px(x), py(y));
@@ -214,7 +217,11 @@ impl Plot {
                 d.trim_end(),
                 se.color
             );
+            if se.label.is_empty() {
+                continue;
+            }
             let ly = mt + 16.0 + 18.0 * k as f64;
+            k += 1;
             let lx = w - mr - 230.0;
             let _ = writeln!(
                 s,

@@ -428,7 +428,7 @@ fn lamb_2d_surface_velocity_matches_the_exact_solution() {
     check(&traces, 1.0 / l.a, 1.0 / l.p_r);
     let (buried, plots) = buried(&l, &record);
     if let Ok(path) = std::env::var("TSPH_LAMB_BURIED_SVG") {
-        buried_figure(&path, &t, &plots);
+        buried_figure(&path, &t, record.dt, &plots);
     }
     check_buried(&buried);
 }
@@ -462,7 +462,7 @@ fn lamb_2d_by_hand() {
     check(&traces, 1.0 / l.a, 1.0 / l.p_r);
     let (buried, plots) = buried(&l, &record);
     if let Ok(path) = std::env::var("TSPH_LAMB_BURIED_SVG") {
-        buried_figure(&path, &t, &plots);
+        buried_figure(&path, &t, record.dt, &plots);
     }
     check_buried(&buried);
 }
@@ -816,8 +816,13 @@ struct BuriedTrace {
     s_peak: ((f64, f64), (f64, f64)),
 }
 
-/// A buried receiver's label and its traces: simulated and exact v_r, v_theta [m/s].
-type BuriedTraces = (String, [Vec<f64>; 4]);
+/// A buried receiver's offset and its traces: simulated v_r, v_theta [m/s] at the history's
+/// times, exact ones every `dt` from 0 to `FIGURE_END`.
+type BuriedTraces = (f64, [Vec<f64>; 2], [Vec<f64>; 2]);
+
+/// The exact traces of the figure run on past the simulation's end, so that the legend (top
+/// right) sits over their tails.
+const FIGURE_END: f64 = 0.16;
 
 /// The buried receivers of `lamb_2d.toml` (offset x, depth, probes of vx and vy), measured in the
 /// ray's frame: `v_r` along the ray from the load (away from it), `v_theta` across it
@@ -837,9 +842,12 @@ fn buried(l: &Lamb, rec: &Record) -> (Vec<BuriedTrace>, Vec<BuriedTraces>) {
     for (x, depth, px, py) in [(2.0f64, 3.0, "vx_2m_deep", "vy_2m_deep"), (4.0, 3.0, "vx_4m_deep", "vy_4m_deep")] {
         let r = x.hypot(depth);
         let (sn, cn) = (x / r, depth / r);
-        let nodes = l.buried_strip(x, depth, rec.width, t_end - t0 + w, 3000);
+        let end = FIGURE_END.max(t_end);
+        let nodes = l.buried_strip(x, depth, rec.width, end - t0 + w, 3000);
         let (mut er, mut et) = (Vec::new(), Vec::new());
-        for &ti in &t {
+        let n_exact = (end / dt).round() as usize + 1;
+        for i in 0..n_exact {
+            let ti = t.get(i).copied().unwrap_or(i as f64 * dt);
             let (vz, vx) = Lamb::buried_velocity(&nodes, ti, &fd, t0, w);
             er.push(vx * sn + vz * cn);
             et.push(vx * cn - vz * sn);
@@ -891,7 +899,7 @@ fn buried(l: &Lamb, rec: &Record) -> (Vec<BuriedTrace>, Vec<BuriedTraces>) {
             res(&st, &et),
         );
         out.push(BuriedTrace { x, depth, tp, ts, p_lag, s_lag, p_peak, s_peak });
-        plots.push((format!("x = {x} m, {depth} m deep"), [sr, er, st, et]));
+        plots.push((x, [sr, st], [er, et]));
     }
     (out, plots)
 }
@@ -908,28 +916,31 @@ fn check_buried(traces: &[BuriedTrace]) {
     }
 }
 
-fn buried_figure(path: &str, t: &[f64], plots: &[BuriedTraces]) {
+fn buried_figure(path: &str, t: &[f64], dt: f64, plots: &[BuriedTraces]) {
     use tsph_host::svg::{Plot, Series};
     let mut series = Vec::new();
-    let colors = [("#1f77b4", "black"), ("#d62728", "#555")];
-    for ((label, [sr, er, st, et]), c) in plots.iter().zip(colors) {
-        for (what, sim, exact) in [("v_r", sr, er), ("v_theta", st, et)] {
+    let colors = [["#1f77b4", "#2ca02c"], ["#d62728", "#ff7f0e"]];
+    for ((x, sim, _), c) in plots.iter().zip(colors) {
+        for ((what, v), color) in ["v_r", "v_theta"].iter().zip(sim).zip(c) {
             series.push(Series {
-                label: format!("TSPH {what}, {label}"),
-                color: c.0,
+                label: format!("TSPH {what}, x = {x} m"),
+                color,
                 dashed: false,
-                points: t.iter().zip(sim).map(|(a, b)| (a * 1e3, *b)).collect(),
-            });
-            series.push(Series {
-                label: format!("exact {what}, {label}"),
-                color: c.1,
-                dashed: true,
-                points: t.iter().zip(exact).map(|(a, b)| (a * 1e3, *b)).collect(),
+                points: t.iter().zip(v).map(|(a, b)| (a * 1e3, *b)).collect(),
             });
         }
     }
+    // One legend entry for the four exact traces.
+    for (k, v) in plots.iter().flat_map(|(_, _, exact)| exact).enumerate() {
+        series.push(Series {
+            label: if k == 0 { "exact (Cagniard-de Hoop)".into() } else { String::new() },
+            color: "black",
+            dashed: true,
+            points: v.iter().enumerate().map(|(i, b)| (i as f64 * dt * 1e3, *b)).collect(),
+        });
+    }
     let plot = Plot {
-        title: "Lamb's problem: buried receivers, velocity along (v_r) and across (v_theta) the ray".into(),
+        title: "Lamb's problem 3 m deep: velocity along (v_r) and across (v_theta) the ray".into(),
         xlabel: "t [ms]".into(),
         ylabel: "v [m/s]".into(),
         series,
@@ -938,4 +949,119 @@ fn buried_figure(path: &str, t: &[f64], plots: &[BuriedTraces]) {
     };
     std::fs::write(path, plot.to_svg()).unwrap();
     println!("wrote {path}");
+}
+
+/// By hand (`cargo test --release -p tsph-host --test lamb lamb_2d_absorbing -- --ignored
+/// --nocapture`, about a minute): what the absorbing faces send back. `lamb_2d.toml` is run as
+/// shipped, twice as wide (the side x+ at 20 m) and twice as wide and deep (the bottom 12.8 m
+/// down, every probe raised with the surface). The scheme and the lattice spacing are the same,
+/// so the runs agree until a wave from a face reaches a probe: shipped minus wide is what the
+/// side sends back, wide minus wide-and-deep what the bottom does (neither of the far faces'
+/// reflections is back within 130 ms). At the buried receivers the bottom's reflection of the P
+/// wave is compared with the exact P wave at the receiver's mirror image in the bottom.
+#[test]
+#[ignore]
+fn lamb_2d_absorbing_faces_by_hand() {
+    let text = std::fs::read_to_string(case("lamb_2d.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("tsph-lamb-{}-faces", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let variant = |name: &str, swaps: &[(&str, &str)]| {
+        let mut t = text.clone();
+        for (from, to) in swaps {
+            assert!(t.contains(from), "{from}");
+            t = t.replace(from, to);
+        }
+        let f = dir.join(format!("{name}.toml"));
+        std::fs::write(&f, t).unwrap();
+        f
+    };
+    let wide = [("width = 10.0 ", "width = 20.0 "), ("nx = 201", "nx = 401")];
+    let deep = [
+        ("width = 10.0 ", "width = 20.0 "),
+        ("nx = 201", "nx = 401"),
+        ("height = 6.4 ", "height = 12.8 "),
+        ("ny = 129", "ny = 257"),
+        ("y = 6.4\n", "y = 12.8\n"),
+        ("y = 3.4\n", "y = 9.8\n"),
+    ];
+    let (_, names, ship) = run(&case("lamb_2d.toml"), "ship", &[]);
+    let (_, _, wide) = run(&variant("wide", &wide), "wide", &[]);
+    let (_, _, big) = run(&variant("deep", &deep), "deep", &[]);
+    let t: Vec<f64> = ship.iter().map(|r| r[0]).collect();
+    let dt = t[1] - t[0];
+    let l = Lamb::new(2000.0, 5e7, 0.25);
+    let (freq, t0, w, force, width) = (50.0, 0.03, 0.03, 3e4, 0.15);
+    let fd = ricker_derivative(freq, t0);
+    let fd = move |t: f64| force * fd(t);
+    // Largest |a - b| (a vector of components per row) and its time; the first time it exceeds
+    // `floor`.
+    let diff = |a: &[Vec<f64>], b: &[Vec<f64>], cols: &[usize], floor: f64, span: (f64, f64)| {
+        let (mut m, mut tm, mut first) = (0.0f64, 0.0, None);
+        for i in 0..t.len() {
+            if t[i] < span.0 - 1e-12 || t[i] > span.1 + 1e-12 {
+                continue;
+            }
+            let d = cols.iter().map(|&c| (a[i][c] - b[i][c]).powi(2)).sum::<f64>().sqrt();
+            if d > m {
+                (m, tm) = (d, t[i]);
+            }
+            if first.is_none() && d > floor {
+                first = Some(t[i]);
+            }
+        }
+        (m, tm, first.unwrap_or(f64::NAN))
+    };
+    let col = |n: &str| names.iter().position(|c| c == n).unwrap();
+    let all = (0.0, t[t.len() - 1]);
+    for (probe, peak_of) in [("vy_3m", "vy_3m"), ("vy_6m", "vy_6m")] {
+        let c = col(probe);
+        let peak = big.iter().fold(0.0f64, |m, r| m.max(r[col(peak_of)].abs()));
+        for (face, a, b) in [("side", &ship, &wide), ("bottom", &wide, &big)] {
+            let (m, tm, first) = diff(a, b, &[c], 1e-3 * peak, all);
+            println!(
+                "Lamb {probe}: the {face} sends back from {:.1} ms, at most {m:.2e} m/s at {:.1} ms ({:.2} % of the peak {peak:.4})",
+                first * 1e3,
+                tm * 1e3,
+                100.0 * m / peak
+            );
+        }
+    }
+    for (x, z, px, py) in [(2.0f64, 3.0f64, "vx_2m_deep", "vy_2m_deep"), (4.0, 3.0, "vx_4m_deep", "vy_4m_deep")] {
+        let cols = [col(px), col(py)];
+        let peak = big.iter().fold(0.0f64, |m, r| m.max(r[cols[0]].hypot(r[cols[1]])));
+        for (face, a, b) in [("side", &ship, &wide), ("bottom", &wide, &big)] {
+            let (m, tm, first) = diff(a, b, &cols, 1e-3 * peak, all);
+            println!(
+                "Lamb buried x = {x} m: the {face} sends back from {:.1} ms, at most {m:.2e} m/s at {:.1} ms ({:.2} % of the largest |v| {peak:.4})",
+                first * 1e3,
+                tm * 1e3,
+                100.0 * m / peak
+            );
+        }
+        // The bottom's P reflection: its window around the P arrival at the mirror image
+        // (x, 2 x 6.4 - z), against the exact P wave there (the wave the bottom would pass on if it
+        // absorbed everything).
+        let zi = 2.0 * 6.4 - z;
+        let ri = x.hypot(zi);
+        let tc = t0 + ri * l.a;
+        let span = (tc - 0.6 / freq, tc + 0.4 / freq);
+        let (m, tm, _) = diff(&wide, &big, &cols, f64::INFINITY, span);
+        let nodes = l.buried_strip(x, zi, width, span.1 - t0 + w, 3000);
+        let mut inc = 0.0f64;
+        let mut ti = span.0;
+        while ti <= span.1 {
+            let (vz, vx) = Lamb::buried_velocity(&nodes, ti, &fd, t0, w);
+            inc = inc.max(vz.hypot(vx));
+            ti += dt;
+        }
+        println!(
+            "Lamb buried x = {x} m: the bottom's P reflection (incidence {:.1} deg, {:.1} to {:.1} ms): at most {m:.2e} m/s at {:.1} ms, \
+             {:.2} % of the exact P wave at the mirror image ({inc:.3e} m/s)",
+            (x / zi).atan().to_degrees(),
+            span.0 * 1e3,
+            span.1 * 1e3,
+            tm * 1e3,
+            100.0 * m / inc
+        );
+    }
 }
