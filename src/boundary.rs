@@ -661,8 +661,10 @@ impl<T: Real> Boundary<T> {
     /// For a plane wave hitting the face at normal incidence this is exact: the wave leaves with
     /// no reflection. At oblique incidence the condition is the first-order (Lysmer-Kuhlemeyer)
     /// viscous boundary: a P or S wave arriving at angle `theta` from the normal is partly
-    /// reflected (and converted), by an amount that grows with `theta` (small below about 30
-    /// degrees, total at grazing incidence); surface waves are not absorbed exactly.
+    /// reflected (and converted), by an amount that grows with `theta` and is total at grazing
+    /// incidence (for Poisson's ratio 1/4, plane waves: a P wave less than 2 % up to 30 degrees,
+    /// an S wave 10 % at 22 degrees; docs/case-files.md, "Lamb's problem"); surface waves are not
+    /// absorbed exactly.
     ///
     /// # Errors
     ///

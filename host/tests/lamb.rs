@@ -1011,6 +1011,13 @@ fn lamb_2d_absorbing_faces_by_hand() {
         }
         (m, tm, first.unwrap_or(f64::NAN))
     };
+    let since = |first: f64| {
+        if first.is_nan() {
+            "(never above 0.1 % of the peak)".to_string()
+        } else {
+            format!("from {:.1} ms", first * 1e3)
+        }
+    };
     let col = |n: &str| names.iter().position(|c| c == n).unwrap();
     let all = (0.0, t[t.len() - 1]);
     for (probe, peak_of) in [("vy_3m", "vy_3m"), ("vy_6m", "vy_6m")] {
@@ -1019,8 +1026,8 @@ fn lamb_2d_absorbing_faces_by_hand() {
         for (face, a, b) in [("side", &ship, &wide), ("bottom", &wide, &big)] {
             let (m, tm, first) = diff(a, b, &[c], 1e-3 * peak, all);
             println!(
-                "Lamb {probe}: the {face} sends back from {:.1} ms, at most {m:.2e} m/s at {:.1} ms ({:.2} % of the peak {peak:.4})",
-                first * 1e3,
+                "Lamb {probe}: the {face} sends back {}, at most {m:.2e} m/s at {:.1} ms ({:.2} % of the peak {peak:.4})",
+                since(first),
                 tm * 1e3,
                 100.0 * m / peak
             );
@@ -1032,8 +1039,8 @@ fn lamb_2d_absorbing_faces_by_hand() {
         for (face, a, b) in [("side", &ship, &wide), ("bottom", &wide, &big)] {
             let (m, tm, first) = diff(a, b, &cols, 1e-3 * peak, all);
             println!(
-                "Lamb buried x = {x} m: the {face} sends back from {:.1} ms, at most {m:.2e} m/s at {:.1} ms ({:.2} % of the largest |v| {peak:.4})",
-                first * 1e3,
+                "Lamb buried x = {x} m: the {face} sends back {}, at most {m:.2e} m/s at {:.1} ms ({:.2} % of the largest |v| {peak:.4})",
+                since(first),
                 tm * 1e3,
                 100.0 * m / peak
             );
@@ -1054,14 +1061,98 @@ fn lamb_2d_absorbing_faces_by_hand() {
             inc = inc.max(vz.hypot(vx));
             ti += dt;
         }
+        let angle = (x / zi).atan();
+        let (rp, rs, _) = absorbing_reflection(2000.0, 5e7, 0.25, false, angle);
         println!(
             "Lamb buried x = {x} m: the bottom's P reflection (incidence {:.1} deg, {:.1} to {:.1} ms): at most {m:.2e} m/s at {:.1} ms, \
-             {:.2} % of the exact P wave at the mirror image ({inc:.3e} m/s)",
-            (x / zi).atan().to_degrees(),
+             {:.2} % of the exact P wave at the mirror image ({inc:.3e} m/s); plane-wave theory of the condition: P {:.2} %, S {:.2} %",
+            angle.to_degrees(),
             span.0 * 1e3,
             span.1 * 1e3,
             tm * 1e3,
-            100.0 * m / inc
+            100.0 * m / inc,
+            100.0 * rp.re.hypot(rp.im),
+            100.0 * rs.re.hypot(rs.im)
         );
+    }
+}
+
+/// The plane-wave reflection of the `absorbing` condition `sigma_n = -rho c_p v_n`,
+/// `tau = -rho c_s v_t` (the continuum form of the face condition, the first-order viscous
+/// boundary of Lysmer and Kuhlemeyer). A harmonic plane wave, `exp(i w (t - s . r))`, P
+/// (`incident_s = false`) or SV, arrives at `angle` from the normal; returns the reflected P and
+/// S displacement amplitudes over the incident one (complex: past the critical angle of an
+/// incident S wave the reflected P is evanescent) and the energy balance's residual.
+///
+/// The body is `z > 0`, the face `z = 0` with the outward normal `-z`, so the condition reads
+/// `sigma_zz = rho c_p v_z`, `sigma_xz = rho c_s v_x`. For a wave of slowness `s` and
+/// displacement `U`, `sigma_ij / (i w) = -(lambda (U . s) delta_ij + mu (U_i s_j + U_j s_i))` and
+/// `v / (i w) = U`. The energy balance (averaged over a period, over `w^2 / 2`): the incident
+/// flux into the face, `rho |U|^2 eta / slowness^2` (`eta` the normal slowness), equals the
+/// reflected fluxes plus the power the dashpots take, `rho c_p |U_z|^2 + rho c_s |U_x|^2` of the
+/// total displacement on the face; the residual is relative to the incident flux.
+fn absorbing_reflection(density: f64, young: f64, poisson: f64, incident_s: bool, angle: f64) -> (Cx, Cx, f64) {
+    let mu = young / (2.0 * (1.0 + poisson));
+    let lambda = young * poisson / ((1.0 + poisson) * (1.0 - 2.0 * poisson));
+    let (cp, cs) = (((lambda + 2.0 * mu) / density).sqrt(), (mu / density).sqrt());
+    let (a, b) = (1.0 / cp, 1.0 / cs);
+    let p = if incident_s { b } else { a } * angle.sin();
+    let ep = Cx::real(a * a - p * p).sqrt();
+    let es = Cx::real(b * b - p * p).sqrt();
+    let neg = |z: Cx| z.scale(-1.0);
+    // The two condition residuals of a wave (U, s), over i w.
+    let rows = |u: [Cx; 2], s: [Cx; 2]| -> [Cx; 2] {
+        let us = u[0].mul(s[0]).add(u[1].mul(s[1]));
+        let szz = neg(us.scale(lambda).add(u[1].mul(s[1]).scale(2.0 * mu)));
+        let sxz = neg(u[0].mul(s[1]).add(u[1].mul(s[0])).scale(mu));
+        [szz.add(neg(u[1].scale(density * cp))), sxz.add(neg(u[0].scale(density * cs)))]
+    };
+    let pp = Cx::real(p);
+    // Incident toward -z (s_z < 0); reflected toward +z. P polarised along s, SV across it.
+    let (ui, si) = if incident_s {
+        ([es.scale(1.0 / b), pp.scale(1.0 / b)], [pp, neg(es)])
+    } else {
+        ([pp.scale(1.0 / a), neg(ep).scale(1.0 / a)], [pp, neg(ep)])
+    };
+    let (up, sp) = ([pp.scale(1.0 / a), ep.scale(1.0 / a)], [pp, ep]);
+    let (us, ss) = ([es.scale(1.0 / b), neg(pp).scale(1.0 / b)], [pp, es]);
+    let (ri, rp, rs) = (rows(ui, si), rows(up, sp), rows(us, ss));
+    // rp R_P + rs R_S = -ri (Cramer).
+    let det = rp[0].mul(rs[1]).add(neg(rs[0].mul(rp[1])));
+    let r_p = neg(ri[0]).mul(rs[1]).add(ri[1].mul(rs[0])).div(det);
+    let r_s = rp[0].mul(neg(ri[1])).add(neg(neg(ri[0]).mul(rp[1]))).div(det);
+    let n2 = |z: Cx| z.re * z.re + z.im * z.im;
+    let (c_in, e_in) = if incident_s { (cs, es) } else { (cp, ep) };
+    let flux_in = density * c_in * c_in * e_in.re;
+    // An evanescent wave (eta imaginary) carries no flux into the body.
+    let flux_out = density * (cp * cp * ep.re * n2(r_p) + cs * cs * es.re * n2(r_s));
+    let total = |k: usize| ui[k].add(r_p.mul(up[k])).add(r_s.mul(us[k]));
+    let dashpots = density * (cp * n2(total(1)) + cs * n2(total(0)));
+    (r_p, r_s, (flux_in - flux_out - dashpots) / flux_in)
+}
+
+#[test]
+fn absorbing_face_reflects_as_the_viscous_boundary() {
+    // Expected, from the condition itself: no reflection at normal incidence (the condition is
+    // the outgoing characteristic); the energy balance to round-off at every angle (the incident
+    // flux = the reflected fluxes + what the dashpots take); total reflection of the same kind
+    // at grazing incidence. The measured angles of lamb_2d's bottom are 11.5 and 22.2 degrees.
+    for (density, young, poisson) in [(2000.0, 5e7, 0.25), (2700.0, 6e7, 1.0 / 3.0)] {
+        for incident_s in [false, true] {
+            let kind = if incident_s { "S" } else { "P" };
+            let (rp, rs, _) = absorbing_reflection(density, young, poisson, incident_s, 0.0);
+            let n = |z: Cx| z.re.hypot(z.im);
+            assert!(n(rp) < 1e-14 && n(rs) < 1e-14, "{kind} at normal incidence: {rp:?} {rs:?}");
+            let mut line = String::new();
+            for deg in [11.5f64, 22.2, 30.0, 45.0, 55.0, 70.0, 85.0] {
+                let (rp, rs, e) = absorbing_reflection(density, young, poisson, incident_s, deg.to_radians());
+                assert!(e.abs() < 1e-12, "{kind} at {deg} deg: energy residual {e}");
+                line += &format!(" {deg} deg: P {:.4} S {:.4};", n(rp), n(rs));
+            }
+            println!("absorbing face, nu = {poisson:.3}, incident {kind}: reflected amplitudes{line}");
+            let (rp, rs, _) = absorbing_reflection(density, young, poisson, incident_s, (90.0f64 - 1e-4).to_radians());
+            let same = if incident_s { n(rs) } else { n(rp) };
+            assert!((same - 1.0).abs() < 1e-3, "{kind} at grazing incidence: {rp:?} {rs:?}");
+        }
     }
 }
