@@ -7,10 +7,10 @@
 //! paths), and IEEE arithmetic is element-wise: the lane path gives the scalar path's bits.
 
 use crate::boundary::stress_index;
-use crate::material::{Moduli, Source};
+use crate::material::{von_mises_square_of, Material, Model, Moduli, Source};
 use crate::state::{stress_count, Fields};
 use crate::Real;
-use core::ops::{Add, AddAssign, Mul};
+use core::ops::{Add, AddAssign, Div, Mul, Sub};
 
 /// Targets per lane group: 4 where AVX makes a lane of four `f64` one register, else 2 (one SSE2
 /// register; wider groups spill). Measured with callgrind on the specimen (`bench --quick --only
@@ -23,9 +23,9 @@ pub const LANES: usize = 4;
 #[cfg(not(target_feature = "avx"))]
 pub const LANES: usize = 2;
 
-/// What the shared formulas need of a number: `+`, `*`, `+=` and constants from the scalar
-/// type. Implemented by the scalar itself and by [`Lane`].
-pub trait Arith<T>: Copy + Add<Output = Self> + Mul<Output = Self> + AddAssign {
+/// What the shared formulas need of a number: `+`, `-`, `*`, `/`, `+=` and constants from the
+/// scalar type. Implemented by the scalar itself and by [`Lane`].
+pub trait Arith<T>: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + AddAssign {
     /// The scalar `x` in every lane.
     fn splat(x: T) -> Self;
     /// Zero where a value is below zero, the value elsewhere (a NaN stays NaN).
@@ -78,6 +78,30 @@ impl<T: Real> Mul for Lane<T> {
         let mut r = self.0;
         for (a, b) in r.iter_mut().zip(o.0.iter()) {
             *a *= *b;
+        }
+        Lane(r)
+    }
+}
+
+impl<T: Real> Sub for Lane<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        let mut r = self.0;
+        for (a, b) in r.iter_mut().zip(o.0.iter()) {
+            *a -= *b;
+        }
+        Lane(r)
+    }
+}
+
+impl<T: Real> Div for Lane<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        let mut r = self.0;
+        for (a, b) in r.iter_mut().zip(o.0.iter()) {
+            *a /= *b;
         }
         Lane(r)
     }
@@ -239,4 +263,52 @@ pub fn lane<T: Real, const D: usize>(u: &Fields<Lane<T>>, l: usize) -> Fields<T>
     }
     f.evp = u.evp.0[l];
     f
+}
+
+/// True when every lane of `u` is finite in the components dimension `D` uses (the others are
+/// zero in a lane group): then the finiteness check of each lane's particle passes. `x * 0` is
+/// a zero for a finite `x` and NaN for an infinite or NaN one, and a sum of zeros is a zero, so
+/// one sum per lane replaces a test per component (the scalar check still runs, and names the
+/// field, when this says `false`).
+#[inline(always)]
+pub fn all_finite<T: Real, const D: usize>(u: &Fields<Lane<T>>) -> bool {
+    let z = Lane::splat(T::ZERO);
+    let mut acc = z;
+    for c in 0..stress_count(D) {
+        acc += u.s[c] * z;
+    }
+    for c in 0..D {
+        acc += u.v[c] * z;
+    }
+    acc += u.evp * z;
+    acc.0.iter().fold(true, |ok, &x| ok & (x == T::ZERO))
+}
+
+/// True when, for every lane of `u`, [`Material::source_with`] in dimension `D` returns the zero
+/// source by its first tests, without an error: the elastic model; or `F0 > 0` and, in 1D,
+/// `!(|sigma| > F0)`, in 2D and 3D `3 J2 <= F0^2 (1 - 4 eps)` with `F0^2` normal and finite. The
+/// same operations as there, one lane per particle, so "true" is exactly what the scalar path
+/// decides; "false" says nothing (each lane's source is then evaluated as before).
+#[inline(always)]
+pub fn surely_elastic<T: Real, const D: usize>(mat: &Material<T>, u: &Fields<Lane<T>>) -> bool {
+    let Model::Perzyna(p) = &mat.model else {
+        return true;
+    };
+    let y = Lane::splat(p.yield_stress) + Lane::splat(p.hardening) * u.evp;
+    let mut ok = true;
+    if D == 1 {
+        for l in 0..LANES {
+            let f0 = y.0[l].r_max(p.residual_yield);
+            ok &= f0 > T::ZERO && !(u.s[0].0[l].r_abs() > f0);
+        }
+        return ok;
+    }
+    let q = von_mises_square_of::<T, Lane<T>>(&u.s);
+    let cut = T::ONE - T::of(4.0) * T::EPS;
+    for l in 0..LANES {
+        let f0 = y.0[l].r_max(p.residual_yield);
+        let f0s = f0 * f0;
+        ok &= f0 > T::ZERO && f0s >= T::MIN_NORMAL && f0s.r_finite() && q.0[l] <= f0s * cut;
+    }
+    ok
 }

@@ -21,6 +21,7 @@
 //! particle: never a NaN.
 
 use crate::error::{finite, non_negative, positive, Error, Result};
+use crate::lanes::Arith;
 use crate::Real;
 
 /// Constitutive model.
@@ -206,12 +207,7 @@ impl<T: Real> Material<T> {
     /// `F^2 = 3 J2` of the stress `s` (3D layout), the square of [`Material::effective_stress`].
     #[inline]
     fn von_mises_square(s: &[T; 6]) -> T {
-        let (dev, _) = deviator(s);
-        let j = dev[0] * dev[0]
-            + dev[1] * dev[1]
-            + dev[2] * dev[2]
-            + T::of(2.0) * (dev[3] * dev[3] + dev[4] * dev[4] + dev[5] * dev[5]);
-        T::of(1.5) * j
+        von_mises_square_of::<T, T>(s)
     }
 
     /// Perzyna source (eq. 3-7) at a particle with stress `s` and equivalent viscoplastic strain
@@ -309,13 +305,31 @@ impl<T: Real> Material<T> {
     }
 }
 
+/// [`Material::effective_stress`]'s square `3 J2` on any [`Arith`] (one value per lane for the
+/// lane groups): the same operations in the same order.
+#[inline(always)]
+pub(crate) fn von_mises_square_of<T: Real, V: Arith<T>>(s: &[V; 6]) -> V {
+    let (dev, _) = deviator_of::<T, V>(s);
+    let j = dev[0] * dev[0]
+        + dev[1] * dev[1]
+        + dev[2] * dev[2]
+        + V::splat(T::of(2.0)) * (dev[3] * dev[3] + dev[4] * dev[4] + dev[5] * dev[5]);
+    V::splat(T::of(1.5)) * j
+}
+
 /// Deviator `s - p I` (layout xx, yy, zz, xy, yz, zx) and mean stress `p`.
 pub fn deviator<T: Real>(s: &[T; 6]) -> ([T; 6], T) {
-    let p = (s[0] + s[1] + s[2]) / T::of(3.0);
+    deviator_of::<T, T>(s)
+}
+
+/// [`deviator`] on any [`Arith`].
+#[inline(always)]
+fn deviator_of<T: Real, V: Arith<T>>(s: &[V; 6]) -> ([V; 6], V) {
+    let p = (s[0] + s[1] + s[2]) / V::splat(T::of(3.0));
     let mut d = *s;
-    d[0] -= p;
-    d[1] -= p;
-    d[2] -= p;
+    d[0] = d[0] - p;
+    d[1] = d[1] - p;
+    d[2] = d[2] - p;
     (d, p)
 }
 

@@ -301,6 +301,9 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             };
                             let mut f = lanes::load::<T, D>(cur);
                             lanes::add_scaled::<T, Lane<T>, D>(&mut f, Lane::splat(dt), &rate);
+                            // Every lane finite and elastic: each lane's check passes and its
+                            // source is zero.
+                            let quiet = lanes::all_finite::<T, D>(&f) && lanes::surely_elastic::<T, D>(&mat, &f);
                             for l in 0..LANES {
                                 let fl = lanes::lane::<T, D>(&f, l);
                                 if let (Some(slot), Some(u)) = (fs.get_mut(k + l), ds.get_mut(k + l)) {
@@ -309,7 +312,11 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                                         u[c] += dt * own.v[c].0[l];
                                     }
                                 }
-                                let src = checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?;
+                                let src = if quiet {
+                                    Source::default()
+                                } else {
+                                    checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?
+                                };
                                 if let Some(sslot) = ss.get_mut(k + l) {
                                     *sslot = src;
                                 }
@@ -424,9 +431,13 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
         let mut srcs = [Source::default(); LANES];
+        // Every lane finite and elastic: each lane's check passes and its source is zero.
+        let quiet = lanes::all_finite::<T, D>(&u) && lanes::surely_elastic::<T, D>(self.mat, &u);
         for l in 0..LANES {
             fs[l] = lanes::lane::<T, D>(&u, l);
-            srcs[l] = self.finish(fs[l], v + l)?;
+            if !quiet {
+                srcs[l] = self.finish(fs[l], v + l)?;
+            }
         }
         Ok((fs, srcs))
     }
@@ -550,10 +561,14 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
     srcs: &[Source<T>],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
+    let row = op.row(v);
+    if let (Ok(off), Ok(w)) = (<&[u32; FIXED]>::try_from(row.offsets), <&[T; FIXED]>::try_from(row.weights)) {
+        return interp_lanes_fixed::<T, D, FIXED>(row.base, off, w, data, srcs);
+    }
     let mut u = lanes::zero::<T, Lane<T>>();
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
-    for (j, wj) in op.row(v).pairs() {
+    for (j, wj) in row.pairs() {
         let f = lanes::load::<T, D>(window(data, j)?);
         let (sl, el) = lanes::load_sources::<T, D>(window(srcs, j)?);
         let wl = Lane::splat(wj);
@@ -563,6 +578,64 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
         }
         se += wl * el;
     }
+    Ok((u, ss, se))
+}
+
+/// Rows of this many neighbours (the interior of a 2D lattice) take the unrolled interpolation
+/// of the lane paths (`interp_lanes_fixed`). The gradient has no such form: unrolled the same
+/// way it ran more instructions (101.9 M against 96.3 M for the quick specimen, spilling).
+const FIXED: usize = 4;
+
+/// One component of the windows `w` (lane `l` from particle `l` of each window).
+#[inline(always)]
+fn gather<T: Real, X>(w: &[X; LANES], c: impl Fn(&X) -> T) -> Lane<T> {
+    Lane(core::array::from_fn(|l| c(&w[l % LANES])))
+}
+
+/// [`interp_lanes`] for a row of exactly `K` neighbours (`base + off[p]`, weights `w`), one
+/// component at a time: each component's sum is the general path's, term by term in its order
+/// (from zero, then neighbour 0, 1, ...), so the bits are the same; what changes is that the
+/// neighbour loop is unrolled and one sum is live at a time instead of all of them.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn interp_lanes_fixed<T: Real, const D: usize, const K: usize>(
+    base: u32,
+    off: &[u32; K],
+    w: &[T; K],
+    data: &[Fields<T>],
+    srcs: &[Source<T>],
+) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
+    let ns = stress_count(D);
+    let zf = [Fields::ZERO; LANES];
+    let zs = [Source::default(); LANES];
+    let (mut fw, mut sw) = ([&zf; K], [&zs; K]);
+    for p in 0..K {
+        let j = base.wrapping_add(off[p]) as usize;
+        fw[p] = window(data, j)?;
+        sw[p] = window(srcs, j)?;
+    }
+    let wl: [Lane<T>; K] = core::array::from_fn(|p| Lane::splat(w[p]));
+    let z = Lane::splat(T::ZERO);
+    let sum = |x: &dyn Fn(usize) -> Lane<T>| {
+        let mut a = z;
+        for p in 0..K {
+            a += wl[p] * x(p);
+        }
+        a
+    };
+    let mut u = lanes::zero::<T, Lane<T>>();
+    for c in 0..ns {
+        u.s[c] = sum(&|p| gather(fw[p], |f| f.s[c]));
+    }
+    for c in 0..D {
+        u.v[c] = sum(&|p| gather(fw[p], |f| f.v[c]));
+    }
+    u.evp = sum(&|p| gather(fw[p], |f| f.evp));
+    let mut ss = [z; 6];
+    for c in 0..ns {
+        ss[c] = sum(&|p| gather(sw[p], |s| s.stress[c]));
+    }
+    let se = sum(&|p| gather(sw[p], |s| s.evp));
     Ok((u, ss, se))
 }
 
