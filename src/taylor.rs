@@ -833,6 +833,91 @@ fn check<T: Real>(f: &Fields<T>, ns: usize, step: u64, set: Set, particle: usize
 mod tests {
     use super::*;
 
+    /// The lane groups' one-test-per-group shortcuts decide as the scalar path does: `all_finite`
+    /// is true exactly when every lane passes `check`, and `surely_elastic` is true only when
+    /// every lane's Perzyna source is the zero source without an error (expected values: the
+    /// scalar functions themselves, on states within a few ulps of the yield surface, at and past
+    /// the exhaustion of a softening material, with NaN, infinities, negative zeros).
+    #[test]
+    fn lane_shortcuts_agree_with_the_scalar_path() {
+        use crate::material::{Model, Perzyna};
+        let soft = Material {
+            density: 2000.0,
+            young: 8e7,
+            poisson: 0.2,
+            model: Model::Perzyna(Perzyna { yield_stress: 4e5, hardening: -8e6, fluidity: 1.0, exponent: 0.0, residual_yield: 0.0 }),
+        };
+        let elastic = Material { model: Model::Elastic, ..soft };
+        let m = soft.moduli();
+        // Stress states of the plane-strain layout: a deviatoric direction (sqrt(3 J2) = 1 for
+        // k = 1) scaled to F0 (1 + n eps), plus special values.
+        let mut states: std::vec::Vec<Fields<f64>> = std::vec::Vec::new();
+        for &evp in &[0.0, 0.01, 0.05, 0.06, -0.0] {
+            let f0 = 4e5 - 8e6 * evp;
+            for n in -6..=6 {
+                let k = f0 * (1.0 + f64::from(n) * f64::EPSILON);
+                let mut f = Fields::ZERO;
+                // sigma_xy alone: sqrt(3 J2) = sqrt(3) |s_xy|.
+                f.s[3] = k / 3f64.sqrt();
+                f.s[0] = -0.0;
+                f.evp = evp;
+                states.push(f);
+                let mut g = f;
+                // Uniaxial in 1D: |sigma| against F0.
+                g.s = [k, 0.0, 0.0, 0.0, 0.0, 0.0];
+                states.push(g);
+            }
+        }
+        let mut specials = std::vec::Vec::new();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, -0.0, 1e-310] {
+            for c in 0..7 {
+                let mut f = states[0];
+                match c {
+                    0..=3 => f.s[c] = bad,
+                    4 | 5 => f.v[c - 4] = bad,
+                    _ => f.evp = bad,
+                }
+                specials.push(f);
+            }
+        }
+        states.extend(specials);
+        let (mut elastic_groups, mut finite_groups, mut groups) = (0, 0, 0);
+        for (a, fa) in states.iter().enumerate() {
+            for fb in states.iter().skip(a % 3).step_by(3) {
+                let lanes_of = |l: usize| if l % 2 == 0 { *fa } else { *fb };
+                let f: [Fields<f64>; LANES] = core::array::from_fn(lanes_of);
+                groups += 1;
+                for_dims(&f, &soft, &m, &mut elastic_groups, &mut finite_groups);
+                let mut e = 0;
+                let mut fi = 0;
+                for_dims(&f, &elastic, &m, &mut e, &mut fi);
+            }
+        }
+        // Not vacuous: both answers occur.
+        assert!(elastic_groups > 0 && elastic_groups < 2 * groups, "{elastic_groups} of {groups}");
+        assert!(finite_groups > 0 && finite_groups < 2 * groups, "{finite_groups} of {groups}");
+    }
+
+    fn for_dims(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
+        fn one<const D: usize>(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
+            // The lanes as the lane paths hold them: the components of dimension D.
+            let u = lanes::load::<f64, D>(f);
+            let each: [Fields<f64>; LANES] = core::array::from_fn(|l| lanes::lane::<f64, D>(&u, l));
+            let scalar_finite = each.iter().all(|x| check(x, stress_count(D), 1, Set::Real, 0).is_ok());
+            assert_eq!(lanes::all_finite::<f64, D>(&u), scalar_finite, "{each:?}");
+            *finite += usize::from(scalar_finite);
+            if lanes::surely_elastic::<f64, D>(mat, &u) {
+                *elastic += 1;
+                for x in &each {
+                    let src = mat.source_with(m, D, &x.s, x.evp, Some(1e-6));
+                    assert_eq!(src, Ok(Source::default()), "{x:?}");
+                }
+            }
+        }
+        one::<1>(f, mat, m, elastic, finite);
+        one::<2>(f, mat, m, elastic, finite);
+    }
+
     /// The finiteness check names the first bad field and passes finite values (negative zeros,
     /// subnormals and the largest finite values included).
     #[test]
