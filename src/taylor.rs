@@ -884,7 +884,7 @@ mod tests {
         let (mut elastic_groups, mut finite_groups, mut groups) = (0, 0, 0);
         for (a, fa) in states.iter().enumerate() {
             for fb in states.iter().skip(a % 3).step_by(3) {
-                let lanes_of = |l: usize| if l % 2 == 0 { *fa } else { *fb };
+                let lanes_of = |l: usize| if l.is_multiple_of(2) { *fa } else { *fb };
                 let f: [Fields<f64>; LANES] = core::array::from_fn(lanes_of);
                 groups += 1;
                 for_dims(&f, &soft, &m, &mut elastic_groups, &mut finite_groups);
