@@ -458,7 +458,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes_chars(&self, v: usize, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
-        let (mut u, ss, se) = interp_lanes::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
+        let (mut u, ss, se) = interp_lanes_loop::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
         let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
@@ -560,11 +560,26 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
     data: &[Fields<T>],
     srcs: &[Source<T>],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
-    let ns = stress_count(D);
     let row = op.row(v);
     if let (Ok(off), Ok(w)) = (<&[u32; FIXED]>::try_from(row.offsets), <&[T; FIXED]>::try_from(row.weights)) {
         return interp_lanes_fixed::<T, D, FIXED>(row.base, off, w, data, srcs);
     }
+    interp_lanes_loop::<T, D, N, E>(op, v, data, srcs)
+}
+
+/// [`interp_lanes`] as a loop over the row's neighbours, all sums live at once (any row; what
+/// the limited scheme's half step uses: the unrolled form ran 2.7 M more instructions there, on
+/// the quick specimen, than this loop).
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn interp_lanes_loop<T: Real, const D: usize, const N: usize, const E: usize>(
+    op: &InterpRows<T, N, E>,
+    v: usize,
+    data: &[Fields<T>],
+    srcs: &[Source<T>],
+) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
+    let ns = stress_count(D);
+    let row = op.row(v);
     let mut u = lanes::zero::<T, Lane<T>>();
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
