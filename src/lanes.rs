@@ -294,21 +294,23 @@ pub fn surely_elastic<T: Real, const D: usize>(mat: &Material<T>, u: &Fields<Lan
     let Model::Perzyna(p) = &mat.model else {
         return true;
     };
+    // F0 per lane: `r_max` element-wise (the larger, the first when not smaller).
     let y = Lane::splat(p.yield_stress) + Lane::splat(p.hardening) * u.evp;
+    let r = p.residual_yield;
+    let f0 = Lane(y.0.map(|x| if r > x { r } else { x }));
+    // No short-circuit: the tests of all lanes are formed side by side (`&`, not `&&`).
     let mut ok = true;
     if D == 1 {
         for l in 0..LANES {
-            let f0 = y.0[l].r_max(p.residual_yield);
-            ok &= f0 > T::ZERO && !(u.s[0].0[l].r_abs() > f0);
+            ok &= (f0.0[l] > T::ZERO) & !(u.s[0].0[l].r_abs() > f0.0[l]);
         }
         return ok;
     }
     let q = von_mises_square_of::<T, Lane<T>>(&u.s);
-    let cut = T::ONE - T::of(4.0) * T::EPS;
+    let f0s = f0 * f0;
+    let bound = f0s * Lane::splat(T::ONE - T::of(4.0) * T::EPS);
     for l in 0..LANES {
-        let f0 = y.0[l].r_max(p.residual_yield);
-        let f0s = f0 * f0;
-        ok &= f0 > T::ZERO && f0s >= T::MIN_NORMAL && f0s.r_finite() && q.0[l] <= f0s * cut;
+        ok &= (f0.0[l] > T::ZERO) & (f0s.0[l] >= T::MIN_NORMAL) & f0s.0[l].r_finite() & (q.0[l] <= bound.0[l]);
     }
     ok
 }
