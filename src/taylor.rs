@@ -32,11 +32,11 @@
 //! | eq. 33-34, step 2 | rate and own value of one real particle from the virtual ones | `HalfStep::rate` (`HalfStep`: what step 2 reads), `HalfStep::lanes` for a lane group |
 //! | eq. 34 | the update `U += dt rate`, boundary data at `t^{n+1}`, new sources | the lumped-mass branch of `Solver::step_inner` |
 //! | eq. 35-36 | consistent-mass solve (Taylor-Galerkin) | `jacobi` in [`crate::fem`] |
-//! | eq. 28 | corrected interpolation of values and sources | `interp_one`, `interp_lanes` |
+//! | eq. 28 | corrected interpolation of values and sources | `interp_one`, `interp_lanes` (rows of 4: `interp_lanes_fixed`, else `interp_lanes_loop`) |
 //! | eq. 29-30 | corrected gradient (difference form) of velocity and in-plane stress | `gradients`, `gradients_lanes` |
 //! | eq. 14 | rates `dU/dt` from the gradients and the source | `Solver::rates` (formulas in `lanes::rates`, shared by both paths) |
 //! | eq. 2-7 | Perzyna source of a particle | `particle_source`, `checked_source`, `sources` (formulas in [`crate::material`]) |
-//! | - | finiteness check naming the step, set, particle and field | `check` |
+//! | - | finiteness check naming the step, set, particle and field | `check`; a lane group first asks `lanes::all_finite` and `lanes::surely_elastic` (both true: every check passes and every source is zero) |
 //!
 //! The problem and its checks are in [`crate::problem`], the storage in [`crate::workspace`],
 //! the operators' weights in [`crate::operator`] and [`crate::rows`].
