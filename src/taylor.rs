@@ -32,11 +32,11 @@
 //! | eq. 33-34, step 2 | rate and own value of one real particle from the virtual ones | `HalfStep::rate` (`HalfStep`: what step 2 reads), `HalfStep::lanes` for a lane group |
 //! | eq. 34 | the update `U += dt rate`, boundary data at `t^{n+1}`, new sources | the lumped-mass branch of `Solver::step_inner` |
 //! | eq. 35-36 | consistent-mass solve (Taylor-Galerkin) | `jacobi` in [`crate::fem`] |
-//! | eq. 28 | corrected interpolation of values and sources | `interp_one`, `interp_lanes` |
+//! | eq. 28 | corrected interpolation of values and sources | `interp_one`, `interp_lanes` (rows of 4: `interp_lanes_fixed`, else `interp_lanes_loop`) |
 //! | eq. 29-30 | corrected gradient (difference form) of velocity and in-plane stress | `gradients`, `gradients_lanes` |
 //! | eq. 14 | rates `dU/dt` from the gradients and the source | `Solver::rates` (formulas in `lanes::rates`, shared by both paths) |
 //! | eq. 2-7 | Perzyna source of a particle | `particle_source`, `checked_source`, `sources` (formulas in [`crate::material`]) |
-//! | - | finiteness check naming the step, set, particle and field | `check` |
+//! | - | finiteness check naming the step, set, particle and field | `check`; a lane group first asks `lanes::all_finite` and `lanes::surely_elastic` (both true: every check passes and every source is zero) |
 //!
 //! The problem and its checks are in [`crate::problem`], the storage in [`crate::workspace`],
 //! the operators' weights in [`crate::operator`] and [`crate::rows`].
@@ -301,6 +301,9 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             };
                             let mut f = lanes::load::<T, D>(cur);
                             lanes::add_scaled::<T, Lane<T>, D>(&mut f, Lane::splat(dt), &rate);
+                            // Every lane finite and elastic: each lane's check passes and its
+                            // source is zero.
+                            let quiet = lanes::all_finite::<T, D>(&f) && lanes::surely_elastic::<T, D>(&mat, &f);
                             for l in 0..LANES {
                                 let fl = lanes::lane::<T, D>(&f, l);
                                 if let (Some(slot), Some(u)) = (fs.get_mut(k + l), ds.get_mut(k + l)) {
@@ -309,7 +312,11 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                                         u[c] += dt * own.v[c].0[l];
                                     }
                                 }
-                                let src = checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?;
+                                let src = if quiet {
+                                    Source::default()
+                                } else {
+                                    checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?
+                                };
                                 if let Some(sslot) = ss.get_mut(k + l) {
                                     *sslot = src;
                                 }
@@ -424,9 +431,13 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
         let mut srcs = [Source::default(); LANES];
+        // Every lane finite and elastic: each lane's check passes and its source is zero.
+        let quiet = lanes::all_finite::<T, D>(&u) && lanes::surely_elastic::<T, D>(self.mat, &u);
         for l in 0..LANES {
             fs[l] = lanes::lane::<T, D>(&u, l);
-            srcs[l] = self.finish(fs[l], v + l)?;
+            if !quiet {
+                srcs[l] = self.finish(fs[l], v + l)?;
+            }
         }
         Ok((fs, srcs))
     }
@@ -447,7 +458,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes_chars(&self, v: usize, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
-        let (mut u, ss, se) = interp_lanes::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
+        let (mut u, ss, se) = interp_lanes_loop::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
         let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
@@ -549,11 +560,30 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
     data: &[Fields<T>],
     srcs: &[Source<T>],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
+    let row = op.row(v);
+    if let (Ok(off), Ok(w)) = (<&[u32; FIXED]>::try_from(row.offsets), <&[T; FIXED]>::try_from(row.weights)) {
+        return interp_lanes_fixed::<T, D, FIXED>(row.base, off, w, data, srcs);
+    }
+    interp_lanes_loop::<T, D, N, E>(op, v, data, srcs)
+}
+
+/// [`interp_lanes`] as a loop over the row's neighbours, all sums live at once (any row; what
+/// the limited scheme's half step uses: the unrolled form ran 2.7 M more instructions there, on
+/// the quick specimen, than this loop).
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn interp_lanes_loop<T: Real, const D: usize, const N: usize, const E: usize>(
+    op: &InterpRows<T, N, E>,
+    v: usize,
+    data: &[Fields<T>],
+    srcs: &[Source<T>],
+) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
+    let row = op.row(v);
     let mut u = lanes::zero::<T, Lane<T>>();
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
-    for (j, wj) in op.row(v).pairs() {
+    for (j, wj) in row.pairs() {
         let f = lanes::load::<T, D>(window(data, j)?);
         let (sl, el) = lanes::load_sources::<T, D>(window(srcs, j)?);
         let wl = Lane::splat(wj);
@@ -563,6 +593,64 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
         }
         se += wl * el;
     }
+    Ok((u, ss, se))
+}
+
+/// Rows of this many neighbours (the interior of a 2D lattice) take the unrolled interpolation
+/// of the lane paths (`interp_lanes_fixed`). The gradient has no such form: unrolled the same
+/// way it ran more instructions (101.9 M against 96.3 M for the quick specimen, spilling).
+const FIXED: usize = 4;
+
+/// One component of the windows `w` (lane `l` from particle `l` of each window).
+#[inline(always)]
+fn gather<T: Real, X>(w: &[X; LANES], c: impl Fn(&X) -> T) -> Lane<T> {
+    Lane(core::array::from_fn(|l| c(&w[l % LANES])))
+}
+
+/// [`interp_lanes`] for a row of exactly `K` neighbours (`base + off[p]`, weights `w`), one
+/// component at a time: each component's sum is the general path's, term by term in its order
+/// (from zero, then neighbour 0, 1, ...), so the bits are the same; what changes is that the
+/// neighbour loop is unrolled and one sum is live at a time instead of all of them.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn interp_lanes_fixed<T: Real, const D: usize, const K: usize>(
+    base: u32,
+    off: &[u32; K],
+    w: &[T; K],
+    data: &[Fields<T>],
+    srcs: &[Source<T>],
+) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
+    let ns = stress_count(D);
+    let zf = [Fields::ZERO; LANES];
+    let zs = [Source::default(); LANES];
+    let (mut fw, mut sw) = ([&zf; K], [&zs; K]);
+    for p in 0..K {
+        let j = base.wrapping_add(off[p]) as usize;
+        fw[p] = window(data, j)?;
+        sw[p] = window(srcs, j)?;
+    }
+    let wl: [Lane<T>; K] = core::array::from_fn(|p| Lane::splat(w[p]));
+    let z = Lane::splat(T::ZERO);
+    let sum = |x: &dyn Fn(usize) -> Lane<T>| {
+        let mut a = z;
+        for p in 0..K {
+            a += wl[p] * x(p);
+        }
+        a
+    };
+    let mut u = lanes::zero::<T, Lane<T>>();
+    for c in 0..ns {
+        u.s[c] = sum(&|p| gather(fw[p], |f| f.s[c]));
+    }
+    for c in 0..D {
+        u.v[c] = sum(&|p| gather(fw[p], |f| f.v[c]));
+    }
+    u.evp = sum(&|p| gather(fw[p], |f| f.evp));
+    let mut ss = [z; 6];
+    for c in 0..ns {
+        ss[c] = sum(&|p| gather(sw[p], |s| s.stress[c]));
+    }
+    let se = sum(&|p| gather(sw[p], |s| s.evp));
     Ok((u, ss, se))
 }
 
@@ -759,6 +847,91 @@ fn check<T: Real>(f: &Fields<T>, ns: usize, step: u64, set: Set, particle: usize
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lane groups' one-test-per-group shortcuts decide as the scalar path does: `all_finite`
+    /// is true exactly when every lane passes `check`, and `surely_elastic` is true only when
+    /// every lane's Perzyna source is the zero source without an error (expected values: the
+    /// scalar functions themselves, on states within a few ulps of the yield surface, at and past
+    /// the exhaustion of a softening material, with NaN, infinities, negative zeros).
+    #[test]
+    fn lane_shortcuts_agree_with_the_scalar_path() {
+        use crate::material::{Model, Perzyna};
+        let soft = Material {
+            density: 2000.0,
+            young: 8e7,
+            poisson: 0.2,
+            model: Model::Perzyna(Perzyna { yield_stress: 4e5, hardening: -8e6, fluidity: 1.0, exponent: 0.0, residual_yield: 0.0 }),
+        };
+        let elastic = Material { model: Model::Elastic, ..soft };
+        let m = soft.moduli();
+        // Stress states of the plane-strain layout: a deviatoric direction (sqrt(3 J2) = 1 for
+        // k = 1) scaled to F0 (1 + n eps), plus special values.
+        let mut states: std::vec::Vec<Fields<f64>> = std::vec::Vec::new();
+        for &evp in &[0.0, 0.01, 0.05, 0.06, -0.0] {
+            let f0 = 4e5 - 8e6 * evp;
+            for n in -6..=6 {
+                let k = f0 * (1.0 + f64::from(n) * f64::EPSILON);
+                let mut f = Fields::ZERO;
+                // sigma_xy alone: sqrt(3 J2) = sqrt(3) |s_xy|.
+                f.s[3] = k / 3f64.sqrt();
+                f.s[0] = -0.0;
+                f.evp = evp;
+                states.push(f);
+                let mut g = f;
+                // Uniaxial in 1D: |sigma| against F0.
+                g.s = [k, 0.0, 0.0, 0.0, 0.0, 0.0];
+                states.push(g);
+            }
+        }
+        let mut specials = std::vec::Vec::new();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, -0.0, 1e-310] {
+            for c in 0..7 {
+                let mut f = states[0];
+                match c {
+                    0..=3 => f.s[c] = bad,
+                    4 | 5 => f.v[c - 4] = bad,
+                    _ => f.evp = bad,
+                }
+                specials.push(f);
+            }
+        }
+        states.extend(specials);
+        let (mut elastic_groups, mut finite_groups, mut groups) = (0, 0, 0);
+        for (a, fa) in states.iter().enumerate() {
+            for fb in states.iter().skip(a % 3).step_by(3) {
+                let lanes_of = |l: usize| if l.is_multiple_of(2) { *fa } else { *fb };
+                let f: [Fields<f64>; LANES] = core::array::from_fn(lanes_of);
+                groups += 1;
+                for_dims(&f, &soft, &m, &mut elastic_groups, &mut finite_groups);
+                let mut e = 0;
+                let mut fi = 0;
+                for_dims(&f, &elastic, &m, &mut e, &mut fi);
+            }
+        }
+        // Not vacuous: both answers occur.
+        assert!(elastic_groups > 0 && elastic_groups < 2 * groups, "{elastic_groups} of {groups}");
+        assert!(finite_groups > 0 && finite_groups < 2 * groups, "{finite_groups} of {groups}");
+    }
+
+    fn for_dims(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
+        fn one<const D: usize>(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
+            // The lanes as the lane paths hold them: the components of dimension D.
+            let u = lanes::load::<f64, D>(f);
+            let each: [Fields<f64>; LANES] = core::array::from_fn(|l| lanes::lane::<f64, D>(&u, l));
+            let scalar_finite = each.iter().all(|x| check(x, stress_count(D), 1, Set::Real, 0).is_ok());
+            assert_eq!(lanes::all_finite::<f64, D>(&u), scalar_finite, "{each:?}");
+            *finite += usize::from(scalar_finite);
+            if lanes::surely_elastic::<f64, D>(mat, &u) {
+                *elastic += 1;
+                for x in &each {
+                    let src = mat.source_with(m, D, &x.s, x.evp, Some(1e-6));
+                    assert_eq!(src, Ok(Source::default()), "{x:?}");
+                }
+            }
+        }
+        one::<1>(f, mat, m, elastic, finite);
+        one::<2>(f, mat, m, elastic, finite);
+    }
 
     /// The finiteness check names the first bad field and passes finite values (negative zeros,
     /// subnormals and the largest finite values included).
