@@ -184,8 +184,9 @@ fn slab_difference(d2: &Path, d3: &Path) -> (f64, Vec<(&'static str, f64)>) {
 /// relative, the bound) over the whole 10 ms run, through the yielding and the band.
 ///
 /// The last row is a lattice and support the shipped case does not use (31 x 61, `h0 = 0.7 dx`,
-/// another time step): the reduction holds for any lattice as long as a virtual particle's
-/// support holds just its cell's corners (`h0 < 0.75 dx`; docs/method.md).
+/// another time step): the reduction holds for other lattices as long as a virtual particle's
+/// support holds just its cell's corners (`h0 < 0.75 dx`) and the z spacing is the in-plane one
+/// (docs/method.md, "Kernel shape").
 #[test]
 fn specimen_as_a_3d_slab_keeps_plane_strain() {
     let runs = [
@@ -371,7 +372,8 @@ fn drift_after_load(tag: &str, n: usize, limiter: &str, free: bool) -> f64 {
 ///
 /// With a limiter the result depends on it: MC (and minmod, van Leer) dissipate too; superbee,
 /// which `monotone` applies to the longitudinal waves, is compressive and *gains* energy in a
-/// free body (21^3: +2.4 % in 16 ms; the 2D square +17 % in 76 ms): it squares smooth waves up
+/// free body (`monotone` on 21^3: +2.4 % in 16 ms; on the 2D square +17 % in 76 ms, superbee
+/// alone +20 %): it squares smooth waves up
 /// to their extrema (docs/shock-capturing.md, "Energy"). The limited rows here check MC.
 #[test]
 fn energy_is_conserved_after_the_load() {
@@ -467,7 +469,7 @@ fn a_killed_3d_run_resumes_to_the_same_bytes() {
 /// A 3D run that fails numerically keeps its last good state, as a 2D run does: the snapshot of
 /// that step is computed again (runs are deterministic) and listed in the PVD. The failure: the
 /// specimen slab with a residual yield stress of 0 (its softening drives the yield stress to 0,
-/// and the viscoplastic rate `((F - F0) / F0)^N` overflows). Expected bytes: the snapshot an
+/// which the core refuses: "yield stress softened to zero"). Expected bytes: the snapshot an
 /// identical run writes at that step in the ordinary way (its snapshot interval divides it).
 #[test]
 fn a_failed_3d_run_writes_the_last_good_state() {
@@ -496,6 +498,8 @@ fn a_failed_3d_run_writes_the_last_good_state() {
     // A snapshot interval of `steps` steps (dt = 4e-5 s) writes that step in the ordinary way.
     let (b, o) = go("fail3d-b", &format!("output.interval={:e}", steps as f64 * 4e-5));
     assert_eq!(o.status.code(), Some(1));
+    // The reference wrote that step in the ordinary way, not by a replay of its own.
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("replaying"), "the reference replayed: {}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read(a.join(&name)).unwrap() == std::fs::read(b.join(&name)).unwrap(), "the last good state differs from the ordinary snapshot");
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["complete"], false);

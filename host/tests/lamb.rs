@@ -231,6 +231,8 @@ fn lag(sim: &[f64], exact: &[f64], dt: f64, window: (f64, f64), max_lag: f64) ->
 fn onset(v: &[f64], dt: f64, window: (f64, f64)) -> f64 {
     let (i0, i1) = ((window.0 / dt).round() as usize, ((window.1 / dt).round() as usize).min(v.len() - 1));
     let half = 0.5 * v[i0..=i1].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    // A pick on the window's first sample would measure the window, not the arrival.
+    assert!(v[i0].abs() < half, "the signal is above half its window maximum at the window's start ({:.4} s)", window.0);
     let i = (i0.max(1)..=i1).find(|&i| v[i].abs() >= half).unwrap();
     let (a, b) = (v[i - 1].abs(), v[i].abs());
     (i as f64 - 1.0 + (half - a) / (b - a)) * dt
@@ -1148,6 +1150,15 @@ fn absorbing_face_reflects_as_the_viscous_boundary() {
                 let (rp, rs, e) = absorbing_reflection(density, young, poisson, incident_s, deg.to_radians());
                 assert!(e.abs() < 1e-12, "{kind} at {deg} deg: energy residual {e}");
                 line += &format!(" {deg} deg: P {:.4} S {:.4};", n(rp), n(rs));
+                // The figures the README and docs/case-files.md quote for nu = 1/4: an incident P
+                // wave sends back less than 2 % (each kind) up to 30 degrees, an incident S wave
+                // about 10 % S at 22 degrees.
+                if poisson == 0.25 && !incident_s && deg <= 30.0 {
+                    assert!(n(rp) < 0.02 && n(rs) < 0.02, "P at {deg} deg: {} {}", n(rp), n(rs));
+                }
+                if poisson == 0.25 && incident_s && deg == 22.2 {
+                    assert!((0.09..0.11).contains(&n(rs)), "S at 22.2 deg: {}", n(rs));
+                }
             }
             println!("absorbing face, nu = {poisson:.3}, incident {kind}: reflected amplitudes{line}");
             let (rp, rs, _) = absorbing_reflection(density, young, poisson, incident_s, (90.0f64 - 1e-4).to_radians());
