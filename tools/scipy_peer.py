@@ -145,7 +145,8 @@ class Peer:
         r[:, 3] = 2 * self.g * exy + src[:, 3]
         r[:, 4] = (gr[0][:, gsxx] + gr[1][:, gsxy]) / self.rho
         r[:, 5] = (gr[0][:, gsxy] + gr[1][:, gsyy]) / self.rho
-        r[:, 6] = src[:, 4]
+        # tsph floors the evp rate at 0 (evp never decreases; NaN is kept): lanes::rates.
+        r[:, 6] = np.maximum(src[:, 4], 0.0)
         return r
 
     def step(self):
