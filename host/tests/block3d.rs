@@ -2,60 +2,18 @@
 //! symmetric z faces (plane strain is the slab's exact state), the 1D P-wave bar (a block with
 //! symmetric sides is in uniaxial strain), and energy conservation once the load is off.
 
+mod common;
+
+use common::{bin, case, case_text, col, csv, p_modulus, summary, tmp};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use tsph_host::analytic::ElasticBar;
 use tsph_host::metrics::compare;
 
-fn case(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)
-}
-
-fn out_dir(tag: &str) -> PathBuf {
-    let out = std::env::temp_dir().join(format!("tsph-b3-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    out
-}
-
 /// Runs `file` with `--set` overrides into a fresh folder, which it returns (with the summary).
 fn run(file: &Path, tag: &str, set: &[&str]) -> (PathBuf, serde_json::Value) {
-    let out = out_dir(tag);
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
-    c.arg("run").arg(file).arg("--out").arg(&out).arg("--quiet");
-    for s in set {
-        c.arg("--set").arg(s);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{tag}: {}", String::from_utf8_lossy(&o.stderr));
-    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let out = tmp(tag);
+    let s = common::run(file, &out, set);
     (out, s)
-}
-
-/// Writes `text` as a case file of its own folder and returns the file.
-fn case_text(tag: &str, text: &str) -> PathBuf {
-    let dir = out_dir(&format!("{tag}-case"));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join(format!("{tag}.toml"));
-    std::fs::write(&f, text).unwrap();
-    f
-}
-
-/// A CSV file as its header and rows.
-fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let names = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    (names, rows)
-}
-
-fn col(names: &[String], name: &str) -> usize {
-    names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name} in {names:?}"))
-}
-
-/// P-wave (uniaxial strain) modulus `E (1 - nu) / ((1 + nu)(1 - 2 nu))`.
-fn p_modulus(e: f64, nu: f64) -> f64 {
-    e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
 }
 
 /// The paper's specimen (host/cases/specimen_2d.toml: Perzyna, softening, the top pushed down
@@ -409,7 +367,7 @@ fn bad_3d_input_is_refused() {
         assert!(base.contains(from), "{from}");
         let text = base.replacen(from, to, 1);
         let f = case_text(&format!("bad{k}"), &text);
-        let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("check").arg(&f).output().unwrap();
+        let o = bin().arg("check").arg(&f).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{to}: {err}");
         for w in *want {
@@ -423,7 +381,7 @@ fn bad_3d_input_is_refused() {
         1,
     );
     let f = case_text("edge", &text);
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("check").arg(&f).output().unwrap();
+    let o = bin().arg("check").arg(&f).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("both prescribe v") && err.contains("entry 1") && err.contains("x-") && err.contains("y+"), "{err}");
@@ -445,8 +403,8 @@ fn bad_3d_input_is_refused() {
 #[test]
 fn a_killed_3d_run_resumes_to_the_same_bytes() {
     let (full, s_full) = run(&case("block3d_pulse.toml"), "ck-full", &[]);
-    let out = out_dir("ck-killed");
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+    let out = tmp("ck-killed");
+    let o = bin()
         .arg("run")
         .arg(case("block3d_pulse.toml"))
         .args(["--out", out.to_str().unwrap(), "--quiet", "--checkpoint-every", "50"])
@@ -454,9 +412,9 @@ fn a_killed_3d_run_resumes_to_the_same_bytes() {
         .output()
         .unwrap();
     assert!(!o.status.success(), "the hook aborts the run");
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("resume").arg(&out).arg("--quiet").output().unwrap();
+    let o = bin().arg("resume").arg(&out).arg("--quiet").output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = summary(&out);
     assert_eq!(s["complete"], true);
     assert_eq!(s["checksum"], s_full["checksum"]);
     for f in ["history.csv", "fields.csv", "energy.csv", "plane.svg", "vtu/block3d_pulse_000250.vtu"] {

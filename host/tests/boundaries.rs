@@ -1,61 +1,18 @@
 //! User-defined problems: `[[boundary]]`, `[initial]` and the shipped examples, each against an
 //! exact answer computed here from the physics (d'Alembert with reflections).
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
+
+use common::{case, case_text, p_modulus, run_command, run_history as run, series};
 use tsph_host::analytic::ElasticBar;
 use tsph_host::metrics::compare;
 
-fn case(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)
-}
-
-/// Runs `file` (with `--set` overrides) and returns the summary and the history columns by name.
-fn run(file: &Path, tag: &str, set: &[&str]) -> (serde_json::Value, Vec<String>, Vec<Vec<f64>>) {
-    let out = std::env::temp_dir().join(format!("tsph-bnd-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
-    c.arg("run").arg(file).arg("--out").arg(&out);
-    for s in set {
-        c.arg("--set").arg(s);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{tag}: {}", String::from_utf8_lossy(&o.stderr));
-    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let mut lines = text.lines();
-    let names = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    let _ = std::fs::remove_dir_all(&out);
-    (s, names, rows)
-}
-
 /// Runs a case given as text; returns the exit code and stderr.
 fn run_text(tag: &str, text: &str) -> (i32, String) {
-    let dir = std::env::temp_dir().join(format!("tsph-bnd-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join(format!("{tag}.toml"));
-    std::fs::write(&file, text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
-        .arg("run")
-        .arg(&file)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
+    let file = case_text(tag, text);
+    let o = run_command(&file, &file.with_extension("out"), &[]).output().unwrap();
+    let _ = std::fs::remove_dir_all(file.parent().unwrap());
     (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).into_owned())
-}
-
-fn column(names: &[String], rows: &[Vec<f64>], name: &str) -> Vec<(f64, f64)> {
-    let k = names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name}"));
-    rows.iter().map(|r| (r[0], r[k])).collect()
-}
-
-/// P-wave (uniaxial strain) modulus `E (1 - nu) / ((1 + nu)(1 - 2 nu))`.
-fn p_modulus(e: f64, nu: f64) -> f64 {
-    e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
 }
 
 /// `plane_wave_2d.toml`: with both x faces symmetric the 2D problem is the 1D bar with the P-wave
@@ -73,7 +30,7 @@ fn plane_wave_2d_is_the_p_wave_bar() {
         v0: 1.0,
         duration: 2e-3,
     };
-    let samples = column(&names, &rows, "syy_bottom");
+    let samples = series(&names, &rows, "syy_bottom");
     let m = compare(&samples, 10e-3, |t| bar.stress(1.0, t)).unwrap();
     println!(
         "plane_wave_2d: L1 of syy at the bottom against the P-wave bar = {:.4}, plateau {:.4}, overshoot {:.4}, peak {:.4e} Pa (Courant {:.3})",
@@ -91,8 +48,8 @@ fn plane_wave_2d_is_the_p_wave_bar() {
     assert!((first - 1.0 / c).abs() <= 3.0 * 4e-5, "arrival {first} vs {}", 1.0 / c);
     // The reaction of the fixed bottom: the mean traction has the same exact solution, and the
     // total force is it times the width (0.5 m), to round-off.
-    let mean = column(&names, &rows, "bottom_traction");
-    let force = column(&names, &rows, "bottom_force");
+    let mean = series(&names, &rows, "bottom_traction");
+    let force = series(&names, &rows, "bottom_force");
     let r = compare(&mean, 10e-3, |t| bar.stress(1.0, t)).unwrap();
     println!("plane_wave_2d: L1 of the bottom's mean reaction traction {:.4}", r.l1);
     assert!(r.l1 < 0.15, "{r:?}");
@@ -101,7 +58,7 @@ fn plane_wave_2d_is_the_p_wave_bar() {
     }
     // The scheme as printed (no limiter): L1 measured 0.328.
     let (_, names, rows) = run(&case("plane_wave_2d.toml"), "pw-none", &["scheme.limiter=none"]);
-    let m = compare(&column(&names, &rows, "syy_bottom"), 10e-3, |t| bar.stress(1.0, t)).unwrap();
+    let m = compare(&series(&names, &rows, "syy_bottom"), 10e-3, |t| bar.stress(1.0, t)).unwrap();
     println!("plane_wave_2d, scheme.limiter = none: L1 {:.4}, overshoot {:.4}", m.l1, m.overshoot);
     assert!(m.l1 < 0.40, "L1 {}", m.l1);
 }
@@ -119,8 +76,8 @@ fn plane_wave_2d_equals_the_1d_bar_with_the_p_wave_modulus() {
         "pw1",
         &["geometry.particles=41", &young, "loading.duration=2e-3", "time.dt=4e-5", "time.end=10e-3", "scheme.limiter=none"],
     );
-    let a = column(&n2, &r2, "syy_bottom");
-    let b = column(&n1, &r1, "sigma_L");
+    let a = series(&n2, &r2, "syy_bottom");
+    let b = series(&n1, &r1, "sigma_L");
     assert_eq!(a.len(), b.len());
     let peak = b.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
     let worst = a.iter().zip(b.iter()).map(|(x, y)| (x.1 - y.1).abs()).fold(0.0, f64::max);
@@ -263,9 +220,9 @@ fn bar_free_end_reflects_as_tension() {
     let (s, names, rows) = run(&case("bar_free_end.toml"), "free", &[]);
     assert_eq!(s["complete"], true);
     let bar = Bar::paper(1e-3, 1.0);
-    let sig = column(&names, &rows, "sigma_mid");
+    let sig = series(&names, &rows, "sigma_mid");
     let m = compare(&sig, 9e-3, |t| bar.stress(0.5, t)).unwrap();
-    let v = compare(&column(&names, &rows, "v_L"), 9e-3, |t| bar.velocity(1.0, t)).unwrap();
+    let v = compare(&series(&names, &rows, "v_L"), 9e-3, |t| bar.velocity(1.0, t)).unwrap();
     println!("bar_free_end: L1 sigma_mid {:.4}, v_L {:.4}; plateau {:.2e}", m.l1, v.l1, m.plateau);
     assert!(m.l1 < 0.05 && v.l1 < 0.05, "{m:?} {v:?}");
     // Tension of equal magnitude: mid-plateau (8 ms) the stress is +Z v0 within 1 %, as the
@@ -286,14 +243,14 @@ fn bar_impact_wall_stress_is_rho_c_v0() {
     assert_eq!(s["complete"], true);
     let (z, c, l) = (4e5, 200.0, 1.0);
     let wall = |t: f64| if t <= 0.0 { 0.0 } else if t < 2.0 * l / c { -z } else { z };
-    let m = compare(&column(&names, &rows, "sigma_wall"), 15e-3, wall).unwrap();
+    let m = compare(&series(&names, &rows, "sigma_wall"), 15e-3, wall).unwrap();
     // Until the unloading wave returns: every sample 0.25 ms from the impact within 1 %.
-    let first = compare(&column(&names, &rows, "sigma_wall"), 9.5e-3, wall).unwrap();
+    let first = compare(&series(&names, &rows, "sigma_wall"), 9.5e-3, wall).unwrap();
     let vmid = |t: f64| {
         let p = t * c / l; // time in units of L / c
         if p < 0.5 { 1.0 } else if p < 1.5 { 0.0 } else if p < 2.5 { -1.0 } else { 0.0 }
     };
-    let v = compare(&column(&names, &rows, "v_mid"), 15e-3, vmid).unwrap();
+    let v = compare(&series(&names, &rows, "v_mid"), 15e-3, vmid).unwrap();
     println!("bar_impact: L1 sigma_wall {:.4}, v_mid {:.4}; wall plateau {:.2e}", m.l1, v.l1, m.plateau);
     assert!(m.l1 < 0.03 && v.l1 < 0.05, "{m:?} {v:?}");
     assert!(first.plateau < 0.01, "{first:?}");
@@ -305,8 +262,8 @@ fn bar_impact_wall_stress_is_rho_c_v0() {
 /// nothing comes back from an absorbing end); the scheme's own dispersive tail of the incident
 /// pulse is right-going and does not count.
 fn reflection(names: &[String], rows: &[Vec<f64>], z: f64, incident: f64) -> f64 {
-    let s = column(names, rows, "sigma_mid");
-    let v = column(names, rows, "v_mid");
+    let s = series(names, rows, "sigma_mid");
+    let v = series(names, rows, "v_mid");
     s.iter().zip(v.iter()).map(|(a, b)| (0.5 * (a.1 + z * b.1)).abs()).fold(0.0, f64::max) / incident
 }
 
@@ -320,7 +277,7 @@ fn bar_absorbing_end_reflects_below_one_percent() {
     let bar = Bar::paper(1e-3, 0.0);
     // The incident pulse is past x = L/2 at 3.5 ms; 0.5 ms more for the scheme's own tail.
     let r = reflection(&names, &rows, bar.z, bar.z);
-    let leaving = compare(&column(&names, &rows, "sigma_L"), 12e-3, |t| bar.stress(1.0, t)).unwrap();
+    let leaving = compare(&series(&names, &rows, "sigma_L"), 12e-3, |t| bar.stress(1.0, t)).unwrap();
     println!("bar_absorbing: reflection {r:.2e} of the incident amplitude; L1 of sigma_L {:.4}", leaving.l1);
     assert!(r < 0.01, "reflection {r}");
     // The stress of the particle on the absorbing face: the pulse (20 steps long) passing with
@@ -358,7 +315,7 @@ fn bar_absorbing_end_reflects_below_one_percent() {
     let file = dir.join("ricker.toml");
     std::fs::write(&file, text).unwrap();
     let (_, n, rws) = run(&file, "abs-ricker", &[]);
-    let peak = column(&n, &rws, "sigma_mid").iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+    let peak = series(&n, &rws, "sigma_mid").iter().map(|p| p.1.abs()).fold(0.0, f64::max);
     let r = reflection(&n, &rws, 4e5, 1e5);
     println!("bar_absorbing, Ricker traction: incident peak {peak:.4e} Pa, reflection {r:.2e}");
     assert!((peak - 1e5).abs() < 0.05e5, "incident peak {peak}");
@@ -389,8 +346,8 @@ fn absorbing_bottom_of_the_plane_wave_reflects_below_one_percent() {
     let (_, names, rows) = run(&file, "pw-abs", &[]);
     let _ = std::fs::remove_dir_all(&dir);
     let z = (2000.0 * p_modulus(8e7, 0.3)).sqrt();
-    let s = column(&names, &rows, "syy_mid");
-    let v = column(&names, &rows, "vy_mid");
+    let s = series(&names, &rows, "syy_mid");
+    let v = series(&names, &rows, "vy_mid");
     let up = s.iter().zip(v.iter()).map(|(a, b)| (0.5 * (a.1 - z * b.1)).abs()).fold(0.0, f64::max) / z;
     let down = s.iter().zip(v.iter()).map(|(a, b)| (0.5 * (a.1 + z * b.1)).abs()).fold(0.0, f64::max) / z;
     println!("plane wave, absorbing bottom: up-going (reflected) {up:.2e}, down-going (incident) {down:.3} of rho c_p v0");
@@ -415,7 +372,7 @@ fn free_end_and_impact_on_another_bar() {
     set.push(&end);
     let (_, names, rows) = run(&case("bar_free_end.toml"), "free-steel", &set);
     let bar = Bar { length: l, c, z, v0: 1.0, duration: 1e-3, r: 1.0 };
-    let m = compare(&column(&names, &rows, "sigma_mid"), f64::INFINITY, |t| bar.stress(0.5, t)).unwrap();
+    let m = compare(&series(&names, &rows, "sigma_mid"), f64::INFINITY, |t| bar.stress(0.5, t)).unwrap();
     println!("free end, 2 m bar: L1 {:.4}, plateau {:.2e}", m.l1, m.plateau);
     // A 16-step pulse whose fronts the limited scheme spreads over a few steps at C = 0.8
     // (measured L1 0.098); the plateaus, tension included, are exact to 1 %.
@@ -429,7 +386,7 @@ fn free_end_and_impact_on_another_bar() {
     let (_, names, rows) = run(&case("bar_impact.toml"), "impact-steel", &set);
     let x = 1.0;
     let exact = |t: f64| if t > (l - x) / c && t < (l + x) / c { -z } else { 0.0 };
-    let m = compare(&column(&names, &rows, "sigma_wall"), 2.0 * l / c, exact).unwrap();
+    let m = compare(&series(&names, &rows, "sigma_wall"), 2.0 * l / c, exact).unwrap();
     println!("impact, 2 m bar, stress at x = 1 m: L1 {:.4}, plateau {:.2e}", m.l1, m.plateau);
     assert!(m.l1 < 0.15 && m.plateau < 0.01, "{m:?}");
 }

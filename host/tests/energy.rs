@@ -1,20 +1,16 @@
 //! `energy.csv` and `summary.json`'s `energy_balance_error`, against the energy of the exact
 //! solution and the balance (a conservation law: kinetic + elastic + dissipated = initial + work).
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn run(case: &str, tag: &str) -> (serde_json::Value, Vec<Vec<f64>>) {
-    let out = std::env::temp_dir().join(format!("tsph-energy-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(case);
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("run").arg(file).arg("--out").arg(&out).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let text = std::fs::read_to_string(out.join("energy.csv")).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("t,kinetic,elastic,dissipated,work,balance"));
-    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+use common::{case, csv, tmp};
+
+/// Runs the shipped case `name`; returns the summary and the rows of `energy.csv`.
+fn run(name: &str, tag: &str) -> (serde_json::Value, Vec<Vec<f64>>) {
+    let out = tmp(tag);
+    let s = common::run(&case(name), &out, &[]);
+    let (names, rows) = csv(&out.join("energy.csv"));
+    assert_eq!(names.join(","), "t,kinetic,elastic,dissipated,work,balance");
     let _ = std::fs::remove_dir_all(&out);
     (s, rows)
 }
@@ -61,15 +57,10 @@ fn impact_keeps_its_initial_energy() {
 /// cells every output interval (default: end / 10).
 #[test]
 fn bar_writes_fields_and_line_vtu() {
-    let out = std::env::temp_dir().join(format!("tsph-energy-{}-fields", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/bar_elastic.toml");
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("run").arg(file).arg("--out").arg(&out).output().unwrap();
-    assert!(o.status.success());
-    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("X,x,sigma,v,evp,u"));
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let out = tmp("fields");
+    common::run(&case("bar_elastic.toml"), &out, &[]);
+    let (names, rows) = csv(&out.join("fields.csv"));
+    assert_eq!(names.join(","), "X,x,sigma,v,evp,u");
     assert_eq!(rows.len(), 100);
     assert!(rows.iter().all(|r| r.len() == 6 && r.iter().all(|v| v.is_finite())));
     assert!((rows[0][5] - 2.5e-3).abs() < 1e-12, "{:?}", rows[0]);

@@ -2,24 +2,13 @@
 //! names that collide, unclear or unlocated messages, blow-ups that called themselves complete,
 //! huge allocations. Each test names the item of the issue it covers.
 
+mod common;
+
+use common::{cases, tmp, tsph};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use tsph_host::case::{self, InputError};
 use tsph_host::setup;
-
-fn cases() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("tsph-hostile-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn tsph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tsph")).args(args).output().unwrap()
-}
 
 fn text(case: &str) -> String {
     std::fs::read_to_string(cases().join(case)).unwrap()

@@ -36,40 +36,10 @@
 //! shares of the face and their mirror images: `2e5 Pa x 3 dx = 3e4 N/m`.
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn case(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)
-}
+mod common;
 
-/// Runs `file` (with `--set` overrides); returns the summary and the history columns by name.
-fn run(file: &Path, tag: &str, set: &[&str]) -> (serde_json::Value, Vec<String>, Vec<Vec<f64>>) {
-    // One folder per call: the tests run in parallel.
-    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let out = std::env::temp_dir().join(format!("tsph-lamb-{}-{tag}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
-    c.arg("run").arg(file).arg("--out").arg(&out);
-    for s in set {
-        c.arg("--set").arg(s);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{tag}: {}", String::from_utf8_lossy(&o.stderr));
-    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let mut lines = text.lines();
-    let names = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    let _ = std::fs::remove_dir_all(&out);
-    (s, names, rows)
-}
-
-fn column(names: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
-    let k = names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name}"));
-    rows.iter().map(|r| r[k]).collect()
-}
+use common::{case, column, run_history as run};
 
 /// Lamb's line-load problem for one material (plane strain).
 struct Lamb {

@@ -4,46 +4,16 @@
 //! fine reference is the paper's scheme at Courant number 1 on 16 times the lattice (1585
 //! particles), where it transports the elastic fronts exactly.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn tsph() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tsph"))
-}
-
-fn case(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("tsph-monotone-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::{bin, case, col, run_history, summary, tmp};
 
 /// Runs a case with overrides; returns summary.json and the (t, sigma_L) history.
 fn run(file: &str, name: &str, set: &[String]) -> (serde_json::Value, Vec<(f64, f64)>) {
-    let out = tmp(name);
-    let mut c = tsph();
-    c.arg("run").arg(case(file)).arg("--out").arg(&out);
-    for s in set {
-        c.arg("--set").arg(s);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{file} {set:?}: {}", String::from_utf8_lossy(&o.stderr));
-    let summary = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let (it, is) = (head.iter().position(|h| *h == "t").unwrap(), head.iter().position(|h| *h == "sigma_L").unwrap());
-    let hist = lines
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            (v[it], v[is])
-        })
-        .collect();
-    let _ = std::fs::remove_dir_all(&out);
-    (summary, hist)
+    let set: Vec<&str> = set.iter().map(String::as_str).collect();
+    let (summary, names, rows) = run_history(&case(file), name, &set);
+    let (it, is) = (col(&names, "t"), col(&names, "sigma_L"));
+    (summary, rows.iter().map(|r| (r[it], r[is])).collect())
 }
 
 /// The time step of Courant number `c` on the 100-particle paper bar (`c = 200 m/s`).
@@ -118,7 +88,7 @@ fn perzyna_n1_n2_bars_against_a_fine_reference() {
 fn the_limiter_key_is_validated() {
     let bad = |sets: &[&str], needle: &str| {
         let out = tmp("bad");
-        let mut c = tsph();
+        let mut c = bin();
         c.arg("run").arg(case("bar_elastic.toml")).arg("--out").arg(&out);
         for s in sets {
             c.arg("--set").arg(s);
@@ -148,9 +118,9 @@ fn a_case_without_the_key_runs_monotone() {
     let file = tmp("nokey").with_extension("toml");
     std::fs::write(&file, stripped).unwrap();
     let out = tmp("nokey_out");
-    let o = tsph().arg("run").arg(&file).arg("--out").arg(&out).output().unwrap();
+    let o = bin().arg("run").arg(&file).arg("--out").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let a: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let a = summary(&out);
     let (b, _) = run("bar_elastic.toml", "explicit", &set(&["scheme.limiter=monotone"]));
     assert_eq!(a["checksum"], b["checksum"]);
     let (c, _) = run("bar_elastic.toml", "paper", &[]);

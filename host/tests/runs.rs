@@ -5,34 +5,20 @@
 //! refused, a second run into a busy folder fails at once, a planted link is never written
 //! through, and SIGINT/SIGTERM leave a folder that `tsph resume` completes byte for byte.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{bin, summary, tmp, tsph};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn cases() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases")
-}
-
+/// The shipped case file `name`, as a command-line argument.
 fn case(name: &str) -> String {
-    cases().join(name).to_str().unwrap().to_string()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("tsph-runs-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn tsph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tsph")).args(args).output().unwrap()
+    common::case(name).to_str().unwrap().to_string()
 }
 
 fn err(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 fn run_args(case: &str, out: &Path, set: &[&str], extra: &[&str]) -> Vec<String> {
@@ -54,7 +40,7 @@ fn run(case: &str, out: &Path, set: &[&str], extra: &[&str]) -> Output {
 const LONG: [&str; 4] = ["geometry.nx=61", "geometry.ny=121", "time.dt=1.333e-5", "time.end=0.03"];
 
 fn spawn(case: &str, out: &Path, set: &[&str], extra: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_tsph"))
+    bin()
         .args(run_args(case, out, set, extra))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -150,7 +136,7 @@ fn the_pvd_lists_exactly_the_vtu_files_present() {
 fn a_mismatched_checkpoint_is_refused() {
     let (a, b) = (tmp("ckpt-a"), tmp("ckpt-b"));
     for (d, case_name) in [(&a, "bar_elastic.toml"), (&b, "bar_perzyna_n2.toml")] {
-        let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+        let o = bin()
             .args(run_args(&case(case_name), d, &[], &["--checkpoint-every", "50"]))
             .env("TSPH_TEST_ABORT_AFTER_STEP", "120")
             .output()
@@ -336,7 +322,7 @@ fn bench_and_paper_run_from_another_directory() {
     use std::io::Read as _;
     let cwd = tmp("elsewhere");
     std::fs::create_dir_all(&cwd).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+    let o = bin()
         .args(["bench", "--quick", "--json", "--only", "bar_1d", "--method", "tsph"])
         .current_dir(&cwd)
         .output()
@@ -345,7 +331,7 @@ fn bench_and_paper_run_from_another_directory() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["workloads"][0]["name"], "bar_1d");
     // paper: its first run completes (then the rest is not waited for).
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tsph"))
+    let mut child = bin()
         .args(["paper", "--out", "p"])
         .current_dir(&cwd)
         .stdout(Stdio::null())
@@ -409,7 +395,7 @@ fn a_failure_writes_the_last_good_state() {
 fn check_is_a_dry_run() {
     let cwd = tmp("check");
     std::fs::create_dir_all(&cwd).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).args(["check", &case("bar_elastic.toml")]).current_dir(&cwd).output().unwrap();
+    let o = bin().args(["check", &case("bar_elastic.toml")]).current_dir(&cwd).output().unwrap();
     assert!(o.status.success(), "{}", err(&o));
     let t = String::from_utf8_lossy(&o.stdout);
     for w in ["c dt / dx = 0.9900", "5.050505e-5 s: stable", "100 real + 99 virtual", "240 steps", "run time", "output", "memory"] {
@@ -432,7 +418,7 @@ fn a_failed_write_leaves_a_consistent_folder() {
     let d = tmp("diskfull");
     let o = run(&case("specimen_2d.toml"), &d, &[], &[]);
     assert!(o.status.success());
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+    let o = bin()
         .args(run_args(&case("specimen_2d.toml"), &d, &[], &["--force"]))
         .env("TSPH_TEST_FAIL_WRITE", "evp.svg")
         .output()

@@ -2,25 +2,15 @@
 //! (Fig. 13), mesh independence, stability, first yield, the output files. Thresholds are the
 //! acceptance figures of the specimen issue unless a comment gives another source.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn case() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/specimen_2d.toml")
-}
+use common::{case, csv, run_command, tmp};
+use std::path::PathBuf;
 
+/// Runs the shipped specimen with `set` into a fresh folder; returns the summary and the folder.
 fn run(name: &str, set: &[&str]) -> (serde_json::Value, PathBuf) {
-    let out = std::env::temp_dir().join(format!("tsph-spec-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
-    c.arg("run").arg(case()).arg("--out").arg(&out);
-    for s in set {
-        c.arg("--set").arg(s);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{set:?}: {}", String::from_utf8_lossy(&o.stderr));
-    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    (s, out)
+    let out = tmp(name);
+    (common::run(&case("specimen_2d.toml"), &out, set), out)
 }
 
 fn f(v: &serde_json::Value, k: &str) -> f64 {
@@ -49,10 +39,8 @@ fn shipped_specimen_forms_the_band() {
     // Plastic run to 10 ms stays finite and bounded.
     assert!(f(&s, "max_speed") <= 2.0, "{s}");
     // fields.csv: one row per real particle with the documented columns, all finite.
-    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp"));
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let (names, rows) = csv(&out.join("fields.csv"));
+    assert_eq!(names.join(","), "X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp");
     assert_eq!(rows.len(), 861);
     assert!(rows.iter().all(|r| r.len() == 11 && r.iter().all(|v| v.is_finite())));
     // The top face moved down by v * tf = 8 mm (the pulse), to the step.
@@ -138,16 +126,7 @@ fn bad_specimen_inputs_exit_2() {
         ("time.dt=2e-4", "stability limit"),
         ("output.interval=-1", "output.interval"),
     ] {
-        let out = std::env::temp_dir().join(format!("tsph-spec-bad-{}", std::process::id()));
-        let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
-            .arg("run")
-            .arg(case())
-            .arg("--out")
-            .arg(&out)
-            .arg("--set")
-            .arg(set)
-            .output()
-            .unwrap();
+        let o = run_command(&case("specimen_2d.toml"), &tmp("bad"), &[set]).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{set}: {err}");
         assert!(err.starts_with("error:") && err.contains(expect), "{set}: {err}");
