@@ -1,4 +1,4 @@
-//! Outputs of a 3D block (`block3d`): VTU snapshots with hexahedral cells, `fields.csv` with
+//! Outputs of a 3D block (`block3d`) besides its VTU snapshots ([`crate::vtu`]): `fields.csv` with
 //! every component, and `plane.svg`, a map of one field on the lattice plane `z = output.plane_z`.
 
 use crate::output::write_atomic;
@@ -6,173 +6,13 @@ use crate::error::{io, RunError};
 use crate::snapshot::Snapshot;
 use crate::setup::{Geometry, Setup};
 use crate::svg::esc;
+use crate::vtu::STRESS;
 use std::fmt::Write;
 use std::path::Path;
-
-/// Names of the stress components in the layout `xx, yy, zz, xy, yz, zx`.
-const STRESS: [&str; 6] = ["sxx", "syy", "szz", "sxy", "syz", "szx"];
 
 /// Lattice dimensions of a 3D snapshot.
 fn dims(s: &Snapshot) -> [usize; 3] {
     [s.dims[0], s.dims[1], s.nz.max(1)]
-}
-
-/// The eight corners of every lattice cell (VTK_HEXAHEDRON, type 12: the bottom face
-/// counter-clockwise, then the top face).
-fn hexahedra(d: [usize; 3]) -> Vec<[usize; 8]> {
-    let [nx, ny, nz] = d;
-    let idx = |i: usize, j: usize, k: usize| i + nx * (j + ny * k);
-    let mut c = Vec::with_capacity(nx.saturating_sub(1) * ny.saturating_sub(1) * nz.saturating_sub(1));
-    for k in 0..nz.saturating_sub(1) {
-        for j in 0..ny.saturating_sub(1) {
-            for i in 0..nx.saturating_sub(1) {
-                c.push([
-                    idx(i, j, k),
-                    idx(i + 1, j, k),
-                    idx(i + 1, j + 1, k),
-                    idx(i, j + 1, k),
-                    idx(i, j, k + 1),
-                    idx(i + 1, j, k + 1),
-                    idx(i + 1, j + 1, k + 1),
-                    idx(i, j + 1, k + 1),
-                ]);
-            }
-        }
-    }
-    c
-}
-
-/// The point arrays of a snapshot: name, components and values (point-major).
-fn point_arrays(s: &Snapshot) -> Vec<(&'static str, usize, Vec<f64>)> {
-    let n = s.reference.len();
-    let mut a: Vec<(&'static str, usize, Vec<f64>)> = vec![
-        ("velocity", 3, (0..n).flat_map(|i| s.fields[i].v).collect()),
-        ("displacement", 3, (0..n).flat_map(|i| [s.disp[i][0], s.disp[i][1], s.z_disp.get(i).copied().unwrap_or(0.0)]).collect()),
-        ("evp", 1, (0..n).map(|i| s.fields[i].evp).collect()),
-    ];
-    for (c, name) in STRESS.iter().enumerate() {
-        a.push((name, 1, (0..n).map(|i| s.fields[i].s[c]).collect()));
-    }
-    a
-}
-
-fn points(s: &Snapshot) -> Vec<f64> {
-    (0..s.reference.len())
-        .flat_map(|i| [s.reference[i][0], s.reference[i][1], s.z_reference.get(i).copied().unwrap_or(0.0)])
-        .collect()
-}
-
-/// The VTU of a 3D snapshot, binary: each array zlib-compressed as one block and appended raw
-/// (the encoding of [`crate::specimen::vtu_binary`]), hexahedral cells, every stress component.
-pub fn vtu_binary(s: &Snapshot) -> Vec<u8> {
-    use flate2::{write::ZlibEncoder, Compression};
-    use std::io::Write as _;
-    let n = s.reference.len();
-    let hex = hexahedra(dims(s));
-    let f64s = |v: &[f64]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
-    let conn: Vec<u8> = hex.iter().flatten().flat_map(|&q| (q as i64).to_le_bytes()).collect();
-    let offsets: Vec<u8> = (0..hex.len()).flat_map(|c| (8 * (c as i64 + 1)).to_le_bytes()).collect();
-    let mut arrays: Vec<(String, &str, usize, Vec<u8>)> = vec![
-        ("Points".into(), "Float64", 3, f64s(&points(s))),
-        ("connectivity".into(), "Int64", 1, conn),
-        ("offsets".into(), "Int64", 1, offsets),
-        ("types".into(), "UInt8", 1, vec![12u8; hex.len()]),
-    ];
-    for (name, nc, v) in point_arrays(s) {
-        arrays.push((name.into(), "Float64", nc, f64s(&v)));
-    }
-    let mut blob = Vec::new();
-    let mut at = Vec::new();
-    for (_, _, _, raw) in &arrays {
-        at.push(blob.len());
-        let mut z = ZlibEncoder::new(Vec::new(), Compression::default());
-        let _ = z.write_all(raw);
-        let packed = z.finish().unwrap_or_default();
-        for h in [1u64, raw.len() as u64, raw.len() as u64, packed.len() as u64] {
-            blob.extend_from_slice(&h.to_le_bytes());
-        }
-        blob.extend_from_slice(&packed);
-    }
-    let da = |k: usize| {
-        let (name, ty, nc, _) = &arrays[k];
-        let comps = if *nc > 1 { format!(r#" NumberOfComponents="{nc}""#) } else { String::new() };
-        let name = if name == "Points" { String::new() } else { format!(r#" Name="{name}""#) };
-        format!(r#"<DataArray type="{ty}"{name}{comps} format="appended" offset="{}"/>"#, at[k])
-    };
-    let mut o = String::new();
-    let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
-    let _ = writeln!(o, r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64" compressor="vtkZLibDataCompressor">"#);
-    let _ = writeln!(o, "<UnstructuredGrid>");
-    let _ = writeln!(o, r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{:e}</DataArray></FieldData>"#, s.t);
-    let _ = writeln!(o, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{}">"#, hex.len());
-    let _ = writeln!(o, "<Points>{}</Points>", da(0));
-    let _ = writeln!(o, "<Cells>{}{}{}</Cells>", da(1), da(2), da(3));
-    let _ = writeln!(o, r#"<PointData Scalars="evp" Vectors="velocity">"#);
-    for k in 4..arrays.len() {
-        let _ = writeln!(o, "{}", da(k));
-    }
-    let _ = writeln!(o, "</PointData>");
-    let _ = writeln!(o, "</Piece></UnstructuredGrid>");
-    let _ = write!(o, r#"<AppendedData encoding="raw">"#);
-    o.push('_');
-    let mut b = o.into_bytes();
-    b.extend_from_slice(&blob);
-    b.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
-    b
-}
-
-/// The VTU of a 3D snapshot, ASCII (`output.vtu = "ascii"`): the arrays of [`vtu_binary`].
-pub fn vtu_ascii(s: &Snapshot) -> String {
-    let n = s.reference.len();
-    let hex = hexahedra(dims(s));
-    let mut o = String::with_capacity(300 * n);
-    let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
-    let _ = writeln!(o, r#"<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">"#);
-    let _ = writeln!(o, "<UnstructuredGrid>");
-    let _ = writeln!(o, r#"<FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{:e}</DataArray></FieldData>"#, s.t);
-    let _ = writeln!(o, r#"<Piece NumberOfPoints="{n}" NumberOfCells="{}">"#, hex.len());
-    let list = |o: &mut String, v: &[f64], per: usize| {
-        for row in v.chunks(per) {
-            let r: Vec<String> = row.iter().map(|x| format!("{x:e}")).collect();
-            let _ = writeln!(o, "{}", r.join(" "));
-        }
-    };
-    let _ = writeln!(o, r#"<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">"#);
-    list(&mut o, &points(s), 3);
-    let _ = writeln!(o, "</DataArray></Points>");
-    let _ = writeln!(o, r#"<Cells><DataArray type="Int64" Name="connectivity" format="ascii">"#);
-    for c in &hex {
-        let r: Vec<String> = c.iter().map(|q| q.to_string()).collect();
-        let _ = writeln!(o, "{}", r.join(" "));
-    }
-    let _ = writeln!(o, r#"</DataArray><DataArray type="Int64" Name="offsets" format="ascii">"#);
-    for c in 0..hex.len() {
-        let _ = writeln!(o, "{}", 8 * (c + 1));
-    }
-    let _ = writeln!(o, r#"</DataArray><DataArray type="UInt8" Name="types" format="ascii">"#);
-    for _ in 0..hex.len() {
-        let _ = writeln!(o, "12");
-    }
-    let _ = writeln!(o, "</DataArray></Cells>");
-    let _ = writeln!(o, r#"<PointData Scalars="evp" Vectors="velocity">"#);
-    for (name, nc, v) in point_arrays(s) {
-        let comps = if nc > 1 { format!(r#" NumberOfComponents="{nc}""#) } else { String::new() };
-        let _ = writeln!(o, r#"<DataArray type="Float64" Name="{name}"{comps} format="ascii">"#);
-        list(&mut o, &v, nc);
-        let _ = writeln!(o, "</DataArray>");
-    }
-    let _ = writeln!(o, "</PointData>");
-    let _ = writeln!(o, "</Piece></UnstructuredGrid></VTKFile>");
-    o
-}
-
-/// The VTU bytes of a 3D snapshot in the case's encoding.
-pub fn vtu(s: &Setup, sn: &Snapshot) -> Vec<u8> {
-    if s.vtu_ascii {
-        vtu_ascii(sn).into_bytes()
-    } else {
-        vtu_binary(sn)
-    }
 }
 
 /// The value of field `name` (`output.plane_field`) of one particle.
@@ -258,7 +98,7 @@ pub fn finish(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> 
     }
     let path = out.join("fields.csv");
     write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
-    crate::specimen::write_pvd(s, out, vtu)?;
+    crate::vtu::write_pvd(s, out, vtu)?;
     let path = out.join("plane.svg");
     write_atomic(&path, plane_svg(s, last).as_bytes()).map_err(io(&path))
 }

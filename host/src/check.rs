@@ -12,6 +12,11 @@ use std::fmt::Write as _;
 /// default) 29.8 MB, with `Float64` 57.7 MB; ASCII 140.3 MB and 204.5 MB.
 const VTU_BINARY_BYTES: [f64; 2] = [33.6, 65.0];
 const VTU_ASCII_BYTES: [f64; 2] = [158.0, 231.0];
+/// The same for a 3D block (hexahedra, nine point arrays), measured on `block3d_pulse` (11
+/// snapshots of 4 961 particles): binary 1.79 MB (`Float32`) and 3.32 MB (`Float64`), ASCII
+/// 10.8 MB and 15.9 MB.
+const VTU3_BINARY_BYTES: [f64; 2] = [32.9, 60.8];
+const VTU3_ASCII_BYTES: [f64; 2] = [197.0, 291.0];
 /// Bytes per particle of `fields.csv` (11 numbers in shortest round-trip form; 16.9 MB for the
 /// 80 601 particles of the 201 x 401 specimen at 10 ms).
 const FIELDS_BYTES: f64 = 210.0;
@@ -79,19 +84,13 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
     );
     let mut files = vec![("history.csv".to_string(), SAMPLE_BYTES * history)];
     if let Geometry::Specimen { .. } = s.geometry {
-        let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
-        let per = if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES }[usize::from(s.vtu_f64)];
-        let kind = format!("{}, {}", if s.vtu_ascii { "ascii" } else { "binary" }, if s.vtu_f64 { "f64" } else { "f32" });
-        files.push((format!("{snaps} VTU snapshots ({kind})"), snaps as f64 * per * nr as f64));
+        files.push(vtu_volume(s, nr, VTU_BINARY_BYTES, VTU_ASCII_BYTES));
         files.push(("fields.csv".into(), FIELDS_BYTES * nr as f64));
         let maps = if nr > crate::specimen::RASTER_ABOVE { 2.0e6 } else { 2.0 * 75.0 * nr as f64 };
         files.push(("evp.svg, deformed.svg".into(), maps));
     }
     if let Geometry::Block { .. } = s.geometry {
-        let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
-        // A hexahedral snapshot (Float64) has nine point arrays plus the cells: about twice a 2D one.
-        let per = 2.0 * if s.vtu_ascii { VTU_ASCII_BYTES } else { VTU_BINARY_BYTES }[1];
-        files.push((format!("{snaps} VTU snapshots ({})", if s.vtu_ascii { "ascii" } else { "binary" }), snaps as f64 * per * nr as f64));
+        files.push(vtu_volume(s, nr, VTU3_BINARY_BYTES, VTU3_ASCII_BYTES));
         files.push(("fields.csv".into(), 1.5 * FIELDS_BYTES * nr as f64));
         files.push(("plane.svg".into(), 20_000.0 + 4.0 * (nr as f64).powf(2.0 / 3.0)));
     }
@@ -111,4 +110,14 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
         duration(per_step)
     );
     Ok(o)
+}
+
+/// The VTU snapshots of a run of `nr` real particles in the case's encoding and precision, with
+/// `binary` and `ascii` bytes per particle and snapshot (`[Float32, Float64]`): their line of the
+/// output volume and its bytes.
+fn vtu_volume(s: &Setup, nr: usize, binary: [f64; 2], ascii: [f64; 2]) -> (String, f64) {
+    let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
+    let per = if s.vtu_ascii { ascii } else { binary }[usize::from(s.vtu_f64)];
+    let kind = format!("{}, {}", if s.vtu_ascii { "ascii" } else { "binary" }, if s.vtu_f64 { "f64" } else { "f32" });
+    (format!("{snaps} VTU snapshots ({kind})"), snaps as f64 * per * nr as f64)
 }

@@ -41,3 +41,4 @@ pub mod snapshot;
 pub mod specimen;
 pub mod summary;
 pub mod svg;
+pub mod vtu;

@@ -535,7 +535,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         if let Some(sn) = run.snapshot() {
             let name = vtu_name(s, run.steps());
             let p = out.join(&name);
-            let bytes = if sn.nz > 1 { crate::block::vtu(s, &sn) } else { specimen::vtu_bytes(s, &sn) };
+            let bytes = crate::vtu::bytes(s, &sn);
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
@@ -699,16 +699,13 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         if let Some(sn) = replay(s, r.steps)? {
             let name = vtu_name(s, r.steps);
             let p = out.join(&name);
-            let bytes = match s.geometry {
-                Geometry::Block { .. } => crate::block::vtu(s, &sn),
-                _ => specimen::vtu_bytes(s, &sn),
-            };
+            let bytes = crate::vtu::bytes(s, &sn);
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
     }
     if r.failure.is_some() && !vtu.is_empty() {
-        specimen::write_pvd(s, out, &vtu)?;
+        crate::vtu::write_pvd(s, out, &vtu)?;
     }
     if let Some(e) = &r.energy {
         let path = out.join("energy.csv");

@@ -1012,11 +1012,6 @@ fn output(l: &Loaded, geometry: &Geometry, steps: u64) -> Result<Output, InputEr
             (0.0, String::new())
         }
     };
-    // The 3D writer keeps Float64 (bit for bit the values of fields.csv): the key is the 2D and
-    // 1D writers'.
-    if matches!(*geometry, Geometry::Block { .. }) {
-        unused(l, "output", "vtu_precision", o.vtu_precision.is_some(), kind)?;
-    }
     let vtu_f64 = match o.vtu_precision.as_deref() {
         None | Some("f32") => false,
         Some("f64") => true,

@@ -1,43 +1,28 @@
 //! The VTU snapshots' precision (`output.vtu_precision`): `Float32` arrays by default, each value
 //! the nearest `f32` to the one `fields.csv` holds (the CSV keeps full precision), `Float64` on
-//! request, bit for bit the CSV's; cell indices `Int32`. Read back here from the file's own
+//! request, bit for bit the CSV's; cell indices `Int32`; for the 2D specimen and the 3D block
+//! alike (one writer, `host/src/vtu.rs`). Read back here from the file's own
 //! layout (the binary arrays decompressed with zlib); CI reads them with meshio too
 //! (`.ci/vtu_check.py`).
 
+mod common;
+
+use common::{case, column, tmp, tsph};
 use std::collections::HashMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn case(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)
-}
-
-fn run(name: &str, set: &[&str]) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("tsph-vtu-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tsph"));
-    c.arg("run").arg(case("specimen_2d.toml")).arg("--out").arg(&d).arg("--quiet");
-    for s in set {
-        c.args(["--set", s]);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+/// Runs the shipped case `file` with `set` into a fresh folder `name`, which it returns.
+fn run(file: &str, name: &str, set: &[&str]) -> PathBuf {
+    let d = tmp(name);
+    common::run(&case(file), &d, set);
     d
 }
 
 /// `fields.csv` by column.
 fn csv(dir: &Path) -> HashMap<String, Vec<f64>> {
-    let text = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
-    let mut lines = text.lines();
-    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    let mut cols: HashMap<String, Vec<f64>> = names.iter().map(|n| (n.clone(), Vec::new())).collect();
-    for l in lines {
-        for (n, v) in names.iter().zip(l.split(',')) {
-            cols.get_mut(n).unwrap().push(v.parse().unwrap());
-        }
-    }
-    cols
+    let (names, rows) = common::csv(&dir.join("fields.csv"));
+    names.iter().map(|n| (n.clone(), column(&names, &rows, n))).collect()
 }
 
 /// The value of attribute `key` in the XML tag `tag`.
@@ -80,23 +65,30 @@ fn arrays(dir: &Path) -> Vec<(String, String, Vec<f64>)> {
 }
 
 /// Checks every field of the last snapshot against `fields.csv`, each CSV value rounded as `round`
-/// rounds it; returns the float types the arrays have.
-fn compare(dir: &Path, round: fn(f64) -> f64) -> Vec<String> {
+/// rounds it, and the first cell's corners against `first_cell`; returns the float types the
+/// arrays have.
+fn compare(dir: &Path, round: fn(f64) -> f64, first_cell: &[f64]) -> Vec<String> {
     let c = csv(dir);
+    let three = c.contains_key("Z");
     let mut types = Vec::new();
     for (name, ty, v) in arrays(dir) {
-        let pairs: Vec<(&str, usize, usize)> = match name.as_str() {
+        let mut pairs: Vec<(&str, usize, usize)> = match name.as_str() {
             "Points" => vec![("X", 3, 0), ("Y", 3, 1)],
             "velocity" => vec![("vx", 3, 0), ("vy", 3, 1)],
-            "evp" | "sxx" | "syy" | "szz" | "sxy" => vec![(name.as_str(), 1, 0)],
+            "evp" | "sxx" | "syy" | "szz" | "sxy" | "syz" | "szx" => vec![(name.as_str(), 1, 0)],
             "connectivity" => {
                 assert_eq!(ty, "Int32");
-                // The first quad of the 21 x 41 lattice: particles 0, 1, 22, 21.
-                assert_eq!(v[..4], [0.0, 1.0, 22.0, 21.0]);
+                assert_eq!(v[..first_cell.len()], *first_cell);
                 continue;
             }
             _ => continue,
         };
+        if three && name == "Points" {
+            pairs.push(("Z", 3, 2));
+        }
+        if three && name == "velocity" {
+            pairs.push(("vz", 3, 2));
+        }
         types.push(ty.clone());
         for (col, stride, k) in pairs {
             let want = &c[col];
@@ -109,32 +101,49 @@ fn compare(dir: &Path, round: fn(f64) -> f64) -> Vec<String> {
     types
 }
 
+/// The first quad of the specimen's 21 x 41 lattice: particles 0, 1, 22, 21 (counter-clockwise).
+const QUAD: [f64; 4] = [0.0, 1.0, 22.0, 21.0];
+/// The first hexahedron of the block's 11 x 41 x 11 lattice: the quad 0, 1, 12, 11 of the bottom
+/// plane, then the same quad one plane up (`+ 11 x 41 = 451`).
+const HEX: [f64; 8] = [0.0, 1.0, 12.0, 11.0, 451.0, 452.0, 463.0, 462.0];
+
+/// Runs the shipped case `file` with `set` and checks its last snapshot: every field against
+/// `fields.csv` (see [`compare`]), and its `floats` float arrays all of type `ty`. With `Float32`
+/// also that the rounding is visible (some stress differs from its f64 value; else the check
+/// proves nothing).
+fn check(file: &str, tag: &str, set: &[&str], first_cell: &[f64], floats: usize, ty: &str) {
+    let d = run(file, tag, set);
+    let round: fn(f64) -> f64 = if ty == "Float32" { |x| x as f32 as f64 } else { |x| x };
+    let types = compare(&d, round, first_cell);
+    assert_eq!(types.len(), floats);
+    assert!(types.iter().all(|t| t == ty), "{types:?}");
+    if ty == "Float32" {
+        assert!(csv(&d)["syy"].iter().any(|&x| x as f32 as f64 != x));
+    }
+}
+
 #[test]
 fn snapshots_are_float32_by_default_each_value_the_csv_rounded() {
-    let d = run("f32", &[]);
-    let types = compare(&d, |x| x as f32 as f64);
-    assert_eq!(types.len(), 7);
-    assert!(types.iter().all(|t| t == "Float32"), "{types:?}");
-    // The rounding is visible: some stress differs from its f64 value (else the test proves nothing).
-    let c = csv(&d);
-    assert!(c["syy"].iter().any(|&x| x as f32 as f64 != x));
+    check("specimen_2d.toml", "f32", &[], &QUAD, 7, "Float32");
 }
 
 #[test]
 fn vtu_precision_f64_keeps_the_csv_bit_for_bit() {
-    let d = run("f64", &["output.vtu_precision=f64"]);
-    let types = compare(&d, |x| x);
-    assert!(types.iter().all(|t| t == "Float64"), "{types:?}");
+    check("specimen_2d.toml", "f64", &["output.vtu_precision=f64"], &QUAD, 7, "Float64");
+}
+
+/// The 3D block through the same writer: hexahedra, all six stresses and the z components
+/// (nine float arrays checked), `Float32` by default, `Float64` bit for bit on request.
+#[test]
+fn a_block_has_the_same_precisions() {
+    check("block3d_pulse.toml", "block-f32", &[], &HEX, 9, "Float32");
+    check("block3d_pulse.toml", "block-f64", &["output.vtu_precision=f64"], &HEX, 9, "Float64");
 }
 
 #[test]
 fn a_bad_vtu_precision_is_refused() {
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
-        .arg("run")
-        .arg(case("specimen_2d.toml"))
-        .args(["--out", "/nonexistent/never-written", "--set", "output.vtu_precision=double"])
-        .output()
-        .unwrap();
+    let spec = case("specimen_2d.toml");
+    let o = tsph(&["run", spec.to_str().unwrap(), "--out", "/nonexistent/never-written", "--set", "output.vtu_precision=double"]);
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("output.vtu_precision") && e.contains("\"f32\" or \"f64\""), "{e}");
