@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{big_stack, bits, Reversed};
+use common::{big_stack, bits, tsph_problem, Reversed};
 use tsph::{cases, Boundary, Face, Kernel, Lattice, Limiter, Material, Method, Model, Perzyna, Problem, Solver, TimeFunction, Workspace};
 
 const N: usize = 2048;
@@ -42,16 +42,7 @@ fn plane_wave_with(nx: usize, ny: usize, dt: f64, duration: f64, limiter: Limite
     b.velocity(Face::high(1), 1, TimeFunction::Pulse { value: -1.0, duration }).unwrap();
     b.stress(Face::high(1), 3, TimeFunction::Constant(0.0)).unwrap();
     b.fixed(Face::low(1), 2).unwrap();
-    Problem {
-        lattice: Lattice::new([nx, ny], [0.5, 1.0]).unwrap(),
-        material: m,
-        boundary: b,
-        dt,
-        kernel: Kernel::default(),
-        method: Method::Tsph,
-        allow_unstable: false,
-        limiter,
-    }
+    tsph_problem(Lattice::new([nx, ny], [0.5, 1.0]).unwrap(), m, b, dt, limiter)
 }
 
 /// The pulse of about 2 ms, a whole number of steps `dt` long, so that the front's error is

@@ -49,7 +49,7 @@ pub fn bits<const D: usize, const N: usize, const E: usize>(s: &Solver<'_, f64, 
 /// pulse) and fixed at the bottom; symmetric at `x = 0`, the other sides free: every kind of
 /// face, edge and corner, with virtual particles in the interior and on every boundary.
 pub fn block(n: [usize; 3], material: tsph::Material<f64>, dt: f64, limiter: tsph::Limiter) -> tsph::Problem<f64, 3> {
-    use tsph::{Boundary, Face, Kernel, Lattice, Method, Problem, TimeFunction};
+    use tsph::{Boundary, Face, Lattice, TimeFunction};
     let mut b = Boundary::new();
     b.traction_free(Face::high(0), 3).unwrap();
     b.traction_free(Face::low(2), 3).unwrap();
@@ -59,14 +59,16 @@ pub fn block(n: [usize; 3], material: tsph::Material<f64>, dt: f64, limiter: tsp
     b.stress(Face::high(1), 3, TimeFunction::Constant(0.0)).unwrap();
     b.stress(Face::high(1), 4, TimeFunction::Constant(0.0)).unwrap();
     b.fixed(Face::low(1), 3).unwrap();
-    Problem {
-        lattice: Lattice::new(n, [0.3, 0.6, 0.2]).unwrap(),
-        material,
-        boundary: b,
-        dt,
-        kernel: Kernel::default(),
-        method: Method::Tsph,
-        allow_unstable: false,
-        limiter,
-    }
+    tsph_problem(Lattice::new(n, [0.3, 0.6, 0.2]).unwrap(), material, b, dt, limiter)
+}
+
+/// A problem of the Taylor-SPH method with the default kernel and a `dt` that must be stable.
+pub fn tsph_problem<const D: usize>(
+    lattice: tsph::Lattice<f64, D>,
+    material: tsph::Material<f64>,
+    boundary: tsph::Boundary<f64>,
+    dt: f64,
+    limiter: tsph::Limiter,
+) -> tsph::Problem<f64, D> {
+    tsph::Problem { lattice, material, boundary, dt, kernel: tsph::Kernel::default(), method: tsph::Method::Tsph, allow_unstable: false, limiter }
 }
