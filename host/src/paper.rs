@@ -96,6 +96,21 @@ fn pct(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
 }
 
+/// A Markdown table: the header row `head`, the separator, then one line per row of cells.
+fn table(rep: &mut String, head: &[&str], rows: impl IntoIterator<Item = Vec<String>>) {
+    let _ = writeln!(rep, "| {} |", head.join(" | "));
+    let _ = writeln!(rep, "|{}", "---|".repeat(head.len()));
+    for r in rows {
+        let _ = writeln!(rep, "| {} |", r.join(" | "));
+    }
+}
+
+/// Writes `plot` as the SVG file `out/name`.
+fn write_plot(out: &Path, name: &str, plot: &Plot) -> Result<(), RunError> {
+    let p = out.join(name);
+    crate::output::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))
+}
+
 /// Runs everything and writes `out/report.md` and the figures.
 pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
     let t0 = Instant::now();
@@ -165,13 +180,10 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
          the peak; undershoot: the largest excursion to the other side of zero after a pulse, over \
          the peak. `-`: no analytical solution (N = 2).\n"
     );
-    let _ = writeln!(rep, "| figure | case | method | dt [s] | steps | L1 | plateau | overshoot | undershoot | wall [s] |");
-    let _ = writeln!(rep, "|---|---|---|---|---|---|---|---|---|---|");
+    let mut rows = Vec::new();
     for f in &figs {
         let name = format!("fig{:02}.svg", f.n);
-        let plot = figure(&format!("Fig. {}: {}", f.n, f.what), f.probe, &f.runs);
-        let p = out.join(&name);
-        crate::output::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))?;
+        write_plot(out, &name, &figure(&format!("Fig. {}: {}", f.n, f.what), f.probe, &f.runs))?;
         for d in &f.runs {
             let s = &d.outcome.summary;
             let m = metrics(d, f.probe);
@@ -180,22 +192,21 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
                 Some(m) => format!("{:.4}", g(m)),
                 None => "-".into(),
             };
-            let _ = writeln!(
-                rep,
-                "| [{}]({name}) | {} | {} | {:e} | {} | {} | {} | {} | {} | {:.3} |",
-                f.n,
-                f.what.split(',').next().unwrap_or(""),
-                label(&d.setup).split(',').next().unwrap_or(""),
-                s.dt,
-                s.steps,
+            rows.push(vec![
+                format!("[{}]({name})", f.n),
+                f.what.split(',').next().unwrap_or("").to_string(),
+                label(&d.setup).split(',').next().unwrap_or("").to_string(),
+                format!("{:e}", s.dt),
+                s.steps.to_string(),
                 cell(&|m| m.l1, false),
                 cell(&|m| m.plateau, true),
                 cell(&|m| m.overshoot, true),
                 cell(&|m| m.undershoot, true),
-                s.wall_seconds
-            );
+                format!("{:.3}", s.wall_seconds),
+            ]);
         }
     }
+    table(&mut rep, &["figure", "case", "method", "dt [s]", "steps", "L1", "plateau", "overshoot", "undershoot", "wall [s]"], rows);
     // The 2D specimen: Fig. 13-17.
     let _ = writeln!(rep, "\n## Figures 13-17: the specimen (21 x 41 nodes)\n");
     let sp_t = by("specimen_tsph");
@@ -223,27 +234,25 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
          (each cell split along its \"/\" diagonal, from lower left to upper right: the band from A \
          runs across the diagonals, not along them).\n"
     );
-    let _ = writeln!(rep, "| method | dt [s] | steps | band angle [deg] | contrast | width at y = 0.25 m | evp max | max speed [m/s] | first yield [ms] | wall [s] |");
-    let _ = writeln!(rep, "|---|---|---|---|---|---|---|---|---|---|");
-    for d in [sp_t, sp_m, sp_g] {
+    let rows = [sp_t, sp_m, sp_g].into_iter().filter_map(|d| {
         let s = &d.outcome.summary;
-        if let Some(b) = &s.band {
-            let _ = writeln!(
-                rep,
-                "| {} | {:e} | {} | {:.1} | {:.2} | {:.3} m | {:.3} | {:.2} | {} | {:.3} |",
-                label(&d.setup).split(',').next().unwrap_or(""),
-                s.dt,
-                s.steps,
-                b.angle_deg,
-                b.contrast,
-                b.width_at_quarter_height,
-                b.evp_max,
-                s.max_speed,
+        s.band.as_ref().map(|b| {
+            vec![
+                label(&d.setup).split(',').next().unwrap_or("").to_string(),
+                format!("{:e}", s.dt),
+                s.steps.to_string(),
+                format!("{:.1}", b.angle_deg),
+                format!("{:.2}", b.contrast),
+                format!("{:.3} m", b.width_at_quarter_height),
+                format!("{:.3}", b.evp_max),
+                format!("{:.2}", s.max_speed),
                 b.first_yield_time.map_or("-".into(), |t| format!("{:.2}", t * 1e3)),
-                s.wall_seconds
-            );
-        }
-    }
+                format!("{:.3}", s.wall_seconds),
+            ]
+        })
+    });
+    let head = ["method", "dt [s]", "steps", "band angle [deg]", "contrast", "width at y = 0.25 m", "evp max", "max speed [m/s]", "first yield [ms]", "wall [s]"];
+    table(&mut rep, &head, rows);
     plane_wave(cases, out, &mut rep, &t0)?;
     // Work-precision and Courant sweep on the elastic bar.
     say!("[{:5.1} s] work-precision study", t0.elapsed().as_secs_f64());
@@ -394,21 +403,18 @@ fn write_studies(rep: &mut String, out: &Path, wp: &[Point], cs: &[Point], done:
          the paper's time steps on the 100-particle bar) and at larger ones. See \
          [work_precision.svg](work_precision.svg).\n"
     );
-    let _ = writeln!(rep, "| method | Courant | particles | dt [s] | L1 | overshoot | CPU [s] |");
-    let _ = writeln!(rep, "|---|---|---|---|---|---|---|");
-    for p in wp {
-        let _ = writeln!(
-            rep,
-            "| {} | {} | {} | {:.3e} | {} | {} | {} |",
-            p.method,
-            p.courant,
-            p.particles,
-            p.dt,
+    let rows = wp.iter().map(|p| {
+        vec![
+            p.method.clone(),
+            p.courant.to_string(),
+            p.particles.to_string(),
+            format!("{:.3e}", p.dt),
             opt(p.l1, false),
             opt(p.overshoot, true),
-            if p.wall.is_finite() { format!("{:.4}", p.wall) } else { p.note.clone() }
-        );
-    }
+            if p.wall.is_finite() { format!("{:.4}", p.wall) } else { p.note.clone() },
+        ]
+    });
+    table(rep, &["method", "Courant", "particles", "dt [s]", "L1", "overshoot", "CPU [s]"], rows);
     // Plot: one series per (method, Courant).
     let mut series = Vec::new();
     let mut keys: Vec<(String, f64)> = Vec::new();
@@ -438,8 +444,7 @@ fn write_studies(rep: &mut String, out: &Path, wp: &[Point], cs: &[Point], done:
         log_x: true,
         log_y: true,
     };
-    let p = out.join("work_precision.svg");
-    crate::output::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))?;
+    write_plot(out, "work_precision.svg", &plot)?;
     // Cheapest method per accuracy target.
     let _ = writeln!(rep, "\nCheapest run that reaches a given accuracy:\n");
     for target in [0.1, 0.05, 0.02, 0.01] {
@@ -471,20 +476,17 @@ fn write_studies(rep: &mut String, out: &Path, wp: &[Point], cs: &[Point], done:
          `time.allow_unstable = true` and marked when they blow up. See \
          [courant_sweep.svg](courant_sweep.svg).\n"
     );
-    let _ = writeln!(rep, "| method | C | dt [s] | L1 | plateau | overshoot |");
-    let _ = writeln!(rep, "|---|---|---|---|---|---|");
-    for p in cs {
-        let _ = writeln!(
-            rep,
-            "| {} | {} | {:.3e} | {} | {} | {} |",
-            p.method,
-            p.courant,
-            p.dt,
+    let rows = cs.iter().map(|p| {
+        vec![
+            p.method.clone(),
+            p.courant.to_string(),
+            format!("{:.3e}", p.dt),
             if p.note.is_empty() { opt(p.l1, false) } else { p.note.clone() },
             opt(p.plateau, true),
-            opt(p.overshoot, true)
-        );
-    }
+            opt(p.overshoot, true),
+        ]
+    });
+    table(rep, &["method", "C", "dt [s]", "L1", "plateau", "overshoot"], rows);
     let mut series = Vec::new();
     for (k, m) in ["TSPH", "TG", "TG (lumped)", "TSPH monotone"].iter().enumerate() {
         for (what, dashed) in [("L1", false), ("overshoot", true)] {
@@ -510,8 +512,7 @@ fn write_studies(rep: &mut String, out: &Path, wp: &[Point], cs: &[Point], done:
         series,
         ..Default::default()
     };
-    let p = out.join("courant_sweep.svg");
-    crate::output::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))?;
+    write_plot(out, "courant_sweep.svg", &plot)?;
     findings(rep, wp, cs, done);
     Ok(())
 }
@@ -619,8 +620,7 @@ fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) 
          elastic. Its exact solution is the 1D bar's with the P-wave modulus `E (1 - nu) / ((1 + nu)(1 - 2 nu))`; \
          `syy` at the bottom centre against it. See [plane_wave.svg](plane_wave.svg).\n"
     );
-    let _ = writeln!(rep, "| scheme | C | dt [s] | L1 | plateau | overshoot | undershoot |");
-    let _ = writeln!(rep, "|---|---|---|---|---|---|---|");
+    let mut rows = Vec::new();
     let mut series = vec![crate::bar::reference_series(&|t| bar.stress(1.0, t), 10e-3, 1e-3)];
     for (k, (courant, lim)) in [(0.37, "none"), (0.37, "monotone"), (0.99, "none"), (0.99, "monotone")].into_iter().enumerate() {
         let dt = courant * dy / bar.c();
@@ -633,14 +633,15 @@ fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) 
         let i = setup.probes.iter().position(|p| p.name == "syy_bottom").unwrap_or(0);
         let samples: Vec<(f64, f64)> = o.history.iter().map(|(t, r)| (*t, r[i])).collect();
         if let Some(mt) = crate::metrics::compare(&samples, 10e-3, |t| bar.stress(1.0, t)) {
-            let _ = writeln!(
-                rep,
-                "| {lim} | {courant} | {dt:.3e} | {:.4} | {} | {} | {} |",
-                mt.l1,
+            rows.push(vec![
+                lim.to_string(),
+                courant.to_string(),
+                format!("{dt:.3e}"),
+                format!("{:.4}", mt.l1),
                 pct(mt.plateau),
                 pct(mt.overshoot),
-                pct(mt.undershoot)
-            );
+                pct(mt.undershoot),
+            ]);
         }
         series.push(Series {
             label: format!("{lim}, C = {courant}"),
@@ -656,7 +657,6 @@ fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) 
         series,
         ..Default::default()
     };
-    let p = out.join("plane_wave.svg");
-    crate::output::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))?;
-    Ok(())
+    table(rep, &["scheme", "C", "dt [s]", "L1", "plateau", "overshoot", "undershoot"], rows);
+    write_plot(out, "plane_wave.svg", &plot)
 }
