@@ -100,6 +100,12 @@ pub fn jump_tolerance<T: Real>() -> T {
     }
 }
 
+/// The amplitude and frequency of a wave shape (`ricker`, `sine`): finite, and positive.
+fn wave<T: Real>(amplitude: T, frequency: T) -> Result<()> {
+    finite("time.value", amplitude)?;
+    positive("time.frequency", frequency).map(|_| ())
+}
+
 impl<T: Real> TimeFunction<T> {
     /// `true` if the function is zero at every time (a zero constant, or a zero value or
     /// amplitude of any shape).
@@ -171,20 +177,12 @@ impl<T: Real> TimeFunction<T> {
                 }
                 0.0
             }
-            TimeFunction::Ricker {
-                amplitude,
-                frequency,
-                delay,
-            } => {
+            TimeFunction::Ricker { amplitude, frequency, delay } => {
                 let x = PI * frequency.f64() * (t - delay.f64());
                 let a = x * x;
                 amplitude.f64() * (1.0 - 2.0 * a) * libm::exp(-a)
             }
-            TimeFunction::Sine {
-                amplitude,
-                frequency,
-                cycles,
-            } => {
+            TimeFunction::Sine { amplitude, frequency, cycles } => {
                 let f = frequency.f64();
                 if t >= 0.0 && f > 0.0 && t < cycles.f64() / f {
                     amplitude.f64() * libm::sin(2.0 * PI * f * t)
@@ -251,21 +249,13 @@ impl<T: Real> TimeFunction<T> {
                 };
                 sum + vl.f64() * (t - tl.f64())
             }
-            TimeFunction::Ricker {
-                amplitude,
-                frequency,
-                delay,
-            } => {
+            TimeFunction::Ricker { amplitude, frequency, delay } => {
                 // d/dtau [tau exp(-(pi f tau)^2)] = (1 - 2 (pi f tau)^2) exp(-(pi f tau)^2).
                 let tau = t - delay.f64();
                 let x = PI * frequency.f64() * tau;
                 amplitude.f64() * tau * libm::exp(-x * x)
             }
-            TimeFunction::Sine {
-                amplitude,
-                frequency,
-                cycles,
-            } => {
+            TimeFunction::Sine { amplitude, frequency, cycles } => {
                 let f = frequency.f64();
                 if f <= 0.0 {
                     return 0.0;
@@ -387,22 +377,12 @@ impl<T: Real> TimeFunction<T> {
                 }
                 Ok(())
             }
-            TimeFunction::Ricker {
-                amplitude,
-                frequency,
-                delay,
-            } => {
-                finite("time.value", amplitude)?;
-                positive("time.frequency", frequency)?;
+            TimeFunction::Ricker { amplitude, frequency, delay } => {
+                wave(amplitude, frequency)?;
                 finite("time.delay", delay).map(|_| ())
             }
-            TimeFunction::Sine {
-                amplitude,
-                frequency,
-                cycles,
-            } => {
-                finite("time.value", amplitude)?;
-                positive("time.frequency", frequency)?;
+            TimeFunction::Sine { amplitude, frequency, cycles } => {
+                wave(amplitude, frequency)?;
                 positive("time.cycles", cycles).map(|_| ())
             }
         }
@@ -422,20 +402,12 @@ impl<T: Real> TimeFunction<T> {
                 t,
                 value: value.map(|v| v * k),
             },
-            TimeFunction::Ricker {
-                amplitude,
-                frequency,
-                delay,
-            } => TimeFunction::Ricker {
+            TimeFunction::Ricker { amplitude, frequency, delay } => TimeFunction::Ricker {
                 amplitude: amplitude * k,
                 frequency,
                 delay,
             },
-            TimeFunction::Sine {
-                amplitude,
-                frequency,
-                cycles,
-            } => TimeFunction::Sine {
+            TimeFunction::Sine { amplitude, frequency, cycles } => TimeFunction::Sine {
                 amplitude: amplitude * k,
                 frequency,
                 cycles,
