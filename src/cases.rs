@@ -30,16 +30,7 @@ pub fn bar<T: Real>(
     let mut boundary = Boundary::new();
     boundary.velocity(Face::low(0), 0, TimeFunction::Pulse { value: v0, duration })?;
     boundary.fixed(Face::high(0), 1)?;
-    Ok(Problem {
-        lattice: Lattice::new([particles], [length])?,
-        material,
-        boundary,
-        dt,
-        kernel,
-        method: Method::Tsph,
-        allow_unstable: false,
-        limiter: Limiter::None,
-    })
+    Ok(paper(Lattice::new([particles], [length])?, material, boundary, dt, kernel))
 }
 
 /// The half specimen of section 4.2 (as read in docs/method.md): `[0, width] x [0, height]`, `x = 0`
@@ -68,16 +59,13 @@ pub fn specimen<T: Real>(
     boundary.velocity(Face::high(1), 1, TimeFunction::Pulse { value: -v0, duration })?;
     boundary.stress(Face::high(1), 3, TimeFunction::Constant(T::ZERO))?;
     boundary.fixed(Face::low(1), 2)?;
-    Ok(Problem {
-        lattice: Lattice::new([nx, ny], [width, height])?,
-        material,
-        boundary,
-        dt,
-        kernel,
-        method: Method::Tsph,
-        allow_unstable: false,
-        limiter: Limiter::None,
-    })
+    Ok(paper(Lattice::new([nx, ny], [width, height])?, material, boundary, dt, kernel))
+}
+
+/// The paper's scheme on `lattice`: TSPH as printed (no limiter), with a `dt` that must be within
+/// the stability limit.
+fn paper<T: Real, const D: usize>(lattice: Lattice<T, D>, material: Material<T>, boundary: Boundary<T>, dt: T, kernel: Kernel<T>) -> Problem<T, D> {
+    Problem { lattice, material, boundary, dt, kernel, method: Method::Tsph, allow_unstable: false, limiter: Limiter::None }
 }
 
 /// Steps that reach `end` with step `dt`: `end / dt` when it is within 1e-6 of a whole number
