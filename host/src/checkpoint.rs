@@ -118,9 +118,13 @@ impl W {
         self.0.extend_from_slice(s.as_bytes());
     }
     fn f64s(&mut self, v: &[f64]) {
-        self.u64(v.len() as u64);
-        for &x in v {
-            self.f64(x);
+        self.list(v, |w, &x| w.f64(x));
+    }
+    /// A sequence: its length, then each item as `item` writes it.
+    fn list<I>(&mut self, items: &[I], item: impl Fn(&mut Self, &I)) {
+        self.u64(items.len() as u64);
+        for i in items {
+            item(self, i);
         }
     }
 }
@@ -158,8 +162,12 @@ impl R<'_> {
         String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "a string is not UTF-8".into())
     }
     fn f64s(&mut self) -> Result<Vec<f64>, String> {
+        self.list(Self::f64)
+    }
+    /// A sequence [`W::list`] wrote, each item read by `item`.
+    fn list<I>(&mut self, item: impl Fn(&mut Self) -> Result<I, String>) -> Result<Vec<I>, String> {
         let n = self.len()?;
-        (0..n).map(|_| self.f64()).collect()
+        (0..n).map(|_| item(self)).collect()
     }
 }
 
@@ -172,32 +180,24 @@ impl Checkpoint {
         p.u64(case_hash(&self.case_text, &self.overrides));
         p.str(&self.case_file);
         p.str(&self.case_text);
-        p.u64(self.overrides.len() as u64);
-        for o in &self.overrides {
-            p.str(o);
-        }
+        p.list(&self.overrides, |p, o| p.str(o));
         p.u64(self.every);
         p.u64(self.step);
-        p.u64(self.rows.len() as u64);
-        for (t, r) in &self.rows {
+        p.list(&self.rows, |p, (t, r)| {
             p.f64(*t);
             p.f64s(r);
-        }
+        });
         p.u64(self.checksum);
         p.f64(self.max_speed);
         p.u32(self.first_yield.is_some() as u32);
         p.f64(self.first_yield.unwrap_or(0.0));
         p.u32(self.iterations);
         p.f64(self.wall);
-        p.u64(self.vtu.len() as u64);
-        for (t, n) in &self.vtu {
+        p.list(&self.vtu, |p, (t, n)| {
             p.f64(*t);
             p.str(n);
-        }
-        p.u64(self.state.len() as u64);
-        for a in &self.state {
-            p.f64s(a);
-        }
+        });
+        p.list(&self.state, |p, a| p.f64s(a));
         let mut out = W(Vec::with_capacity(p.0.len() + 28));
         out.0.extend_from_slice(MAGIC);
         out.u32(VERSION);
@@ -241,33 +241,21 @@ impl Checkpoint {
         let hash = p.u64()?;
         let case_file = p.str()?;
         let case_text = p.str()?;
-        let no = p.len()?;
-        let overrides: Vec<String> = (0..no).map(|_| p.str()).collect::<Result<_, _>>()?;
+        let overrides = p.list(R::str)?;
         if case_hash(&case_text, &overrides) != hash {
             return Err(format!("checkpoint's case hash {hash:016x} does not match its case text (corrupted or forged)"));
         }
         let every = p.u64()?;
         let step = p.u64()?;
-        let nr = p.len()?;
-        let mut rows = Vec::with_capacity(nr.min(1 << 20));
-        for _ in 0..nr {
-            let t = p.f64()?;
-            rows.push((t, p.f64s()?));
-        }
+        let rows = p.list(|p| Ok((p.f64()?, p.f64s()?)))?;
         let checksum = p.u64()?;
         let max_speed = p.f64()?;
         let has = p.u32()? != 0;
         let fy = p.f64()?;
         let iterations = p.u32()?;
         let wall = p.f64()?;
-        let nv = p.len()?;
-        let mut vtu = Vec::new();
-        for _ in 0..nv {
-            let t = p.f64()?;
-            vtu.push((t, p.str()?));
-        }
-        let ns = p.len()?;
-        let state: Vec<Vec<f64>> = (0..ns).map(|_| p.f64s()).collect::<Result<_, _>>()?;
+        let vtu = p.list(|p| Ok((p.f64()?, p.str()?)))?;
+        let state = p.list(R::f64s)?;
         if p.at != payload.len() {
             return Err("checkpoint has trailing data".into());
         }
