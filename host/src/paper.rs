@@ -303,45 +303,24 @@ fn bar_point(cases: Option<&Path>, out: &Path, id: &str, method: &[&str], partic
     s.name = id.to_string();
     let name = label(&s).split(',').next().unwrap_or("").to_string();
     let dir = out.join("runs").join("studies").join(id);
+    // A point of the study: the metrics of sigma(L, t), if any, the time, or a note.
+    let point = |m: Option<crate::metrics::Metrics>, wall: f64, note: String| Point {
+        method: name.clone(),
+        particles,
+        courant,
+        dt,
+        l1: m.map(|m| m.l1),
+        overshoot: m.map(|m| m.overshoot),
+        plateau: m.map(|m| m.plateau),
+        wall,
+        note,
+    };
     match run::run(&s, &dir) {
         // An unstable run may stay finite to the end: flag one whose speed exceeds ten times the
         // loading velocity (the exact solution never exceeds it).
-        Ok(o) if o.summary.max_speed > 10.0 => Ok(Point {
-            method: name,
-            particles,
-            courant,
-            dt,
-            l1: None,
-            overshoot: None,
-            plateau: None,
-            wall: f64::NAN,
-            note: format!("unstable: max speed {:.1e} m/s", o.summary.max_speed),
-        }),
-        Ok(o) => {
-            let m = o.summary.metrics.get("sigma_L").map(|m| m.metrics);
-            Ok(Point {
-                method: name,
-                particles,
-                courant,
-                dt,
-                l1: m.map(|m| m.l1),
-                overshoot: m.map(|m| m.overshoot),
-                plateau: m.map(|m| m.plateau),
-                wall: o.summary.wall_seconds,
-                note: String::new(),
-            })
-        }
-        Err(RunError::Numerical(msg)) => Ok(Point {
-            method: name,
-            particles,
-            courant,
-            dt,
-            l1: None,
-            overshoot: None,
-            plateau: None,
-            wall: f64::NAN,
-            note: format!("unstable: {}", msg.split(';').next().unwrap_or("")),
-        }),
+        Ok(o) if o.summary.max_speed > 10.0 => Ok(point(None, f64::NAN, format!("unstable: max speed {:.1e} m/s", o.summary.max_speed))),
+        Ok(o) => Ok(point(o.summary.metrics.get("sigma_L").map(|m| m.metrics), o.summary.wall_seconds, String::new())),
+        Err(RunError::Numerical(msg)) => Ok(point(None, f64::NAN, format!("unstable: {}", msg.split(';').next().unwrap_or("")))),
         Err(e) => Err(e),
     }
 }
