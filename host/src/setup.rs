@@ -330,20 +330,14 @@ fn parse_field(name: &str, d: usize) -> Option<Field> {
 
 /// Maps a core parameter name to its case-file key.
 fn key_of(name: &str) -> (&'static str, &'static str) {
+    // The material's parameters have their core names in `[material]`.
+    const MATERIAL: [&str; 8] = ["density", "young", "poisson", "yield_stress", "hardening", "fluidity", "exponent", "residual_yield"];
     match name {
-        "density" => ("material", "density"),
-        "young" => ("material", "young"),
-        "poisson" => ("material", "poisson"),
-        "yield_stress" => ("material", "yield_stress"),
-        "hardening" => ("material", "hardening"),
-        "fluidity" => ("material", "fluidity"),
-        "exponent" => ("material", "exponent"),
-        "residual_yield" => ("material", "residual_yield"),
         "dt" => ("time", "dt"),
         "h_over_dx" => ("kernel", "h_over_dx"),
         "loading.velocity" => ("loading", "velocity"),
         "loading.duration" => ("loading", "duration"),
-        _ => ("", ""),
+        _ => MATERIAL.iter().find(|&&k| k == name).map_or(("", ""), |&k| ("material", k)),
     }
 }
 
@@ -529,12 +523,7 @@ fn specimen_geometry(l: &Loaded) -> Result<Geometry, InputError> {
             ),
         ));
     }
-    Ok(Geometry::Specimen {
-        width,
-        height,
-        nx,
-        ny,
-    })
+    Ok(Geometry::Specimen { width, height, nx, ny })
 }
 
 /// `[geometry]` of a `block3d` case (which runs `tsph` only).
@@ -859,55 +848,25 @@ fn time(l: &Loaded, geometry: &Geometry, material: &Material<f64>, method: Metho
     Ok(steps)
 }
 
+/// The value of `section.key` among the `options` (name, value), or the error naming the valid
+/// names: "is `x`; valid: `a`, `b`".
+fn choice<T: Copy>(l: &Loaded, section: &str, key: &str, given: &str, options: &[(&str, T)]) -> Result<T, InputError> {
+    options.iter().find(|o| o.0 == given).map(|o| o.1).ok_or_else(|| {
+        let valid: Vec<String> = options.iter().map(|o| format!("`{}`", o.0)).collect();
+        l.error_at(section, key, format!("is `{}`; valid: {}", clip(given), valid.join(", ")))
+    })
+}
+
 /// `[kernel]`.
 fn kernel(l: &Loaded) -> Result<Kernel<f64>, InputError> {
     let c = &l.case;
     let k = &c.kernel;
-    let interpolation = match k.interpolation.as_str() {
-        "linear" => Interpolation::Linear,
-        "shepard" => Interpolation::Shepard,
-        other => {
-            return Err(l.error_at(
-                "kernel",
-                "interpolation",
-                format!("is `{}`; valid: `linear`, `shepard`", clip(other)),
-            ))
-        }
-    };
-    let gradient = match k.gradient.as_str() {
-        "difference" => Gradient::Difference,
-        "printed" => Gradient::Printed,
-        other => {
-            return Err(l.error_at(
-                "kernel",
-                "gradient",
-                format!("is `{}`; valid: `difference`, `printed`", clip(other)),
-            ))
-        }
-    };
-    let symmetry = match k.symmetry.as_str() {
-        "auto" => tsph::SymmetryPlanes::Auto,
-        "mirror" => tsph::SymmetryPlanes::Mirror,
-        "grow" => tsph::SymmetryPlanes::Grow,
-        other => {
-            return Err(l.error_at(
-                "kernel",
-                "symmetry",
-                format!("is `{}`; valid: `auto`, `mirror`, `grow`", clip(other)),
-            ))
-        }
-    };
-    let shape = match k.shape.as_str() {
-        "radial" => tsph::KernelShape::Radial,
-        "product" => tsph::KernelShape::Product,
-        other => {
-            return Err(l.error_at(
-                "kernel",
-                "shape",
-                format!("is `{}`; valid: `radial`, `product`", clip(other)),
-            ))
-        }
-    };
+    let interpolation = choice(l, "kernel", "interpolation", &k.interpolation, &[("linear", Interpolation::Linear), ("shepard", Interpolation::Shepard)])?;
+    let gradient = choice(l, "kernel", "gradient", &k.gradient, &[("difference", Gradient::Difference), ("printed", Gradient::Printed)])?;
+    use tsph::SymmetryPlanes as Sym;
+    let symmetry = choice(l, "kernel", "symmetry", &k.symmetry, &[("auto", Sym::Auto), ("mirror", Sym::Mirror), ("grow", Sym::Grow)])?;
+    use tsph::KernelShape as Shape;
+    let shape = choice(l, "kernel", "shape", &k.shape, &[("radial", Shape::Radial), ("product", Shape::Product)])?;
     if !(k.h_over_dx.is_finite() && (0.5..=4.0).contains(&k.h_over_dx)) {
         return Err(l.error_at(
             "kernel",
@@ -1017,14 +976,7 @@ fn output(l: &Loaded, geometry: &Geometry, steps: u64) -> Result<Output, InputEr
         Some("f64") => true,
         Some(v) => return Err(l.error_at("output", "vtu_precision", format!("must be \"f32\" or \"f64\" (got {v:?})"))),
     };
-    Ok(Output {
-        vtu_every,
-        magnify,
-        vtu_ascii,
-        vtu_f64,
-        plane_z,
-        plane_field,
-    })
+    Ok(Output { vtu_every, magnify, vtu_ascii, vtu_f64, plane_z, plane_field })
 }
 
 /// `case.name` (by default the file name's stem).
@@ -1054,21 +1006,8 @@ fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize)
         // Default: the recommended scheme for TSPH; the baselines as the paper has them.
         return Ok(if method == Method::Tsph { L::MONOTONE } else { L::None });
     };
-    let lim = match name {
-        "none" => L::None,
-        "monotone" => L::MONOTONE,
-        "minmod" => L::Minmod,
-        "van_leer" => L::VanLeer,
-        "mc" => L::Mc,
-        "superbee" => L::Superbee,
-        other => {
-            return Err(l.error_at(
-                "scheme",
-                "limiter",
-                format!("is `{}`; valid: `none`, `monotone`, `minmod`, `van_leer`, `mc`, `superbee`", clip(other)),
-            ))
-        }
-    };
+    let named = [("none", L::None), ("monotone", L::MONOTONE), ("minmod", L::Minmod), ("van_leer", L::VanLeer), ("mc", L::Mc), ("superbee", L::Superbee)];
+    let lim = choice(l, "scheme", "limiter", name, &named)?;
     if lim != L::None {
         match method {
             Method::Newmark => {
