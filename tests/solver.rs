@@ -91,31 +91,33 @@ fn runs_are_bit_identical() {
     assert_eq!(run(), run());
 }
 
+/// Steps the bar of `particles` particles at `dt` (Courant number 1) for 240 steps and checks the
+/// wall stress against `-8e5` Pa on the steps of `plateau`, 0 elsewhere, skipping the steps of
+/// `jump` (the wall sits on a jump there).
+fn transported_exactly(particles: usize, dt: f64, plateau: core::ops::RangeInclusive<u32>, jump: &[u32]) {
+    let mut ws = Ws::<f64>::boxed();
+    let p = bar(particles, dt, Model::Elastic);
+    assert!((p.courant() - 1.0).abs() < 1e-12);
+    let mut s = Solver::new(p, &mut ws).unwrap();
+    for n in 1..=240 {
+        s.step().unwrap();
+        let sigma = s.real()[particles - 1].s[0];
+        let expect = if jump.contains(&n) { None } else if plateau.contains(&n) { Some(-8e5) } else { Some(0.0) };
+        if let Some(e) = expect {
+            assert!((sigma - e).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
+        }
+    }
+}
+
 /// At Courant number 1 the scheme with nearest-neighbour support is the two-step Lax-Wendroff
 /// scheme, which transports a discontinuity exactly (its amplification factor is exp(-i k dx)).
 /// Expected: the wall stress is exactly 0 before the wave arrives, exactly -2 Z v0 = -8e5 Pa on
 /// the plateau (elastic reflection doubles the incident 4e5 Pa, section 4.1.1), exactly 0 after.
 #[test]
 fn courant_one_transports_the_pulse_exactly() {
-    // dx = 1/100 m, c = 200 m/s: dt = dx/c = 5e-5 s.
-    let mut ws = Ws::<f64>::boxed();
-    let p = bar(101, 5e-5, Model::Elastic);
-    assert!((p.courant() - 1.0).abs() < 1e-12);
-    let mut s = Solver::new(p, &mut ws).unwrap();
-    for n in 1..=240 {
-        s.step().unwrap();
-        let sigma = s.real()[100].s[0];
-        // Front at L at t0 = 5 ms (step 100), tail at 7.5 ms (step 150).
-        // At steps 100 and 150 the wall sits on the jump; skip those two samples.
-        let expect = match n {
-            101..=149 => Some(-8e5),
-            100 | 150 => None,
-            _ => Some(0.0),
-        };
-        if let Some(e) = expect {
-            assert!((sigma - e).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
-        }
-    }
+    // dx = 1/100 m, c = 200 m/s: dt = dx/c = 5e-5 s. Front at L at t0 = 5 ms (step 100), tail at
+    // 7.5 ms (step 150); at steps 100 and 150 the wall sits on the jump.
+    transported_exactly(101, 5e-5, 101..=149, &[100, 150]);
 }
 
 /// The same with a pulse that ends in the middle of a step: N = 100 particles, dx = 1/99 m,
@@ -124,22 +126,7 @@ fn courant_one_transports_the_pulse_exactly() {
 /// -8e5 Pa from step 100 to 148, 0 from step 149 (step 99 sits on the front's jump).
 #[test]
 fn courant_one_with_a_pulse_ending_mid_step() {
-    let mut ws = Ws::<f64>::boxed();
-    let p = bar(100, (1.0 / 99.0) / 200.0, Model::Elastic);
-    assert!((p.courant() - 1.0).abs() < 1e-12);
-    let mut s = Solver::new(p, &mut ws).unwrap();
-    for n in 1..=240 {
-        s.step().unwrap();
-        let sigma = s.real()[99].s[0];
-        let expect = match n {
-            100..=148 => Some(-8e5),
-            99 => None,
-            _ => Some(0.0),
-        };
-        if let Some(e) = expect {
-            assert!((sigma - e).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
-        }
-    }
+    transported_exactly(100, (1.0 / 99.0) / 200.0, 100..=148, &[99]);
 }
 
 /// Energy balance of the elastic bar. While the pulse is on, the pushed end works against the
@@ -177,13 +164,7 @@ fn softening_to_zero() {
     // gamma = 1 (N = 0).
     let mut ws = Ws::<f64>::boxed();
     let mut s = Solver::new(bar(100, 5e-5, perzyna(0.0, 1.0, -4e8, 0.0)), &mut ws).unwrap();
-    let mut err = None;
-    for _ in 0..240 {
-        if let Err(e) = s.step() {
-            err = Some(e);
-            break;
-        }
-    }
+    let err = (0..240).find_map(|_| s.step().err());
     assert!(matches!(err, Some(Error::YieldExhausted { .. })), "{err:?}");
     // The failed solver keeps failing with the same error.
     assert_eq!(s.step().err(), err);
@@ -205,13 +186,7 @@ fn blow_up_is_reported() {
     assert!(matches!(Solver::new(p.clone(), &mut ws).err(), Some(Error::OutOfRange { name: "dt", .. })));
     p.allow_unstable = true;
     let mut s = Solver::new(p, &mut ws).unwrap();
-    let mut err = None;
-    for _ in 0..100_000 {
-        if let Err(e) = s.step() {
-            err = Some(e);
-            break;
-        }
-    }
+    let err = (0..100_000).find_map(|_| s.step().err());
     assert!(matches!(err, Some(Error::NonFiniteState { .. })), "{err:?}");
 }
 
