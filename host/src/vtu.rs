@@ -2,7 +2,7 @@
 //! (reference positions, with the displacement as a vector to warp by) and the lattice cells as
 //! lines (1D, `dims[1] == 1`), quads (2D) or hexahedra (3D, `nz > 1`). Binary (`output.vtu =
 //! "binary"`, the default: each array zlib-compressed and appended raw) or ASCII; float arrays
-//! `Float32` unless `output.vtu_precision = "f64"` (see [`Floats`]); and the `.pvd` collection of
+//! `Float32` unless `output.vtu_precision = "f64"` (see `Floats`); and the `.pvd` collection of
 //! a run's snapshots.
 
 use crate::error::{io, RunError};
