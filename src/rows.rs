@@ -334,6 +334,39 @@ pub type InterpRows<T, const N: usize, const E: usize> = Rows<T, (), N, E>;
 pub type GradRows<T, const D: usize, const N: usize, const E: usize> = Rows<[T; D], [T; D], N, E>;
 
 
+/// A visitor of an operator's rows: `row(own weight, neighbour weights)`, target by target.
+type Visit<'a, W, O> = &'a mut dyn FnMut(O, &[(u32, W)]) -> Result<()>;
+
+impl<W: Same, O: Same, const N: usize, const E: usize> Rows<W, O, N, E> {
+    /// Stores the rows `rows(n, row)` passes to `row` for the first `n` of `len` targets; if their
+    /// classes do not fit `E`, the capacity error states the exact `E` they need.
+    fn store(&mut self, len: usize, rows: impl Fn(usize, Visit<'_, W, O>) -> Result<()>) -> Result<()> {
+        let n = targets::<N>(len)?;
+        self.reset();
+        rows(n, &mut |own, w| {
+            for &(j, wj) in w {
+                self.push_entry(j as usize, wj)?;
+            }
+            self.end_row(own)
+        })?;
+        if self.finish().is_err() {
+            return fits::<E>(CLASS_ENTRIES, Self::count(len, rows)?.1);
+        }
+        Ok(())
+    }
+
+    /// The neighbour pairs and the capacity `E` of the rows of [`Rows::store`], without storing
+    /// them.
+    fn count(len: usize, rows: impl Fn(usize, Visit<'_, W, O>) -> Result<()>) -> Result<(usize, usize)> {
+        let mut count = Count::<W, O>::new();
+        rows(len, &mut |own, w| {
+            count.row(w, own);
+            Ok(())
+        })?;
+        Ok((count.pairs, count.needed()))
+    }
+}
+
 impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     /// The weights of [`crate::operator::InterpolationOp::build`] (the same calls, target by
     /// target), stored as row classes.
@@ -352,28 +385,8 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     ///
     /// As [`InterpRows::build`].
     #[allow(clippy::too_many_arguments)]
-    pub fn build_mirrored<const D: usize>(
-        &mut self,
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Interpolation,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<()> {
-        let n = targets::<N>(lat.len(dst))?;
-        self.reset();
-        interpolation_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, w| {
-            for &(j, wj) in w {
-                self.push_entry(j as usize, wj)?;
-            }
-            self.end_row(())
-        })?;
-        if self.finish().is_err() {
-            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, shape, mirror)?.1);
-        }
-        Ok(())
+    pub fn build_mirrored<const D: usize>(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<()> {
+        self.store(lat.len(dst), |n, row| interpolation_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, w| row((), w)))
     }
 
     /// The neighbour pairs and the capacity `E` [`Rows::build`] needs for these arguments,
@@ -392,21 +405,8 @@ impl<T: Real, const N: usize, const E: usize> InterpRows<T, N, E> {
     /// # Errors
     ///
     /// As [`InterpRows::counts_for`].
-    pub fn counts_for_mirrored<const D: usize>(
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Interpolation,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<(usize, usize)> {
-        let mut count = Count::<T, ()>::new();
-        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, w| {
-            count.row(w, ());
-            Ok(())
-        })?;
-        Ok((count.pairs, count.needed()))
+    pub fn counts_for_mirrored<const D: usize>(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<(usize, usize)> {
+        Self::count(lat.len(dst), |n, row| interpolation_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, w| row((), w)))
     }
 }
 
@@ -428,28 +428,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
     ///
     /// As [`GradRows::build`].
     #[allow(clippy::too_many_arguments)]
-    pub fn build_mirrored(
-        &mut self,
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Gradient,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<()> {
-        let n = targets::<N>(lat.len(dst))?;
-        self.reset();
-        gradient_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, own, w| {
-            for &(j, g) in w {
-                self.push_entry(j as usize, g)?;
-            }
-            self.end_row(own)
-        })?;
-        if self.finish().is_err() {
-            return fits::<E>(CLASS_ENTRIES, Self::counts_for_mirrored(lat, src, dst, h0, form, shape, mirror)?.1);
-        }
-        Ok(())
+    pub fn build_mirrored(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<()> {
+        self.store(lat.len(dst), |n, row| gradient_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, own, w| row(own, w)))
     }
 
     /// The neighbour pairs and the capacity `E` [`Rows::build`] needs for these arguments,
@@ -468,21 +448,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradRows<T, D, N, 
     /// # Errors
     ///
     /// As [`GradRows::counts_for`].
-    pub fn counts_for_mirrored(
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Gradient,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<(usize, usize)> {
-        let mut count = Count::<[T; D], [T; D]>::new();
-        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, own, w| {
-            count.row(w, own);
-            Ok(())
-        })?;
-        Ok((count.pairs, count.needed()))
+    pub fn counts_for_mirrored(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<(usize, usize)> {
+        Self::count(lat.len(dst), |n, row| gradient_rows(lat, (src, dst, n), h0, form, shape, &mirror, |_, own, w| row(own, w)))
     }
 }
 
