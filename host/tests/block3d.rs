@@ -393,7 +393,7 @@ fn bad_3d_input_is_refused() {
         .replacen("[[boundary]]\nface = \"y-\"\ntype = \"fixed\"", "[[boundary]]\nface = \"y-\"\ntype = \"velocity\"\nnormal = 0.0\nshear = [0.0, 0.0]", 1);
     assert!(text.contains("duration = 1e-3") && text.contains("face = \"y-\"\ntype = \"velocity\""));
     let f = case_text("same-values", &text);
-    let o = Command::new(env!("CARGO_BIN_EXE_tsph")).arg("check").arg(&f).output().unwrap();
+    let o = bin().arg("check").arg(&f).output().unwrap();
     assert!(o.status.success(), "zero in two forms is no conflict: {}", String::from_utf8_lossy(&o.stderr));
 }
 
@@ -433,8 +433,8 @@ fn a_killed_3d_run_resumes_to_the_same_bytes() {
 fn a_failed_3d_run_writes_the_last_good_state() {
     let f = case_text("fail3d", &slab(21, 41, 10e-3));
     let go = |tag: &str, interval: &str| {
-        let out = out_dir(tag);
-        let o = Command::new(env!("CARGO_BIN_EXE_tsph"))
+        let out = tmp(tag);
+        let o = bin()
             .arg("run")
             .arg(&f)
             .arg("--out")
