@@ -742,6 +742,34 @@ fn neg<T: Real, const D: usize>(d: &[T; D]) -> [T; D] {
     n
 }
 
+/// A visitor of an operator's rows: `row(target, neighbour weights)`, target by target.
+type Visit<'a, W> = &'a mut dyn FnMut(usize, &[(u32, W)]) -> Result<()>;
+
+/// Fills `stencil` with the rows `rows(n, row)` passes to `row` for the first `n` of `len`
+/// targets: the build of [`InterpolationOp`] and of [`GradientOp`].
+fn fill<W: Copy, const N: usize, const E: usize>(stencil: &mut Stencil<W, N, E>, len: usize, rows: impl FnOnce(usize, Visit<'_, W>) -> Result<()>) -> Result<()> {
+    let n = targets::<N>(len)?;
+    let mut fill = Filler::new(stencil);
+    rows(n, &mut |_, w| {
+        for &(j, wj) in w {
+            fill.push(j as usize, wj);
+        }
+        fill.end_row()
+    })?;
+    fill.finish()
+}
+
+/// The entries of the rows `rows(len, row)` passes to `row`, without storing them: the
+/// `entries_for` of [`InterpolationOp`] and of [`GradientOp`].
+fn entries<W>(len: usize, rows: impl FnOnce(usize, Visit<'_, W>) -> Result<()>) -> Result<usize> {
+    let mut total = 0;
+    rows(len, &mut |_, w| {
+        total += w.len();
+        Ok(())
+    })?;
+    Ok(total)
+}
+
 /// Precomputed interpolation from set `src` to the particles of set `dst`.
 #[derive(Debug, Clone, bytemuck::Zeroable)]
 pub struct InterpolationOp<T: Real, const N: usize, const E: usize> {
@@ -764,14 +792,7 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
     /// entries (the error names the exact number needed); [`interpolation_weights`]'s errors,
     /// with the target particle named.
-    pub fn build<const D: usize>(
-        &mut self,
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Interpolation,
-    ) -> Result<()> {
+    pub fn build<const D: usize>(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation) -> Result<()> {
         self.build_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
@@ -782,25 +803,8 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     ///
     /// As [`InterpolationOp::build`].
     #[allow(clippy::too_many_arguments)]
-    pub fn build_mirrored<const D: usize>(
-        &mut self,
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Interpolation,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<()> {
-        let n = targets::<N>(lat.len(dst))?;
-        let mut fill = Filler::new(&mut self.stencil);
-        interpolation_rows(lat, (src, dst, n), h0, form, shape, mirror, |_, w| {
-            for &(j, wj) in w {
-                fill.push(j as usize, wj);
-            }
-            fill.end_row()
-        })?;
-        fill.finish()
+    pub fn build_mirrored<const D: usize>(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<()> {
+        fill(&mut self.stencil, lat.len(dst), |n, row| interpolation_rows(lat, (src, dst, n), h0, form, shape, mirror, row))
     }
 
     /// The entries [`InterpolationOp::build`] stores for these arguments, without storing them
@@ -809,13 +813,7 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     /// # Errors
     ///
     /// [`interpolation_weights`]'s errors, with the target particle named.
-    pub fn entries_for<const D: usize>(
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Interpolation,
-    ) -> Result<usize> {
+    pub fn entries_for<const D: usize>(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation) -> Result<usize> {
         Self::entries_for_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
@@ -824,21 +822,8 @@ impl<T: Real, const N: usize, const E: usize> InterpolationOp<T, N, E> {
     /// # Errors
     ///
     /// As [`InterpolationOp::entries_for`].
-    pub fn entries_for_mirrored<const D: usize>(
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Interpolation,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<usize> {
-        let mut total = 0;
-        interpolation_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, w| {
-            total += w.len();
-            Ok(())
-        })?;
-        Ok(total)
+    pub fn entries_for_mirrored<const D: usize>(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Interpolation, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<usize> {
+        entries(lat.len(dst), |n, row| interpolation_rows(lat, (src, dst, n), h0, form, shape, mirror, row))
     }
 
     /// `sum_j w_ij f(j)` for target `i`.
@@ -885,14 +870,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     /// [`Error::Capacity`] if `dst` has more than `N` particles or the weights need more than `E`
     /// entries (the error names the exact number needed); [`gradient_weights`]'s errors, with
     /// the target particle named.
-    pub fn build(
-        &mut self,
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Gradient,
-    ) -> Result<()> {
+    pub fn build(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient) -> Result<()> {
         self.build_mirrored(lat, src, dst, h0, form, KernelShape::Radial, |_| 0)
     }
 
@@ -903,29 +881,16 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     ///
     /// As [`GradientOp::build`].
     #[allow(clippy::too_many_arguments)]
-    pub fn build_mirrored(
-        &mut self,
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Gradient,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<()> {
-        let n = targets::<N>(lat.len(dst))?;
-        let mut fill = Filler::new(&mut self.stencil);
+    pub fn build_mirrored(&mut self, lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<()> {
         let own_weights = &mut self.own;
-        gradient_rows(lat, (src, dst, n), h0, form, shape, mirror, |i, own, w| {
-            if let Some(o) = own_weights.get_mut(i) {
-                *o = own;
-            }
-            for &(j, g) in w {
-                fill.push(j as usize, g);
-            }
-            fill.end_row()
-        })?;
-        fill.finish()
+        fill(&mut self.stencil, lat.len(dst), |n, row| {
+            gradient_rows(lat, (src, dst, n), h0, form, shape, mirror, |i, own, w| {
+                if let Some(o) = own_weights.get_mut(i) {
+                    *o = own;
+                }
+                row(i, w)
+            })
+        })
     }
 
     /// The entries [`GradientOp::build`] stores for these arguments, without storing them (the
@@ -943,21 +908,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> GradientOp<T, D, N
     /// # Errors
     ///
     /// As [`GradientOp::entries_for`].
-    pub fn entries_for_mirrored(
-        lat: &Lattice<T, D>,
-        src: Set,
-        dst: Set,
-        h0: T,
-        form: Gradient,
-        shape: KernelShape,
-        mirror: impl Fn(usize) -> u8,
-    ) -> Result<usize> {
-        let mut total = 0;
-        gradient_rows(lat, (src, dst, lat.len(dst)), h0, form, shape, mirror, |_, _, w| {
-            total += w.len();
-            Ok(())
-        })?;
-        Ok(total)
+    pub fn entries_for_mirrored(lat: &Lattice<T, D>, src: Set, dst: Set, h0: T, form: Gradient, shape: KernelShape, mirror: impl Fn(usize) -> u8) -> Result<usize> {
+        entries(lat.len(dst), |n, row| gradient_rows(lat, (src, dst, n), h0, form, shape, mirror, |i, _, w| row(i, w)))
     }
 
     /// Gradient at target `i` of the field `f`, given the target's own value `fi`.
