@@ -440,23 +440,12 @@ fn add_out<W: Copy, const M: usize>(
     })
 }
 
-fn norm1_4<T: Real>(m: &Matrix4<T>) -> T {
+/// The 1-norm (largest column sum of magnitudes) of an `R x R` matrix.
+fn norm1<T: Real, const R: usize>(m: &nalgebra::SMatrix<T, R, R>) -> T {
     let mut best = T::ZERO;
-    for c in 0..4 {
+    for c in 0..R {
         let mut s = T::ZERO;
-        for r in 0..4 {
-            s += m[(r, c)].r_abs();
-        }
-        best = best.r_max(s);
-    }
-    best
-}
-
-fn norm1_3<T: Real>(m: &Matrix3<T>) -> T {
-    let mut best = T::ZERO;
-    for c in 0..3 {
-        let mut s = T::ZERO;
-        for r in 0..3 {
+        for r in 0..R {
             s += m[(r, c)].r_abs();
         }
         best = best.r_max(s);
@@ -487,41 +476,56 @@ pub fn interpolation_weights<T: Real, const D: usize, const M: usize>(
 ) -> Result<T> {
     check_h0(h0)?;
     let mut local = Local::<T, D>::new();
-    let mut h = h0;
-    for _ in 0..GROWTH_ATTEMPTS {
-        gather(lat, src, at, h, &mut local)?;
+    let fit = grow(lat, src, at, h0, &mut local, |local, h| {
         out.clear();
         let ok = match form {
-            Interpolation::Shepard => shepard(&local, at.shape, h, out)?,
-            Interpolation::Linear => linear(&local, at.shape, h, out)?,
+            Interpolation::Shepard => shepard(local, at.shape, h, out)?,
+            Interpolation::Linear => linear(local, at.shape, h, out)?,
         };
-        if ok {
-            return Ok(h);
-        }
-        h *= T::of(GROWTH_STEP);
-        if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
-            break;
-        }
+        Ok(ok.then_some(h))
+    })?;
+    if let Some(h) = fit {
+        return Ok(h);
     }
     // No linear fit is possible even with the largest support (the source set is too small to
     // carry a linear field, e.g. a single virtual particle): fall back to Shepard, still exact for
     // constants, with the smallest support that reaches a neighbour.
+    grow(lat, src, at, h0, &mut local, |local, h| {
+        out.clear();
+        Ok(shepard(local, at.shape, h, out)?.then_some(h))
+    })?
+    .ok_or(ill_conditioned(src))
+}
+
+/// The build's error for a target whose correction matrix stays singular (the target is named
+/// by the caller).
+fn ill_conditioned(set: Set) -> Error {
+    Error::IllConditioned { set, particle: usize::MAX }
+}
+
+/// The support growth (module docs, "Deficient supports"): gathers the neighbours of `at` with
+/// `h = h0, 1.25 h0, ...` up to `MAX_GROWTH h0` (at most `GROWTH_ATTEMPTS` supports) and returns
+/// the first `Some` that `attempt(neighbours, h)` gives, or `None`.
+fn grow<T: Real, const D: usize, R>(
+    lat: &Lattice<T, D>,
+    src: Set,
+    at: &At<T, D>,
+    h0: T,
+    local: &mut Local<T, D>,
+    mut attempt: impl FnMut(&Local<T, D>, T) -> Result<Option<R>>,
+) -> Result<Option<R>> {
     let mut h = h0;
     for _ in 0..GROWTH_ATTEMPTS {
-        gather(lat, src, at, h, &mut local)?;
-        out.clear();
-        if shepard(&local, at.shape, h, out)? {
-            return Ok(h);
+        gather(lat, src, at, h, local)?;
+        if let Some(r) = attempt(local, h)? {
+            return Ok(Some(r));
         }
         h *= T::of(GROWTH_STEP);
         if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
             break;
         }
     }
-    Err(Error::IllConditioned {
-        set: src,
-        particle: usize::MAX,
-    })
+    Ok(None)
 }
 
 /// The smoothing length must be a positive, finite, normal number (a denormal or zero `h0` cannot
@@ -602,7 +606,7 @@ fn linear<T: Real, const D: usize, const M: usize>(
     let Some(inv) = a.try_inverse() else {
         return Ok(false);
     };
-    if !well_conditioned(norm1_4(&a), norm1_4(&inv)) {
+    if !well_conditioned(norm1(&a), norm1(&inv)) {
         return Ok(false);
     }
     for (j, d, v, s) in local.iter() {
@@ -648,22 +652,11 @@ pub fn gradient_weights<T: Real, const D: usize, const M: usize>(
 ) -> Result<[T; D]> {
     check_h0(h0)?;
     let mut local = Local::<T, D>::new();
-    let mut h = h0;
-    for _ in 0..GROWTH_ATTEMPTS {
-        gather(lat, src, at, h, &mut local)?;
+    grow(lat, src, at, h0, &mut local, |local, h| {
         out.clear();
-        if let Some(own) = gradient_at(&local, at.shape, h, form, out)? {
-            return Ok(own);
-        }
-        h *= T::of(GROWTH_STEP);
-        if h > T::of(MAX_GROWTH * (1.0 + 1e-9)) * h0 {
-            break;
-        }
-    }
-    Err(Error::IllConditioned {
-        set: src,
-        particle: usize::MAX,
-    })
+        gradient_at(local, at.shape, h, form, out)
+    })?
+    .ok_or(ill_conditioned(src))
 }
 
 fn gradient_at<T: Real, const D: usize, const M: usize>(
@@ -694,7 +687,7 @@ fn gradient_at<T: Real, const D: usize, const M: usize>(
     let Some(cinv) = m.try_inverse() else {
         return Ok(None);
     };
-    if !well_conditioned(norm1_3(&m), norm1_3(&cinv)) {
+    if !well_conditioned(norm1(&m), norm1(&cinv)) {
         return Ok(None);
     }
     let mut own = [T::ZERO; D];

@@ -391,8 +391,15 @@ fn check(traces: &[Trace], cp: f64, cr: f64) {
 /// figure of both traces (docs/lamb_2d.svg).
 #[test]
 fn lamb_2d_surface_velocity_matches_the_exact_solution() {
+    lamb_checked(1, &[]);
+}
+
+/// Runs `lamb_2d` refined `k` times with the overrides `set` (the shipped material) and checks
+/// the surface and buried receivers against the exact solutions; `TSPH_LAMB_SVG=PATH` and
+/// `TSPH_LAMB_BURIED_SVG=PATH` write the figures.
+fn lamb_checked(k: usize, set: &[&str]) {
     let material = (2000.0, 5e7, 0.25);
-    let (traces, t, plots, record) = lamb(1, material, &[]);
+    let (traces, t, plots, record) = lamb(k, material, set);
     if let Ok(path) = std::env::var("TSPH_LAMB_SVG") {
         figure(&path, &t, &plots);
     }
@@ -425,18 +432,7 @@ fn lamb_2d_by_hand() {
     let k = std::env::var("TSPH_LAMB_REFINE").ok().and_then(|v| v.parse().ok()).unwrap_or(2);
     let set = std::env::var("TSPH_LAMB_SET").unwrap_or_default();
     let set: Vec<&str> = set.split(',').filter(|s| !s.is_empty()).collect();
-    let material = (2000.0, 5e7, 0.25);
-    let (traces, t, plots, record) = lamb(k, material, &set);
-    if let Ok(path) = std::env::var("TSPH_LAMB_SVG") {
-        figure(&path, &t, &plots);
-    }
-    let l = Lamb::new(material.0, material.1, material.2);
-    check(&traces, 1.0 / l.a, 1.0 / l.p_r);
-    let (buried, plots) = buried(&l, &record);
-    if let Ok(path) = std::env::var("TSPH_LAMB_BURIED_SVG") {
-        buried_figure(&path, &t, record.dt, &plots);
-    }
-    check_buried(&buried);
+    lamb_checked(k, &set);
 }
 
 fn figure(path: &str, t: &[f64], plots: &[Traces]) {
