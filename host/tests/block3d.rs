@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{bin, case, case_text, col, csv, p_modulus, summary, tmp};
+use common::{bin, case, case_text, col, csv, p_modulus, run_command, series, summary, tmp};
 use std::path::{Path, PathBuf};
 use tsph_host::analytic::ElasticBar;
 use tsph_host::metrics::compare;
@@ -434,15 +434,7 @@ fn a_failed_3d_run_writes_the_last_good_state() {
     let f = case_text("fail3d", &slab(21, 41, 10e-3));
     let go = |tag: &str, interval: &str| {
         let out = tmp(tag);
-        let o = bin()
-            .arg("run")
-            .arg(&f)
-            .arg("--out")
-            .arg(&out)
-            .arg("--quiet")
-            .args(["--set", "material.residual_yield=0", "--set", interval])
-            .output()
-            .unwrap();
+        let o = run_command(&f, &out, &["material.residual_yield=0", interval]).output().unwrap();
         (out, o)
     };
     let (a, o) = go("fail3d-a", "output.interval=1.2e-3");
@@ -459,8 +451,7 @@ fn a_failed_3d_run_writes_the_last_good_state() {
     // The reference wrote that step in the ordinary way, not by a replay of its own.
     assert!(!String::from_utf8_lossy(&o.stderr).contains("replaying"), "the reference replayed: {}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read(a.join(&name)).unwrap() == std::fs::read(b.join(&name)).unwrap(), "the last good state differs from the ordinary snapshot");
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(s["complete"], false);
+    assert_eq!(summary(&a)["complete"], false);
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }
@@ -477,12 +468,11 @@ fn the_3d_block_in_f32_is_the_f64_run_to_rounding() {
     let (d32, s32) = run(&case("block3d_pulse.toml"), "p32", &["case.precision=f32"]);
     assert_eq!(s32["complete"], true);
     assert_eq!(s32["precision"], "f32");
-    let series = |d: &Path| -> Vec<(f64, f64)> {
+    let bottom = |d: &Path| {
         let (names, rows) = csv(&d.join("history.csv"));
-        let k = col(&names, "syy_bottom");
-        rows.iter().map(|r| (r[0], r[k])).collect()
+        series(&names, &rows, "syy_bottom")
     };
-    let (a, b) = (series(&d64), series(&d32));
+    let (a, b) = (bottom(&d64), bottom(&d32));
     assert_eq!(a.len(), b.len());
     let peak = a.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
     let worst = a.iter().zip(&b).map(|(x, y)| (x.1 - y.1).abs()).fold(0.0, f64::max) / peak;
