@@ -7,8 +7,8 @@
 //! paths), and IEEE arithmetic is element-wise: the lane path gives the scalar path's bits.
 
 use crate::boundary::stress_index;
-use crate::material::{von_mises_square_of, Material, Model, Moduli, Source};
-use crate::state::{stress_count, Fields};
+use crate::material::{von_mises_square_of, Material, Model, Moduli};
+use crate::state::{stress_count, Fields, Sources, Unknowns};
 use crate::Real;
 use core::ops::{Add, AddAssign, Div, Mul, Sub};
 
@@ -175,6 +175,19 @@ pub fn add_scaled<T: Real, V: Arith<T>, const D: usize>(u: &mut Fields<V>, w: V,
     u.evp += w * o.evp;
 }
 
+/// `u += w * o` on the components dimension `D` uses, `o` read through [`Unknowns`]: the
+/// operations of [`add_scaled`] in its order, for a particle of any storage.
+#[inline(always)]
+pub(crate) fn add_scaled_from<T: Real, F: Unknowns<T>, const D: usize>(u: &mut Fields<T>, w: T, o: &F) {
+    for c in 0..stress_count(D) {
+        u.s[c] += w * o.stress_at(c);
+    }
+    for c in 0..D {
+        u.v[c] += w * o.vel_at(c);
+    }
+    u.evp += w * o.evp_of();
+}
+
 /// All zero.
 #[inline(always)]
 pub fn zero<T: Real, V: Arith<T>>() -> Fields<V> {
@@ -222,30 +235,30 @@ pub fn rates<T: Real, V: Arith<T>, const D: usize>(
 /// The fields of `LANES` consecutive particles, one lane each (the components dimension `D`
 /// uses; the others zero).
 #[inline(always)]
-pub fn load<T: Real, const D: usize>(f: &[Fields<T>; LANES]) -> Fields<Lane<T>> {
+pub fn load<T: Real, F: Unknowns<T>, const D: usize>(f: &[F; LANES]) -> Fields<Lane<T>> {
     let mut u = zero::<T, Lane<T>>();
     for l in 0..LANES {
         for c in 0..stress_count(D) {
-            u.s[c].0[l] = f[l].s[c];
+            u.s[c].0[l] = f[l].stress_at(c);
         }
         for c in 0..D {
-            u.v[c].0[l] = f[l].v[c];
+            u.v[c].0[l] = f[l].vel_at(c);
         }
-        u.evp.0[l] = f[l].evp;
+        u.evp.0[l] = f[l].evp_of();
     }
     u
 }
 
 /// The sources of `LANES` consecutive particles, one lane each (`stress_count(D)` components).
 #[inline(always)]
-pub fn load_sources<T: Real, const D: usize>(s: &[Source<T>; LANES]) -> ([Lane<T>; 6], Lane<T>) {
+pub fn load_sources<T: Real, S: Sources<T>, const D: usize>(s: &[S; LANES]) -> ([Lane<T>; 6], Lane<T>) {
     let z = Lane::splat(T::ZERO);
     let (mut st, mut e) = ([z; 6], z);
     for l in 0..LANES {
         for c in 0..stress_count(D) {
-            st[c].0[l] = s[l].stress[c];
+            st[c].0[l] = s[l].src_stress_at(c);
         }
-        e.0[l] = s[l].evp;
+        e.0[l] = s[l].src_evp();
     }
     (st, e)
 }

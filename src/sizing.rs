@@ -25,16 +25,15 @@
 //! assert!(need.fits::<251, 6>() && !need.fits::<251, 5>());
 //! // The bytes of a workspace sized exactly for it:
 //! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6>>());
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 84_528);
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 56_416);
 //! # Ok::<(), tsph::Error>(())
 //! ```
 
 use core::mem::size_of;
 
 use crate::error::{Result, Set};
-use crate::material::Source;
 use crate::rows::{GradRows, InterpRows};
-use crate::state::Fields;
+use crate::state::{Fields, Packed, PackedSource};
 use crate::problem::{Method, Problem};
 use crate::Real;
 
@@ -181,10 +180,11 @@ pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usi
     let t = size_of::<T>();
     let interp = rows_bytes(n, e, t, 0);
     let grad = rows_bytes(n, e, D * t, D * t);
-    // Fields and sources of both sets, displacement, the limiter's characteristic differences
-    // (2 D D scalars), the boundary-condition mask (u32) and two mask bytes (lane shifts, limiter
+    // The real particles' Fields, the virtual ones packed (3 D + 1 scalars), the sources of both
+    // sets packed (2 D + 1), displacement, the limiter's characteristic differences (2 D D
+    // scalars), the boundary-condition mask (u32) and two mask bytes (lane shifts, limiter
     // edges).
-    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + 2 * D * D * t + size_of::<u32>() + 2);
+    let particles = n * (size_of::<Fields<T>>() + size_of::<Packed<T, D>>() + 2 * size_of::<PackedSource<T, D>>() + D * t + 2 * D * D * t + size_of::<u32>() + 2);
     round_up(2 * interp + 2 * grad + particles, align_of_stencil())
 }
 

@@ -10,7 +10,7 @@ use crate::error::{Error, Result, Set};
 use crate::exec::{Exec, Serial};
 use crate::limiter::Waves;
 use crate::problem::{Method, Problem};
-use crate::state::{stress_count, Fields};
+use crate::state::{stress_count, Fields, Packed};
 use crate::taylor::{mark_shifted, sources};
 use crate::workspace::{FemWorkspace, Workspace};
 use crate::Real;
@@ -210,7 +210,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             *e = Waves::edges(&lat, v);
         }
         for f in ws.virt.iter_mut().take(n_virt) {
-            *f = Fields::ZERO;
+            *f = Packed::ZERO;
         }
         for d in ws.disp.iter_mut().take(n_real) {
             *d = [T::ZERO; D];
@@ -250,9 +250,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         self.ws.real.get(..self.n_real).unwrap_or(&[])
     }
 
-    /// Unknowns of the virtual particles at the last half step.
-    pub fn virtual_fields(&self) -> &[Fields<T>] {
-        self.ws.virt.get(..self.n_virt).unwrap_or(&[])
+    /// Unknowns of the virtual particles at the last half step, one [`Fields`] per particle
+    /// (the workspace stores only the components dimension `D` uses; the others are zero here).
+    pub fn virtual_fields(&self) -> impl ExactSizeIterator<Item = Fields<T>> + '_ {
+        self.ws.virt.get(..self.n_virt).unwrap_or(&[]).iter().map(Packed::unpack)
     }
 
     /// Displacement of the real particles \[m\].

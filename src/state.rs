@@ -52,3 +52,162 @@ pub const fn stress_count(d: usize) -> usize {
         _ => 6,
     }
 }
+
+/// Read access to one particle's unknowns, component by component: what the step's operators
+/// read of a particle set, whichever way the set is stored ([`Fields`] for the real particles,
+/// the public view; [`Packed`] for the workspace's private virtual particles). Components beyond
+/// what the storage holds read as zero (they are zero in a [`Fields`] of that dimension too).
+pub(crate) trait Unknowns<T: Real>: Copy {
+    /// All zero.
+    const ZERO: Self;
+    /// Stress component `c` (layout of [`Fields::s`]).
+    fn stress_at(&self, c: usize) -> T;
+    /// Velocity component `c`.
+    fn vel_at(&self, c: usize) -> T;
+    /// The equivalent viscoplastic strain.
+    fn evp_of(&self) -> T;
+}
+
+impl<T: Real> Unknowns<T> for Fields<T> {
+    const ZERO: Self = Fields::<T>::ZERO;
+    #[inline(always)]
+    fn stress_at(&self, c: usize) -> T {
+        self.s.get(c).copied().unwrap_or(T::ZERO)
+    }
+    #[inline(always)]
+    fn vel_at(&self, c: usize) -> T {
+        self.v.get(c).copied().unwrap_or(T::ZERO)
+    }
+    #[inline(always)]
+    fn evp_of(&self) -> T {
+        self.evp
+    }
+}
+
+/// One particle's unknowns as the workspace stores them in dimension `D`: the first `2 D`
+/// stress components of [`Fields::s`] in its order (1D: `xx` and an unused `yy`; 2D: `xx, yy,
+/// zz, xy`; 3D: all six), the `D` velocities and `evp`: 4, 7 and 10 numbers in 1D, 2D and 3D
+/// where [`Fields`] always holds 10. Packing and unpacking copy the numbers (the components the
+/// dimension does not use are zero in a [`Fields`] of the step, and stay zero), so a step on
+/// packed values computes the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Zeroable)]
+pub(crate) struct Packed<T, const D: usize> {
+    s: [[T; D]; 2],
+    v: [T; D],
+    evp: T,
+}
+
+impl<T: Real, const D: usize> Packed<T, D> {
+    /// All zero.
+    pub(crate) const ZERO: Self = Packed {
+        s: [[T::ZERO; D]; 2],
+        v: [T::ZERO; D],
+        evp: T::ZERO,
+    };
+
+    /// The components of `f` that dimension `D` stores.
+    #[inline(always)]
+    pub(crate) fn pack(f: &Fields<T>) -> Self {
+        let mut p = Self::ZERO;
+        for (d, x) in p.s.as_flattened_mut().iter_mut().zip(f.s.iter()) {
+            *d = *x;
+        }
+        for (d, x) in p.v.iter_mut().zip(f.v.iter()) {
+            *d = *x;
+        }
+        p.evp = f.evp;
+        p
+    }
+
+    /// As [`Fields`], the components not stored zero.
+    #[inline(always)]
+    pub(crate) fn unpack(&self) -> Fields<T> {
+        let mut f = Fields::ZERO;
+        for (d, x) in f.s.iter_mut().zip(self.s.as_flattened().iter()) {
+            *d = *x;
+        }
+        for (d, x) in f.v.iter_mut().zip(self.v.iter()) {
+            *d = *x;
+        }
+        f.evp = self.evp;
+        f
+    }
+}
+
+impl<T: Real, const D: usize> Unknowns<T> for Packed<T, D> {
+    const ZERO: Self = Packed::<T, D>::ZERO;
+    #[inline(always)]
+    fn stress_at(&self, c: usize) -> T {
+        self.s.as_flattened().get(c).copied().unwrap_or(T::ZERO)
+    }
+    #[inline(always)]
+    fn vel_at(&self, c: usize) -> T {
+        self.v.get(c).copied().unwrap_or(T::ZERO)
+    }
+    #[inline(always)]
+    fn evp_of(&self) -> T {
+        self.evp
+    }
+}
+
+/// Read access to one particle's viscoplastic source, like [`Unknowns`].
+pub(crate) trait Sources<T: Real>: Copy {
+    /// All zero.
+    const ZERO: Self;
+    /// Stress-rate component `c` (layout of [`Fields::s`]).
+    fn src_stress_at(&self, c: usize) -> T;
+    /// The rate of `evp`.
+    fn src_evp(&self) -> T;
+}
+
+impl<T: Real> Sources<T> for crate::material::Source<T> {
+    const ZERO: Self = crate::material::Source { stress: [T::ZERO; 6], evp: T::ZERO };
+    #[inline(always)]
+    fn src_stress_at(&self, c: usize) -> T {
+        self.stress.get(c).copied().unwrap_or(T::ZERO)
+    }
+    #[inline(always)]
+    fn src_evp(&self) -> T {
+        self.evp
+    }
+}
+
+/// One particle's source as the workspace stores it in dimension `D` (the first `2 D` stress
+/// rates and the rate of `evp`: 3, 5 and 7 numbers where [`crate::material::Source`] holds 7),
+/// like [`Packed`].
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Zeroable)]
+pub(crate) struct PackedSource<T, const D: usize> {
+    stress: [[T; D]; 2],
+    evp: T,
+}
+
+impl<T: Real, const D: usize> PackedSource<T, D> {
+    /// All zero.
+    pub(crate) const ZERO: Self = PackedSource {
+        stress: [[T::ZERO; D]; 2],
+        evp: T::ZERO,
+    };
+
+    /// The components of `s` that dimension `D` stores.
+    #[inline(always)]
+    pub(crate) fn pack(s: &crate::material::Source<T>) -> Self {
+        let mut p = Self::ZERO;
+        for (d, x) in p.stress.as_flattened_mut().iter_mut().zip(s.stress.iter()) {
+            *d = *x;
+        }
+        p.evp = s.evp;
+        p
+    }
+}
+
+impl<T: Real, const D: usize> Sources<T> for PackedSource<T, D> {
+    const ZERO: Self = PackedSource::<T, D>::ZERO;
+    #[inline(always)]
+    fn src_stress_at(&self, c: usize) -> T {
+        self.stress.as_flattened().get(c).copied().unwrap_or(T::ZERO)
+    }
+    #[inline(always)]
+    fn src_evp(&self) -> T {
+        self.evp
+    }
+}

@@ -49,7 +49,7 @@ use crate::lanes::{self, Lane, LANES};
 use crate::limiter::{Chars, Limiter, Waves};
 use crate::material::{Exhausted, Material, Moduli, Source};
 use crate::rows::{GradRows, InterpRows};
-use crate::state::{stress_count, Fields};
+use crate::state::{stress_count, Fields, Packed, PackedSource, Sources, Unknowns};
 use crate::solver::next_step;
 use crate::Real;
 
@@ -158,7 +158,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             let (us, ws) = full.lanes_chars(v, &waves)?;
                             for l in 0..LANES {
                                 if let (Some(a), Some(b), Some(u), Some(w)) = (vs.get_mut(k + l), cs.get_mut(k + l), us.get(l), ws.get(l)) {
-                                    *a = *u;
+                                    *a = Packed::pack(u);
                                     *b = *w;
                                 }
                             }
@@ -167,7 +167,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                         }
                         let (u, w) = full.one_chars(v, &waves);
                         if let (Some(a), Some(b)) = (vs.get_mut(k), cs.get_mut(k)) {
-                            *a = u;
+                            *a = Packed::pack(&u);
                             *b = w;
                         }
                         k += 1;
@@ -182,11 +182,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 (&mut virt[..nv], &mut virt_src[..nv]),
                 |off, (vs, ss)| {
                     let mut speed2 = T::ZERO;
-                    for (k, (u, s)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                    for (k, (p, s)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
                         let v = off + k;
-                        waves.correct(limiter, v, edges.get(v).copied().unwrap_or(0), chars, u);
-                        *s = checked_source::<T, D>(&mat, &moduli, u, dt, step, Set::Virtual, v)?;
-                        speed2 = speed2.r_max(speed2_of::<T, D>(u));
+                        let mut u = p.unpack();
+                        waves.correct(limiter, v, edges.get(v).copied().unwrap_or(0), chars, &mut u);
+                        *p = Packed::pack(&u);
+                        *s = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, &u, dt, step, Set::Virtual, v)?);
+                        speed2 = speed2.r_max(speed2_of::<T, D>(&u));
                     }
                     Ok(speed2)
                 },
@@ -218,8 +220,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             let (us, srcs) = full.lanes(v)?;
                             for (l, (u, src)) in us.iter().zip(srcs.iter()).enumerate() {
                                 if let (Some(vslot), Some(sslot)) = (vs.get_mut(k + l), ss.get_mut(k + l)) {
-                                    *vslot = *u;
-                                    *sslot = *src;
+                                    *vslot = Packed::pack(u);
+                                    *sslot = PackedSource::pack(src);
                                 }
                                 speed2 = speed2.r_max(speed2_of::<T, D>(u));
                             }
@@ -228,8 +230,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                         }
                         let (u, src) = full.one(v)?;
                         if let (Some(vslot), Some(sslot)) = (vs.get_mut(k), ss.get_mut(k)) {
-                            *vslot = u;
-                            *sslot = src;
+                            *vslot = Packed::pack(&u);
+                            *sslot = PackedSource::pack(&src);
                         }
                         speed2 = speed2.r_max(speed2_of::<T, D>(&u));
                         k += 1;
@@ -299,7 +301,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Fields<T>; LANES]>::try_from) else {
                                 return Err(lane_error());
                             };
-                            let mut f = lanes::load::<T, D>(cur);
+                            let mut f = lanes::load::<T, Fields<T>, D>(cur);
                             lanes::add_scaled::<T, Lane<T>, D>(&mut f, Lane::splat(dt), &rate);
                             // Every lane finite and elastic: each lane's check passes and its
                             // source is zero.
@@ -318,7 +320,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                                     checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?
                                 };
                                 if let Some(sslot) = ss.get_mut(k + l) {
-                                    *sslot = src;
+                                    *sslot = PackedSource::pack(&src);
                                 }
                                 speed2 = speed2.r_max(speed2_of::<T, D>(&fl));
                             }
@@ -334,7 +336,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             u[c] += dt * own.v[c];
                         }
                         boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, f);
-                        *sslot = checked_source::<T, D>(&mat, &moduli, f, dt, step, Set::Real, i)?;
+                        *sslot = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, f, dt, step, Set::Real, i)?);
                         speed2 = speed2.r_max(speed2_of::<T, D>(f));
                         k += 1;
                     }
@@ -365,8 +367,8 @@ struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     mean: &'a [T; crate::boundary::MAX_CONDITIONS],
     interp: &'a InterpRows<T, N, E>,
     grad: &'a GradRows<T, D, N, E>,
-    virt: &'a [Fields<T>],
-    virt_src: &'a [Source<T>],
+    virt: &'a [Packed<T, D>],
+    virt_src: &'a [PackedSource<T, D>],
     faces: &'a [u32],
 }
 
@@ -376,7 +378,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     /// on the prescribed components.
     #[inline(always)]
     fn rate(&self, i: usize) -> (Fields<T>, Fields<T>) {
-        let (mut own, src) = interp_one::<T, D, N, E>(self.interp, i, self.virt, self.virt_src);
+        let (mut own, src) = interp_one::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src);
         self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own);
         let (gv, gs) = gradients(self.grad, i, &own, self.virt);
         (Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src), own)
@@ -389,7 +391,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes(&self, i: usize) -> Result<(Fields<Lane<T>>, Fields<Lane<T>>)> {
-        let (own, ss, se) = interp_lanes::<T, D, N, E>(self.interp, i, self.virt, self.virt_src)?;
+        let (own, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src)?;
         let (gv, gs) = gradients_lanes(self.grad, i, &own, self.virt)?;
         Ok((lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se), own))
     }
@@ -406,14 +408,14 @@ struct FullStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     interp: &'a InterpRows<T, N, E>,
     grad: &'a GradRows<T, D, N, E>,
     real: &'a [Fields<T>],
-    real_src: &'a [Source<T>],
+    real_src: &'a [PackedSource<T, D>],
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D, N, E> {
     /// Virtual particle `v` at the half step and its source (eq. 32).
     #[inline(always)]
     fn one(&self, v: usize) -> Result<(Fields<T>, Source<T>)> {
-        let (mut u, src) = interp_one::<T, D, N, E>(self.interp, v, self.real, self.real_src);
+        let (mut u, src) = interp_one::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src);
         let (gv, gs) = gradients(self.grad, v, &u, self.real);
         let rate = Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src);
         u.add_scaled_in::<D>(self.half, &rate);
@@ -425,7 +427,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes(&self, v: usize) -> Result<([Fields<T>; LANES], [Source<T>; LANES])> {
-        let (mut u, ss, se) = interp_lanes::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
+        let (mut u, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src)?;
         let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
@@ -446,7 +448,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// characteristic differences, for the limiter.
     #[inline(always)]
     fn one_chars(&self, v: usize, waves: &Waves<T, D>) -> (Fields<T>, Chars<T, D>) {
-        let (mut u, src) = interp_one::<T, D, N, E>(self.interp, v, self.real, self.real_src);
+        let (mut u, src) = interp_one::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src);
         let (gv, gs) = gradients(self.grad, v, &u, self.real);
         let rate = Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src);
         u.add_scaled_in::<D>(self.half, &rate);
@@ -458,7 +460,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes_chars(&self, v: usize, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
-        let (mut u, ss, se) = interp_lanes_loop::<T, D, N, E>(self.interp, v, self.real, self.real_src)?;
+        let (mut u, ss, se) = interp_lanes_loop::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src)?;
         let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
@@ -529,22 +531,22 @@ fn window<X>(data: &[X], j: usize) -> Result<&[X; LANES]> {
 
 /// Interpolation of `data` and of `srcs` (the components dimension `D` uses) by row `i` of `op`.
 #[inline(always)]
-fn interp_one<T: Real, const D: usize, const N: usize, const E: usize>(
+fn interp_one<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: usize, const E: usize>(
     op: &InterpRows<T, N, E>,
     i: usize,
-    data: &[Fields<T>],
-    srcs: &[Source<T>],
+    data: &[F],
+    srcs: &[S],
 ) -> (Fields<T>, Source<T>) {
     let ns = stress_count(D);
     let mut u = Fields::ZERO;
     let mut src = Source::default();
     for (j, wj) in op.row(i).pairs() {
         if let (Some(f), Some(s)) = (data.get(j), srcs.get(j)) {
-            u.add_scaled_in::<D>(wj, f);
-            for (d, x) in src.stress.iter_mut().zip(s.stress.iter()).take(ns) {
-                *d += wj * *x;
+            lanes::add_scaled_from::<T, F, D>(&mut u, wj, f);
+            for (c, d) in src.stress.iter_mut().enumerate().take(ns) {
+                *d += wj * s.src_stress_at(c);
             }
-            src.evp += wj * s.evp;
+            src.evp += wj * s.src_evp();
         }
     }
     (u, src)
@@ -554,17 +556,17 @@ fn interp_one<T: Real, const D: usize, const N: usize, const E: usize>(
 /// (lane `l` reads the sources moved by `l`): per lane the sums of the scalar path, in its order.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
+fn interp_lanes<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: usize, const E: usize>(
     op: &InterpRows<T, N, E>,
     v: usize,
-    data: &[Fields<T>],
-    srcs: &[Source<T>],
+    data: &[F],
+    srcs: &[S],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let row = op.row(v);
     if let (Ok(off), Ok(w)) = (<&[u32; FIXED]>::try_from(row.offsets), <&[T; FIXED]>::try_from(row.weights)) {
-        return interp_lanes_fixed::<T, D, FIXED>(row.base, off, w, data, srcs);
+        return interp_lanes_fixed::<T, F, S, D, FIXED>(row.base, off, w, data, srcs);
     }
-    interp_lanes_loop::<T, D, N, E>(op, v, data, srcs)
+    interp_lanes_loop::<T, F, S, D, N, E>(op, v, data, srcs)
 }
 
 /// [`interp_lanes`] as a loop over the row's neighbours, all sums live at once (any row; what
@@ -572,11 +574,11 @@ fn interp_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
 /// the quick specimen, than this loop).
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn interp_lanes_loop<T: Real, const D: usize, const N: usize, const E: usize>(
+fn interp_lanes_loop<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: usize, const E: usize>(
     op: &InterpRows<T, N, E>,
     v: usize,
-    data: &[Fields<T>],
-    srcs: &[Source<T>],
+    data: &[F],
+    srcs: &[S],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
     let row = op.row(v);
@@ -584,8 +586,8 @@ fn interp_lanes_loop<T: Real, const D: usize, const N: usize, const E: usize>(
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
     for (j, wj) in row.pairs() {
-        let f = lanes::load::<T, D>(window(data, j)?);
-        let (sl, el) = lanes::load_sources::<T, D>(window(srcs, j)?);
+        let f = lanes::load::<T, F, D>(window(data, j)?);
+        let (sl, el) = lanes::load_sources::<T, S, D>(window(srcs, j)?);
         let wl = Lane::splat(wj);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, wl, &f);
         for (d, x) in ss.iter_mut().zip(sl.iter()).take(ns) {
@@ -613,16 +615,16 @@ fn gather<T: Real, X>(w: &[X; LANES], c: impl Fn(&X) -> T) -> Lane<T> {
 /// neighbour loop is unrolled and one sum is live at a time instead of all of them.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn interp_lanes_fixed<T: Real, const D: usize, const K: usize>(
+fn interp_lanes_fixed<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const K: usize>(
     base: u32,
     off: &[u32; K],
     w: &[T; K],
-    data: &[Fields<T>],
-    srcs: &[Source<T>],
+    data: &[F],
+    srcs: &[S],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
-    let zf = [Fields::ZERO; LANES];
-    let zs = [Source::default(); LANES];
+    let zf = [F::ZERO; LANES];
+    let zs = [S::ZERO; LANES];
     let (mut fw, mut sw) = ([&zf; K], [&zs; K]);
     for p in 0..K {
         let j = base.wrapping_add(off[p]) as usize;
@@ -640,28 +642,28 @@ fn interp_lanes_fixed<T: Real, const D: usize, const K: usize>(
     };
     let mut u = lanes::zero::<T, Lane<T>>();
     for c in 0..ns {
-        u.s[c] = sum(&|p| gather(fw[p], |f| f.s[c]));
+        u.s[c] = sum(&|p| gather(fw[p], |f| f.stress_at(c)));
     }
     for c in 0..D {
-        u.v[c] = sum(&|p| gather(fw[p], |f| f.v[c]));
+        u.v[c] = sum(&|p| gather(fw[p], |f| f.vel_at(c)));
     }
-    u.evp = sum(&|p| gather(fw[p], |f| f.evp));
+    u.evp = sum(&|p| gather(fw[p], |f| f.evp_of()));
     let mut ss = [z; 6];
     for c in 0..ns {
-        ss[c] = sum(&|p| gather(sw[p], |s| s.stress[c]));
+        ss[c] = sum(&|p| gather(sw[p], |s| s.src_stress_at(c)));
     }
-    let se = sum(&|p| gather(sw[p], |s| s.evp));
+    let se = sum(&|p| gather(sw[p], |s| s.src_evp()));
     Ok((u, ss, se))
 }
 
 /// [`gradients`] for the lane group `v .. v + LANES`, with the own values `own`.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn gradients_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
+fn gradients_lanes<T: Real, F: Unknowns<T>, const D: usize, const N: usize, const E: usize>(
     op: &GradRows<T, D, N, E>,
     v: usize,
     own: &Fields<Lane<T>>,
-    data: &[Fields<T>],
+    data: &[F],
 ) -> Result<([[Lane<T>; D]; D], [[Lane<T>; D]; 6])> {
     let planes = in_plane(D);
     let row = op.row(v);
@@ -681,7 +683,7 @@ fn gradients_lanes<T: Real, const D: usize, const N: usize, const E: usize>(
         }
     }
     for (j, wj) in row.pairs() {
-        let f = lanes::load::<T, D>(window(data, j)?);
+        let f = lanes::load::<T, F, D>(window(data, j)?);
         for k in 0..D {
             let wk = Lane::splat(wj[k]);
             for a in 0..D {
@@ -751,23 +753,23 @@ pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
     mat: &Material<T>,
     moduli: &Moduli<T>,
     real: &[Fields<T>],
-    out: &mut [Source<T>],
+    out: &mut [PackedSource<T, D>],
     dt: T,
     step: u64,
     checked: bool,
 ) -> Result<T> {
     exec.run(
         out,
-        |off, ss: &mut [Source<T>]| {
+        |off, ss: &mut [PackedSource<T, D>]| {
             let mut speed2 = T::ZERO;
             for (k, slot) in ss.iter_mut().enumerate() {
                 let i = off + k;
                 let f = real.get(i).copied().unwrap_or(Fields::ZERO);
-                *slot = if checked {
+                *slot = PackedSource::pack(&if checked {
                     checked_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?
                 } else {
                     particle_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?
-                };
+                });
                 speed2 = speed2.r_max(speed2_of::<T, D>(&f));
             }
             Ok(speed2)
@@ -780,11 +782,11 @@ pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
 /// components `gs[c][k]` at target `i`, in one pass over its neighbours. Each component is summed
 /// in the order of [`crate::operator::GradientOp::apply`]: the own term, then the neighbours in stencil order.
 #[inline(always)]
-fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
+fn gradients<T: Real, F: Unknowns<T>, const D: usize, const N: usize, const E: usize>(
     op: &GradRows<T, D, N, E>,
     i: usize,
     own: &Fields<T>,
-    data: &[Fields<T>],
+    data: &[F],
 ) -> ([[T; D]; D], [[T; D]; 6]) {
     let planes = in_plane(D);
     let row = op.row(i);
@@ -806,11 +808,11 @@ fn gradients<T: Real, const D: usize, const N: usize, const E: usize>(
         if let Some(f) = data.get(j) {
             for k in 0..D {
                 for a in 0..D {
-                    gv[a][k] += wj[k] * f.v[a];
+                    gv[a][k] += wj[k] * f.vel_at(a);
                 }
                 for &c in planes {
-                    if let (Some(g), Some(&x)) = (gs.get_mut(c), f.s.get(c)) {
-                        g[k] += wj[k] * x;
+                    if let Some(g) = gs.get_mut(c) {
+                        g[k] += wj[k] * f.stress_at(c);
                     }
                 }
             }
@@ -916,7 +918,7 @@ mod tests {
     fn for_dims(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
         fn one<const D: usize>(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
             // The lanes as the lane paths hold them: the components of dimension D.
-            let u = lanes::load::<f64, D>(f);
+            let u = lanes::load::<f64, Fields<f64>, D>(f);
             let each: [Fields<f64>; LANES] = core::array::from_fn(|l| lanes::lane::<f64, D>(&u, l));
             let scalar_finite = each.iter().all(|x| check(x, stress_count(D), 1, Set::Real, 0).is_ok());
             assert_eq!(lanes::all_finite::<f64, D>(&u), scalar_finite, "{each:?}");

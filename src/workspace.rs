@@ -5,9 +5,8 @@
 //! How many bytes they take, and what capacities a problem needs, is in [`crate::sizing`].
 
 use crate::limiter::Chars;
-use crate::material::Source;
 use crate::rows::{GradRows, InterpRows};
-use crate::state::Fields;
+use crate::state::{Fields, Packed, PackedSource};
 use crate::Real;
 #[cfg(doc)]
 use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
@@ -18,14 +17,14 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// feature `alloc`); firmware puts it in a `static` with [`Workspace::new`].
 ///
 /// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
-/// per particle slot the real and virtual [`Fields`] and sources, the displacement, the
-/// limiter's characteristic differences, three mask bytes and the four operators' row class and
-/// base per target; per entry slot (`E` counts the operators' row-class entries,
+/// per particle slot the real particles' [`Fields`], the virtual particles' unknowns and both
+/// sets' sources in the components dimension `D` uses (`3 D + 1` and `2 D + 1` scalars), the
+/// displacement, the limiter's characteristic differences, three mask bytes and the four
+/// operators' row class and base per target; per entry slot (`E` counts the operators' row-class entries,
 /// [`crate::rows`], not their neighbour pairs) four neighbour offsets and class ends, two scalar
-/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `334 N +
-/// 80 E + 200` bytes in 1D and `390 N + 112 E + 216` in 2D, each operator rounded up to 8.
-/// The numbers `N` and `E`
-/// a problem needs come from [`Problem::requirements`].
+/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `222 N +
+/// 80 E + 200` bytes in 1D and `334 N + 112 E + 216` in 2D, each operator rounded up to 8.
+/// The numbers `N` and `E` a problem needs come from [`Problem::requirements`].
 ///
 /// # Examples
 ///
@@ -41,7 +40,7 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// assert_eq!((need.particles, need.operator_entries[2], need.entries), (100, 200, 6));
 /// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 6);
 /// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6>>(), BYTES);
-/// assert_eq!(BYTES, 34_088); // 334 N + 80 E + 200, each operator rounded up to 8
+/// assert_eq!(BYTES, 22_888); // 222 N + 80 E + 200, each operator rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 6>::new();
 /// let solver = Solver::new(bar, &mut ws)?;
@@ -55,9 +54,12 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     pub(crate) v2r: InterpRows<T, N, E>,
     pub(crate) v2r_grad: GradRows<T, D, N, E>,
     pub(crate) real: [Fields<T>; N],
-    pub(crate) real_src: [Source<T>; N],
-    pub(crate) virt: [Fields<T>; N],
-    pub(crate) virt_src: [Source<T>; N],
+    /// The real particles' sources, in the components dimension `D` uses.
+    pub(crate) real_src: [PackedSource<T, D>; N],
+    /// The virtual particles' unknowns at the half step, in the components dimension `D` uses.
+    pub(crate) virt: [Packed<T, D>; N],
+    /// Their sources.
+    pub(crate) virt_src: [PackedSource<T, D>; N],
     pub(crate) disp: [[T; D]; N],
     /// The boundary conditions acting on each real particle (mask of condition indices,
     /// [`Boundary::mask_of`]), for the boundary data.
@@ -76,21 +78,15 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
 impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
     /// An empty workspace (usable in a `static`).
     pub const fn new() -> Self {
-        const fn zsrc<T: Real>() -> Source<T> {
-            Source {
-                stress: [T::ZERO; 6],
-                evp: T::ZERO,
-            }
-        }
         Workspace {
             r2v: InterpRows::new(T::ZERO, ()),
             r2v_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
             v2r: InterpRows::new(T::ZERO, ()),
             v2r_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
             real: [Fields::ZERO; N],
-            real_src: [zsrc(); N],
-            virt: [Fields::ZERO; N],
-            virt_src: [zsrc(); N],
+            real_src: [PackedSource::ZERO; N],
+            virt: [Packed::ZERO; N],
+            virt_src: [PackedSource::ZERO; N],
             disp: [[T::ZERO; D]; N],
             faces: [0; N],
             shift: [0; N],

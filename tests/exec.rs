@@ -41,7 +41,7 @@ fn chunked_runs_are_bit_identical() {
             assert_eq!(ra.max_speed.to_bits(), rb.max_speed.to_bits(), "step {n}");
         }
         assert_eq!(bits(a.real()), bits(b.real()), "{method:?}");
-        assert_eq!(bits(a.virtual_fields()), bits(b.virtual_fields()));
+        assert_eq!(bits(&a.virtual_fields().collect::<Vec<_>>()), bits(&b.virtual_fields().collect::<Vec<_>>()));
     }
 }
 
@@ -79,7 +79,7 @@ fn chunked_3d_runs_are_bit_identical() {
         }
         assert!(a.real().iter().any(|f| f.evp > 0.0), "the block yields");
         assert_eq!(bits(a.real()), bits(b.real()), "{limiter:?}");
-        assert_eq!(bits(a.virtual_fields()), bits(b.virtual_fields()));
+        assert_eq!(bits(&a.virtual_fields().collect::<Vec<_>>()), bits(&b.virtual_fields().collect::<Vec<_>>()));
     }
     let run = |chunked: bool| {
         let p = block([9, 17, 7], material(0.0), 4e-5, tsph::Limiter::None);
