@@ -25,7 +25,7 @@
 //! assert!(need.fits::<251, 6>() && !need.fits::<251, 5>());
 //! // The bytes of a workspace sized exactly for it:
 //! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6>>());
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 56_416);
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 56_912);
 //! # Ok::<(), tsph::Error>(())
 //! ```
 
@@ -182,9 +182,9 @@ pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usi
     let grad = rows_bytes(n, e, D * t, D * t);
     // The real particles' Fields, the virtual ones packed (3 D + 1 scalars), the sources of both
     // sets packed (2 D + 1), displacement, the limiter's characteristic differences (2 D D
-    // scalars), the boundary-condition mask (u32) and two mask bytes (lane shifts, limiter
-    // edges).
-    let particles = n * (size_of::<Fields<T>>() + size_of::<Packed<T, D>>() + 2 * size_of::<PackedSource<T, D>>() + D * t + 2 * D * D * t + size_of::<u32>() + 2);
+    // scalars), the boundary-condition mask (u32) and four mask bytes (lane shifts, limiter
+    // edges, zero sources of both sets).
+    let particles = n * (size_of::<Fields<T>>() + size_of::<Packed<T, D>>() + 2 * size_of::<PackedSource<T, D>>() + D * t + 2 * D * D * t + size_of::<u32>() + 4);
     round_up(2 * interp + 2 * grad + particles, align_of_stencil())
 }
 

@@ -394,7 +394,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         let mat = self.problem.material;
         let n = self.n_real.min(N);
         let ws = &mut *self.ws;
-        sources::<T, D, Serial>(&Serial, &mat, &mat.moduli(), &ws.real[..n], &mut ws.real_src[..n], self.problem.dt, self.step, false)
+        sources::<T, D, Serial>(&Serial, &mat, &mat.moduli(), &ws.real[..n], (&mut ws.real_src[..n], &mut ws.real_quiet[..n]), self.problem.dt, self.step, false)
             .map(|_| ())
     }
 

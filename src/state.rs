@@ -200,6 +200,14 @@ impl<T: Real, const D: usize> PackedSource<T, D> {
     }
 }
 
+impl<T: Real, const D: usize> PackedSource<T, D> {
+    /// 1 when every component is zero (`+0` or `-0`), else 0 (`Workspace::real_quiet`).
+    #[inline(always)]
+    pub(crate) fn quiet(&self) -> u8 {
+        u8::from(self.stress.as_flattened().iter().all(|x| *x == T::ZERO) && self.evp == T::ZERO)
+    }
+}
+
 impl<T: Real, const D: usize> Sources<T> for PackedSource<T, D> {
     const ZERO: Self = PackedSource::<T, D>::ZERO;
     #[inline(always)]

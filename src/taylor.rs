@@ -122,6 +122,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             real_src,
             virt,
             virt_src,
+            real_quiet,
+            virt_quiet,
             disp,
             faces,
             shift,
@@ -133,7 +135,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
         let speed_virt = if limiter != Limiter::None {
             let waves = Waves::new(&mat, &self.problem.lattice, &self.problem.boundary, dt);
-            let (real, real_src, shift) = (&*real, &*real_src, &*shift);
+            let (real, real_src, real_quiet, shift) = (&*real, &*real_src, &*real_quiet, &*shift);
             let full = FullStep {
                 mat: &mat,
                 moduli: &moduli,
@@ -145,6 +147,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 grad: r2v_grad,
                 real,
                 real_src,
+                real_quiet,
             };
             // The paper's half-step values and their characteristic differences ...
             exec.run(
@@ -179,15 +182,16 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             // ... then limited, and their sources from the limited values.
             let (chars, edges) = (&*chars, &*edges);
             exec.run(
-                (&mut virt[..nv], &mut virt_src[..nv]),
-                |off, (vs, ss)| {
+                (&mut virt[..nv], (&mut virt_src[..nv], &mut virt_quiet[..nv])),
+                |off, (vs, (ss, qs))| {
                     let mut speed2 = T::ZERO;
-                    for (k, (p, s)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
+                    for (k, ((p, s), q)) in vs.iter_mut().zip(ss.iter_mut()).zip(qs.iter_mut()).enumerate() {
                         let v = off + k;
                         let mut u = p.unpack();
                         waves.correct(limiter, v, edges.get(v).copied().unwrap_or(0), chars, &mut u);
                         *p = Packed::pack(&u);
                         *s = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, &u, dt, step, Set::Virtual, v)?);
+                        *q = s.quiet();
                         speed2 = speed2.r_max(speed2_of::<T, D>(&u));
                     }
                     Ok(speed2)
@@ -195,7 +199,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 max_of,
             )?
         } else {
-            let (real, real_src, shift) = (&*real, &*real_src, &*shift);
+            let (real, real_src, real_quiet, shift) = (&*real, &*real_src, &*real_quiet, &*shift);
             let full = FullStep {
                 mat: &mat,
                 moduli: &moduli,
@@ -207,21 +211,23 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 grad: r2v_grad,
                 real,
                 real_src,
+                real_quiet,
             };
             exec.run(
-                (&mut virt[..nv], &mut virt_src[..nv]),
-                |off, (vs, ss)| {
+                (&mut virt[..nv], (&mut virt_src[..nv], &mut virt_quiet[..nv])),
+                |off, (vs, (ss, qs))| {
                     let mut speed2 = T::ZERO;
-                    let n = vs.len().min(ss.len());
+                    let n = vs.len().min(ss.len()).min(qs.len());
                     let mut k = 0;
                     while k < n {
                         let v = off + k;
                         if k + LANES <= n && group(shift, v, 1) {
-                            let (us, srcs) = full.lanes(v)?;
+                            let (us, srcs, quiet) = full.lanes(v)?;
                             for (l, (u, src)) in us.iter().zip(srcs.iter()).enumerate() {
-                                if let (Some(vslot), Some(sslot)) = (vs.get_mut(k + l), ss.get_mut(k + l)) {
+                                if let (Some(vslot), Some(sslot), Some(q)) = (vs.get_mut(k + l), ss.get_mut(k + l), qs.get_mut(k + l)) {
                                     *vslot = Packed::pack(u);
                                     *sslot = PackedSource::pack(src);
+                                    *q = if quiet { 1 } else { sslot.quiet() };
                                 }
                                 speed2 = speed2.r_max(speed2_of::<T, D>(u));
                             }
@@ -229,9 +235,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             continue;
                         }
                         let (u, src) = full.one(v)?;
-                        if let (Some(vslot), Some(sslot)) = (vs.get_mut(k), ss.get_mut(k)) {
+                        if let (Some(vslot), Some(sslot), Some(q)) = (vs.get_mut(k), ss.get_mut(k), qs.get_mut(k)) {
                             *vslot = Packed::pack(&u);
                             *sslot = PackedSource::pack(&src);
+                            *q = sslot.quiet();
                         }
                         speed2 = speed2.r_max(speed2_of::<T, D>(&u));
                         k += 1;
@@ -255,6 +262,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             grad: v2r_grad,
             virt: &*virt,
             virt_src: &*virt_src,
+            virt_quiet: &*virt_quiet,
             faces: &*faces,
         };
         let faces = at.faces;
@@ -283,15 +291,15 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 )?;
                 iterations = jacobi(f, &mut real[..nr], boundary, &lat, t + dt, ns, T::of(tol), max_it, step)?;
                 boundary.apply(&lat, t + dt, &mut real[..nr]);
-                sources::<T, D, X>(exec, &mat, &moduli, &real[..nr], &mut real_src[..nr], dt, step, true)?
+                sources::<T, D, X>(exec, &mat, &moduli, &real[..nr], (&mut real_src[..nr], &mut real_quiet[..nr]), dt, step, true)?
             }
             // Lumped mass (TSPH, lumped Taylor-Galerkin): the update, the boundary data at
             // t^{n+1} and the new state's sources in one pass, particle by particle.
             _ => exec.run(
-                (&mut real[..nr], &mut disp[..nr], &mut real_src[..nr]),
-                |off, (fs, ds, ss)| {
+                (&mut real[..nr], &mut disp[..nr], (&mut real_src[..nr], &mut real_quiet[..nr])),
+                |off, (fs, ds, (ss, qs))| {
                     let mut speed2 = T::ZERO;
-                    let n = fs.len().min(ds.len()).min(ss.len());
+                    let n = fs.len().min(ds.len()).min(ss.len()).min(qs.len());
                     let mut k = 0;
                     while k < n {
                         let i = off + k;
@@ -319,15 +327,16 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                                 } else {
                                     checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?
                                 };
-                                if let Some(sslot) = ss.get_mut(k + l) {
+                                if let (Some(sslot), Some(q)) = (ss.get_mut(k + l), qs.get_mut(k + l)) {
                                     *sslot = PackedSource::pack(&src);
+                                    *q = if quiet { 1 } else { sslot.quiet() };
                                 }
                                 speed2 = speed2.r_max(speed2_of::<T, D>(&fl));
                             }
                             k += LANES;
                             continue;
                         }
-                        let (Some(f), Some(u), Some(sslot)) = (fs.get_mut(k), ds.get_mut(k), ss.get_mut(k)) else {
+                        let (Some(f), Some(u), Some(sslot), Some(q)) = (fs.get_mut(k), ds.get_mut(k), ss.get_mut(k), qs.get_mut(k)) else {
                             break;
                         };
                         let (rate, own) = rate_at(i);
@@ -337,6 +346,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                         }
                         boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, f);
                         *sslot = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, f, dt, step, Set::Real, i)?);
+                        *q = sslot.quiet();
                         speed2 = speed2.r_max(speed2_of::<T, D>(f));
                         k += 1;
                     }
@@ -369,6 +379,7 @@ struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     grad: &'a GradRows<T, D, N, E>,
     virt: &'a [Packed<T, D>],
     virt_src: &'a [PackedSource<T, D>],
+    virt_quiet: &'a [u8],
     faces: &'a [u32],
 }
 
@@ -391,7 +402,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes(&self, i: usize) -> Result<(Fields<Lane<T>>, Fields<Lane<T>>)> {
-        let (own, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src)?;
+        let (own, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src, self.virt_quiet)?;
         let (gv, gs) = gradients_lanes(self.grad, i, &own, self.virt)?;
         Ok((lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se), own))
     }
@@ -409,6 +420,7 @@ struct FullStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     grad: &'a GradRows<T, D, N, E>,
     real: &'a [Fields<T>],
     real_src: &'a [PackedSource<T, D>],
+    real_quiet: &'a [u8],
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D, N, E> {
@@ -426,8 +438,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// the same operations as [`FullStep::one`] for each, lane by lane.
     #[inline(always)]
     #[allow(clippy::type_complexity)]
-    fn lanes(&self, v: usize) -> Result<([Fields<T>; LANES], [Source<T>; LANES])> {
-        let (mut u, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src)?;
+    fn lanes(&self, v: usize) -> Result<([Fields<T>; LANES], [Source<T>; LANES], bool)> {
+        let (mut u, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src, self.real_quiet)?;
         let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
@@ -441,7 +453,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
                 srcs[l] = self.finish(fs[l], v + l)?;
             }
         }
-        Ok((fs, srcs))
+        Ok((fs, srcs, quiet))
     }
 
     /// The paper's half-step value of virtual particle `v` (no source yet) and its
@@ -460,7 +472,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes_chars(&self, v: usize, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
-        let (mut u, ss, se) = interp_lanes_loop::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src)?;
+        let (mut u, ss, se) = interp_lanes_loop::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src, self.real_quiet)?;
         let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
@@ -529,6 +541,18 @@ fn window<X>(data: &[X], j: usize) -> Result<&[X; LANES]> {
         .ok_or_else(lane_error)
 }
 
+/// True when the sources of the particles `j .. j + LANES` for every `j` of `js` are all zero
+/// (their `quiet` flags, `Workspace::real_quiet`): an interpolation of them is `+0` in every
+/// lane, which is what the sum from `+0` of finite weights times `+0` or `-0` gives.
+#[inline(always)]
+fn sources_silent(quiet: &[u8], js: impl Iterator<Item = usize>) -> Result<bool> {
+    let mut all = true;
+    for j in js {
+        all &= window(quiet, j)?.iter().all(|&q| q != 0);
+    }
+    Ok(all)
+}
+
 /// Interpolation of `data` and of `srcs` (the components dimension `D` uses) by row `i` of `op`.
 #[inline(always)]
 fn interp_one<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: usize, const E: usize>(
@@ -561,12 +585,13 @@ fn interp_lanes<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N:
     v: usize,
     data: &[F],
     srcs: &[S],
+    quiet: &[u8],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let row = op.row(v);
     if let (Ok(off), Ok(w)) = (<&[u32; FIXED]>::try_from(row.offsets), <&[T; FIXED]>::try_from(row.weights)) {
-        return interp_lanes_fixed::<T, F, S, D, FIXED>(row.base, off, w, data, srcs);
+        return interp_lanes_fixed::<T, F, S, D, FIXED>(row.base, off, w, data, srcs, quiet);
     }
-    interp_lanes_loop::<T, F, S, D, N, E>(op, v, data, srcs)
+    interp_lanes_loop::<T, F, S, D, N, E>(op, v, data, srcs, quiet)
 }
 
 /// [`interp_lanes`] as a loop over the row's neighbours, all sums live at once (any row; what
@@ -579,21 +604,26 @@ fn interp_lanes_loop<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, con
     v: usize,
     data: &[F],
     srcs: &[S],
+    quiet: &[u8],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
     let row = op.row(v);
     let mut u = lanes::zero::<T, Lane<T>>();
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
+    // Every source read is zero: the source sums stay +0 (see `Workspace::real_quiet`).
+    let silent = sources_silent(quiet, row.pairs().map(|(j, _)| j))?;
     for (j, wj) in row.pairs() {
         let f = lanes::load::<T, F, D>(window(data, j)?);
-        let (sl, el) = lanes::load_sources::<T, S, D>(window(srcs, j)?);
         let wl = Lane::splat(wj);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, wl, &f);
-        for (d, x) in ss.iter_mut().zip(sl.iter()).take(ns) {
-            *d += wl * *x;
+        if !silent {
+            let (sl, el) = lanes::load_sources::<T, S, D>(window(srcs, j)?);
+            for (d, x) in ss.iter_mut().zip(sl.iter()).take(ns) {
+                *d += wl * *x;
+            }
+            se += wl * el;
         }
-        se += wl * el;
     }
     Ok((u, ss, se))
 }
@@ -621,6 +651,7 @@ fn interp_lanes_fixed<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, co
     w: &[T; K],
     data: &[F],
     srcs: &[S],
+    quiet: &[u8],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
     let zf = [F::ZERO; LANES];
@@ -649,6 +680,10 @@ fn interp_lanes_fixed<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, co
     }
     u.evp = sum(&|p| gather(fw[p], |f| f.evp_of()));
     let mut ss = [z; 6];
+    // Every source read is zero: the source sums stay +0 (see `Workspace::real_quiet`).
+    if sources_silent(quiet, off.iter().map(|&o| base.wrapping_add(o) as usize))? {
+        return Ok((u, ss, z));
+    }
     for c in 0..ns {
         ss[c] = sum(&|p| gather(sw[p], |s| s.src_stress_at(c)));
     }
@@ -753,16 +788,16 @@ pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
     mat: &Material<T>,
     moduli: &Moduli<T>,
     real: &[Fields<T>],
-    out: &mut [PackedSource<T, D>],
+    out: (&mut [PackedSource<T, D>], &mut [u8]),
     dt: T,
     step: u64,
     checked: bool,
 ) -> Result<T> {
     exec.run(
         out,
-        |off, ss: &mut [PackedSource<T, D>]| {
+        |off, (ss, qs): (&mut [PackedSource<T, D>], &mut [u8])| {
             let mut speed2 = T::ZERO;
-            for (k, slot) in ss.iter_mut().enumerate() {
+            for (k, (slot, q)) in ss.iter_mut().zip(qs.iter_mut()).enumerate() {
                 let i = off + k;
                 let f = real.get(i).copied().unwrap_or(Fields::ZERO);
                 *slot = PackedSource::pack(&if checked {
@@ -770,6 +805,7 @@ pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
                 } else {
                     particle_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?
                 });
+                *q = slot.quiet();
                 speed2 = speed2.r_max(speed2_of::<T, D>(&f));
             }
             Ok(speed2)

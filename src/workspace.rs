@@ -19,11 +19,11 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
 /// per particle slot the real particles' [`Fields`], the virtual particles' unknowns and both
 /// sets' sources in the components dimension `D` uses (`3 D + 1` and `2 D + 1` scalars), the
-/// displacement, the limiter's characteristic differences, three mask bytes and the four
+/// displacement, the limiter's characteristic differences, five mask bytes and the four
 /// operators' row class and base per target; per entry slot (`E` counts the operators' row-class entries,
 /// [`crate::rows`], not their neighbour pairs) four neighbour offsets and class ends, two scalar
-/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `222 N +
-/// 80 E + 200` bytes in 1D and `334 N + 112 E + 216` in 2D, each operator rounded up to 8.
+/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `224 N +
+/// 80 E + 200` bytes in 1D and `336 N + 112 E + 216` in 2D, each operator rounded up to 8.
 /// The numbers `N` and `E` a problem needs come from [`Problem::requirements`].
 ///
 /// # Examples
@@ -40,7 +40,7 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// assert_eq!((need.particles, need.operator_entries[2], need.entries), (100, 200, 6));
 /// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 6);
 /// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6>>(), BYTES);
-/// assert_eq!(BYTES, 22_888); // 222 N + 80 E + 200, each operator rounded up to 8
+/// assert_eq!(BYTES, 23_088); // 224 N + 80 E + 200, each operator rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 6>::new();
 /// let solver = Solver::new(bar, &mut ws)?;
@@ -60,6 +60,12 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     pub(crate) virt: [Packed<T, D>; N],
     /// Their sources.
     pub(crate) virt_src: [PackedSource<T, D>; N],
+    /// Per real particle: 1 when its source is exactly zero (every component `+0` or `-0`), else
+    /// 0. A lane group whose neighbours' sources are all zero skips their interpolation: a sum of
+    /// finite weights times zeros, from `+0`, is `+0`, the value the interpolation computes.
+    pub(crate) real_quiet: [u8; N],
+    /// The same for the virtual particles' sources.
+    pub(crate) virt_quiet: [u8; N],
     pub(crate) disp: [[T; D]; N],
     /// The boundary conditions acting on each real particle (mask of condition indices,
     /// [`Boundary::mask_of`]), for the boundary data.
@@ -87,6 +93,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
             real_src: [PackedSource::ZERO; N],
             virt: [Packed::ZERO; N],
             virt_src: [PackedSource::ZERO; N],
+            real_quiet: [0; N],
+            virt_quiet: [0; N],
             disp: [[T::ZERO; D]; N],
             faces: [0; N],
             shift: [0; N],
