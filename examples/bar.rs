@@ -52,7 +52,7 @@ fn main() -> Result<(), tsph::Error> {
     while solver.time() < 12e-3 - 1e-12 {
         solver.step()?;
         let t = solver.time();
-        let s = solver.real()[N - 1].s[0];
+        let s = solver.real().get(N - 1).map_or(0.0, |f| f.s[0]);
         err += (s - reference(t)).abs();
         norm += reference(t).abs();
         if solver.steps() % 10 == 0 {

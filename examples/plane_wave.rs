@@ -62,7 +62,7 @@ fn main() -> Result<(), tsph::Error> {
     while solver.time() < 10e-3 - 1e-12 {
         solver.step()?;
         let t = solver.time();
-        let s = solver.real()[bottom].s[1];
+        let s = solver.real().get(bottom).map_or(0.0, |f| f.s[1]);
         err += (s - exact(t)).abs();
         norm += exact(t).abs();
         if solver.steps() % 20 == 0 {

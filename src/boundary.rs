@@ -785,6 +785,20 @@ impl<T: Real> Boundary<T> {
         }
     }
 
+    /// [`Boundary::apply`] on particles stored packed (the workspace's real particles): the same
+    /// values written on the same components.
+    pub(crate) fn apply_packed<const D: usize>(&self, lat: &Lattice<T, D>, t: T, particles: &mut [crate::state::Packed<T, D>]) {
+        if self.conditions.is_empty() {
+            return;
+        }
+        let values = self.values(|f| f.at(t));
+        for (i, p) in particles.iter_mut().enumerate() {
+            let mut f = p.unpack();
+            self.apply_faces(self.mask_of(lat, i), &values, &mut f);
+            *p = crate::state::Packed::pack(&f);
+        }
+    }
+
     /// The value of every condition (in order) from `value_of`, for [`Boundary::apply_faces`].
     pub(crate) fn values(&self, value_of: impl Fn(&TimeFunction<T>) -> T) -> [T; MAX_CONDITIONS] {
         let mut v = [T::ZERO; MAX_CONDITIONS];

@@ -337,7 +337,7 @@ pub fn mass_entries<T: Real, const D: usize>(lat: &Lattice<T, D>, diag: Diagonal
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
     f: &mut FemWorkspace<T, N, E>,
-    real: &mut [Fields<T>],
+    real: &mut [crate::state::Packed<T, D>],
     boundary: &Boundary<T>,
     lat: &Lattice<T, D>,
     t1: T,
@@ -353,12 +353,12 @@ pub(crate) fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
         let mut b = Fields::ZERO;
         for (&j, &wj) in ix.iter().zip(w.iter()) {
             if let Some(u) = real.get(j as usize) {
-                b.add_scaled(wj, u);
+                b.add_scaled(wj, &u.unpack());
             }
         }
         let (m, r) = (f.lumped.get(i).copied().unwrap_or(T::ONE), f.rhs.get(i).copied().unwrap_or(Fields::ZERO));
         b.add_scaled(m, &r);
-        let mut x = real.get(i).copied().unwrap_or(Fields::ZERO);
+        let mut x = real.get(i).map_or(Fields::ZERO, crate::state::Packed::unpack);
         x.add_scaled(T::ONE, &r);
         // Row i of b needs only rhs[i]: overwrite it in place.
         if let (Some(xs), Some(bs)) = (f.x.get_mut(i), f.rhs.get_mut(i)) {
@@ -372,7 +372,7 @@ pub(crate) fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
     let mut scale = [T::ZERO; 3];
     let mut mag = [T::ZERO; 3];
     for i in 0..n {
-        if let (Some(x), Some(u)) = (f.x.get(i), real.get(i)) {
+        if let (Some(x), Some(u)) = (f.x.get(i), real.get(i).map(crate::state::Packed::unpack)) {
             for (a, b) in x.s.iter().zip(u.s.iter()).take(ns) {
                 scale[0] = scale[0].r_max((*a - *b).r_abs());
                 mag[0] = mag[0].r_max(a.r_abs());
@@ -423,14 +423,15 @@ pub(crate) fn jacobi<T: Real, const D: usize, const N: usize, const E: usize>(
         f.x[..n].copy_from_slice(&f.y[..n]);
         let done = (0..3).all(|k| change[k] <= limit[k]);
         if done {
-            for (u, x) in real.iter_mut().zip(f.x.iter()) {
+            for (p, x) in real.iter_mut().zip(f.x.iter()) {
                 // `evp` never decreases (eq. 6): where the solve's increment of it is negative
                 // (the consistent mass spreads the neighbours' increments), it is taken as zero.
-                let evp = u.evp;
-                *u = *x;
+                let evp = p.unpack().evp;
+                let mut u = *x;
                 if u.evp < evp {
                     u.evp = evp;
                 }
+                *p = crate::state::Packed::pack(&u);
             }
             return Ok(it);
         }
@@ -497,7 +498,7 @@ mod tests {
         let n = lat.len(Set::Real);
         let mut f = std::boxed::Box::new(FemWorkspace::<f64, N, E>::new());
         build_mass(&lat, Diagonal::Up, &mut f.mass, &mut f.lumped).unwrap();
-        let mut real = [Fields::<f64>::ZERO; 20];
+        let mut real = [crate::state::Packed::<f64, 2>::ZERO; 20];
         for i in 0..n {
             let x = i as f64;
             f.rhs[i].s[0] = (0.3 * x).sin() * 1e5;
@@ -552,7 +553,8 @@ mod tests {
                 }
             }
             for i in 0..n {
-                assert!((pick(&real[i]) - x[i]).abs() <= 1e-10 * scale, "comp {comp} node {i}: {} vs {}", pick(&real[i]), x[i]);
+                let u = real[i].unpack();
+                assert!((pick(&u) - x[i]).abs() <= 1e-10 * scale, "comp {comp} node {i}: {} vs {}", pick(&u), x[i]);
             }
         }
     }

@@ -40,7 +40,7 @@
 //! while solver.time() < 6e-3 { // on the reflected plateau
 //!     solver.step()?;
 //! }
-//! let wall = solver.real()[99].s[0];
+//! let wall = solver.real().get(99).map_or(0.0, |f| f.s[0]);
 //! assert!((wall + 8e5).abs() < 0.02 * 8e5, "{wall}");
 //! # Ok::<(), tsph::Error>(())
 //! ```
@@ -165,7 +165,7 @@ pub use operator::{Gradient, Interpolation, SymmetryPlanes};
 pub use probe::{Checksum, Probe};
 pub use sizing::{fem_workspace_bytes, workspace_bytes, Requirements};
 pub use real::Real;
-pub use state::Fields;
+pub use state::{Fields, Particles, ParticlesIter};
 pub use fem::{Diagonal, Mass};
 pub use exec::{Exec, Parts, Serial};
 pub use problem::{Kernel, Method, Problem};

@@ -4,7 +4,7 @@
 use crate::error::{Error, Field, Result, Set};
 use crate::lattice::Lattice;
 use crate::operator::{interpolation_weights, At, Interpolation};
-use crate::state::{stress_count, Fields};
+use crate::state::{stress_count, Particles};
 use crate::Real;
 
 /// Most real particles one probe interpolates from.
@@ -75,7 +75,7 @@ impl<T: Real> Probe<T> {
 
     /// The probe's value for the real-particle unknowns `real` (as returned by
     /// [`crate::Solver::real`]).
-    pub fn sample(&self, real: &[Fields<T>]) -> T {
+    pub fn sample<const D: usize>(&self, real: Particles<'_, T, D>) -> T {
         let mut s = T::ZERO;
         for &(j, w) in self.weights.iter() {
             if let Some(f) = real.get(j as usize) {

@@ -25,7 +25,7 @@
 //! assert!(need.fits::<251, 6>() && !need.fits::<251, 5>());
 //! // The bytes of a workspace sized exactly for it:
 //! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6>>());
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 56_912);
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 44_864);
 //! # Ok::<(), tsph::Error>(())
 //! ```
 
@@ -162,29 +162,32 @@ const fn align_of_stencil() -> usize {
 /// `size_of::<Workspace<T, D, n, e>>()` (tested for both scalars, every dimension and odd and
 /// even capacities).
 ///
-/// The formula, with `t = size_of::<T>()` and `F = 10 t` the bytes of one particle's
-/// [`Fields`]:
+/// The formula, with `t = size_of::<T>()`:
 ///
-/// - per particle slot (`n`): the real and virtual [`Fields`] and sources (`2 F + 2 * 7 t`),
-///   the displacement (`D t`), the limiter's characteristic differences (`2 D D t`), three mask
-///   bytes, and the four operators' row class and base per target (`4 * 2 * 4`);
+/// - per particle slot (`n`): both sets' unknowns in the components dimension `D` uses
+///   (`2 (3 D + 1) t`: a [`Fields`] holds 10 scalars, the workspace 4, 7 or 10) and their sources
+///   (`2 (2 D + 1) t`), the displacement (`D t`), the limiter's characteristic differences
+///   (`2 D D t`), the boundary-condition mask (a `u32`), four flag bytes (lane shifts, limiter
+///   edges, the two sets' zero sources), and the four operators' row class and base per target
+///   (`4 * 2 * 4`);
 /// - per entry slot (`e`, the class entries, [`crate::rows`]): the four operators' neighbour
 ///   offsets and class ends (`4 * 2 * 4`), the two interpolations' weights (`2 t`), the two
 ///   gradients' weight vectors and own weights (`4 D t`);
 /// - per operator five counters, a `u32` and two flags, the gradients' zero own weights
 ///   (`2 D t`), each operator rounded up to a word.
 ///
-/// For `f64` in 2D that is `390 n + 112 e + 216` bytes plus rounding: with the specimen's `e` of a
-/// few dozen to a few thousand (a few classes per lattice line) about 390-400 bytes per particle.
+/// For `f64` in 2D that is `312 n + 112 e + 216` bytes plus rounding (1D: `176 n + 80 e + 200`):
+/// with the specimen's `e` of a few dozen to a few thousand (a few classes per lattice line)
+/// 315-400 bytes per particle, the smaller figure on the larger lattices.
 pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usize {
     let t = size_of::<T>();
     let interp = rows_bytes(n, e, t, 0);
     let grad = rows_bytes(n, e, D * t, D * t);
-    // The real particles' Fields, the virtual ones packed (3 D + 1 scalars), the sources of both
-    // sets packed (2 D + 1), displacement, the limiter's characteristic differences (2 D D
-    // scalars), the boundary-condition mask (u32) and four mask bytes (lane shifts, limiter
-    // edges, zero sources of both sets).
-    let particles = n * (size_of::<Fields<T>>() + size_of::<Packed<T, D>>() + 2 * size_of::<PackedSource<T, D>>() + D * t + 2 * D * D * t + size_of::<u32>() + 4);
+    // The unknowns of both sets packed (3 D + 1 scalars), their sources packed (2 D + 1), the
+    // displacement, the limiter's characteristic differences (2 D D scalars), the
+    // boundary-condition mask (u32) and four flag bytes (lane shifts, limiter edges, zero
+    // sources of both sets).
+    let particles = n * (2 * size_of::<Packed<T, D>>() + 2 * size_of::<PackedSource<T, D>>() + D * t + 2 * D * D * t + size_of::<u32>() + 4);
     round_up(2 * interp + 2 * grad + particles, align_of_stencil())
 }
 

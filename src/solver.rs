@@ -10,7 +10,7 @@ use crate::error::{Error, Result, Set};
 use crate::exec::{Exec, Serial};
 use crate::limiter::Waves;
 use crate::problem::{Method, Problem};
-use crate::state::{stress_count, Fields, Packed};
+use crate::state::{stress_count, Fields, Packed, Particles};
 use crate::taylor::{mark_shifted, sources};
 use crate::workspace::{FemWorkspace, Workspace};
 use crate::Real;
@@ -61,7 +61,7 @@ pub struct StepReport<T> {
 ///     solver.step()?;
 /// }
 /// assert_eq!(solver.steps(), 10);
-/// assert_eq!(solver.real()[top].v[1], -1.0); // the prescribed velocity of the top face
+/// assert_eq!(solver.real().get(top).map(|f| f.v[1]), Some(-1.0)); // the prescribed velocity of the top face
 /// assert!(solver.energy().total() > 0.0); // the pressed top has done work
 /// # Ok::<(), tsph::Error>(())
 /// ```
@@ -200,7 +200,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         // Only the used part of the workspace is touched (a host may hand in a large, lazily
         // zeroed allocation).
         for f in ws.real.iter_mut().take(n_real) {
-            *f = Fields::ZERO;
+            *f = Packed::ZERO;
         }
         for (i, m) in ws.faces.iter_mut().take(n_real).enumerate() {
             *m = problem.boundary.mask_of(&lat, i);
@@ -225,7 +225,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             failed: None,
         };
         let (b, l) = (&s.problem.boundary, &s.problem.lattice);
-        b.apply(l, T::ZERO, &mut s.ws.real[..n_real]);
+        b.apply_packed(l, T::ZERO, &mut s.ws.real[..n_real]);
         s.real_sources()?;
         Ok(s)
     }
@@ -245,9 +245,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         T::of(self.step as f64) * self.problem.dt
     }
 
-    /// Unknowns of the real particles at the current time.
-    pub fn real(&self) -> &[Fields<T>] {
-        self.ws.real.get(..self.n_real).unwrap_or(&[])
+    /// Unknowns of the real particles at the current time, one [`Fields`] per particle (a view:
+    /// the workspace stores the components dimension `D` uses; the others read as zero).
+    pub fn real(&self) -> Particles<'_, T, D> {
+        Particles::of(self.ws.real.get(..self.n_real).unwrap_or(&[]))
     }
 
     /// Unknowns of the virtual particles at the last half step, one [`Fields`] per particle
@@ -323,11 +324,12 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
             }
         }
         for (dst, src) in self.ws.real.iter_mut().zip(real.iter()) {
-            *dst = *src;
+            let mut f = *src;
             // -0.0 there becomes +0.0, the value the step itself keeps.
-            for x in dst.s.iter_mut().skip(ns).chain(dst.v.iter_mut().skip(nv)) {
+            for x in f.s.iter_mut().skip(ns).chain(f.v.iter_mut().skip(nv)) {
                 *x = T::ZERO;
             }
+            *dst = Packed::pack(&f);
         }
         for (dst, src) in self.ws.disp.iter_mut().zip(disp.iter()) {
             *dst = *src;

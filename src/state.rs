@@ -219,3 +219,101 @@ impl<T: Real, const D: usize> Sources<T> for PackedSource<T, D> {
         self.evp
     }
 }
+
+/// A read-only view of a particle set's unknowns, one [`Fields`] per particle ([`crate::Solver::real`]).
+///
+/// The workspace stores each particle in the components its dimension uses (2D: four stresses,
+/// two velocities and `evp`, 56 bytes in `f64` where a [`Fields`] takes 80); the view hands out
+/// [`Fields`] by value, with the components the dimension does not use zero, as a `&[Fields]`
+/// would.
+///
+/// ```
+/// use tsph::{cases, Kernel, Material, Model, Solver, Workspace};
+///
+/// let m = Material::<f64> { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
+/// let bar = cases::bar(1.0, 11, m, 1.0, 2.5e-3, 5e-5, Kernel::default())?;
+/// let mut ws = Workspace::<f64, 1, 11, 6>::new();
+/// let mut solver = Solver::new(bar, &mut ws)?;
+/// solver.step()?;
+/// let real = solver.real();
+/// assert_eq!(real.len(), 11);
+/// // The pushed end (x = 0) moves with the prescribed velocity, the fixed one (x = 1 m) does not;
+/// // the components the bar does not use are zero.
+/// assert_eq!(real.get(0).map(|f| f.v[0]), Some(1.0));
+/// assert_eq!(real.last().map(|f| f.v[0]), Some(0.0));
+/// assert!(real.iter().all(|f| f.s[1..].iter().all(|x| *x == 0.0) && f.v[1..] == [0.0, 0.0]));
+/// assert_eq!(real.get(11), None);
+/// # Ok::<(), tsph::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Particles<'a, T, const D: usize> {
+    packed: &'a [Packed<T, D>],
+}
+
+impl<'a, T: Real, const D: usize> Particles<'a, T, D> {
+    /// The view of stored particles.
+    pub(crate) fn of(packed: &'a [Packed<T, D>]) -> Self {
+        Particles { packed }
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.packed.len()
+    }
+
+    /// True when there is no particle.
+    pub fn is_empty(&self) -> bool {
+        self.packed.is_empty()
+    }
+
+    /// The unknowns of particle `i`, or `None` past the end.
+    pub fn get(&self, i: usize) -> Option<Fields<T>> {
+        self.packed.get(i).map(Packed::unpack)
+    }
+
+    /// The unknowns of the last particle.
+    pub fn last(&self) -> Option<Fields<T>> {
+        self.packed.last().map(Packed::unpack)
+    }
+
+    /// The particles in index order.
+    pub fn iter(&self) -> ParticlesIter<'a, T, D> {
+        ParticlesIter { inner: self.packed.iter() }
+    }
+
+}
+
+impl<'a, T: Real, const D: usize> IntoIterator for Particles<'a, T, D> {
+    type Item = Fields<T>;
+    type IntoIter = ParticlesIter<'a, T, D>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+/// The iterator of [`Particles::iter`]: each particle's [`Fields`], by value.
+#[derive(Debug, Clone)]
+pub struct ParticlesIter<'a, T, const D: usize> {
+    inner: core::slice::Iter<'a, Packed<T, D>>,
+}
+
+impl<T: Real, const D: usize> Iterator for ParticlesIter<'_, T, D> {
+    type Item = Fields<T>;
+    #[inline]
+    fn next(&mut self) -> Option<Fields<T>> {
+        self.inner.next().map(Packed::unpack)
+    }
+    #[inline]
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        self.inner.size_hint()
+    }
+}
+
+impl<T: Real, const D: usize> DoubleEndedIterator for ParticlesIter<'_, T, D> {
+    #[inline]
+    fn next_back(&mut self) -> Option<Fields<T>> {
+        self.inner.next_back().map(Packed::unpack)
+    }
+}
+
+impl<T: Real, const D: usize> ExactSizeIterator for ParticlesIter<'_, T, D> {}

@@ -290,7 +290,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                     |_, _| (),
                 )?;
                 iterations = jacobi(f, &mut real[..nr], boundary, &lat, t + dt, ns, T::of(tol), max_it, step)?;
-                boundary.apply(&lat, t + dt, &mut real[..nr]);
+                boundary.apply_packed(&lat, t + dt, &mut real[..nr]);
                 sources::<T, D, X>(exec, &mat, &moduli, &real[..nr], (&mut real_src[..nr], &mut real_quiet[..nr]), dt, step, true)?
             }
             // Lumped mass (TSPH, lumped Taylor-Galerkin): the update, the boundary data at
@@ -306,10 +306,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                         let interior = faces.get(i..i + LANES).is_some_and(|f| f.iter().all(|&m| m == 0));
                         if k + LANES <= n && interior && group(shift, i, 2) {
                             let (rate, own) = at.lanes(i)?;
-                            let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Fields<T>; LANES]>::try_from) else {
+                            let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Packed<T, D>; LANES]>::try_from) else {
                                 return Err(lane_error());
                             };
-                            let mut f = lanes::load::<T, Fields<T>, D>(cur);
+                            let mut f = lanes::load::<T, Packed<T, D>, D>(cur);
                             lanes::add_scaled::<T, Lane<T>, D>(&mut f, Lane::splat(dt), &rate);
                             // Every lane finite and elastic: each lane's check passes and its
                             // source is zero.
@@ -317,7 +317,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             for l in 0..LANES {
                                 let fl = lanes::lane::<T, D>(&f, l);
                                 if let (Some(slot), Some(u)) = (fs.get_mut(k + l), ds.get_mut(k + l)) {
-                                    *slot = fl;
+                                    *slot = Packed::pack(&fl);
                                     for c in 0..D {
                                         u[c] += dt * own.v[c].0[l];
                                     }
@@ -336,18 +336,20 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                             k += LANES;
                             continue;
                         }
-                        let (Some(f), Some(u), Some(sslot), Some(q)) = (fs.get_mut(k), ds.get_mut(k), ss.get_mut(k), qs.get_mut(k)) else {
+                        let (Some(p), Some(u), Some(sslot), Some(q)) = (fs.get_mut(k), ds.get_mut(k), ss.get_mut(k), qs.get_mut(k)) else {
                             break;
                         };
                         let (rate, own) = rate_at(i);
+                        let mut f = p.unpack();
                         f.add_scaled_in::<D>(dt, &rate);
                         for c in 0..D {
                             u[c] += dt * own.v[c];
                         }
-                        boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, f);
-                        *sslot = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, f, dt, step, Set::Real, i)?);
+                        boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, &mut f);
+                        *p = Packed::pack(&f);
+                        *sslot = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, &f, dt, step, Set::Real, i)?);
                         *q = sslot.quiet();
-                        speed2 = speed2.r_max(speed2_of::<T, D>(f));
+                        speed2 = speed2.r_max(speed2_of::<T, D>(&f));
                         k += 1;
                     }
                     Ok(speed2)
@@ -418,7 +420,7 @@ struct FullStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     step: u64,
     interp: &'a InterpRows<T, N, E>,
     grad: &'a GradRows<T, D, N, E>,
-    real: &'a [Fields<T>],
+    real: &'a [Packed<T, D>],
     real_src: &'a [PackedSource<T, D>],
     real_quiet: &'a [u8],
 }
@@ -787,7 +789,7 @@ pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
     exec: &X,
     mat: &Material<T>,
     moduli: &Moduli<T>,
-    real: &[Fields<T>],
+    real: &[Packed<T, D>],
     out: (&mut [PackedSource<T, D>], &mut [u8]),
     dt: T,
     step: u64,
@@ -799,7 +801,7 @@ pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
             let mut speed2 = T::ZERO;
             for (k, (slot, q)) in ss.iter_mut().zip(qs.iter_mut()).enumerate() {
                 let i = off + k;
-                let f = real.get(i).copied().unwrap_or(Fields::ZERO);
+                let f = real.get(i).map_or(Fields::ZERO, Packed::unpack);
                 *slot = PackedSource::pack(&if checked {
                     checked_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?
                 } else {

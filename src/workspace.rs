@@ -17,13 +17,13 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// feature `alloc`); firmware puts it in a `static` with [`Workspace::new`].
 ///
 /// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
-/// per particle slot the real particles' [`Fields`], the virtual particles' unknowns and both
-/// sets' sources in the components dimension `D` uses (`3 D + 1` and `2 D + 1` scalars), the
-/// displacement, the limiter's characteristic differences, five mask bytes and the four
-/// operators' row class and base per target; per entry slot (`E` counts the operators' row-class entries,
+/// per particle slot both sets' unknowns and sources in the components dimension `D` uses
+/// (`3 D + 1` and `2 D + 1` scalars, where a [`Fields`] holds 10), the displacement, the
+/// limiter's characteristic differences, the face mask, four flag bytes and the four operators'
+/// row class and base per target; per entry slot (`E` counts the operators' row-class entries,
 /// [`crate::rows`], not their neighbour pairs) four neighbour offsets and class ends, two scalar
-/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `224 N +
-/// 80 E + 200` bytes in 1D and `336 N + 112 E + 216` in 2D, each operator rounded up to 8.
+/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `176 N +
+/// 80 E + 200` bytes in 1D and `312 N + 112 E + 216` in 2D, each operator rounded up to 8.
 /// The numbers `N` and `E` a problem needs come from [`Problem::requirements`].
 ///
 /// # Examples
@@ -40,7 +40,7 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// assert_eq!((need.particles, need.operator_entries[2], need.entries), (100, 200, 6));
 /// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 6);
 /// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6>>(), BYTES);
-/// assert_eq!(BYTES, 23_088); // 224 N + 80 E + 200, each operator rounded up to 8
+/// assert_eq!(BYTES, 18_288); // 176 N + 80 E + 200, each operator rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 6>::new();
 /// let solver = Solver::new(bar, &mut ws)?;
@@ -53,7 +53,8 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     pub(crate) r2v_grad: GradRows<T, D, N, E>,
     pub(crate) v2r: InterpRows<T, N, E>,
     pub(crate) v2r_grad: GradRows<T, D, N, E>,
-    pub(crate) real: [Fields<T>; N],
+    /// The real particles' unknowns at `t^n`, in the components dimension `D` uses.
+    pub(crate) real: [Packed<T, D>; N],
     /// The real particles' sources, in the components dimension `D` uses.
     pub(crate) real_src: [PackedSource<T, D>; N],
     /// The virtual particles' unknowns at the half step, in the components dimension `D` uses.
@@ -89,7 +90,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
             r2v_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
             v2r: InterpRows::new(T::ZERO, ()),
             v2r_grad: GradRows::new([T::ZERO; D], [T::ZERO; D]),
-            real: [Fields::ZERO; N],
+            real: [Packed::ZERO; N],
             real_src: [PackedSource::ZERO; N],
             virt: [Packed::ZERO; N],
             virt_src: [PackedSource::ZERO; N],

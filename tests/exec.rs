@@ -16,8 +16,8 @@ fn material(residual: f64) -> Material<f64> {
     }
 }
 
-fn bits(s: &[tsph::Fields<f64>]) -> Vec<u64> {
-    s.iter().flat_map(|f| f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()).collect::<Vec<_>>()).collect()
+fn bits(s: impl IntoIterator<Item = tsph::Fields<f64>>) -> Vec<u64> {
+    s.into_iter().flat_map(|f| f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()).collect::<Vec<_>>()).collect()
 }
 
 #[test]
@@ -41,7 +41,7 @@ fn chunked_runs_are_bit_identical() {
             assert_eq!(ra.max_speed.to_bits(), rb.max_speed.to_bits(), "step {n}");
         }
         assert_eq!(bits(a.real()), bits(b.real()), "{method:?}");
-        assert_eq!(bits(&a.virtual_fields().collect::<Vec<_>>()), bits(&b.virtual_fields().collect::<Vec<_>>()));
+        assert_eq!(bits(a.virtual_fields()), bits(b.virtual_fields()));
     }
 }
 
@@ -79,7 +79,7 @@ fn chunked_3d_runs_are_bit_identical() {
         }
         assert!(a.real().iter().any(|f| f.evp > 0.0), "the block yields");
         assert_eq!(bits(a.real()), bits(b.real()), "{limiter:?}");
-        assert_eq!(bits(&a.virtual_fields().collect::<Vec<_>>()), bits(&b.virtual_fields().collect::<Vec<_>>()));
+        assert_eq!(bits(a.virtual_fields()), bits(b.virtual_fields()));
     }
     let run = |chunked: bool| {
         let p = block([9, 17, 7], material(0.0), 4e-5, tsph::Limiter::None);

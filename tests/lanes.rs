@@ -141,7 +141,7 @@ fn restore_keeps_unused_components_zero() {
         for _ in 0..10 {
             s.step().unwrap();
         }
-        let (real, disp) = (s.real().to_vec(), s.displacement().to_vec());
+        let (real, disp) = (s.real().iter().collect::<Vec<_>>(), s.displacement().to_vec());
         let mut bad = real.clone();
         bad[100].s[5] = 1.0; // zx stress in a plane-strain run
         assert!(s.restore(10, &bad, &disp).is_err());
@@ -151,7 +151,7 @@ fn restore_keeps_unused_components_zero() {
         let mut signed = real.clone();
         signed[3].s[4] = -0.0;
         s.restore(10, &signed, &disp).unwrap();
-        assert_eq!(s.real()[3].s[4].to_bits(), 0.0f64.to_bits());
-        assert_eq!(s.real(), &real[..]);
+        assert_eq!(s.real().get(3).unwrap().s[4].to_bits(), 0.0f64.to_bits());
+        assert_eq!(s.real().iter().collect::<Vec<_>>(), real);
     });
 }

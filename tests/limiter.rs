@@ -85,7 +85,7 @@ fn history_of(p: Problem<f64, 2>, end: f64) -> Vec<(f64, f64)> {
     let mut h = Vec::new();
     while s.time() < end - 1e-12 {
         let r = s.step().unwrap();
-        h.push((r.time, s.real()[probe].s[1]));
+        h.push((r.time, s.real().get(probe).unwrap().s[1]));
     }
     h
 }
@@ -170,15 +170,15 @@ fn plane_wave_between_symmetry_faces_stays_plane() {
                     s.step().unwrap();
                     b.step().unwrap();
                     for row in 0..41 {
-                        let f0 = s.real()[lat.linear_index(tsph::Set::Real, &[0, row])];
+                        let f0 = s.real().get(lat.linear_index(tsph::Set::Real, &[0, row])).unwrap();
                         for col in 1..21 {
-                            let f = s.real()[lat.linear_index(tsph::Set::Real, &[col, row])];
+                            let f = s.real().get(lat.linear_index(tsph::Set::Real, &[col, row])).unwrap();
                             worst_row = worst_row.max((f.s[1] - f0.s[1]).abs() / peak).max((f.s[0] - f0.s[0]).abs() / peak);
                             worst_row = worst_row.max((f.v[1] - f0.v[1]).abs()).max(f.v[0].abs());
                         }
                         // Row `row` of the 2D lattice (y up, pushed at the top) is bar particle
                         // `40 - row` (x from the pushed end).
-                        let fb = b.real()[40 - row];
+                        let fb = b.real().get(40 - row).unwrap();
                         worst_bar = worst_bar.max((f0.s[1] - fb.s[0]).abs() / peak).max((-f0.v[1] - fb.v[0]).abs());
                     }
                 }
@@ -200,7 +200,7 @@ fn plane_wave_between_symmetry_faces_stays_plane() {
         let peak = 2.0 * m.density * m.wave_speed(2);
         let spread = (0..41)
             .map(|row| {
-                let col = |c: usize| s.real()[lat.linear_index(tsph::Set::Real, &[c, row])].s[1];
+                let col = |c: usize| s.real().get(lat.linear_index(tsph::Set::Real, &[c, row])).unwrap().s[1];
                 (1..21).map(|c| (col(c) - col(0)).abs() / peak).fold(0.0, f64::max)
             })
             .fold(0.0, f64::max);
@@ -226,7 +226,7 @@ fn bar_history(particles: usize, dt: f64, limiter: Limiter, material: Material<f
     let mut h = Vec::new();
     while s.time() < 12e-3 - 1e-12 {
         let r = s.step().unwrap();
-        h.push((r.time, s.real()[particles - 1].s[0]));
+        h.push((r.time, s.real().get(particles - 1).unwrap().s[0]));
     }
     h
 }

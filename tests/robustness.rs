@@ -93,7 +93,7 @@ fn item_12_step_counter_at_its_maximum() {
     let p = tsph::cases::bar(1.0, 20, elastic(), 1.0, 2.5e-3, 1e-5, Kernel::default()).unwrap();
     let mut ws = Box::new(Workspace::<f64, 1, N, E>::new());
     let mut s = Solver::new(p, &mut ws).unwrap();
-    let real = s.real().to_vec();
+    let real = s.real().iter().collect::<Vec<_>>();
     let disp = s.displacement().to_vec();
     s.restore(u64::MAX, &real, &disp).unwrap();
     assert!(matches!(s.step(), Err(Error::Invalid { .. })));

@@ -42,7 +42,7 @@ fn boundary_values_hold_after_every_step() {
     for _ in 0..240 {
         s.step().unwrap();
         let t = s.time();
-        let r = s.real();
+        let r: Vec<_> = s.real().iter().collect();
         let expect = if t < 2.5e-3 * (1.0 - 1e-9) { 1.0 } else { 0.0 };
         assert_eq!(r[0].v[0], expect, "t = {t}");
         assert_eq!(r[99].v[0], 0.0);
@@ -65,7 +65,7 @@ fn symmetric_load_gives_a_mirror_symmetric_solution() {
     let mut yielded = false;
     for _ in 0..300 {
         s.step().unwrap();
-        let r = s.real();
+        let r: Vec<_> = s.real().iter().collect();
         for i in 0..81 {
             let (a, m) = (&r[i], &r[80 - i]);
             assert!((a.s[0] - m.s[0]).abs() <= 1e-9 * 8e5, "sigma at {i}: {} vs {}", a.s[0], m.s[0]);
@@ -101,7 +101,7 @@ fn transported_exactly(particles: usize, dt: f64, plateau: core::ops::RangeInclu
     let mut s = Solver::new(p, &mut ws).unwrap();
     for n in 1..=240 {
         s.step().unwrap();
-        let sigma = s.real()[particles - 1].s[0];
+        let sigma = s.real().get(particles - 1).unwrap().s[0];
         let expect = if jump.contains(&n) { None } else if plateau.contains(&n) { Some(-8e5) } else { Some(0.0) };
         if let Some(e) = expect {
             assert!((sigma - e).abs() < 1e-6 * 8e5, "step {n}: {sigma}");
@@ -294,7 +294,7 @@ fn f32_follows_f64() {
     for _ in 0..240 {
         a.step().unwrap();
         c.step().unwrap();
-        let d = (a.real()[99].s[0] - c.real()[99].s[0] as f64).abs();
+        let d = (a.real().get(99).unwrap().s[0] - c.real().get(99).unwrap().s[0] as f64).abs();
         assert!(d < 1e-4 * 8e5, "{d}");
     }
 }

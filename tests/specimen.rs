@@ -37,7 +37,7 @@ fn boundary_values_hold_after_every_step() {
         s.step().unwrap();
         let t = s.time();
         let top_v = if t < 8e-3 * (1.0 - 1e-9) { -1.0 } else { 0.0 };
-        let r = s.real();
+        let r: Vec<_> = s.real().iter().collect();
         for j in 0..ny {
             let axis = &r[nx * j];
             let free = &r[nx - 1 + nx * j];
@@ -76,7 +76,7 @@ fn full_specimen_is_mirror_symmetric() {
     for _ in 0..250 {
         s.step().unwrap();
     }
-    let r = s.real();
+    let r: Vec<_> = s.real().iter().collect();
     for j in 0..ny {
         for i in 0..nx {
             let (a, m) = (&r[i + nx * j], &r[nx - 1 - i + nx * j]);

@@ -36,7 +36,7 @@ pub fn big_stack(f: impl FnOnce() + Send + 'static) {
 /// The bits of every real and virtual particle's unknowns and of the displacements.
 pub fn bits<const D: usize, const N: usize, const E: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
     let mut b: Vec<u64> = Vec::new();
-    for f in s.real().iter().copied().chain(s.virtual_fields()) {
+    for f in s.real().iter().chain(s.virtual_fields()) {
         b.extend(f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()));
     }
     for d in s.displacement() {

@@ -26,7 +26,7 @@ const BAR_N: usize = 100;
 const BAR_E: usize = 200;
 /// The bar's workspace: `f32`, the M4F's hardware floating point.
 type BarWorkspace = Workspace<f32, 1, BAR_N, BAR_E>;
-/// Its size, known at compile time: `224 N + 80 E + 200` bytes in `f64`, about half in `f32`
+/// Its size, known at compile time: `176 N + 80 E + 200` bytes in `f64`, about half in `f32`
 /// (`E` counts row-class entries; 200 is far more than the bar needs, see `tsph::rows`).
 const BAR_BYTES: usize = tsph::workspace_bytes::<f32, 1>(BAR_N, BAR_E);
 const _: () = assert!(BAR_BYTES <= 32 * 1024, "the bar's workspace must fit in 32 KiB of RAM");
