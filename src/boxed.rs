@@ -31,7 +31,7 @@ pub fn try_boxed_zeroed<W: Zeroable>() -> Option<Box<W>> {
     bytemuck::allocation::try_zeroed_box().ok()
 }
 
-impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
+impl<T: Real, const D: usize, const N: usize, const E: usize, const L: usize> Workspace<T, D, N, E, L> {
     /// An empty workspace on the heap, allocated zeroed in place: safe for any capacity.
     ///
     /// # Examples

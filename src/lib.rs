@@ -163,7 +163,7 @@ pub use material::{Material, Model, Perzyna};
 pub use newmark::{Newmark, NewmarkBar, NewmarkWorkspace};
 pub use operator::{Gradient, Interpolation, SymmetryPlanes};
 pub use probe::{Checksum, Probe};
-pub use sizing::{fem_workspace_bytes, workspace_bytes, Requirements};
+pub use sizing::{fem_workspace_bytes, workspace_bytes, workspace_bytes_with, Requirements};
 pub use real::Real;
 pub use state::Fields;
 pub use fem::{Diagonal, Mass};

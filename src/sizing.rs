@@ -4,10 +4,12 @@
 //! A workspace `Workspace<T, D, N, E>` fits a problem when `N` is at least the larger of its real
 //! and virtual particle counts and `E` at least the largest of its four operators' class entries
 //! (the operators are stored once per row class, [`crate::rows`]; for Taylor-Galerkin the
-//! neighbour pairs, and the consistent mass matrix's entries). [`Problem::requirements`] computes these numbers exactly, by running the
+//! neighbour pairs, and the consistent mass matrix's entries). Its fifth parameter, the
+//! limiter's capacity `L` (default `N`), must be at least the virtual particle count when the
+//! problem uses a limiter; `L = 0` is a workspace for the paper's scheme only. [`Problem::requirements`] computes these numbers exactly, by running the
 //! operators' neighbour search and weight computation without storing anything (so it costs
-//! about as much as [`crate::Solver::new`]'s setup); [`workspace_bytes`] gives the size of the
-//! workspace that results, as a `const fn`.
+//! about as much as [`crate::Solver::new`]'s setup); [`workspace_bytes`] and
+//! [`workspace_bytes_with`] give the size of the workspace that results, as `const fn`s.
 //!
 //! # Examples
 //!
@@ -23,15 +25,29 @@
 //! assert_eq!(need.class_entries, [6, 6, 6, 4]);
 //! assert_eq!((need.particles, need.entries), (251, 6));
 //! assert!(need.fits::<251, 6>() && !need.fits::<251, 5>());
-//! // The bytes of a workspace sized exactly for it:
-//! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6>>());
+//! // The paper's scheme reads no limiter storage: a workspace with `L = 0` holds it.
+//! assert_eq!(need.limiter_particles, 0);
+//! assert!(need.fits_with::<251, 6, 0>());
+//! // The bytes of a workspace sized exactly for it, and of the default one (`L = N`):
+//! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6, 0>>());
+//! assert_eq!(need.workspace_bytes::<f64, 1>(), 80_256); // 251 * 17 bytes less, and the rounding
 //! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 84_528);
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), core::mem::size_of::<Workspace<f64, 1, 251, 6>>());
+//!
+//! // With the limiter the workspace also holds one limiter slot per virtual particle.
+//! let mut limited = bar;
+//! limited.limiter = tsph::Limiter::MONOTONE;
+//! let need = limited.requirements()?;
+//! assert_eq!(need.limiter_particles, 250);
+//! assert!(need.fits::<251, 6>() && need.fits_with::<251, 6, 250>() && !need.fits_with::<251, 6, 0>());
+//! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6, 250>>());
 //! # Ok::<(), tsph::Error>(())
 //! ```
 
 use core::mem::size_of;
 
 use crate::error::{Result, Set};
+use crate::limiter::Limiter;
 use crate::material::Source;
 use crate::rows::{GradRows, InterpRows};
 use crate::state::Fields;
@@ -59,19 +75,33 @@ pub struct Requirements {
     pub mass_entries: usize,
     /// The smallest capacity `E`: the largest of `class_entries` and `mass_entries`.
     pub entries: usize,
+    /// The smallest limiter capacity `L` (the fifth parameter of [`Workspace`](crate::Workspace)):
+    /// `virtual_particles` when the problem's limiter is on, else 0.
+    pub limiter_particles: usize,
 }
 
 impl Requirements {
-    /// True if a `Workspace<_, _, N, E>` (and, for a consistent mass, a
-    /// `FemWorkspace<_, N, E>`) holds the problem.
+    /// True if a `Workspace<_, _, N, E>` with the default limiter capacity `L = N` (and, for a
+    /// consistent mass, a `FemWorkspace<_, N, E>`) holds the problem. Such a workspace holds
+    /// the limiter of every problem that fits its `N`.
     pub const fn fits<const N: usize, const E: usize>(&self) -> bool {
         self.particles <= N && self.entries <= E
     }
 
-    /// Bytes of a `Workspace<T, D, N, E>` sized exactly for the problem
-    /// (`N = particles`, `E = entries`): [`workspace_bytes`].
+    /// True if a `Workspace<_, _, N, E, L>` (and, for a consistent mass, a
+    /// `FemWorkspace<_, N, E>`) holds the problem: [`Requirements::fits`] and
+    /// `limiter_particles <= L`.
+    pub const fn fits_with<const N: usize, const E: usize, const L: usize>(&self) -> bool {
+        self.fits::<N, E>() && self.limiter_particles <= L
+    }
+
+    /// Bytes of the workspace sized exactly for the problem, `Workspace<T, D, N, E, L>` with
+    /// `N = particles`, `E = entries` and `L = limiter_particles` ([`workspace_bytes_with`]):
+    /// for the paper's scheme (no limiter) a workspace with `L = 0`, `2 D D size_of::<T>() +
+    /// 1` bytes per particle less than the default `L = N` ([`workspace_bytes`]). This is what
+    /// [`crate::Solver::used_bytes`] reports for the run.
     pub const fn workspace_bytes<T: Real, const D: usize>(&self) -> usize {
-        workspace_bytes::<T, D>(self.particles, self.entries)
+        workspace_bytes_with::<T, D>(self.particles, self.entries, self.limiter_particles)
     }
 
     /// Bytes of the `FemWorkspace<T, N, E>` sized exactly for the problem:
@@ -132,6 +162,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
             class_entries,
             mass_entries,
             entries,
+            limiter_particles: if self.limiter == Limiter::None { 0 } else { virtual_particles },
         })
     }
 }
@@ -178,14 +209,35 @@ const fn align_of_stencil() -> usize {
 /// For `f64` in 2D that is `390 n + 112 e + 216` bytes plus rounding: with the specimen's `e` of a
 /// few dozen to a few thousand (a few classes per lattice line) about 390-400 bytes per particle.
 pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usize {
+    workspace_bytes_with::<T, D>(n, e, n)
+}
+
+/// Bytes of a `Workspace<T, D, N, E, L>` with `N = n`, `E = e` and the limiter's capacity
+/// `L = l`: equal to `size_of::<Workspace<T, D, n, e, l>>()` (tested like
+/// [`workspace_bytes`], which is this with `l = n`).
+///
+/// The limiter's storage is `l (2 D D t + 1)` bytes (characteristic differences and the edge
+/// byte per virtual particle, [`workspace_bytes`]'s formula): with `l = 0`, a workspace for the
+/// paper's scheme only, `f64` in 2D takes `325 n + 112 e + 216` bytes plus rounding, 65 bytes
+/// per particle less.
+///
+/// ```
+/// use tsph::{workspace_bytes, workspace_bytes_with, Workspace};
+///
+/// assert_eq!(workspace_bytes_with::<f64, 2>(800, 40, 800), workspace_bytes::<f64, 2>(800, 40));
+/// assert_eq!(workspace_bytes_with::<f64, 2>(800, 40, 0), workspace_bytes::<f64, 2>(800, 40) - 800 * 65);
+/// assert_eq!(workspace_bytes_with::<f64, 2>(861, 40, 0), core::mem::size_of::<Workspace<f64, 2, 861, 40, 0>>());
+/// ```
+pub const fn workspace_bytes_with<T: Real, const D: usize>(n: usize, e: usize, l: usize) -> usize {
     let t = size_of::<T>();
     let interp = rows_bytes(n, e, t, 0);
     let grad = rows_bytes(n, e, D * t, D * t);
-    // Fields and sources of both sets, displacement, the limiter's characteristic differences
-    // (2 D D scalars), the boundary-condition mask (u32) and two mask bytes (lane shifts, limiter
-    // edges).
-    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + 2 * D * D * t + size_of::<u32>() + 2);
-    round_up(2 * interp + 2 * grad + particles, align_of_stencil())
+    // Fields and sources of both sets, displacement, the boundary-condition mask (u32) and the
+    // lane-shift mask byte.
+    let particles = n * (2 * size_of::<Fields<T>>() + 2 * size_of::<Source<T>>() + D * t + size_of::<u32>() + 1);
+    // The limiter's characteristic differences (2 D D scalars) and edge byte.
+    let limiter = l * (2 * D * D * t + 1);
+    round_up(2 * interp + 2 * grad + particles + limiter, align_of_stencil())
 }
 
 /// Bytes of a `FemWorkspace<T, N, E>` with `N = n`, `E = e` (the consistent mass matrix, the
@@ -229,5 +281,49 @@ mod tests {
         check!(f32, 3, 7, 9);
         check!(f32, 2, 1, 1);
         check!(f64, 2, 0, 0);
+    }
+
+    /// Expected: the formula with the limiter's capacity `L` equals the compiler's layout (an
+    /// exact identity, checked with `size_of`), for `L = 0`, `L < N`, `L = N` (the default, so
+    /// also [`workspace_bytes`]) and `L > N`, both scalars and every dimension.
+    #[test]
+    fn workspace_bytes_with_is_size_of() {
+        macro_rules! check {
+            ($t:ty, $d:literal, $n:literal, $e:literal, $l:literal) => {
+                assert_eq!(
+                    workspace_bytes_with::<$t, $d>($n, $e, $l),
+                    size_of::<Workspace<$t, $d, $n, $e, $l>>(),
+                    "Workspace<{}, {}, {}, {}, {}>",
+                    stringify!($t),
+                    $d,
+                    $n,
+                    $e,
+                    $l
+                );
+            };
+        }
+        check!(f64, 1, 100, 216, 0);
+        check!(f64, 1, 101, 217, 99);
+        check!(f32, 1, 100, 216, 100);
+        check!(f32, 1, 101, 217, 0);
+        check!(f64, 2, 861, 4096, 0);
+        check!(f64, 2, 861, 4096, 800);
+        check!(f64, 2, 861, 4096, 861);
+        check!(f32, 2, 861, 3665, 0);
+        check!(f32, 2, 861, 3665, 861);
+        check!(f32, 2, 861, 3665, 863);
+        check!(f64, 3, 7, 9, 0);
+        check!(f64, 3, 7, 9, 6);
+        check!(f32, 3, 7, 9, 0);
+        check!(f32, 3, 7, 9, 7);
+        check!(f32, 2, 1, 1, 0);
+        check!(f64, 2, 0, 0, 0);
+        check!(f64, 2, 3, 5, 1);
+        // The default `L` is `N`.
+        assert_eq!(size_of::<Workspace<f64, 2, 861, 40>>(), size_of::<Workspace<f64, 2, 861, 40, 861>>());
+        assert_eq!(workspace_bytes_with::<f32, 3>(7, 9, 7), workspace_bytes::<f32, 3>(7, 9));
+        // Without the limiter 2D f64 saves 2 D D 8 + 1 = 65 bytes per particle (N a multiple
+        // of 8: no rounding in between).
+        assert_eq!(workspace_bytes_with::<f64, 2>(864, 40, 864) - workspace_bytes_with::<f64, 2>(864, 40, 0), 864 * 65);
     }
 }

@@ -8,7 +8,7 @@
 
 use crate::error::{Error, Result, Set};
 use crate::exec::{Exec, Serial};
-use crate::limiter::Waves;
+use crate::limiter::{Limiter, Waves};
 use crate::problem::{Method, Problem};
 use crate::state::{stress_count, Fields};
 use crate::taylor::{mark_shifted, sources};
@@ -66,9 +66,9 @@ pub struct StepReport<T> {
 /// # Ok::<(), tsph::Error>(())
 /// ```
 #[derive(Debug)]
-pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize> {
+pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize = N> {
     pub(crate) problem: Problem<T, D>,
-    pub(crate) ws: &'w mut Workspace<T, D, N, E>,
+    pub(crate) ws: &'w mut Workspace<T, D, N, E, L>,
     pub(crate) fem: Option<&'w mut FemWorkspace<T, N, E>>,
     pub(crate) n_real: usize,
     pub(crate) n_virt: usize,
@@ -106,7 +106,7 @@ pub(crate) fn next_step(step: u64) -> Result<u64> {
     })
 }
 
-impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, D, N, E> {
+impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize> Solver<'w, T, D, N, E, L> {
     /// Validates the problem, builds the four operators (real->virtual and virtual->real
     /// interpolation and gradient), and sets the initial state: everything at rest and
     /// unstressed, then the boundary values at `t = 0`.
@@ -117,11 +117,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     ///
     /// [`Problem::validate`]'s errors; [`Error::Capacity`] if a particle set has more than `N`
     /// particles or an operator needs more than `E` entries (the error names the exact number
-    /// needed; [`Problem::requirements`] tells it before building); [`Error::IllConditioned`] if a
+    /// needed; [`Problem::requirements`] tells it before building), or if the problem uses a
+    /// limiter and has more than `L` virtual particles (`what: "limiter particles"`; a workspace
+    /// with `L = 0` holds the paper's scheme only); [`Error::IllConditioned`] if a
     /// correction matrix stays singular with the largest support; [`Error::Invalid`] for a
     /// consistent-mass Taylor-Galerkin problem (use [`Solver::with_fem`]); an error of the initial
     /// sources ([`Error::NonFiniteState`], [`Error::YieldExhausted`]).
-    pub fn new(problem: Problem<T, D>, ws: &'w mut Workspace<T, D, N, E>) -> Result<Self> {
+    pub fn new(problem: Problem<T, D>, ws: &'w mut Workspace<T, D, N, E, L>) -> Result<Self> {
         Self::build(problem, ws, None)
     }
 
@@ -133,7 +135,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
     /// `E` entries.
     pub fn with_fem(
         problem: Problem<T, D>,
-        ws: &'w mut Workspace<T, D, N, E>,
+        ws: &'w mut Workspace<T, D, N, E, L>,
         fem: &'w mut FemWorkspace<T, N, E>,
     ) -> Result<Self> {
         Self::build(problem, ws, Some(fem))
@@ -141,7 +143,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
 
     fn build(
         problem: Problem<T, D>,
-        ws: &'w mut Workspace<T, D, N, E>,
+        ws: &'w mut Workspace<T, D, N, E, L>,
         mut fem: Option<&'w mut FemWorkspace<T, N, E>>,
     ) -> Result<Self> {
         problem.validate()?;
@@ -197,6 +199,15 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 crate::fem::element_count(&lat)
             }
         };
+        // The limiter's storage holds `L` virtual particles (`L = 0`: a workspace for the
+        // paper's scheme only).
+        if problem.limiter != Limiter::None && n_virt > L {
+            return Err(Error::Capacity {
+                what: "limiter particles",
+                needed: n_virt,
+                capacity: L,
+            });
+        }
         // Only the used part of the workspace is touched (a host may hand in a large, lazily
         // zeroed allocation).
         for f in ws.real.iter_mut().take(n_real) {
@@ -336,14 +347,17 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
         self.real_sources()
     }
 
-    /// Bytes of workspace this run uses: what a workspace sized exactly for it (capacities
-    /// `N = max(real, virtual)` particles and `E` = the largest operator's class entries,
-    /// [`crate::rows::Rows::needed`]) takes: [`crate::workspace_bytes`].
+    /// Bytes of workspace this run uses: what a workspace sized exactly for it takes, capacities
+    /// `N = max(real, virtual)` particles, `E` = the largest operator's class entries
+    /// ([`crate::rows::Rows::needed`]) and `L` = the virtual particles with a limiter, 0 without
+    /// one: [`crate::workspace_bytes_with`]. (This workspace's own `L` does not enter: a run of
+    /// the paper's scheme reports the same bytes in a default workspace as in one with `L = 0`.)
     pub fn used_bytes(&self) -> usize {
         let n = self.n_real.max(self.n_virt);
         let e = [self.ws.r2v.needed(), self.ws.r2v_grad.needed(), self.ws.v2r.needed(), self.ws.v2r_grad.needed()];
         let e = e.iter().copied().max().unwrap_or(0);
-        crate::sizing::workspace_bytes::<T, D>(n, e)
+        let l = if self.problem.limiter == Limiter::None { 0 } else { self.n_virt };
+        crate::sizing::workspace_bytes_with::<T, D>(n, e, l)
     }
 
     /// Targets computed in lane groups: virtual targets

@@ -66,7 +66,7 @@ fn in_plane(d: usize) -> &'static [usize] {
     }
 }
 
-impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, D, N, E> {
+impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize> Solver<'w, T, D, N, E, L> {
     /// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` and the source.
     #[inline(always)]
     fn rates(
@@ -147,8 +147,9 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize> Solver<'w, T, 
                 real_src,
             };
             // The paper's half-step values and their characteristic differences ...
+            let chars = chars.get_mut(..nv).ok_or(Error::Capacity { what: "limiter particles", needed: nv, capacity: L })?;
             exec.run(
-                (&mut virt[..nv], &mut chars[..nv]),
+                (&mut virt[..nv], &mut *chars),
                 |off, (vs, cs)| {
                     let n = vs.len().min(cs.len());
                     let mut k = 0;
@@ -492,8 +493,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
 
 /// Marks the targets whose rows are shifted copies of the previous target's (`Workspace::shift`).
 #[inline]
-pub(crate) fn mark_shifted<T: Real, const D: usize, const N: usize, const E: usize>(
-    ws: &mut Workspace<T, D, N, E>,
+pub(crate) fn mark_shifted<T: Real, const D: usize, const N: usize, const E: usize, const L: usize>(
+    ws: &mut Workspace<T, D, N, E, L>,
     n_real: usize,
     n_virt: usize,
 ) {

@@ -49,7 +49,7 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// # Ok::<(), tsph::Error>(())
 /// ```
 #[derive(Debug, Clone, bytemuck::Zeroable)]
-pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
+pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize, const L: usize = N> {
     pub(crate) r2v: InterpRows<T, N, E>,
     pub(crate) r2v_grad: GradRows<T, D, N, E>,
     pub(crate) v2r: InterpRows<T, N, E>,
@@ -66,14 +66,15 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize> {
     /// one source index with equal weights; bit 1, the same for its step-2 rows (real target).
     /// Such targets are computed in lane groups ([`crate::lanes`]).
     pub(crate) shift: [u8; N],
-    /// Characteristic differences of each virtual particle at the half step (limiter only).
-    pub(crate) chars: [Chars<T, D>; N],
+    /// Characteristic differences of each virtual particle at the half step (limiter only; `L`
+    /// slots).
+    pub(crate) chars: [Chars<T, D>; L],
     /// Per virtual particle: which lattice neighbours along each axis it has
-    /// ([`Waves::edges`]).
-    pub(crate) edges: [u8; N],
+    /// ([`Waves::edges`]; limiter only, `L` slots).
+    pub(crate) edges: [u8; L],
 }
 
-impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N, E> {
+impl<T: Real, const D: usize, const N: usize, const E: usize, const L: usize> Workspace<T, D, N, E, L> {
     /// An empty workspace (usable in a `static`).
     pub const fn new() -> Self {
         const fn zsrc<T: Real>() -> Source<T> {
@@ -94,13 +95,13 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Workspace<T, D, N,
             disp: [[T::ZERO; D]; N],
             faces: [0; N],
             shift: [0; N],
-            chars: [[[[T::ZERO; D]; D]; 2]; N],
-            edges: [0; N],
+            chars: [[[[T::ZERO; D]; D]; 2]; L],
+            edges: [0; L],
         }
     }
 }
 
-impl<T: Real, const D: usize, const N: usize, const E: usize> Default for Workspace<T, D, N, E> {
+impl<T: Real, const D: usize, const N: usize, const E: usize, const L: usize> Default for Workspace<T, D, N, E, L> {
     fn default() -> Self {
         Self::new()
     }
