@@ -34,7 +34,7 @@ pub fn big_stack(f: impl FnOnce() + Send + 'static) {
 }
 
 /// The bits of every real and virtual particle's unknowns and of the displacements.
-pub fn bits<const D: usize, const N: usize, const E: usize>(s: &Solver<'_, f64, D, N, E>) -> Vec<u64> {
+pub fn bits<const D: usize, const N: usize, const E: usize, const L: usize>(s: &Solver<'_, f64, D, N, E, L>) -> Vec<u64> {
     let mut b: Vec<u64> = Vec::new();
     for f in s.real().iter().chain(s.virtual_fields().iter()) {
         b.extend(f.s.iter().chain(f.v.iter()).chain([f.evp].iter()).map(|x| x.to_bits()));
