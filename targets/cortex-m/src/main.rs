@@ -46,7 +46,12 @@ const N: usize = MAX_PARTICLES;
 /// and the right end's class per operator, a few neighbours each (the bars need 6).
 const E: usize = 32;
 
+/// The workspace of the f64 runs: both schemes, so with the limiter's storage (`L = N`, the
+/// default).
 type Ws<T> = Workspace<T, 1, N, E>;
+/// The workspace of the f32 run: the paper's scheme only, so without the limiter's storage
+/// (`L = 0`; a limited case in it would be a capacity error).
+type Ws32 = Workspace<f32, 1, N, E, 0>;
 
 /// What one run gives: checksum, steps, and the wall stress history.
 struct Run {
@@ -68,7 +73,7 @@ use panic_never as _;
 
 /// Runs `c` in scalar type `T`, hashing the probe samples exactly as the host does (sigma_L,
 /// then v_mid, at t = 0 and after every step), and keeping sigma_L in `wall`.
-fn run<T: Real>(c: &Case, ws: &mut Ws<T>, wall: &mut [f64; MAX_ROWS]) -> Result<Run, tsph::Error> {
+fn run<T: Real, const L: usize>(c: &Case, ws: &mut Workspace<T, 1, N, E, L>, wall: &mut [f64; MAX_ROWS]) -> Result<Run, tsph::Error> {
     let model = if c.perzyna {
         Model::Perzyna(Perzyna {
             yield_stress: T::of(c.yield_stress),
@@ -110,7 +115,7 @@ fn run<T: Real>(c: &Case, ws: &mut Ws<T>, wall: &mut [f64; MAX_ROWS]) -> Result<
     ];
     let mut sum = Checksum::new();
     let mut row = 0usize;
-    let mut sample = |solver: &Solver<T, 1, N, E>, sum: &mut Checksum| {
+    let mut sample = |solver: &Solver<T, 1, N, E, L>, sum: &mut Checksum| {
         for (k, p) in probes.iter().enumerate() {
             let x = p.sample(solver.real()).f64();
             sum.push(x);
@@ -170,10 +175,10 @@ fn main() -> ! {
     let Some(wall64) = cortex_m::singleton!(: [f64; MAX_ROWS] = [0.0; MAX_ROWS]) else {
         fail("history", tsph::Error::Invalid { what: "history" })
     };
-    hprintln!("tsph on Cortex-M4F: workspace f64 {} bytes, f32 {} bytes", core::mem::size_of::<Ws<f64>>(), core::mem::size_of::<Ws<f32>>());
+    hprintln!("tsph on Cortex-M4F: workspace f64 {} bytes, f32 {} bytes", core::mem::size_of::<Ws<f64>>(), core::mem::size_of::<Ws32>());
     let mut ok = true;
     for c in CASES {
-        let r = match run::<f64>(c, ws64, wall64) {
+        let r = match run::<f64, N>(c, ws64, wall64) {
             Ok(r) => r,
             Err(e) => fail(c.name, e),
         };
@@ -194,19 +199,19 @@ fn main() -> ! {
             k += stride;
         }
     }
-    // f32 on the FPU: the elastic bar again.
-    if let Some(c) = CASES.iter().find(|c| !c.perzyna) {
-        let Some(ws32) = cortex_m::singleton!(: Ws<f32> = Ws::new()) else {
+    // f32 on the FPU: the elastic bar again, with the paper's scheme.
+    if let Some(c) = CASES.iter().find(|c| !c.perzyna && !c.monotone) {
+        let Some(ws32) = cortex_m::singleton!(: Ws32 = Ws32::new()) else {
             fail("workspace", tsph::Error::Invalid { what: "workspace" })
         };
         let Some(wall32) = cortex_m::singleton!(: [f64; MAX_ROWS] = [0.0; MAX_ROWS]) else {
             fail("history", tsph::Error::Invalid { what: "history" })
         };
-        let r64 = match run::<f64>(c, ws64, wall64) {
+        let r64 = match run::<f64, N>(c, ws64, wall64) {
             Ok(r) => r,
             Err(e) => fail(c.name, e),
         };
-        let r32 = match run::<f32>(c, ws32, wall32) {
+        let r32 = match run::<f32, 0>(c, ws32, wall32) {
             Ok(r) => r,
             Err(e) => fail(c.name, e),
         };
