@@ -24,11 +24,14 @@ use tsph::{cases, Kernel, Material, Model, Problem, Solver, Workspace};
 /// bar needs 6, `Problem::requirements`; the host part checks that they fit).
 const BAR_N: usize = 100;
 const BAR_E: usize = 200;
-/// The bar's workspace: `f32`, the M4F's hardware floating point.
-type BarWorkspace = Workspace<f32, 1, BAR_N, BAR_E>;
-/// Its size, known at compile time: `334 N + 80 E + 200` bytes in `f64`, about half in `f32`
-/// (`E` counts row-class entries; 200 is far more than the bar needs, see `tsph::rows`).
-const BAR_BYTES: usize = tsph::workspace_bytes::<f32, 1>(BAR_N, BAR_E);
+/// The bar's workspace: `f32`, the M4F's hardware floating point; the paper's scheme only, so
+/// without the limiter's storage (`L = 0`, the fifth parameter; the default `L = N` also holds
+/// `Limiter::MONOTONE`).
+type BarWorkspace = Workspace<f32, 1, BAR_N, BAR_E, 0>;
+/// Its size, known at compile time: `317 N + 80 E + 200` bytes in `f64` without the limiter's
+/// storage, about half in `f32` (`E` counts row-class entries; 200 is far more than the bar
+/// needs, see `tsph::rows`).
+const BAR_BYTES: usize = tsph::workspace_bytes_with::<f32, 1>(BAR_N, BAR_E, 0);
 const _: () = assert!(BAR_BYTES <= 32 * 1024, "the bar's workspace must fit in 32 KiB of RAM");
 
 /// The exact wall stress on the reflected plateau: `-2 rho c v0 = -8e5 Pa`.
@@ -107,7 +110,7 @@ const SPEC_E: usize = 5 * SPEC_N;
 fn main() -> Result<(), tsph::Error> {
     // The bar, as on the firmware, with the workspace on the heap.
     let need = bar()?.requirements()?;
-    assert!(need.fits::<BAR_N, BAR_E>(), "the bar needs {need:?}");
+    assert!(need.fits_with::<BAR_N, BAR_E, 0>(), "the bar needs {need:?}");
     let s = wall_stress(&mut BarWorkspace::boxed())?;
     println!("bar: {BAR_BYTES} bytes of workspace, sigma(L, 6 ms) = {s:.0} Pa (exact {PLATEAU:.0})");
     if !on_plateau(s) {
