@@ -78,6 +78,9 @@
 //! operators). [`Problem::requirements`] computes both exactly before anything is built, and
 //! [`workspace_bytes`] (a `const fn`) what the workspace then takes; a problem that does not fit
 //! is refused by [`Solver::new`] with an [`Error::Capacity`] that names the exact number needed.
+//! A fifth parameter `L`, the limiter's particle capacity, defaults to `N`; a workspace for the
+//! paper's scheme only may set `L = 0` and save the limiter's storage ([`Workspace`],
+//! [`workspace_bytes_with`]).
 //!
 //! ```
 //! # use tsph::{cases, workspace_bytes, Kernel, Material, Model};

@@ -190,7 +190,8 @@ const fn align_of_stencil() -> usize {
     core::mem::align_of::<usize>()
 }
 
-/// Bytes of a `Workspace<T, D, N, E>` with `N = n`, `E = e`: equal to
+/// Bytes of a `Workspace<T, D, N, E>` with `N = n`, `E = e` and the default limiter capacity
+/// `L = N` ([`workspace_bytes_with`] for another `L`): equal to
 /// `size_of::<Workspace<T, D, n, e>>()` (tested for both scalars, every dimension and odd and
 /// even capacities).
 ///

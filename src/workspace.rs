@@ -13,19 +13,30 @@ use crate::Real;
 use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 
 /// The storage a run needs, sized at compile time: `N` particles per set, `E` operator entries
-/// (neighbour pairs) per operator. Only numbers: the all-zero bit pattern is a valid (empty)
+/// (neighbour pairs) per operator, and `L` (default `N`) virtual particles' storage for the
+/// limiter ([`Problem::limiter`]). Only numbers: the all-zero bit pattern is a valid (empty)
 /// workspace, so a host may allocate a large one zeroed on the heap (`Workspace::boxed()`,
 /// feature `alloc`); firmware puts it in a `static` with [`Workspace::new`].
 ///
-/// **Size.** `size_of::<Workspace<T, D, N, E>>()` is [`crate::workspace_bytes`]`::<T, D>(N, E)`:
-/// per particle slot the real and virtual [`Fields`] and sources, the displacement, the
-/// limiter's characteristic differences, three mask bytes and the four operators' row class and
-/// base per target; per entry slot (`E` counts the operators' row-class entries,
+/// **The limiter's capacity `L`.** The default `L = N` holds every problem that fits `N` and
+/// `E`, with or without a limiter. The paper's scheme (`Limiter::None`) never reads the limiter's
+/// storage: `Workspace<T, D, N, E, 0>` holds it with the same results and with
+/// `2 D D size_of::<T>() + 1` bytes per particle less (65 in 2D `f64`); [`crate::Solver::new`]
+/// refuses a limited problem with more virtual particles than `L` ([`crate::Error::Capacity`],
+/// "limiter particles").
+///
+/// **Size.** `size_of::<Workspace<T, D, N, E, L>>()` is
+/// [`crate::workspace_bytes_with`]`::<T, D>(N, E, L)` ([`crate::workspace_bytes`]`::<T, D>(N, E)`
+/// for the default `L = N`): per particle slot the real and virtual [`Fields`] and sources, the
+/// displacement, the face mask (`u32`), the lane-shift byte and the four operators' row class
+/// and base per target; per limiter slot (`L`) the characteristic differences (`2 D D` scalars)
+/// and an edge byte; per entry slot (`E` counts the operators' row-class entries,
 /// [`crate::rows`], not their neighbour pairs) four neighbour offsets and class ends, two scalar
-/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is `334 N +
-/// 80 E + 200` bytes in 1D and `390 N + 112 E + 216` in 2D, each operator rounded up to 8.
-/// The numbers `N` and `E`
-/// a problem needs come from [`Problem::requirements`].
+/// and two `D`-vector weights and two own weights. For `f64` on a 64-bit target that is
+/// `317 N + 17 L + 80 E + 200` bytes in 1D and `325 N + 65 L + 112 E + 216` in 2D, each operator
+/// rounded up to 8 (with `L = N`: `334 N` and `390 N`). The numbers `N`, `E` and `L` a problem
+/// needs come from
+/// [`Problem::requirements`].
 ///
 /// # Examples
 ///
@@ -44,8 +55,21 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// assert_eq!(BYTES, 34_088); // 334 N + 80 E + 200, each operator rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 6>::new();
-/// let solver = Solver::new(bar, &mut ws)?;
+/// let solver = Solver::new(bar.clone(), &mut ws)?;
 /// assert_eq!(solver.operator_entries()[2], 200);
+///
+/// // The paper's scheme without the limiter's storage: 17 bytes per particle less.
+/// assert_eq!(need.limiter_particles, 0);
+/// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6, 0>>(), 32_392);
+/// let mut small = Workspace::<f64, 1, 100, 6, 0>::new();
+/// let solver = Solver::new(bar.clone(), &mut small)?;
+/// assert_eq!(solver.used_bytes(), 32_392); // the workspace sized exactly for the run
+///
+/// // A limited problem needs `L` >= its 99 virtual particles.
+/// let mut limited = bar;
+/// limited.limiter = tsph::Limiter::MONOTONE;
+/// let e = Solver::new(limited, &mut small).unwrap_err();
+/// assert_eq!(e, tsph::Error::Capacity { what: "limiter particles", needed: 99, capacity: 0 });
 /// # Ok::<(), tsph::Error>(())
 /// ```
 #[derive(Debug, Clone, bytemuck::Zeroable)]
