@@ -76,11 +76,12 @@ fn paper_scheme_without_limiter_storage_gives_the_same_bits() {
 /// the capacity error naming the limiter's particles, the number needed (the virtual
 /// particles: 250 on the 251-particle bar, 20 x 40 on the specimen) and `L`; with `L` equal to
 /// the virtual particle count it runs, with the same bits as in the default workspace (the
-/// limiter reads the storage of the virtual particles only).
+/// limiter reads the storage of the virtual particles only). Every limiter other than `None`
+/// needs the storage: the recommended one and the most dissipative.
 #[test]
 fn limited_problem_needs_limiter_storage_for_every_virtual_particle() {
     big_stack(|| {
-        for m in [Limiter::MONOTONE] {
+        for m in [Limiter::MONOTONE, Limiter::Minmod] {
             let mut none = Workspace::<f64, 1, BAR_N, BAR_E, 0>::boxed();
             let e = Solver::new(bar(m), &mut none).unwrap_err();
             assert_eq!(e, Error::Capacity { what: "limiter particles", needed: BAR_VIRT, capacity: 0 });
@@ -95,12 +96,12 @@ fn limited_problem_needs_limiter_storage_for_every_virtual_particle() {
             let mut exact = Workspace::<f64, 1, BAR_N, BAR_E, BAR_VIRT>::boxed();
             let a = history(Solver::new(bar(m), &mut big).unwrap(), 300);
             let b = history(Solver::new(bar(m), &mut exact).unwrap(), 300);
-            assert!(a == b, "1D bar, limited: L = 250 differs from the default workspace");
+            assert!(a == b, "1D bar, {m:?}: L = 250 differs from the default workspace");
             let mut big = Workspace::<f64, 2, 1024, 1024>::boxed();
             let mut exact = Workspace::<f64, 2, SPEC_N, SPEC_E_LIMITED, SPEC_VIRT>::boxed();
             let a = history(Solver::new(specimen(m), &mut big).unwrap(), 60);
             let b = history(Solver::new(specimen(m), &mut exact).unwrap(), 60);
-            assert!(a == b, "2D specimen, limited: L = 800 differs from the default workspace");
+            assert!(a == b, "2D specimen, {m:?}: L = 800 differs from the default workspace");
         }
     });
 }
