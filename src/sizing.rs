@@ -30,8 +30,8 @@
 //! assert!(need.fits_with::<251, 6, 0>());
 //! // The bytes of a workspace sized exactly for it, and of the default one (`L = N`):
 //! assert_eq!(need.workspace_bytes::<f64, 1>(), core::mem::size_of::<Workspace<f64, 1, 251, 6, 0>>());
-//! assert_eq!(need.workspace_bytes::<f64, 1>(), 52_144); // 251 * 17 bytes less, and the rounding
-//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 56_416);
+//! assert_eq!(need.workspace_bytes::<f64, 1>(), 52_648); // 251 * 17 bytes less, and the rounding
+//! assert_eq!(workspace_bytes::<f64, 1>(251, 6), 56_912);
 //! assert_eq!(workspace_bytes::<f64, 1>(251, 6), core::mem::size_of::<Workspace<f64, 1, 251, 6>>());
 //!
 //! // With the limiter the workspace also holds one limiter slot per virtual particle.
@@ -199,7 +199,8 @@ const fn align_of_stencil() -> usize {
 ///
 /// - per particle slot (`n`): the real particles' [`Fields`] (`F`), the virtual particles'
 ///   unknowns and both sets' sources in the components dimension `D` uses (`(3 D + 1) t` and
-///   `2 (2 D + 1) t`), the displacement (`D t`), the face mask (`u32`) and the lane-shift byte,
+///   `2 (2 D + 1) t`), the displacement (`D t`), the face mask (`u32`), the lane-shift byte and the
+///   zero-source flags of both sets (two bytes),
 ///   and the four operators' row class and base per target (`4 * 2 * 4`);
 /// - per limiter slot (`l = n` here): the characteristic differences (`2 D D t`) and the edge
 ///   byte;
@@ -209,8 +210,8 @@ const fn align_of_stencil() -> usize {
 /// - per operator five counters, a `u32` and two flags, the gradients' zero own weights
 ///   (`2 D t`), each operator rounded up to a word.
 ///
-/// For `f64` in 2D that is `334 n + 112 e + 216` bytes plus rounding: with the specimen's `e` of a
-/// few dozen to a few thousand (a few classes per lattice line) about 334-345 bytes per particle.
+/// For `f64` in 2D that is `336 n + 112 e + 216` bytes plus rounding: with the specimen's `e` of a
+/// few dozen to a few thousand (a few classes per lattice line) about 336-345 bytes per particle.
 pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usize {
     workspace_bytes_with::<T, D>(n, e, n)
 }
@@ -221,7 +222,7 @@ pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usi
 ///
 /// The limiter's storage is `l (2 D D t + 1)` bytes (characteristic differences and the edge
 /// byte per virtual particle, [`workspace_bytes`]'s formula): with `l = 0`, a workspace for the
-/// paper's scheme only, `f64` in 2D takes `269 n + 112 e + 216` bytes plus rounding, 65 bytes
+/// paper's scheme only, `f64` in 2D takes `271 n + 112 e + 216` bytes plus rounding, 65 bytes
 /// per particle less.
 ///
 /// ```
@@ -236,9 +237,9 @@ pub const fn workspace_bytes_with<T: Real, const D: usize>(n: usize, e: usize, l
     let interp = rows_bytes(n, e, t, 0);
     let grad = rows_bytes(n, e, D * t, D * t);
     // The real particles' Fields, the virtual ones packed (3 D + 1 scalars), the sources of both
-    // sets packed (2 D + 1), displacement, the boundary-condition mask (u32) and the lane-shift
-    // mask byte.
-    let particles = n * (size_of::<Fields<T>>() + size_of::<Packed<T, D>>() + 2 * size_of::<PackedSource<T, D>>() + D * t + size_of::<u32>() + 1);
+    // sets packed (2 D + 1), displacement, the boundary-condition mask (u32) and three mask bytes
+    // (lane shifts, zero sources of both sets).
+    let particles = n * (size_of::<Fields<T>>() + size_of::<Packed<T, D>>() + 2 * size_of::<PackedSource<T, D>>() + D * t + size_of::<u32>() + 3);
     // The limiter's characteristic differences (2 D D scalars) and edge byte.
     let limiter = l * (2 * D * D * t + 1);
     round_up(2 * interp + 2 * grad + particles + limiter, align_of_stencil())

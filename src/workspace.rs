@@ -28,14 +28,14 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// [`crate::workspace_bytes_with`]`::<T, D>(N, E, L)` ([`crate::workspace_bytes`]`::<T, D>(N, E)`
 /// for the default `L = N`): per particle slot the real particles' [`Fields`], the virtual
 /// particles' unknowns and both sets' sources in the components dimension `D` uses (`3 D + 1`
-/// and `2 D + 1` scalars), the displacement, the face mask (`u32`), the lane-shift byte and the
-/// four operators' row class and base per target; per limiter slot (`L`) the characteristic
-/// differences (`2 D D` scalars) and an edge byte; per entry slot (`E` counts the operators'
-/// row-class entries, [`crate::rows`], not their neighbour pairs) four neighbour offsets and
-/// class ends, two scalar and two `D`-vector weights and two own weights. For `f64` on a 64-bit
-/// target that is `205 N + 17 L + 80 E + 200` bytes in 1D and `269 N + 65 L + 112 E + 216` in
-/// 2D, each operator rounded up to 8 (with `L = N`: `222 N` and `334 N`). The numbers `N`, `E`
-/// and `L` a problem needs come from [`Problem::requirements`].
+/// and `2 D + 1` scalars), the displacement, the face mask (`u32`), the lane-shift byte, the
+/// zero-source flags of both sets and the four operators' row class and base per target; per
+/// limiter slot (`L`) the characteristic differences (`2 D D` scalars) and an edge byte; per
+/// entry slot (`E` counts the operators' row-class entries, [`crate::rows`], not their neighbour
+/// pairs) four neighbour offsets and class ends, two scalar and two `D`-vector weights and two
+/// own weights. For `f64` on a 64-bit target that is `207 N + 17 L + 80 E + 200` bytes in 1D and
+/// `271 N + 65 L + 112 E + 216` in 2D, each operator rounded up to 8 (with `L = N`: `224 N` and
+/// `336 N`). The numbers `N`, `E` and `L` a problem needs come from [`Problem::requirements`].
 ///
 /// # Examples
 ///
@@ -51,7 +51,7 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// assert_eq!((need.particles, need.operator_entries[2], need.entries), (100, 200, 6));
 /// const BYTES: usize = tsph::workspace_bytes::<f64, 1>(100, 6);
 /// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6>>(), BYTES);
-/// assert_eq!(BYTES, 22_888); // 222 N + 80 E + 200, each operator rounded up to 8
+/// assert_eq!(BYTES, 23_088); // 224 N + 80 E + 200, each operator rounded up to 8
 ///
 /// let mut ws = Workspace::<f64, 1, 100, 6>::new();
 /// let solver = Solver::new(bar.clone(), &mut ws)?;
@@ -60,10 +60,10 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// // The paper's scheme without the limiter's storage: 17 bytes per particle less (and the
 /// // rounding).
 /// assert_eq!(need.limiter_particles, 0);
-/// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6, 0>>(), 21_192);
+/// assert_eq!(core::mem::size_of::<Workspace<f64, 1, 100, 6, 0>>(), 21_392);
 /// let mut small = Workspace::<f64, 1, 100, 6, 0>::new();
 /// let solver = Solver::new(bar.clone(), &mut small)?;
-/// assert_eq!(solver.used_bytes(), 21_192); // the workspace sized exactly for the run
+/// assert_eq!(solver.used_bytes(), 21_392); // the workspace sized exactly for the run
 ///
 /// // A limited problem needs `L` >= its 99 virtual particles.
 /// let mut limited = bar;
@@ -85,6 +85,12 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize, co
     pub(crate) virt: [Packed<T, D>; N],
     /// Their sources.
     pub(crate) virt_src: [PackedSource<T, D>; N],
+    /// Per real particle: 1 when its source is exactly zero (every component `+0` or `-0`), else
+    /// 0. A lane group whose neighbours' sources are all zero skips their interpolation: a sum of
+    /// finite weights times zeros, from `+0`, is `+0`, the value the interpolation computes.
+    pub(crate) real_quiet: [u8; N],
+    /// The same for the virtual particles' sources.
+    pub(crate) virt_quiet: [u8; N],
     pub(crate) disp: [[T; D]; N],
     /// The boundary conditions acting on each real particle (mask of condition indices,
     /// [`Boundary::mask_of`]), for the boundary data.
@@ -113,6 +119,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize, const L: usize> Wo
             real_src: [PackedSource::ZERO; N],
             virt: [Packed::ZERO; N],
             virt_src: [PackedSource::ZERO; N],
+            real_quiet: [0; N],
+            virt_quiet: [0; N],
             disp: [[T::ZERO; D]; N],
             faces: [0; N],
             shift: [0; N],

@@ -28,7 +28,7 @@ const BAR_E: usize = 200;
 /// without the limiter's storage (`L = 0`, the fifth parameter; the default `L = N` also holds
 /// `Limiter::MONOTONE`).
 type BarWorkspace = Workspace<f32, 1, BAR_N, BAR_E, 0>;
-/// Its size, known at compile time: `205 N + 80 E + 200` bytes in `f64` without the limiter's
+/// Its size, known at compile time: `207 N + 80 E + 200` bytes in `f64` without the limiter's
 /// storage, about half in `f32` (`E` counts row-class entries; 200 is far more than the bar
 /// needs, see `tsph::rows`).
 const BAR_BYTES: usize = tsph::workspace_bytes_with::<f32, 1>(BAR_N, BAR_E, 0);
