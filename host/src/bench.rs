@@ -187,6 +187,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
     let want = |name: &str| only.is_none_or(|o| o == name);
     let (tsph_on, tg_on) = (method.is_none_or(|m| m == "tsph"), method.is_none_or(|m| m == "tg"));
     let mono_on = method.is_none_or(|m| m == "tsph-monotone");
+    let f32_on = method.is_none_or(|m| m == "tsph-f32");
     // The monotone scheme (`scheme.limiter = "monotone"`) on the same workload.
     let monotone = |s: &Setup| {
         let mut s = s.clone();
@@ -246,6 +247,12 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
                 let e = crate::par::host_exec();
                 push(relabel(time_with::<f64, 2, NS, ES, _>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps), &e, crate::par::threads())?));
             }
+        }
+        if f32_on {
+            // The paper's scheme in f32 (single precision, the lane groups as in f64).
+            let mut f = time::<f32, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?;
+            f.method = "tsph-f32".into();
+            push(f);
         }
         if tg_on {
             push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);

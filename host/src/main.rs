@@ -96,9 +96,10 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
         /// Run only this method's workloads: `tsph` (the paper's scheme), `tsph-monotone` (the limited
-        /// scheme, `scheme.limiter = "monotone"`) or `tg` (for instance the TSPH step alone
-        /// under callgrind).
-        #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tsph-monotone", "tg"])]
+        /// scheme, `scheme.limiter = "monotone"`), `tsph-f32` (the paper's scheme in single
+        /// precision, 2D specimen lattices only) or `tg` (for instance the TSPH step alone under
+        /// callgrind).
+        #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tsph-monotone", "tsph-f32", "tg"])]
         method: Option<String>,
         /// Read the case files from DIR (default: the paper's cases built into tsph).
         #[arg(long, value_name = "DIR")]
