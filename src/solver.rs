@@ -223,6 +223,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         for f in ws.virt.iter_mut().take(n_virt) {
             *f = Packed::ZERO;
         }
+        // No virtual source is stored yet (the flag lets a step skip storing a zero source).
+        for q in ws.virt_quiet.iter_mut().take(n_virt) {
+            *q = 0;
+        }
         for d in ws.disp.iter_mut().take(n_real) {
             *d = [T::ZERO; D];
         }

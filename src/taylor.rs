@@ -191,8 +191,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                         let mut u = p.unpack();
                         waves.correct(limiter, v, edges.get(v).copied().unwrap_or(0), chars, &mut u);
                         *p = Packed::pack(&u);
-                        *s = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, &u, dt, step, Set::Virtual, v)?);
-                        *q = s.quiet();
+                        store_source(s, q, &checked_source::<T, D>(&mat, &moduli, &u, dt, step, Set::Virtual, v)?, false);
                         speed2 = speed2.r_max(speed2_of::<T, D>(&u));
                     }
                     Ok(speed2)
@@ -227,8 +226,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                             for (l, (u, src)) in us.iter().zip(srcs.iter()).enumerate() {
                                 if let (Some(vslot), Some(sslot), Some(q)) = (vs.get_mut(k + l), ss.get_mut(k + l), qs.get_mut(k + l)) {
                                     *vslot = Packed::pack(u);
-                                    *sslot = PackedSource::pack(src);
-                                    *q = if quiet { 1 } else { sslot.quiet() };
+                                    store_source(sslot, q, src, quiet);
                                 }
                                 speed2 = speed2.r_max(speed2_of::<T, D>(u));
                             }
@@ -238,8 +236,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                         let (u, src) = full.one(v)?;
                         if let (Some(vslot), Some(sslot), Some(q)) = (vs.get_mut(k), ss.get_mut(k), qs.get_mut(k)) {
                             *vslot = Packed::pack(&u);
-                            *sslot = PackedSource::pack(&src);
-                            *q = sslot.quiet();
+                            store_source(sslot, q, &src, false);
                         }
                         speed2 = speed2.r_max(speed2_of::<T, D>(&u));
                         k += 1;
@@ -329,8 +326,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                                     checked_source::<T, D>(&mat, &moduli, &fl, dt, step, Set::Real, i + l)?
                                 };
                                 if let (Some(sslot), Some(q)) = (ss.get_mut(k + l), qs.get_mut(k + l)) {
-                                    *sslot = PackedSource::pack(&src);
-                                    *q = if quiet { 1 } else { sslot.quiet() };
+                                    store_source(sslot, q, &src, quiet);
                                 }
                                 speed2 = speed2.r_max(speed2_of::<T, D>(&fl));
                             }
@@ -348,8 +344,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                         }
                         boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, &mut f);
                         *p = Packed::pack(&f);
-                        *sslot = PackedSource::pack(&checked_source::<T, D>(&mat, &moduli, &f, dt, step, Set::Real, i)?);
-                        *q = sslot.quiet();
+                        store_source(sslot, q, &checked_source::<T, D>(&mat, &moduli, &f, dt, step, Set::Real, i)?, false);
                         speed2 = speed2.r_max(speed2_of::<T, D>(&f));
                         k += 1;
                     }
@@ -542,6 +537,22 @@ fn window<X>(data: &[X], j: usize) -> Result<&[X; LANES]> {
     data.get(j..j + LANES)
         .and_then(|w| <&[X; LANES]>::try_from(w).ok())
         .ok_or_else(lane_error)
+}
+
+/// Stores a particle's new source `src` in `slot` and its zero flag in `q` (`known_quiet`: the
+/// source is known to be zero). A zero source over a stored zero source (flag set) is not
+/// written again: the two differ at most in the signs of their zeros, which no interpolation
+/// of the step can see (its sums start from `+0`, and a sum from `+0` never becomes `-0`, so a
+/// `+0` or `-0` term leaves it as it is). In an elastic region the step then stores no sources
+/// at all, which is memory traffic the large lattices are limited by.
+#[inline(always)]
+fn store_source<T: Real, const D: usize>(slot: &mut PackedSource<T, D>, q: &mut u8, src: &Source<T>, known_quiet: bool) {
+    let p = PackedSource::pack(src);
+    let quiet = known_quiet || p.quiet() != 0;
+    if !(quiet && *q != 0) {
+        *slot = p;
+    }
+    *q = u8::from(quiet);
 }
 
 /// True when the sources of the particles `j .. j + LANES` for every `j` of `js` are all zero
