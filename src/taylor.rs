@@ -985,6 +985,37 @@ mod tests {
         one::<2>(f, mat, m, elastic, finite);
     }
 
+    /// `store_source` keeps the invariant the interpolations rely on: a particle whose flag says
+    /// "zero source" holds a zero source (of either sign), and any other holds its source, bit
+    /// for bit. Expected values: the rule itself (a zero is skipped only over a stored zero).
+    #[test]
+    fn a_zero_source_is_skipped_only_over_a_stored_zero() {
+        let mut nonzero = Source::<f64>::default();
+        nonzero.stress[3] = -2.5e3;
+        nonzero.evp = 1e-3;
+        let mut negzero = Source::<f64>::default();
+        negzero.stress[0] = -0.0;
+        let packed = |s: &Source<f64>| PackedSource::<f64, 2>::pack(s);
+        // Non-zero over non-zero, zero over non-zero: written.
+        let (mut slot, mut q) = (packed(&nonzero), 0u8);
+        store_source(&mut slot, &mut q, &nonzero, false);
+        assert_eq!((slot, q), (packed(&nonzero), 0));
+        store_source(&mut slot, &mut q, &Source::default(), true);
+        assert_eq!((slot, q), (PackedSource::ZERO, 1));
+        // Zero over zero: not written (the stored -0 stays), the flag stays set.
+        let (mut slot, mut q) = (packed(&negzero), 1u8);
+        store_source(&mut slot, &mut q, &Source::default(), false);
+        assert_eq!(q, 1);
+        assert!(slot.quiet() == 1 && slot.src_stress_at(0).is_sign_negative(), "{slot:?}");
+        // A -0 source is a zero source.
+        let (mut slot, mut q) = (packed(&nonzero), 0u8);
+        store_source(&mut slot, &mut q, &negzero, false);
+        assert_eq!((slot.quiet(), q), (1, 1));
+        // Non-zero over a stored zero: written, flag cleared.
+        store_source(&mut slot, &mut q, &nonzero, false);
+        assert_eq!((slot, q), (packed(&nonzero), 0));
+    }
+
     /// The finiteness check names the first bad field and passes finite values (negative zeros,
     /// subnormals and the largest finite values included).
     #[test]
