@@ -56,7 +56,8 @@
 //!   [`Kernel`] (smoothing length and the forms of eq. 28 and 29) and the [`Method`] (TSPH or
 //!   Taylor-Galerkin). [`cases`] builds the paper's problems. (Module [`problem`].)
 //! - A [`Workspace`] is the storage of a run: the four precomputed operators and the particles'
-//!   [`Fields`]. Its capacities are const generics (see below); it holds only numbers. (Module
+//!   unknowns and sources (in the components the dimension uses; read them as [`Fields`] through
+//!   [`Solver::real`]). Its capacities are const generics (see below); it holds only numbers. (Module
 //!   [`workspace`].)
 //! - A [`Solver`] is a run: [`Solver::new`] validates the problem and builds the operators into
 //!   the workspace, [`Solver::step`] advances one time step, and [`Solver::real`],

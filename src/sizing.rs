@@ -222,7 +222,7 @@ pub const fn workspace_bytes<T: Real, const D: usize>(n: usize, e: usize) -> usi
 ///
 /// The limiter's storage is `l (2 D D t + 1)` bytes (characteristic differences and the edge
 /// byte per virtual particle, [`workspace_bytes`]'s formula): with `l = 0`, a workspace for the
-/// paper's scheme only, `f64` in 2D takes `271 n + 112 e + 216` bytes plus rounding, 65 bytes
+/// paper's scheme only, `f64` in 2D takes `247 n + 112 e + 216` bytes plus rounding, 65 bytes
 /// per particle less.
 ///
 /// ```

@@ -313,7 +313,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
     }
 
     /// Restores a saved state (for checkpoint and restart): the step count, the real particles'
-    /// unknowns and their displacements, as returned by [`Solver::steps`], [`Solver::real`] and
+    /// unknowns and their displacements, as returned by [`Solver::steps`], [`Solver::real`]
+    /// (collected into a slice of [`Fields`], e.g. `solver.real().iter().collect::<Vec<_>>()`) and
     /// [`Solver::displacement`]. The next step then gives the same bits as the run that was
     /// saved: the virtual particles and the sources are recomputed from these.
     ///

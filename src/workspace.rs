@@ -88,7 +88,8 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize, co
     pub(crate) virt_src: [PackedSource<T, D>; N],
     /// Per real particle: 1 when its source is exactly zero (every component `+0` or `-0`), else
     /// 0. A lane group whose neighbours' sources are all zero skips their interpolation: a sum of
-    /// finite weights times zeros, from `+0`, is `+0`, the value the interpolation computes.
+    /// finite weights (the operators' conditioning checks keep them finite) times zeros, from
+    /// `+0`, is `+0`, the value the interpolation computes.
     pub(crate) real_quiet: [u8; N],
     /// The same for the virtual particles' sources.
     pub(crate) virt_quiet: [u8; N],

@@ -148,10 +148,11 @@ fn restore_keeps_unused_components_zero() {
         let mut bad = real.clone();
         bad[7].v[2] = 1e-300; // out-of-plane velocity
         assert!(s.restore(10, &bad, &disp).is_err());
+        // A -0.0 in a component 2D does not use is a zero: accepted (the workspace does not
+        // store that component; the 1D case, where it does, is in tests/solver.rs).
         let mut signed = real.clone();
         signed[3].s[4] = -0.0;
         s.restore(10, &signed, &disp).unwrap();
-        assert_eq!(s.real().get(3).unwrap().s[4].to_bits(), 0.0f64.to_bits());
         assert_eq!(s.real().iter().collect::<Vec<_>>(), real);
     });
 }

@@ -78,6 +78,33 @@ fn symmetric_load_gives_a_mirror_symmetric_solution() {
 }
 
 /// Determinism: the same problem gives bit-identical states.
+/// A restored 1D state with `-0.0` in a component the bar does not use (`yy`, which the
+/// workspace stores in 1D next to `xx`) continues exactly as the run itself: the restore writes
+/// `+0.0` there, the value the step keeps (expected: the bits of the uninterrupted run).
+#[test]
+fn restore_normalises_a_signed_zero_in_an_unused_component() {
+    let mut ws = Ws::<f64>::boxed();
+    let mut s = Solver::new(bar(101, 5e-5, Model::Elastic), &mut ws).unwrap();
+    for _ in 0..10 {
+        s.step().unwrap();
+    }
+    let (real, disp) = (s.real().iter().collect::<Vec<_>>(), s.displacement().to_vec());
+    let mut signed = real.clone();
+    signed[3].s[1] = -0.0;
+    s.restore(10, &signed, &disp).unwrap();
+    assert_eq!(s.real().get(3).map(|f| f.s[1].to_bits()), Some(0.0f64.to_bits()));
+    let bits = |s: &Solver<'_, f64, 1, N, E>| s.real().iter().map(|f| f.s.map(f64::to_bits)).collect::<Vec<_>>();
+    let mut ws2 = Ws::<f64>::boxed();
+    let mut t = Solver::new(bar(101, 5e-5, Model::Elastic), &mut ws2).unwrap();
+    for _ in 0..20 {
+        t.step().unwrap();
+    }
+    for _ in 0..10 {
+        s.step().unwrap();
+    }
+    assert_eq!(bits(&s), bits(&t));
+}
+
 #[test]
 fn runs_are_bit_identical() {
     let run = || {
