@@ -54,8 +54,7 @@ pub const fn stress_count(d: usize) -> usize {
 }
 
 /// Read access to one particle's unknowns, component by component: what the step's operators
-/// read of a particle set, whichever way the set is stored ([`Fields`] for the real particles,
-/// the public view; [`Packed`] for the workspace's private virtual particles). Components beyond
+/// read of a particle set ([`Packed`], the workspace's storage of both sets). Components beyond
 /// what the storage holds read as zero (they are zero in a [`Fields`] of that dimension too).
 pub(crate) trait Unknowns<T: Real>: Copy {
     /// All zero.
@@ -68,19 +67,11 @@ pub(crate) trait Unknowns<T: Real>: Copy {
     fn evp_of(&self) -> T;
 }
 
-impl<T: Real> Unknowns<T> for Fields<T> {
-    const ZERO: Self = Fields::<T>::ZERO;
-    #[inline(always)]
-    fn stress_at(&self, c: usize) -> T {
-        self.s.get(c).copied().unwrap_or(T::ZERO)
-    }
-    #[inline(always)]
-    fn vel_at(&self, c: usize) -> T {
-        self.v.get(c).copied().unwrap_or(T::ZERO)
-    }
-    #[inline(always)]
-    fn evp_of(&self) -> T {
-        self.evp
+/// Copies the leading elements `dst` and `src` have in common (packing and unpacking).
+#[inline(always)]
+fn copy_common<T: Copy>(dst: &mut [T], src: &[T]) {
+    for (d, x) in dst.iter_mut().zip(src.iter()) {
+        *d = *x;
     }
 }
 
@@ -109,12 +100,8 @@ impl<T: Real, const D: usize> Packed<T, D> {
     #[inline(always)]
     pub(crate) fn pack(f: &Fields<T>) -> Self {
         let mut p = Self::ZERO;
-        for (d, x) in p.s.as_flattened_mut().iter_mut().zip(f.s.iter()) {
-            *d = *x;
-        }
-        for (d, x) in p.v.iter_mut().zip(f.v.iter()) {
-            *d = *x;
-        }
+        copy_common(p.s.as_flattened_mut(), &f.s);
+        copy_common(&mut p.v, &f.v);
         p.evp = f.evp;
         p
     }
@@ -123,12 +110,8 @@ impl<T: Real, const D: usize> Packed<T, D> {
     #[inline(always)]
     pub(crate) fn unpack(&self) -> Fields<T> {
         let mut f = Fields::ZERO;
-        for (d, x) in f.s.iter_mut().zip(self.s.as_flattened().iter()) {
-            *d = *x;
-        }
-        for (d, x) in f.v.iter_mut().zip(self.v.iter()) {
-            *d = *x;
-        }
+        copy_common(&mut f.s, self.s.as_flattened());
+        copy_common(&mut f.v, &self.v);
         f.evp = self.evp;
         f
     }
@@ -160,18 +143,6 @@ pub(crate) trait Sources<T: Real>: Copy {
     fn src_evp(&self) -> T;
 }
 
-impl<T: Real> Sources<T> for crate::material::Source<T> {
-    const ZERO: Self = crate::material::Source { stress: [T::ZERO; 6], evp: T::ZERO };
-    #[inline(always)]
-    fn src_stress_at(&self, c: usize) -> T {
-        self.stress.get(c).copied().unwrap_or(T::ZERO)
-    }
-    #[inline(always)]
-    fn src_evp(&self) -> T {
-        self.evp
-    }
-}
-
 /// One particle's source as the workspace stores it in dimension `D` (the first `2 D` stress
 /// rates and the rate of `evp`: 3, 5 and 7 numbers where [`crate::material::Source`] holds 7),
 /// like [`Packed`].
@@ -192,15 +163,11 @@ impl<T: Real, const D: usize> PackedSource<T, D> {
     #[inline(always)]
     pub(crate) fn pack(s: &crate::material::Source<T>) -> Self {
         let mut p = Self::ZERO;
-        for (d, x) in p.stress.as_flattened_mut().iter_mut().zip(s.stress.iter()) {
-            *d = *x;
-        }
+        copy_common(p.stress.as_flattened_mut(), &s.stress);
         p.evp = s.evp;
         p
     }
-}
 
-impl<T: Real, const D: usize> PackedSource<T, D> {
     /// 1 when every component is zero (`+0` or `-0`), else 0 (`Workspace::real_quiet`).
     #[inline(always)]
     pub(crate) fn quiet(&self) -> u8 {

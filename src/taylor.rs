@@ -968,7 +968,7 @@ mod tests {
     fn for_dims(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
         fn one<const D: usize>(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
             // The lanes as the lane paths hold them: the components of dimension D.
-            let u = lanes::load::<f64, Fields<f64>, D>(f);
+            let u = lanes::load::<f64, Packed<f64, D>, D>(&f.map(|x| Packed::pack(&x)));
             let each: [Fields<f64>; LANES] = core::array::from_fn(|l| lanes::lane::<f64, D>(&u, l));
             let scalar_finite = each.iter().all(|x| check(x, stress_count(D), 1, Set::Real, 0).is_ok());
             assert_eq!(lanes::all_finite::<f64, D>(&u), scalar_finite, "{each:?}");
