@@ -77,6 +77,13 @@ pub struct Row<'a, W, O> {
 }
 
 impl<W: Copy, O: Copy> Row<'_, W, O> {
+    /// The row moved by `by` source indices (the row of the target `by` further along a run of
+    /// shifted copies, [`Rows::shifted`]).
+    #[inline(always)]
+    pub fn moved(&self, by: u32) -> Self {
+        Row { base: self.base.wrapping_add(by), ..*self }
+    }
+
     /// Neighbour indices with their weights, in stored order.
     #[inline(always)]
     pub fn pairs(&self) -> impl Iterator<Item = (usize, W)> + '_ {

@@ -48,7 +48,7 @@ use crate::fem::jacobi;
 use crate::lanes::{self, Lane, LANES};
 use crate::limiter::{Chars, Limiter, Waves};
 use crate::material::{Exhausted, Material, Moduli, Source};
-use crate::rows::{GradRows, InterpRows};
+use crate::rows::{GradRows, InterpRows, Row};
 use crate::state::{stress_count, Fields, Packed, PackedSource, Sources, Unknowns};
 use crate::solver::next_step;
 use crate::Real;
@@ -156,10 +156,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                 |off, (vs, cs)| {
                     let n = vs.len().min(cs.len());
                     let mut k = 0;
+                    let mut last = None;
                     while k < n {
                         let v = off + k;
                         if k + LANES <= n && group(shift, v, 1) {
-                            let (us, ws) = full.lanes_chars(v, &waves)?;
+                            let rows = LaneRows::at(&last, v, shift, 1, full.interp, full.grad);
+                            last = Some(rows);
+                            let (us, ws) = full.lanes_chars(&rows, &waves)?;
                             for l in 0..LANES {
                                 if let (Some(a), Some(b), Some(u), Some(w)) = (vs.get_mut(k + l), cs.get_mut(k + l), us.get(l), ws.get(l)) {
                                     *a = Packed::pack(u);
@@ -219,10 +222,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                     let mut speed2 = T::ZERO;
                     let n = vs.len().min(ss.len()).min(qs.len());
                     let mut k = 0;
+                    let mut last = None;
                     while k < n {
                         let v = off + k;
                         if k + LANES <= n && group(shift, v, 1) {
-                            let (us, srcs, quiet) = full.lanes(v)?;
+                            let rows = LaneRows::at(&last, v, shift, 1, full.interp, full.grad);
+                            last = Some(rows);
+                            let (us, srcs, quiet) = full.lanes(v, &rows)?;
                             for (l, (u, src)) in us.iter().zip(srcs.iter()).enumerate() {
                                 if let (Some(vslot), Some(sslot), Some(q)) = (vs.get_mut(k + l), ss.get_mut(k + l), qs.get_mut(k + l)) {
                                     *vslot = Packed::pack(u);
@@ -299,11 +305,14 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                     let mut speed2 = T::ZERO;
                     let n = fs.len().min(ds.len()).min(ss.len()).min(qs.len());
                     let mut k = 0;
+                    let mut last = None;
                     while k < n {
                         let i = off + k;
                         let interior = faces.get(i..i + LANES).is_some_and(|f| f.iter().all(|&m| m == 0));
                         if k + LANES <= n && interior && group(shift, i, 2) {
-                            let (rate, own) = at.lanes(i)?;
+                            let rows = LaneRows::at(&last, i, shift, 2, at.interp, at.grad);
+                            last = Some(rows);
+                            let (rate, own) = at.lanes(&rows)?;
                             let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Packed<T, D>; LANES]>::try_from) else {
                                 return Err(lane_error());
                             };
@@ -399,9 +408,9 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     /// shifted copies of row `i` and which lie on no face (no boundary data).
     #[inline(always)]
     #[allow(clippy::type_complexity)]
-    fn lanes(&self, i: usize) -> Result<(Fields<Lane<T>>, Fields<Lane<T>>)> {
-        let (own, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src, self.virt_quiet)?;
-        let (gv, gs) = gradients_lanes(self.grad, i, &own, self.virt)?;
+    fn lanes(&self, rows: &LaneRows<'_, T, D>) -> Result<(Fields<Lane<T>>, Fields<Lane<T>>)> {
+        let (own, ss, se) = interp_lanes::<T, _, _, D>(&rows.interp, self.virt, self.virt_src, self.virt_quiet)?;
+        let (gv, gs) = gradients_lanes(&rows.grad, &own, self.virt)?;
         Ok((lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se), own))
     }
 }
@@ -436,9 +445,9 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// the same operations as [`FullStep::one`] for each, lane by lane.
     #[inline(always)]
     #[allow(clippy::type_complexity)]
-    fn lanes(&self, v: usize) -> Result<([Fields<T>; LANES], [Source<T>; LANES], bool)> {
-        let (mut u, ss, se) = interp_lanes::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src, self.real_quiet)?;
-        let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
+    fn lanes(&self, v: usize, rows: &LaneRows<'_, T, D>) -> Result<([Fields<T>; LANES], [Source<T>; LANES], bool)> {
+        let (mut u, ss, se) = interp_lanes::<T, _, _, D>(&rows.interp, self.real, self.real_src, self.real_quiet)?;
+        let (gv, gs) = gradients_lanes(&rows.grad, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
@@ -469,9 +478,9 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// operations.
     #[inline(always)]
     #[allow(clippy::type_complexity)]
-    fn lanes_chars(&self, v: usize, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
-        let (mut u, ss, se) = interp_lanes_loop::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src, self.real_quiet)?;
-        let (gv, gs) = gradients_lanes(self.grad, v, &u, self.real)?;
+    fn lanes_chars(&self, rows: &LaneRows<'_, T, D>, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
+        let (mut u, ss, se) = interp_lanes_loop::<T, _, _, D>(&rows.interp, self.real, self.real_src, self.real_quiet)?;
+        let (gv, gs) = gradients_lanes(&rows.grad, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
         lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
@@ -499,6 +508,46 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     #[inline(always)]
     fn finish(&self, u: Fields<T>, v: usize) -> Result<Source<T>> {
         checked_source::<T, D>(self.mat, self.moduli, &u, self.dt, self.step, Set::Virtual, v)
+    }
+}
+
+/// The two rows (interpolation and gradient) of a lane group's first target.
+#[derive(Debug, Clone, Copy)]
+struct LaneRows<'a, T: Real, const D: usize> {
+    /// The group's first target.
+    target: usize,
+    interp: Row<'a, T, ()>,
+    grad: Row<'a, [T; D], [T; D]>,
+}
+
+impl<'a, T: Real, const D: usize> LaneRows<'a, T, D> {
+    /// The rows of the lane group at target `t`: the previous group's (`last`) moved by
+    /// [`LANES`] when that group began at `t - LANES` and target `t` is a shifted copy of `t - 1`
+    /// (`bit` of `shift`; the previous group itself covers `t - LANES + 1 .. t - 1`); else looked
+    /// up. Along a run of groups the class is then looked up once: a row look-up is a chain of
+    /// dependent loads (class, class end, offsets, then the particles), which the groups of a
+    /// small lattice were waiting on.
+    #[inline(always)]
+    fn at<const N: usize, const E: usize>(
+        last: &Option<Self>,
+        t: usize,
+        shift: &[u8],
+        bit: u8,
+        interp: &'a InterpRows<T, N, E>,
+        grad: &'a GradRows<T, D, N, E>,
+    ) -> Self {
+        match last {
+            Some(p) if p.target.wrapping_add(LANES) == t && shift.get(t).is_some_and(|&m| m & bit != 0) => LaneRows {
+                target: t,
+                interp: p.interp.moved(LANES as u32),
+                grad: p.grad.moved(LANES as u32),
+            },
+            _ => LaneRows {
+                target: t,
+                interp: interp.row(t),
+                grad: grad.row(t),
+            },
+        }
     }
 }
 
@@ -594,18 +643,16 @@ fn interp_one<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: u
 /// (lane `l` reads the sources moved by `l`): per lane the sums of the scalar path, in its order.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn interp_lanes<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: usize, const E: usize>(
-    op: &InterpRows<T, N, E>,
-    v: usize,
+fn interp_lanes<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize>(
+    row: &Row<'_, T, ()>,
     data: &[F],
     srcs: &[S],
     quiet: &[u8],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
-    let row = op.row(v);
     if let (Ok(off), Ok(w)) = (<&[u32; FIXED]>::try_from(row.offsets), <&[T; FIXED]>::try_from(row.weights)) {
         return interp_lanes_fixed::<T, F, S, D, FIXED>(row.base, off, w, data, srcs, quiet);
     }
-    interp_lanes_loop::<T, F, S, D, N, E>(op, v, data, srcs, quiet)
+    interp_lanes_loop::<T, F, S, D>(row, data, srcs, quiet)
 }
 
 /// [`interp_lanes`] as a loop over the row's neighbours, all sums live at once (any row; what
@@ -613,15 +660,13 @@ fn interp_lanes<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N:
 /// the quick specimen, than this loop).
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn interp_lanes_loop<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: usize, const E: usize>(
-    op: &InterpRows<T, N, E>,
-    v: usize,
+fn interp_lanes_loop<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize>(
+    row: &Row<'_, T, ()>,
     data: &[F],
     srcs: &[S],
     quiet: &[u8],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
-    let row = op.row(v);
     let mut u = lanes::zero::<T, Lane<T>>();
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
@@ -708,14 +753,12 @@ fn interp_lanes_fixed<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, co
 /// [`gradients`] for the lane group `v .. v + LANES`, with the own values `own`.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn gradients_lanes<T: Real, F: Unknowns<T>, const D: usize, const N: usize, const E: usize>(
-    op: &GradRows<T, D, N, E>,
-    v: usize,
+fn gradients_lanes<T: Real, F: Unknowns<T>, const D: usize>(
+    row: &Row<'_, [T; D], [T; D]>,
     own: &Fields<Lane<T>>,
     data: &[F],
 ) -> Result<([[Lane<T>; D]; D], [[Lane<T>; D]; 6])> {
     let planes = in_plane(D);
-    let row = op.row(v);
     let o = row.own;
     let z = Lane::splat(T::ZERO);
     let mut gv = [[z; D]; D];
