@@ -1059,6 +1059,42 @@ mod tests {
         assert_eq!((slot, q), (packed(&nonzero), 0));
     }
 
+    /// A lane group takes the previous group's rows moved by `LANES` only along a run of shifted
+    /// targets: where a class ends exactly at a group's end and the next group starts another
+    /// class, its rows are looked up. Expected values: the look-up itself (`Rows::row`).
+    #[test]
+    fn a_lane_group_reuses_the_previous_rows_only_along_a_run() {
+        // Targets 0..4 in one class (neighbours t, t + 1), targets 4..8 in another (t, t + 2).
+        let mut interp = InterpRows::<f64, 8, 16>::new(0.0, ());
+        let mut grad = GradRows::<f64, 2, 8, 16>::new([0.0; 2], [0.0; 2]);
+        for t in 0..8 {
+            let (second, w) = if t < 4 { (t + 1, [0.5, 0.5]) } else { (t + 2, [0.25, 0.75]) };
+            interp.push_entry(t, w[0]).unwrap();
+            interp.push_entry(second, w[1]).unwrap();
+            interp.end_row(()).unwrap();
+            grad.push_entry(t, [w[0], -w[1]]).unwrap();
+            grad.push_entry(second, [w[1], w[0]]).unwrap();
+            grad.end_row([-w[0], w[1]]).unwrap();
+        }
+        let shift: [u8; 8] = core::array::from_fn(|t| u8::from(interp.shifted(t) && grad.shifted(t)));
+        assert_eq!(shift, [0, 1, 1, 1, 0, 1, 1, 1], "two runs of shifted rows");
+        let same = |a: &LaneRows<'_, f64, 2>, t: usize| {
+            let (ri, rg) = (interp.row(t), grad.row(t));
+            a.target == t
+                && (a.interp.base, a.interp.offsets, a.interp.weights) == (ri.base, ri.offsets, ri.weights)
+                && (a.grad.base, a.grad.offsets, a.grad.weights, a.grad.own) == (rg.base, rg.offsets, rg.weights, rg.own)
+        };
+        let mut last = None;
+        for t in (0..8).step_by(LANES) {
+            let rows = LaneRows::at(&last, t, &shift, 1, &interp, &grad);
+            assert!(same(&rows, t), "target {t}: {rows:?}");
+            last = Some(rows);
+        }
+        // Not vacuous: moving the first run's rows to target 4 would give the wrong class.
+        let first = LaneRows::at(&None, 0, &shift, 1, &interp, &grad);
+        assert!(!same(&LaneRows { target: 4, interp: first.interp.moved(4), grad: first.grad.moved(4) }, 4));
+    }
+
     /// The finiteness check names the first bad field and passes finite values (negative zeros,
     /// subnormals and the largest finite values included).
     #[test]
