@@ -27,7 +27,7 @@
 //! | equation | what | function (this file unless named) |
 //! | --- | --- | --- |
 //! | eq. 31-32, step 1 | half-step value of one virtual particle and its source | `FullStep::one` (`FullStep`: what step 1 reads) |
-//! | eq. 31-32, step 1 | the same for a lane group of shifted rows | `FullStep::lanes`, dispatched by `group` over `Workspace::shift` (set by `mark_shifted`) |
+//! | eq. 31-32, step 1 | the same for a lane group of shifted rows | `FullStep::lanes`, dispatched by `group` over `Workspace::shift` (set by `mark_shifted`); the group's rows from `LaneRows::at` (looked up once per run of groups) |
 //! | eq. 31-32 + limiter | the paper's half-step value and its characteristic differences, then limited | `FullStep::one_chars`, `FullStep::lanes_chars`, then [`crate::limiter::Waves`] |
 //! | eq. 33-34, step 2 | rate and own value of one real particle from the virtual ones | `HalfStep::rate` (`HalfStep`: what step 2 reads), `HalfStep::lanes` for a lane group |
 //! | eq. 34 | the update `U += dt rate`, boundary data at `t^{n+1}`, new sources | the lumped-mass branch of `Solver::step_inner` |
