@@ -160,8 +160,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                     while k < n {
                         let v = off + k;
                         if k + LANES <= n && group(shift, v, 1) {
-                            let rows = LaneRows::at(&last, v, shift, 1, full.interp, full.grad);
-                            last = Some(rows);
+                            let rows = LaneRows::next(&mut last, v, shift, 1, full.interp, full.grad);
                             let (us, ws) = full.lanes_chars(&rows, &waves)?;
                             for l in 0..LANES {
                                 if let (Some(a), Some(b), Some(u), Some(w)) = (vs.get_mut(k + l), cs.get_mut(k + l), us.get(l), ws.get(l)) {
@@ -226,9 +225,8 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                     while k < n {
                         let v = off + k;
                         if k + LANES <= n && group(shift, v, 1) {
-                            let rows = LaneRows::at(&last, v, shift, 1, full.interp, full.grad);
-                            last = Some(rows);
-                            let (us, srcs, quiet) = full.lanes(v, &rows)?;
+                            let rows = LaneRows::next(&mut last, v, shift, 1, full.interp, full.grad);
+                            let (us, srcs, quiet) = full.lanes(&rows)?;
                             for (l, (u, src)) in us.iter().zip(srcs.iter()).enumerate() {
                                 if let (Some(vslot), Some(sslot), Some(q)) = (vs.get_mut(k + l), ss.get_mut(k + l), qs.get_mut(k + l)) {
                                     *vslot = Packed::pack(u);
@@ -310,8 +308,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                         let i = off + k;
                         let interior = faces.get(i..i + LANES).is_some_and(|f| f.iter().all(|&m| m == 0));
                         if k + LANES <= n && interior && group(shift, i, 2) {
-                            let rows = LaneRows::at(&last, i, shift, 2, at.interp, at.grad);
-                            last = Some(rows);
+                            let rows = LaneRows::next(&mut last, i, shift, 2, at.interp, at.grad);
                             let (rate, own) = at.lanes(&rows)?;
                             let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Packed<T, D>; LANES]>::try_from) else {
                                 return Err(lane_error());
@@ -441,11 +438,12 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
         self.finish(u, v).map(|s| (u, s))
     }
 
-    /// Virtual particles `v .. v + LANES` (rows shifted copies of row `v`) as one lane group:
-    /// the same operations as [`FullStep::one`] for each, lane by lane.
+    /// Virtual particles `v .. v + LANES` (`v = rows.target`; rows shifted copies of row `v`) as
+    /// one lane group: the same operations as [`FullStep::one`] for each, lane by lane.
     #[inline(always)]
     #[allow(clippy::type_complexity)]
-    fn lanes(&self, v: usize, rows: &LaneRows<'_, T, D>) -> Result<([Fields<T>; LANES], [Source<T>; LANES], bool)> {
+    fn lanes(&self, rows: &LaneRows<'_, T, D>) -> Result<([Fields<T>; LANES], [Source<T>; LANES], bool)> {
+        let v = rows.target;
         let (mut u, ss, se) = interp_lanes::<T, _, _, D>(&rows.interp, self.real, self.real_src, self.real_quiet)?;
         let (gv, gs) = gradients_lanes(&rows.grad, &u, self.real)?;
         let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
@@ -474,8 +472,8 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
         (u, waves.chars(&gv, &gs))
     }
 
-    /// [`FullStep::one_chars`] for the lane group `v .. v + LANES`: per lane the scalar path's
-    /// operations.
+    /// [`FullStep::one_chars`] for the lane group `v .. v + LANES` (`v = rows.target`): per lane
+    /// the scalar path's operations.
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn lanes_chars(&self, rows: &LaneRows<'_, T, D>, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
@@ -521,12 +519,27 @@ struct LaneRows<'a, T: Real, const D: usize> {
 }
 
 impl<'a, T: Real, const D: usize> LaneRows<'a, T, D> {
-    /// The rows of the lane group at target `t`: the previous group's (`last`) moved by
-    /// [`LANES`] when that group began at `t - LANES` and target `t` is a shifted copy of `t - 1`
-    /// (`bit` of `shift`; the previous group itself covers `t - LANES + 1 .. t - 1`); else looked
-    /// up. Along a run of groups the class is then looked up once: a row look-up is a chain of
-    /// dependent loads (class, class end, offsets, then the particles), which the groups of a
-    /// small lattice were waiting on.
+    /// The rows of the lane group at target `t`, recorded in `last` for the next group: the
+    /// previous group's (`last`) moved by [`LANES`] when that group began at `t - LANES` and
+    /// target `t` is a shifted copy of `t - 1` (`bit` of `shift`; the previous group itself
+    /// covers `t - LANES + 1 .. t - 1`); else looked up. Along a run of groups the class is then
+    /// looked up once: a row look-up is a chain of dependent loads (class, class end, offsets,
+    /// then the particles), which the groups of a small lattice were waiting on.
+    #[inline(always)]
+    fn next<const N: usize, const E: usize>(
+        last: &mut Option<Self>,
+        t: usize,
+        shift: &[u8],
+        bit: u8,
+        interp: &'a InterpRows<T, N, E>,
+        grad: &'a GradRows<T, D, N, E>,
+    ) -> Self {
+        let rows = Self::at(last, t, shift, bit, interp, grad);
+        *last = Some(rows);
+        rows
+    }
+
+    /// [`LaneRows::next`] without recording the group.
     #[inline(always)]
     fn at<const N: usize, const E: usize>(
         last: &Option<Self>,
@@ -639,7 +652,7 @@ fn interp_one<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: u
     (u, src)
 }
 
-/// Interpolation of `data` and of `srcs` by row `v` of `op`, for the lane group `v .. v + LANES`
+/// Interpolation of `data` and of `srcs` by `row`, the row of the first target of a lane group
 /// (lane `l` reads the sources moved by `l`): per lane the sums of the scalar path, in its order.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
@@ -750,7 +763,7 @@ fn interp_lanes_fixed<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, co
     Ok((u, ss, se))
 }
 
-/// [`gradients`] for the lane group `v .. v + LANES`, with the own values `own`.
+/// [`gradients`] for a lane group whose first target's row is `row`, with the own values `own`.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
 fn gradients_lanes<T: Real, F: Unknowns<T>, const D: usize>(
@@ -1059,16 +1072,19 @@ mod tests {
         assert_eq!((slot, q), (packed(&nonzero), 0));
     }
 
-    /// A lane group takes the previous group's rows moved by `LANES` only along a run of shifted
-    /// targets: where a class ends exactly at a group's end and the next group starts another
-    /// class, its rows are looked up. Expected values: the look-up itself (`Rows::row`).
+    /// A lane group takes the previous group's rows moved by `LANES` exactly along a run of
+    /// shifted targets: it does when the previous group began `LANES` targets earlier and the
+    /// target has the step's shift bit, and looks the rows up after a gap, at a class boundary
+    /// and when only the other step's bit is set. Expected values: the look-up itself
+    /// (`Rows::row`) and, for the reuse, the previous group's rows moved by `LANES`.
     #[test]
     fn a_lane_group_reuses_the_previous_rows_only_along_a_run() {
-        // Targets 0..4 in one class (neighbours t, t + 1), targets 4..8 in another (t, t + 2).
-        let mut interp = InterpRows::<f64, 8, 16>::new(0.0, ());
-        let mut grad = GradRows::<f64, 2, 8, 16>::new([0.0; 2], [0.0; 2]);
-        for t in 0..8 {
-            let (second, w) = if t < 4 { (t + 1, [0.5, 0.5]) } else { (t + 2, [0.25, 0.75]) };
+        // Two runs of 2 LANES targets: neighbours (t, t + 1), then (t, t + 2) with other weights.
+        const RUN: usize = 2 * LANES;
+        let mut interp = InterpRows::<f64, 16, 64>::new(0.0, ());
+        let mut grad = GradRows::<f64, 2, 16, 64>::new([0.0; 2], [0.0; 2]);
+        for t in 0..2 * RUN {
+            let (second, w) = if t < RUN { (t + 1, [0.5, 0.5]) } else { (t + 2, [0.25, 0.75]) };
             interp.push_entry(t, w[0]).unwrap();
             interp.push_entry(second, w[1]).unwrap();
             interp.end_row(()).unwrap();
@@ -1076,23 +1092,38 @@ mod tests {
             grad.push_entry(second, [w[1], w[0]]).unwrap();
             grad.end_row([-w[0], w[1]]).unwrap();
         }
-        let shift: [u8; 8] = core::array::from_fn(|t| u8::from(interp.shifted(t) && grad.shifted(t)));
-        assert_eq!(shift, [0, 1, 1, 1, 0, 1, 1, 1], "two runs of shifted rows");
-        let same = |a: &LaneRows<'_, f64, 2>, t: usize| {
+        let mut shift = [0u8; 2 * RUN];
+        for (t, m) in shift.iter_mut().enumerate() {
+            *m = u8::from(interp.shifted(t) && grad.shifted(t));
+        }
+        assert!(shift[1..RUN].iter().chain(&shift[RUN + 1..]).all(|&m| m == 1) && shift[0] == 0 && shift[RUN] == 0, "{shift:?}");
+        let looked_up = |a: &LaneRows<'_, f64, 2>, t: usize| {
             let (ri, rg) = (interp.row(t), grad.row(t));
             a.target == t
                 && (a.interp.base, a.interp.offsets, a.interp.weights) == (ri.base, ri.offsets, ri.weights)
                 && (a.grad.base, a.grad.offsets, a.grad.weights, a.grad.own) == (rg.base, rg.offsets, rg.weights, rg.own)
         };
+        // Every group of a pass over the targets has its own rows.
         let mut last = None;
-        for t in (0..8).step_by(LANES) {
-            let rows = LaneRows::at(&last, t, &shift, 1, &interp, &grad);
-            assert!(same(&rows, t), "target {t}: {rows:?}");
-            last = Some(rows);
+        for t in (0..2 * RUN).step_by(LANES) {
+            let rows = LaneRows::next(&mut last, t, &shift, 1, &interp, &grad);
+            assert!(looked_up(&rows, t), "target {t}: {rows:?}");
         }
-        // Not vacuous: moving the first run's rows to target 4 would give the wrong class.
-        let first = LaneRows::at(&None, 0, &shift, 1, &interp, &grad);
-        assert!(!same(&LaneRows { target: 4, interp: first.interp.moved(4), grad: first.grad.moved(4) }, 4));
+        // The reuse happens: a previous group with a base of its own is moved, not looked up.
+        let fake = |target: usize| {
+            let r = LaneRows::at(&None, 0, &shift, 1, &interp, &grad);
+            Some(LaneRows { target, interp: r.interp.moved(1000), grad: r.grad.moved(1000) })
+        };
+        let t = LANES;
+        let moved = LaneRows::at(&fake(0), t, &shift, 1, &interp, &grad);
+        assert_eq!((moved.interp.base, moved.grad.base), (1000 + LANES as u32, 1000 + LANES as u32));
+        assert!(!looked_up(&moved, t));
+        // A gap of one target, a class boundary, and only the other step's bit: looked up.
+        assert!(looked_up(&LaneRows::at(&fake(0), t + 1, &shift, 1, &interp, &grad), t + 1));
+        assert!(looked_up(&LaneRows::at(&fake(RUN - LANES), RUN, &shift, 1, &interp, &grad), RUN));
+        let mut other = shift;
+        other[t] = 2;
+        assert!(looked_up(&LaneRows::at(&fake(0), t, &other, 1, &interp, &grad), t));
     }
 
     /// The finiteness check names the first bad field and passes finite values (negative zeros,
