@@ -27,7 +27,7 @@
 //! | equation | what | function (this file unless named) |
 //! | --- | --- | --- |
 //! | eq. 31-32, step 1 | half-step value of one virtual particle and its source | `FullStep::one` (`FullStep`: what step 1 reads) |
-//! | eq. 31-32, step 1 | the same for a lane group of shifted rows | `FullStep::lanes`, dispatched by `group` over `Workspace::shift` (set by `mark_shifted`); the group's rows from `LaneRows::at` (looked up once per run of groups) |
+//! | eq. 31-32, step 1 | the same for a lane group of shifted rows | `FullStep::lanes`, dispatched by `group` over `Workspace::shift` (set by `mark_shifted`); the group's rows from `LaneRows::next` (looked up once per run of groups) |
 //! | eq. 31-32 + limiter | the paper's half-step value and its characteristic differences, then limited | `FullStep::one_chars`, `FullStep::lanes_chars`, then [`crate::limiter::Waves`] |
 //! | eq. 33-34, step 2 | rate and own value of one real particle from the virtual ones | `HalfStep::rate` (`HalfStep`: what step 2 reads), `HalfStep::lanes` for a lane group |
 //! | eq. 34 | the update `U += dt rate`, boundary data at `t^{n+1}`, new sources | the lumped-mass branch of `Solver::step_inner` |
@@ -534,22 +534,7 @@ impl<'a, T: Real, const D: usize> LaneRows<'a, T, D> {
         interp: &'a InterpRows<T, N, E>,
         grad: &'a GradRows<T, D, N, E>,
     ) -> Self {
-        let rows = Self::at(last, t, shift, bit, interp, grad);
-        *last = Some(rows);
-        rows
-    }
-
-    /// [`LaneRows::next`] without recording the group.
-    #[inline(always)]
-    fn at<const N: usize, const E: usize>(
-        last: &Option<Self>,
-        t: usize,
-        shift: &[u8],
-        bit: u8,
-        interp: &'a InterpRows<T, N, E>,
-        grad: &'a GradRows<T, D, N, E>,
-    ) -> Self {
-        match last {
+        let rows = match last {
             Some(p) if p.target.wrapping_add(LANES) == t && shift.get(t).is_some_and(|&m| m & bit != 0) => LaneRows {
                 target: t,
                 interp: p.interp.moved(LANES as u32),
@@ -560,7 +545,9 @@ impl<'a, T: Real, const D: usize> LaneRows<'a, T, D> {
                 interp: interp.row(t),
                 grad: grad.row(t),
             },
-        }
+        };
+        *last = Some(rows);
+        rows
     }
 }
 
@@ -1111,19 +1098,23 @@ mod tests {
         }
         // The reuse happens: a previous group with a base of its own is moved, not looked up.
         let fake = |target: usize| {
-            let r = LaneRows::at(&None, 0, &shift, 1, &interp, &grad);
+            let r = LaneRows::next(&mut None, 0, &shift, 1, &interp, &grad);
             Some(LaneRows { target, interp: r.interp.moved(1000), grad: r.grad.moved(1000) })
         };
         let t = LANES;
-        let moved = LaneRows::at(&fake(0), t, &shift, 1, &interp, &grad);
+        let moved = LaneRows::next(&mut fake(0), t, &shift, 1, &interp, &grad);
         assert_eq!((moved.interp.base, moved.grad.base), (1000 + LANES as u32, 1000 + LANES as u32));
         assert!(!looked_up(&moved, t));
         // A gap of one target, a class boundary, and only the other step's bit: looked up.
-        assert!(looked_up(&LaneRows::at(&fake(0), t + 1, &shift, 1, &interp, &grad), t + 1));
-        assert!(looked_up(&LaneRows::at(&fake(RUN - LANES), RUN, &shift, 1, &interp, &grad), RUN));
+        assert!(looked_up(&LaneRows::next(&mut fake(0), t + 1, &shift, 1, &interp, &grad), t + 1));
+        assert!(looked_up(&LaneRows::next(&mut fake(RUN - LANES), RUN, &shift, 1, &interp, &grad), RUN));
         let mut other = shift;
         other[t] = 2;
-        assert!(looked_up(&LaneRows::at(&fake(0), t, &other, 1, &interp, &grad), t));
+        assert!(looked_up(&LaneRows::next(&mut fake(0), t, &other, 1, &interp, &grad), t));
+        // The group is recorded for the next one.
+        let mut rec = None;
+        let first = LaneRows::next(&mut rec, 0, &shift, 1, &interp, &grad);
+        assert_eq!(rec.map(|r| (r.target, r.interp.base)), Some((first.target, first.interp.base)));
     }
 
     /// The finiteness check names the first bad field and passes finite values (negative zeros,
