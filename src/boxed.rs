@@ -12,7 +12,7 @@ extern crate alloc;
 
 use alloc::boxed::Box;
 
-use crate::newmark::NewmarkWorkspace;
+use crate::fem::newmark::NewmarkWorkspace;
 use crate::workspace::{FemWorkspace, Workspace};
 use crate::Real;
 use bytemuck::Zeroable;

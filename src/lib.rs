@@ -132,26 +132,27 @@ extern crate std;
 pub mod boundary;
 #[cfg(feature = "alloc")]
 pub mod boxed;
-pub mod cases;
+pub mod domain;
 pub mod error;
 pub mod exec;
 pub mod fem;
-pub mod kernel;
-mod lanes;
-pub mod lattice;
 pub mod limiter;
 pub mod material;
-pub mod newmark;
+pub mod num;
 pub mod operator;
 pub mod probe;
 pub mod problem;
-pub mod rows;
-pub mod sizing;
 pub mod solver;
-mod real;
 pub mod state;
-pub mod taylor;
 pub mod workspace;
+
+// The module paths of the flat layout, kept so that `tsph::lattice::Lattice` and the like still
+// name what they named.
+pub use domain::lattice;
+pub use fem::newmark;
+pub use operator::{kernel, rows};
+pub use problem::{cases, sizing};
+pub use solver::taylor;
 
 pub use boundary::{Boundary, Component, Condition, TimeFunction};
 #[cfg(feature = "alloc")]
@@ -168,7 +169,7 @@ pub use newmark::{Newmark, NewmarkBar, NewmarkWorkspace};
 pub use operator::{Gradient, Interpolation, SymmetryPlanes};
 pub use probe::{Checksum, Probe};
 pub use sizing::{fem_workspace_bytes, workspace_bytes, workspace_bytes_with, Requirements};
-pub use real::Real;
+pub use num::Real;
 pub use state::{Fields, Particles, ParticlesIter};
 pub use fem::{Diagonal, Mass};
 pub use exec::{Exec, Parts, Serial};

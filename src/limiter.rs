@@ -37,7 +37,7 @@
 //! difference is zero (a first-order upwind value at that particle).
 
 use crate::boundary::{stress_index, Boundary, Component};
-use crate::lattice::Lattice;
+use crate::domain::lattice::Lattice;
 use crate::material::Material;
 use crate::Real;
 use crate::error::Set;

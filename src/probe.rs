@@ -2,7 +2,7 @@
 //! the firmware and the WASM builds.
 
 use crate::error::{Error, Field, Result, Set};
-use crate::lattice::Lattice;
+use crate::domain::lattice::Lattice;
 use crate::operator::{interpolation_weights, At, Interpolation};
 use crate::state::{stress_count, Particles};
 use crate::Real;

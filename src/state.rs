@@ -27,7 +27,7 @@ impl<T: Real> Fields<T> {
     /// `self += w * o` on the components dimension `D` uses (the others are zero in both).
     #[inline(always)]
     pub fn add_scaled_in<const D: usize>(&mut self, w: T, o: &Self) {
-        crate::lanes::add_scaled::<T, T, D>(self, w, o)
+        crate::num::lanes::add_scaled::<T, T, D>(self, w, o)
     }
 
     /// `self += w * o`, component-wise.

@@ -2,10 +2,10 @@
 //! unknowns, sources, displacements and step masks) and the [`FemWorkspace`] (the consistent
 //! mass of the Taylor-Galerkin method and its Jacobi iterates). Both are sized at compile time by
 //! const generics and hold only numbers, so the all-zero bit pattern is a valid, empty workspace.
-//! How many bytes they take, and what capacities a problem needs, is in [`crate::sizing`].
+//! How many bytes they take, and what capacities a problem needs, is in [`crate::problem::sizing`].
 
 use crate::limiter::Chars;
-use crate::rows::{GradRows, InterpRows};
+use crate::operator::rows::{GradRows, InterpRows};
 use crate::state::{Fields, Packed, PackedSource};
 use crate::Real;
 #[cfg(doc)]
@@ -31,7 +31,7 @@ use crate::{boundary::Boundary, limiter::Waves, problem::Problem};
 /// 10), the displacement, the face mask (`u32`), the lane-shift byte, the
 /// zero-source flags of both sets and the four operators' row class and base per target; per
 /// limiter slot (`L`) the characteristic differences (`2 D D` scalars) and an edge byte; per
-/// entry slot (`E` counts the operators' row-class entries, [`crate::rows`], not their neighbour
+/// entry slot (`E` counts the operators' row-class entries, [`crate::operator::rows`], not their neighbour
 /// pairs) four neighbour offsets and class ends, two scalar and two `D`-vector weights and two
 /// own weights. For `f64` on a 64-bit target that is `159 N + 17 L + 80 E + 200` bytes in 1D and
 /// `247 N + 65 L + 112 E + 216` in 2D, each operator rounded up to 8 (with `L = N`: `176 N` and
@@ -99,7 +99,7 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize, co
     pub(crate) faces: [u32; N],
     /// Per target: bit 0, its step-1 rows (virtual target) are the previous target's moved by
     /// one source index with equal weights; bit 1, the same for its step-2 rows (real target).
-    /// Such targets are computed in lane groups ([`crate::lanes`]).
+    /// Such targets are computed in lane groups ([`crate::num::lanes`]).
     pub(crate) shift: [u8; N],
     /// Characteristic differences of each virtual particle at the half step (limiter only; `L`
     /// slots).

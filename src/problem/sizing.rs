@@ -3,7 +3,7 @@
 //!
 //! A workspace `Workspace<T, D, N, E>` fits a problem when `N` is at least the larger of its real
 //! and virtual particle counts and `E` at least the largest of its four operators' class entries
-//! (the operators are stored once per row class, [`crate::rows`]; for Taylor-Galerkin the
+//! (the operators are stored once per row class, [`crate::operator::rows`]; for Taylor-Galerkin the
 //! neighbour pairs, and the consistent mass matrix's entries). Its fifth parameter, the
 //! limiter's capacity `L` (default `N`), must be at least the virtual particle count when the
 //! problem uses a limiter; `L = 0` is a workspace for the paper's scheme only. [`Problem::requirements`] computes these numbers exactly, by running the
@@ -48,7 +48,7 @@ use core::mem::size_of;
 
 use crate::error::{Result, Set};
 use crate::limiter::Limiter;
-use crate::rows::{GradRows, InterpRows};
+use crate::operator::rows::{GradRows, InterpRows};
 use crate::state::{Fields, Packed, PackedSource};
 use crate::problem::{Method, Problem};
 use crate::Real;
@@ -67,7 +67,7 @@ pub struct Requirements {
     /// [`crate::Solver::operator_entries`]: real-to-virtual interpolation and gradient,
     /// virtual-to-real interpolation and gradient.
     pub operator_entries: [usize; 4],
-    /// The capacity each operator's row classes ([`crate::rows`]) need: their entries, and at
+    /// The capacity each operator's row classes ([`crate::operator::rows`]) need: their entries, and at
     /// least their number (TSPH: exact; Taylor-Galerkin: the pairs, an upper bound).
     pub class_entries: [usize; 4],
     /// Entries of the consistent mass matrix (Taylor-Galerkin with a consistent mass; else 0).
@@ -177,7 +177,7 @@ const fn stencil_bytes(n: usize, e: usize, w: usize) -> usize {
     round_up(2 * size_of::<usize>() + 4 * n + 4 * e + w * e, align_of_stencil())
 }
 
-/// Bytes of one operator stored as row classes ([`crate::rows::Rows`]) with weights of `w` bytes
+/// Bytes of one operator stored as row classes ([`crate::operator::rows::Rows`]) with weights of `w` bytes
 /// and own weights of `o` bytes: five counters, a `u32` and two flags, a zero own weight, per
 /// target its class and base (`u32`), per entry slot a class end (`u32`) and own weight (room for
 /// as many classes as entries), an offset (`u32`) and a weight.
@@ -203,7 +203,7 @@ const fn align_of_stencil() -> usize {
 ///   per target (`4 * 2 * 4`);
 /// - per limiter slot (`l = n` here): the characteristic differences (`2 D D t`) and the edge
 ///   byte;
-/// - per entry slot (`e`, the class entries, [`crate::rows`]): the four operators' neighbour
+/// - per entry slot (`e`, the class entries, [`crate::operator::rows`]): the four operators' neighbour
 ///   offsets and class ends (`4 * 2 * 4`), the two interpolations' weights (`2 t`), the two
 ///   gradients' weight vectors and own weights (`4 D t`);
 /// - per operator five counters, a `u32` and two flags, the gradients' zero own weights

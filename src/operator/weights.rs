@@ -28,8 +28,8 @@
 //! [`Error::IllConditioned`].
 
 use crate::error::{Error, Result, Set};
-use crate::kernel::{self, KernelShape};
-use crate::lattice::Lattice;
+use crate::operator::kernel::{self, KernelShape};
+use crate::domain::lattice::Lattice;
 use crate::Real;
 use nalgebra::{Matrix3, Matrix4};
 

@@ -27,8 +27,8 @@
 //! thousand.
 
 use crate::error::{Error, Result, Set};
-use crate::kernel::KernelShape;
-use crate::lattice::Lattice;
+use crate::operator::kernel::KernelShape;
+use crate::domain::lattice::Lattice;
 use crate::operator::{fits, gradient_rows, interpolation_rows, targets, Gradient, Interpolation, MAX_LOCAL};
 
 /// What [`Error::Capacity`] calls the class entries of an operator.

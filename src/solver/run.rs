@@ -1,7 +1,7 @@
 //! The solver's API: a [`Solver`] is a run. [`Solver::new`] (or [`Solver::with_fem`]) validates
 //! the [`Problem`], builds the four operators into the [`Workspace`] and sets the initial state;
 //! [`Solver::step`] and [`Solver::step_with`] advance one time step (the two Taylor steps
-//! themselves are in [`crate::taylor`]); [`Solver::restore`] restarts from a saved state; the
+//! themselves are in [`crate::solver::taylor`]); [`Solver::restore`] restarts from a saved state; the
 //! accessors ([`Solver::real`], [`Solver::virtual_fields`], [`Solver::displacement`],
 //! [`Solver::energy`], ...) read the result. [`StepReport`] is what a step reports, [`Energy`]
 //! the real particles' kinetic and strain energy.
@@ -11,7 +11,7 @@ use crate::exec::{Exec, Serial};
 use crate::limiter::{Limiter, Waves};
 use crate::problem::{Method, Problem};
 use crate::state::{stress_count, Fields, Packed, Particles};
-use crate::taylor::{mark_shifted, sources};
+use crate::solver::taylor::{mark_shifted, sources};
 use crate::workspace::{FemWorkspace, Workspace};
 use crate::Real;
 
@@ -357,7 +357,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
 
     /// Bytes of workspace this run uses: what a workspace sized exactly for it takes, capacities
     /// `N = max(real, virtual)` particles, `E` = the largest operator's class entries
-    /// ([`crate::rows::Rows::needed`]) and `L` = the virtual particles with a limiter, 0 without
+    /// ([`crate::operator::rows::Rows::needed`]) and `L` = the virtual particles with a limiter, 0 without
     /// one: [`crate::workspace_bytes_with`]. (This workspace's own `L` does not enter: a run of
     /// the paper's scheme reports the same bytes in a default workspace as in one with `L = 0`.)
     pub fn used_bytes(&self) -> usize {
@@ -365,7 +365,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         let e = [self.ws.r2v.needed(), self.ws.r2v_grad.needed(), self.ws.v2r.needed(), self.ws.v2r_grad.needed()];
         let e = e.iter().copied().max().unwrap_or(0);
         let l = if self.problem.limiter == Limiter::None { 0 } else { self.n_virt };
-        crate::sizing::workspace_bytes_with::<T, D>(n, e, l)
+        crate::problem::sizing::workspace_bytes_with::<T, D>(n, e, l)
     }
 
     /// Targets computed in lane groups: virtual targets

@@ -14,7 +14,7 @@
 //! `rho c_s` for a shear pair). See [`Boundary::absorbing`].
 
 use crate::error::{finite, positive, Error, Result};
-use crate::lattice::{Face, Lattice};
+use crate::domain::lattice::{Face, Lattice};
 use crate::state::Fields;
 use crate::{Real, Set};
 

@@ -3,7 +3,7 @@
 
 use crate::boundary::{Boundary, TimeFunction};
 use crate::error::{Error, Result};
-use crate::lattice::{Face, Lattice};
+use crate::domain::lattice::{Face, Lattice};
 use crate::limiter::Limiter;
 use crate::material::Material;
 use crate::problem::{Kernel, Method, Problem};

@@ -3,12 +3,15 @@
 //! before anything is built ([`Problem::validate`]) and what the problem says about its time step
 //! ([`Problem::stability_limit`], [`Problem::courant`]) and its supports ([`Problem::h0`],
 //! [`Problem::mirrors`], [`Problem::symmetry_planes`]). What a problem needs of a workspace is in
-//! [`crate::sizing`] ([`Problem::requirements`]).
+//! [`crate::problem::sizing`] ([`Problem::requirements`]).
+
+pub mod cases;
+pub mod sizing;
 
 use crate::boundary::Boundary;
 use crate::error::{positive, Error, Result};
-use crate::kernel::KernelShape;
-use crate::lattice::Lattice;
+use crate::operator::kernel::KernelShape;
+use crate::domain::lattice::Lattice;
 use crate::limiter::Limiter;
 use crate::material::Material;
 use crate::operator::{Gradient, Interpolation, SymmetryPlanes};
@@ -63,7 +66,7 @@ pub enum Method {
 ///
 /// # Examples
 ///
-/// The paper's elastic bar from [`crate::cases::bar`], and what it says about its time step:
+/// The paper's elastic bar from [`crate::problem::cases::bar`], and what it says about its time step:
 ///
 /// ```
 /// use tsph::{cases, Kernel, Material, Model};

@@ -27,13 +27,13 @@
 //! prescribed components held at their boundary values; the iteration stops when the largest change of any
 //! component, relative to the largest increment of its kind (stress, velocity, strain), is below
 //! the tolerance, or below 16 ulp of the values themselves (round-off, where nothing changes).
-//! The solve is `jacobi` below, called by step 2 of [`crate::taylor`] after the lumped update.
+//! The solve is `jacobi` below, called by step 2 of [`crate::solver::taylor`] after the lumped update.
 
 use crate::boundary::Boundary;
 use crate::error::{Error, Result, Set};
-use crate::lattice::Lattice;
+use crate::domain::lattice::Lattice;
 use crate::operator::{fits, Filler, Stencil, ENTRIES};
-use crate::rows::{GradRows, InterpRows};
+use crate::operator::rows::{GradRows, InterpRows};
 use crate::state::Fields;
 use crate::workspace::FemWorkspace;
 use crate::Real;

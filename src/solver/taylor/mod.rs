@@ -39,16 +39,16 @@
 //! | - | finiteness check naming the step, set, particle and field | `check`; a lane group first asks `lanes::all_finite` and `lanes::surely_elastic` (both true: every check passes and every source is zero) |
 //!
 //! The problem and its checks are in [`crate::problem`], the storage in [`crate::workspace`],
-//! the operators' weights in [`crate::operator`] and [`crate::rows`].
+//! the operators' weights in [`crate::operator`] and [`crate::operator::rows`].
 
 use crate::boundary::Boundary;
 use crate::error::{Error, Result, Set};
 use crate::exec::Exec;
 use crate::fem::jacobi;
-use crate::lanes::{self, Lane, LANES};
+use crate::num::lanes::{self, Lane, LANES};
 use crate::limiter::{Chars, Limiter, Waves};
 use crate::material::{Exhausted, Material, Moduli, Source};
-use crate::rows::{GradRows, InterpRows, Row};
+use crate::operator::rows::{GradRows, InterpRows, Row};
 use crate::state::{stress_count, Fields, Packed, PackedSource, Sources, Unknowns};
 use crate::solver::next_step;
 use crate::Real;

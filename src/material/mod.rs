@@ -21,7 +21,7 @@
 //! particle: never a NaN.
 
 use crate::error::{finite, non_negative, positive, Error, Result};
-use crate::lanes::Arith;
+use crate::num::lanes::Arith;
 use crate::Real;
 
 /// Constitutive model.
@@ -185,7 +185,7 @@ impl<T: Real> Material<T> {
     /// [`Material::elastic_rate`] with the moduli precomputed.
     #[inline]
     pub fn elastic_rate_with<const D: usize>(&self, m: &Moduli<T>, l: &[[T; D]; D]) -> [T; 6] {
-        crate::lanes::elastic_rate::<T, T, D>(self.young, m, l)
+        crate::num::lanes::elastic_rate::<T, T, D>(self.young, m, l)
     }
 
     /// Current yield stress `F0 = max(sigma0 + H evp, residual)` (eq. 6).
