@@ -1,5 +1,8 @@
 //! The unknowns carried by each particle.
 
+use crate::error::{Error, Result};
+use crate::num::arith::Arith;
+use crate::num::lanes::{Lane, LANES};
 use crate::Real;
 
 /// Unknowns of one particle: the vector `U` of eq. 14 plus the equivalent viscoplastic strain.
@@ -27,7 +30,7 @@ impl<T: Real> Fields<T> {
     /// `self += w * o` on the components dimension `D` uses (the others are zero in both).
     #[inline(always)]
     pub fn add_scaled_in<const D: usize>(&mut self, w: T, o: &Self) {
-        crate::num::lanes::add_scaled::<T, T, D>(self, w, o)
+        add_scaled::<T, T, D>(self, w, o)
     }
 
     /// `self += w * o`, component-wise.
@@ -50,6 +53,18 @@ pub const fn stress_count(d: usize) -> usize {
         1 => 1,
         2 => 4,
         _ => 6,
+    }
+}
+
+/// Index in the stress layout of the component `sigma_ab`.
+pub const fn stress_index(a: usize, b: usize) -> usize {
+    match (a, b) {
+        (0, 0) => 0,
+        (1, 1) => 1,
+        (2, 2) => 2,
+        (0, 1) | (1, 0) => 3,
+        (1, 2) | (2, 1) => 4,
+        _ => 5,
     }
 }
 
@@ -144,7 +159,7 @@ pub(crate) trait Sources<T: Real>: Copy {
 }
 
 /// One particle's source as the workspace stores it in dimension `D` (the first `2 D` stress
-/// rates and the rate of `evp`: 3, 5 and 7 numbers where [`crate::material::Source`] holds 7),
+/// rates and the rate of `evp`: 3, 5 and 7 numbers where [`Source`] holds 7),
 /// like [`Packed`].
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Zeroable)]
 pub(crate) struct PackedSource<T, const D: usize> {
@@ -161,7 +176,7 @@ impl<T: Real, const D: usize> PackedSource<T, D> {
 
     /// The components of `s` that dimension `D` stores.
     #[inline(always)]
-    pub(crate) fn pack(s: &crate::material::Source<T>) -> Self {
+    pub(crate) fn pack(s: &Source<T>) -> Self {
         let mut p = Self::ZERO;
         copy_common(p.stress.as_flattened_mut(), &s.stress);
         p.evp = s.evp;
@@ -284,3 +299,120 @@ impl<T: Real, const D: usize> DoubleEndedIterator for ParticlesIter<'_, T, D> {
 }
 
 impl<T: Real, const D: usize> ExactSizeIterator for ParticlesIter<'_, T, D> {}
+
+/// Viscoplastic source at one particle: stress rate (layout of the module docs) and `d evp/dt`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
+pub struct Source<T> {
+    /// `-D^e d eps_vp/dt` \[Pa/s\].
+    pub stress: [T; 6],
+    /// `d evp/dt = gamma <phi>` \[1/s\].
+    pub evp: T,
+}
+
+/// The number of step `step + 1`, or an error once the counter is at `u64::MAX` (a restored
+/// state can put it there): no overflow, in debug or release.
+pub(crate) fn next_step(step: u64) -> Result<u64> {
+    step.checked_add(1).ok_or(Error::Invalid {
+        what: "step counter at its largest value (u64::MAX): no further step can be numbered",
+    })
+}
+
+// The fields of a lane group: one particle per lane.
+
+/// `u += w * o` on the components dimension `D` uses (the others stay as they are): the
+/// operation of [`Fields::add_scaled_in`], for any [`Arith`].
+#[inline(always)]
+pub(crate) fn add_scaled<T: Real, V: Arith<T>, const D: usize>(u: &mut Fields<V>, w: V, o: &Fields<V>) {
+    for c in 0..stress_count(D) {
+        u.s[c] += w * o.s[c];
+    }
+    for c in 0..D {
+        u.v[c] += w * o.v[c];
+    }
+    u.evp += w * o.evp;
+}
+
+/// `u += w * o` on the components dimension `D` uses, `o` read through [`Unknowns`]: the
+/// operations of [`add_scaled`] in its order, for a particle of any storage.
+#[inline(always)]
+pub(crate) fn add_scaled_from<T: Real, F: Unknowns<T>, const D: usize>(u: &mut Fields<T>, w: T, o: &F) {
+    for c in 0..stress_count(D) {
+        u.s[c] += w * o.stress_at(c);
+    }
+    for c in 0..D {
+        u.v[c] += w * o.vel_at(c);
+    }
+    u.evp += w * o.evp_of();
+}
+
+/// All zero.
+#[inline(always)]
+pub(crate) fn zero<T: Real, V: Arith<T>>() -> Fields<V> {
+    let z = V::splat(T::ZERO);
+    Fields { s: [z; 6], v: [z; 3], evp: z }
+}
+
+/// The fields of `LANES` consecutive particles, one lane each (the components dimension `D`
+/// uses; the others zero).
+#[inline(always)]
+pub(crate) fn load<T: Real, F: Unknowns<T>, const D: usize>(f: &[F; LANES]) -> Fields<Lane<T>> {
+    let mut u = zero::<T, Lane<T>>();
+    for l in 0..LANES {
+        for c in 0..stress_count(D) {
+            u.s[c].0[l] = f[l].stress_at(c);
+        }
+        for c in 0..D {
+            u.v[c].0[l] = f[l].vel_at(c);
+        }
+        u.evp.0[l] = f[l].evp_of();
+    }
+    u
+}
+
+/// The sources of `LANES` consecutive particles, one lane each (`stress_count(D)` components).
+#[inline(always)]
+pub(crate) fn load_sources<T: Real, S: Sources<T>, const D: usize>(s: &[S; LANES]) -> ([Lane<T>; 6], Lane<T>) {
+    let z = Lane::splat(T::ZERO);
+    let (mut st, mut e) = ([z; 6], z);
+    for l in 0..LANES {
+        for c in 0..stress_count(D) {
+            st[c].0[l] = s[l].src_stress_at(c);
+        }
+        e.0[l] = s[l].src_evp();
+    }
+    (st, e)
+}
+
+/// Lane `l` of `u` as one particle's fields (components beyond dimension `D` zero).
+#[inline(always)]
+pub(crate) fn lane<T: Real, const D: usize>(u: &Fields<Lane<T>>, l: usize) -> Fields<T> {
+    let mut f = Fields::ZERO;
+    let l = l % LANES;
+    for c in 0..stress_count(D) {
+        f.s[c] = u.s[c].0[l];
+    }
+    for c in 0..D {
+        f.v[c] = u.v[c].0[l];
+    }
+    f.evp = u.evp.0[l];
+    f
+}
+
+/// True when every lane of `u` is finite in the components dimension `D` uses (the others are
+/// zero in a lane group): then the finiteness check of each lane's particle passes. `x * 0` is
+/// a zero for a finite `x` and NaN for an infinite or NaN one, and a sum of zeros is a zero, so
+/// one sum per lane replaces a test per component (the scalar check still runs, and names the
+/// field, when this says `false`).
+#[inline(always)]
+pub(crate) fn all_finite<T: Real, const D: usize>(u: &Fields<Lane<T>>) -> bool {
+    let z = Lane::splat(T::ZERO);
+    let mut acc = z;
+    for c in 0..stress_count(D) {
+        acc += u.s[c] * z;
+    }
+    for c in 0..D {
+        acc += u.v[c] * z;
+    }
+    acc += u.evp * z;
+    acc.0.iter().fold(true, |ok, &x| ok & (x == T::ZERO))
+}

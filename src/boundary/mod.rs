@@ -13,6 +13,7 @@
 //! so that the traction and velocity satisfy `t_b = -Z v_b` (`Z = rho c_p` for the normal pair,
 //! `rho c_s` for a shear pair). See [`Boundary::absorbing`].
 
+pub use crate::state::stress_index;
 use crate::error::{finite, positive, Error, Result};
 use crate::domain::lattice::{Face, Lattice};
 use crate::state::Fields;
@@ -432,17 +433,6 @@ pub enum Component {
     Absorbing(u8),
 }
 
-/// Index in the stress layout of the component `sigma_ab`.
-pub const fn stress_index(a: usize, b: usize) -> usize {
-    match (a, b) {
-        (0, 0) => 0,
-        (1, 1) => 1,
-        (2, 2) => 2,
-        (0, 1) | (1, 0) => 3,
-        (1, 2) | (2, 1) => 4,
-        _ => 5,
-    }
-}
 
 /// One prescribed component on one face, or on part of it.
 #[derive(Debug, Clone, Copy, PartialEq)]

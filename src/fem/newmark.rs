@@ -268,7 +268,7 @@ impl<'w, T: Real, const N: usize> Newmark<'w, T, N> {
         let b = self.bar;
         let n = b.nodes.min(N);
         let dt = b.dt;
-        let step = crate::solver::next_step(self.step)?;
+        let step = crate::state::next_step(self.step)?;
         let t1 = T::of(step as f64) * dt;
         let beta = T::of(0.25);
         let gamma = T::of(0.5);

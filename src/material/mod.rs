@@ -20,8 +20,15 @@
 //! is zero and `F0` reaches zero, `phi` is undefined and the update returns an error naming the
 //! particle: never a NaN.
 
+mod elastic;
+
+pub use crate::state::Source;
+pub(crate) use elastic::elastic_rate;
+
 use crate::error::{finite, non_negative, positive, Error, Result};
-use crate::num::lanes::Arith;
+use crate::num::arith::Arith;
+use crate::num::lanes::{Lane, LANES};
+use crate::state::Fields;
 use crate::Real;
 
 /// Constitutive model.
@@ -93,15 +100,6 @@ pub struct Moduli<T> {
     pub g: T,
     /// Lame's `lambda` \[Pa\].
     pub lam: T,
-}
-
-/// Viscoplastic source at one particle: stress rate (layout of the module docs) and `d evp/dt`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
-pub struct Source<T> {
-    /// `-D^e d eps_vp/dt` \[Pa/s\].
-    pub stress: [T; 6],
-    /// `d evp/dt = gamma <phi>` \[1/s\].
-    pub evp: T,
 }
 
 /// Reason a source could not be evaluated.
@@ -185,7 +183,7 @@ impl<T: Real> Material<T> {
     /// [`Material::elastic_rate`] with the moduli precomputed.
     #[inline]
     pub fn elastic_rate_with<const D: usize>(&self, m: &Moduli<T>, l: &[[T; D]; D]) -> [T; 6] {
-        crate::num::lanes::elastic_rate::<T, T, D>(self.young, m, l)
+        elastic::elastic_rate::<T, T, D>(self.young, m, l)
     }
 
     /// Current yield stress `F0 = max(sigma0 + H evp, residual)` (eq. 6).
@@ -331,6 +329,37 @@ fn deviator_of<T: Real, V: Arith<T>>(s: &[V; 6]) -> ([V; 6], V) {
     d[1] = d[1] - p;
     d[2] = d[2] - p;
     (d, p)
+}
+
+/// True when, for every lane of `u`, [`Material::source_with`] in dimension `D` returns the zero
+/// source by its first tests, without an error: the elastic model; or `F0 > 0` and, in 1D,
+/// `!(|sigma| > F0)`, in 2D and 3D `3 J2 <= F0^2 (1 - 4 eps)` with `F0^2` normal and finite. The
+/// same operations as there, one lane per particle, so "true" is exactly what the scalar path
+/// decides; "false" says nothing (each lane's source is then evaluated as before).
+#[inline(always)]
+pub(crate) fn surely_elastic<T: Real, const D: usize>(mat: &Material<T>, u: &Fields<Lane<T>>) -> bool {
+    let Model::Perzyna(p) = &mat.model else {
+        return true;
+    };
+    // F0 per lane: `r_max` element-wise (the larger, the first when not smaller).
+    let y = Lane::splat(p.yield_stress) + Lane::splat(p.hardening) * u.evp;
+    let r = p.residual_yield;
+    let f0 = Lane(y.0.map(|x| if r > x { r } else { x }));
+    // No short-circuit: the tests of all lanes are formed side by side (`&`, not `&&`).
+    let mut ok = true;
+    if D == 1 {
+        for l in 0..LANES {
+            ok &= (f0.0[l] > T::ZERO) & !(u.s[0].0[l].r_abs() > f0.0[l]);
+        }
+        return ok;
+    }
+    let q = von_mises_square_of::<T, Lane<T>>(&u.s);
+    let f0s = f0 * f0;
+    let bound = f0s * Lane::splat(T::ONE - T::of(4.0) * T::EPS);
+    for l in 0..LANES {
+        ok &= (f0.0[l] > T::ZERO) & (f0s.0[l] >= T::MIN_NORMAL) & f0s.0[l].r_finite() & (q.0[l] <= bound.0[l]);
+    }
+    ok
 }
 
 #[cfg(test)]

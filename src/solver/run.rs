@@ -98,13 +98,6 @@ fn largest_need(results: [Result<()>; 4]) -> Result<()> {
     first.map_or(Ok(()), Err)
 }
 
-/// The number of step `step + 1`, or an error once the counter is at `u64::MAX` (a restored
-/// state can put it there): no overflow, in debug or release.
-pub(crate) fn next_step(step: u64) -> Result<u64> {
-    step.checked_add(1).ok_or(Error::Invalid {
-        what: "step counter at its largest value (u64::MAX): no further step can be numbered",
-    })
-}
 
 impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize> Solver<'w, T, D, N, E, L> {
     /// Validates the problem, builds the four operators (real->virtual and virtual->real

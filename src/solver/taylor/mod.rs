@@ -45,17 +45,57 @@ use crate::boundary::Boundary;
 use crate::error::{Error, Result, Set};
 use crate::exec::Exec;
 use crate::fem::jacobi;
-use crate::num::lanes::{self, Lane, LANES};
+use crate::num::arith::Arith;
+use crate::num::lanes::{Lane, LANES};
+use crate::material::{elastic_rate, surely_elastic};
+use crate::boundary::stress_index;
 use crate::limiter::{Chars, Limiter, Waves};
 use crate::material::{Exhausted, Material, Moduli, Source};
 use crate::operator::rows::{GradRows, InterpRows, Row};
-use crate::state::{stress_count, Fields, Packed, PackedSource, Sources, Unknowns};
-use crate::solver::next_step;
+use crate::state::{self, stress_count, Fields, Packed, PackedSource, Sources, Unknowns};
+use crate::state::next_step;
 use crate::Real;
 
 pub use crate::problem::{Kernel, Method, Problem};
 pub use crate::solver::{Energy, Solver, StepReport};
 pub use crate::workspace::{FemWorkspace, Workspace};
+
+/// Rates `dU/dt` from the velocity gradient `gv`, the stress gradients `gs` (only the in-plane
+/// components are read) and the viscoplastic source (`src_s`, `src_evp`): `d sigma/dt =
+/// D^e : sym(grad v) + S`, `d v_a/dt = (sum_b d sigma_ab / d x_b) / rho`, `d evp/dt = gamma <phi>`.
+///
+/// `src_evp` is an interpolation of the neighbours' `gamma <phi>`, each non-negative; near a
+/// boundary the corrected weights extrapolate (some are negative) and the sum can fall below zero.
+/// The rate of `evp` is then taken as zero: an equivalent plastic strain never decreases (eq. 6:
+/// `evp` is the time integral of `gamma <phi> >= 0`). Departs from the printed scheme, which
+/// interpolates `evp`'s source like the others; inside the body the weights are positive and
+/// nothing changes.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn rates<T: Real, V: Arith<T>, const D: usize>(
+    young: T,
+    m: &Moduli<T>,
+    inv_rho: T,
+    gv: &[[V; D]; D],
+    gs: &[[V; D]; 6],
+    src_s: &[V; 6],
+    src_evp: V,
+) -> Fields<V> {
+    let mut r = state::zero::<T, V>();
+    let el = elastic_rate::<T, V, D>(young, m, gv);
+    for c in 0..6 {
+        r.s[c] = el[c] + src_s[c];
+    }
+    for a in 0..D {
+        let mut div = V::splat(T::ZERO);
+        for b in 0..D {
+            div += gs[stress_index(a, b)][b];
+        }
+        r.v[a] = div * V::splat(inv_rho);
+    }
+    r.evp = src_evp.non_negative();
+    r
+}
 
 /// Stress components whose gradient enters `div sigma` (both indices in-plane).
 fn in_plane(d: usize) -> &'static [usize] {
@@ -77,7 +117,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         gs: &[[T; D]; 6],
         src: &Source<T>,
     ) -> Fields<T> {
-        lanes::rates::<T, T, D>(mat.young, m, inv_rho, gv, gs, &src.stress, src.evp)
+        rates::<T, T, D>(mat.young, m, inv_rho, gv, gs, &src.stress, src.evp)
     }
 
     /// The two Taylor steps of [`Solver::step_with`] (its failure latch aside): step 1 (eq. 31-32)
@@ -313,13 +353,13 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                             let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Packed<T, D>; LANES]>::try_from) else {
                                 return Err(lane_error());
                             };
-                            let mut f = lanes::load::<T, Packed<T, D>, D>(cur);
-                            lanes::add_scaled::<T, Lane<T>, D>(&mut f, Lane::splat(dt), &rate);
+                            let mut f = state::load::<T, Packed<T, D>, D>(cur);
+                            state::add_scaled::<T, Lane<T>, D>(&mut f, Lane::splat(dt), &rate);
                             // Every lane finite and elastic: each lane's check passes and its
                             // source is zero.
-                            let quiet = lanes::all_finite::<T, D>(&f) && lanes::surely_elastic::<T, D>(&mat, &f);
+                            let quiet = state::all_finite::<T, D>(&f) && surely_elastic::<T, D>(&mat, &f);
                             for l in 0..LANES {
-                                let fl = lanes::lane::<T, D>(&f, l);
+                                let fl = state::lane::<T, D>(&f, l);
                                 if let (Some(slot), Some(u)) = (fs.get_mut(k + l), ds.get_mut(k + l)) {
                                     *slot = Packed::pack(&fl);
                                     for c in 0..D {
@@ -408,7 +448,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     fn lanes(&self, rows: &LaneRows<'_, T, D>) -> Result<(Fields<Lane<T>>, Fields<Lane<T>>)> {
         let (own, ss, se) = interp_lanes::<T, _, _, D>(&rows.interp, self.virt, self.virt_src, self.virt_quiet)?;
         let (gv, gs) = gradients_lanes(&rows.grad, &own, self.virt)?;
-        Ok((lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se), own))
+        Ok((rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se), own))
     }
 }
 
@@ -446,14 +486,14 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
         let v = rows.target;
         let (mut u, ss, se) = interp_lanes::<T, _, _, D>(&rows.interp, self.real, self.real_src, self.real_quiet)?;
         let (gv, gs) = gradients_lanes(&rows.grad, &u, self.real)?;
-        let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
-        lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
+        let rate = rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
+        state::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
         let mut srcs = [Source::default(); LANES];
         // Every lane finite and elastic: each lane's check passes and its source is zero.
-        let quiet = lanes::all_finite::<T, D>(&u) && lanes::surely_elastic::<T, D>(self.mat, &u);
+        let quiet = state::all_finite::<T, D>(&u) && surely_elastic::<T, D>(self.mat, &u);
         for l in 0..LANES {
-            fs[l] = lanes::lane::<T, D>(&u, l);
+            fs[l] = state::lane::<T, D>(&u, l);
             if !quiet {
                 srcs[l] = self.finish(fs[l], v + l)?;
             }
@@ -479,12 +519,12 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     fn lanes_chars(&self, rows: &LaneRows<'_, T, D>, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
         let (mut u, ss, se) = interp_lanes_loop::<T, _, _, D>(&rows.interp, self.real, self.real_src, self.real_quiet)?;
         let (gv, gs) = gradients_lanes(&rows.grad, &u, self.real)?;
-        let rate = lanes::rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
-        lanes::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
+        let rate = rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
+        state::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
         let mut cs = [[[[T::ZERO; D]; D]; 2]; LANES];
         for l in 0..LANES {
-            fs[l] = lanes::lane::<T, D>(&u, l);
+            fs[l] = state::lane::<T, D>(&u, l);
             let mut gvl = [[T::ZERO; D]; D];
             let mut gsl = [[T::ZERO; D]; 6];
             for a in 0..D {
@@ -629,7 +669,7 @@ fn interp_one<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, const N: u
     let mut src = Source::default();
     for (j, wj) in op.row(i).pairs() {
         if let (Some(f), Some(s)) = (data.get(j), srcs.get(j)) {
-            lanes::add_scaled_from::<T, F, D>(&mut u, wj, f);
+            state::add_scaled_from::<T, F, D>(&mut u, wj, f);
             for (c, d) in src.stress.iter_mut().enumerate().take(ns) {
                 *d += wj * s.src_stress_at(c);
             }
@@ -667,17 +707,17 @@ fn interp_lanes_loop<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize>(
     quiet: &[u8],
 ) -> Result<(Fields<Lane<T>>, [Lane<T>; 6], Lane<T>)> {
     let ns = stress_count(D);
-    let mut u = lanes::zero::<T, Lane<T>>();
+    let mut u = state::zero::<T, Lane<T>>();
     let z = Lane::splat(T::ZERO);
     let (mut ss, mut se) = ([z; 6], z);
     // Every source read is zero: the source sums stay +0 (see `Workspace::real_quiet`).
     let silent = sources_silent(quiet, row.pairs().map(|(j, _)| j))?;
     for (j, wj) in row.pairs() {
-        let f = lanes::load::<T, F, D>(window(data, j)?);
+        let f = state::load::<T, F, D>(window(data, j)?);
         let wl = Lane::splat(wj);
-        lanes::add_scaled::<T, Lane<T>, D>(&mut u, wl, &f);
+        state::add_scaled::<T, Lane<T>, D>(&mut u, wl, &f);
         if !silent {
-            let (sl, el) = lanes::load_sources::<T, S, D>(window(srcs, j)?);
+            let (sl, el) = state::load_sources::<T, S, D>(window(srcs, j)?);
             for (d, x) in ss.iter_mut().zip(sl.iter()).take(ns) {
                 *d += wl * *x;
             }
@@ -730,7 +770,7 @@ fn interp_lanes_fixed<T: Real, F: Unknowns<T>, S: Sources<T>, const D: usize, co
         }
         a
     };
-    let mut u = lanes::zero::<T, Lane<T>>();
+    let mut u = state::zero::<T, Lane<T>>();
     for c in 0..ns {
         u.s[c] = sum(&|p| gather(fw[p], |f| f.stress_at(c)));
     }
@@ -775,7 +815,7 @@ fn gradients_lanes<T: Real, F: Unknowns<T>, const D: usize>(
         }
     }
     for (j, wj) in row.pairs() {
-        let f = lanes::load::<T, F, D>(window(data, j)?);
+        let f = state::load::<T, F, D>(window(data, j)?);
         for k in 0..D {
             let wk = Lane::splat(wj[k]);
             for a in 0..D {
@@ -1011,12 +1051,12 @@ mod tests {
     fn for_dims(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
         fn one<const D: usize>(f: &[Fields<f64>; LANES], mat: &Material<f64>, m: &Moduli<f64>, elastic: &mut usize, finite: &mut usize) {
             // The lanes as the lane paths hold them: the components of dimension D.
-            let u = lanes::load::<f64, Packed<f64, D>, D>(&f.map(|x| Packed::pack(&x)));
-            let each: [Fields<f64>; LANES] = core::array::from_fn(|l| lanes::lane::<f64, D>(&u, l));
+            let u = state::load::<f64, Packed<f64, D>, D>(&f.map(|x| Packed::pack(&x)));
+            let each: [Fields<f64>; LANES] = core::array::from_fn(|l| state::lane::<f64, D>(&u, l));
             let scalar_finite = each.iter().all(|x| check(x, stress_count(D), 1, Set::Real, 0).is_ok());
-            assert_eq!(lanes::all_finite::<f64, D>(&u), scalar_finite, "{each:?}");
+            assert_eq!(state::all_finite::<f64, D>(&u), scalar_finite, "{each:?}");
             *finite += usize::from(scalar_finite);
-            if lanes::surely_elastic::<f64, D>(mat, &u) {
+            if surely_elastic::<f64, D>(mat, &u) {
                 *elastic += 1;
                 for x in &each {
                     let src = mat.source_with(m, D, &x.s, x.evp, Some(1e-6));
