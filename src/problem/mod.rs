@@ -62,6 +62,19 @@ pub enum Method {
     },
 }
 
+impl Method {
+    /// The consistent-mass solve's tolerance and iteration limit, when the method has one.
+    pub(crate) fn consistent_mass(&self) -> Option<(f64, u32)> {
+        match *self {
+            Method::TaylorGalerkin {
+                mass: crate::fem::Mass::Consistent { tolerance, max_iterations },
+                ..
+            } => Some((tolerance, max_iterations)),
+            _ => None,
+        }
+    }
+}
+
 /// Everything that defines a run: configuration, never changed by a step.
 ///
 /// # Examples

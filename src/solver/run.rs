@@ -11,7 +11,8 @@ use crate::exec::{Exec, Serial};
 use crate::limiter::{Limiter, Waves};
 use crate::problem::{Method, Problem};
 use crate::state::{stress_count, Fields, Packed, Particles};
-use crate::solver::taylor::{mark_shifted, sources};
+use crate::solver::taylor::{self, mark_shifted, sources};
+use crate::state::next_step;
 use crate::workspace::{FemWorkspace, Workspace};
 use crate::Real;
 
@@ -442,5 +443,23 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
             self.failed = Some(e);
         }
         r
+    }
+
+    /// The two Taylor steps of [`Solver::step_with`] (its failure latch aside): [`taylor::step`]
+    /// from the current time; the step counts as taken only once the new state's sources exist,
+    /// so that after an error `steps()` still names the last good step.
+    fn step_inner<X: Exec>(&mut self, exec: &X) -> Result<StepReport<T>> {
+        let step = next_step(self.step)?;
+        let counts = (self.n_real.min(N), self.n_virt.min(N));
+        let t = self.time();
+        let (speed2, iterations) = taylor::step(&self.problem, &mut *self.ws, self.fem.as_deref_mut(), (t, step), counts, exec)?;
+        self.step = step;
+        Ok(StepReport {
+            time: self.time(),
+            // sqrt is monotone and correctly rounded: the square root of the largest square is
+            // the largest speed.
+            max_speed: speed2.r_sqrt(),
+            iterations,
+        })
     }
 }
