@@ -6,7 +6,11 @@
 //! [`crate::problem::sizing`] ([`Problem::requirements`]).
 
 pub mod cases;
+mod method;
 pub mod sizing;
+
+pub use method::{Mass, Method};
+pub(crate) use method::Choices;
 
 use crate::boundary::Boundary;
 use crate::error::{positive, Error, Result};
@@ -42,35 +46,6 @@ impl<T: Real> Default for Kernel<T> {
             gradient: Gradient::Difference,
             symmetry: SymmetryPlanes::Auto,
             shape: KernelShape::Radial,
-        }
-    }
-}
-
-/// The spatial discretisation of the two Taylor steps.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Method {
-    /// Taylor-SPH: corrected SPH operators on the two particle sets (section 3.2), with the
-    /// problem's [`Kernel`].
-    Tsph,
-    /// Taylor-Galerkin FEM (section 3.3): linear elements on the lattice (1D segments, 2D
-    /// triangles T3), one Gauss point per element in place of the virtual particles.
-    TaylorGalerkin {
-        /// Lumped or consistent mass (Jacobi iterations).
-        mass: crate::fem::Mass,
-        /// How each lattice cell is split into two triangles (2D).
-        diagonal: crate::fem::Diagonal,
-    },
-}
-
-impl Method {
-    /// The consistent-mass solve's tolerance and iteration limit, when the method has one.
-    pub(crate) fn consistent_mass(&self) -> Option<(f64, u32)> {
-        match *self {
-            Method::TaylorGalerkin {
-                mass: crate::fem::Mass::Consistent { tolerance, max_iterations },
-                ..
-            } => Some((tolerance, max_iterations)),
-            _ => None,
         }
     }
 }
@@ -160,14 +135,8 @@ impl<T: Real, const D: usize> Problem<T, D> {
                 requirement: "at most 4",
             });
         }
-        if let Method::TaylorGalerkin {
-            mass: crate::fem::Mass::Consistent {
-                tolerance,
-                max_iterations,
-            },
-            ..
-        } = self.method
-        {
+        let choices = self.method.choices();
+        if let Some((tolerance, max_iterations)) = choices.consistent {
             if !(tolerance > 0.0 && tolerance < 1.0) {
                 return Err(Error::OutOfRange {
                     name: "jacobi_tolerance",
@@ -181,22 +150,20 @@ impl<T: Real, const D: usize> Problem<T, D> {
                 });
             }
         }
-        if self.limiter != Limiter::None {
-            if let Method::TaylorGalerkin { mass, .. } = self.method {
-                if D != 1 {
-                    return Err(Error::OutOfRange {
-                        name: "limiter",
-                        requirement: "none for the Taylor-Galerkin method in 2D and 3D (the limiter needs one half-step value per lattice cell)",
-                    });
-                }
-                if let crate::fem::Mass::Consistent { .. } = mass {
-                    // The consistent-mass solve after the limited step is anti-diffusive again
-                    // (measured: 31 % overshoot on the paper's bar at C = 0.198).
-                    return Err(Error::OutOfRange {
-                        name: "limiter",
-                        requirement: "none for the consistent-mass Taylor-Galerkin method (use fem.mass = lumped)",
-                    });
-                }
+        if self.limiter != Limiter::None && choices.elements.is_some() {
+            if D != 1 {
+                return Err(Error::OutOfRange {
+                    name: "limiter",
+                    requirement: "none for the Taylor-Galerkin method in 2D and 3D (the limiter needs one half-step value per lattice cell)",
+                });
+            }
+            if choices.consistent.is_some() {
+                // The consistent-mass solve after the limited step is anti-diffusive again
+                // (measured: 31 % overshoot on the paper's bar at C = 0.198).
+                return Err(Error::OutOfRange {
+                    name: "limiter",
+                    requirement: "none for the consistent-mass Taylor-Galerkin method (use fem.mass = lumped)",
+                });
             }
         }
         let limit = self.stability_limit();
@@ -214,13 +181,7 @@ impl<T: Real, const D: usize> Problem<T, D> {
     /// scheme with nearest-neighbour support, 1D and the 2D staggered lattice alike), `1/sqrt(3)`
     /// for the consistent-mass Taylor-Galerkin.
     pub fn stability_limit(&self) -> T {
-        let c_max = match self.method {
-            Method::TaylorGalerkin {
-                mass: crate::fem::Mass::Consistent { .. },
-                ..
-            } => T::ONE / T::of(3.0).r_sqrt(),
-            _ => T::ONE,
-        };
+        let c_max = if self.method.choices().consistent.is_some() { T::ONE / T::of(3.0).r_sqrt() } else { T::ONE };
         c_max * self.lattice.min_spacing() / self.material.wave_speed(D)
     }
 

@@ -50,7 +50,8 @@ use crate::error::{Result, Set};
 use crate::limiter::Limiter;
 use crate::operator::rows::{GradRows, InterpRows};
 use crate::state::{Fields, Packed, PackedSource};
-use crate::problem::{Method, Problem};
+use crate::domain::mesh;
+use crate::problem::{Choices, Problem};
 use crate::Real;
 
 /// What a problem needs of a workspace, counted exactly ([`Problem::requirements`]).
@@ -124,8 +125,8 @@ impl<T: Real, const D: usize> Problem<T, D> {
         self.validate()?;
         let lat = &self.lattice;
         let real = lat.len(Set::Real);
-        let (virtual_particles, operator_entries, class_entries, mass_entries) = match self.method {
-            Method::Tsph => {
+        let (virtual_particles, operator_entries, class_entries, mass_entries) = match self.method.choices() {
+            Choices { elements: None, .. } => {
                 let (h0, k) = (self.h0(), self.kernel);
                 let ops = [
                     InterpRows::<T, 0, 0>::counts_for_mirrored(lat, Set::Real, Set::Virtual, h0, k.interpolation, k.shape, |_| 0)?,
@@ -139,14 +140,11 @@ impl<T: Real, const D: usize> Problem<T, D> {
                 ];
                 (lat.len(Set::Virtual), ops.map(|o| o.0), ops.map(|o| o.1), 0)
             }
-            Method::TaylorGalerkin { mass, diagonal } => {
-                let e = crate::fem::operator_entries(lat);
-                let m = match mass {
-                    crate::fem::Mass::Consistent { .. } => crate::fem::mass_entries(lat, diagonal)?,
-                    crate::fem::Mass::Lumped => 0,
-                };
+            Choices { elements: Some(diagonal), consistent } => {
+                let e = mesh::operator_entries(lat);
+                let m = if consistent.is_some() { mesh::mass_entries(lat, diagonal)? } else { 0 };
                 // The element operators' classes are not counted ahead: their pairs bound them.
-                (crate::fem::element_count(lat), [e; 4], [e; 4], m)
+                (mesh::element_count(lat), [e; 4], [e; 4], m)
             }
         };
         let mut entries = mass_entries;

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result, Set};
 use crate::exec::{Exec, Serial};
 use crate::limiter::{Limiter, Waves};
-use crate::problem::{Method, Problem};
+use crate::problem::Problem;
 use crate::state::{stress_count, Fields, Packed, Particles};
 use crate::solver::taylor::{self, mark_shifted, sources};
 use crate::state::next_step;
@@ -105,7 +105,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
     /// interpolation and gradient), and sets the initial state: everything at rest and
     /// unstressed, then the boundary values at `t = 0`.
     ///
-    /// For [`Method::TaylorGalerkin`] with a consistent mass use [`Solver::with_fem`].
+    /// For [`Method::TaylorGalerkin`](crate::Method::TaylorGalerkin) with a consistent mass use [`Solver::with_fem`].
     ///
     /// # Errors
     ///
@@ -150,8 +150,9 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                 capacity: N,
             });
         }
-        let n_virt = match problem.method {
-            Method::Tsph => {
+        let choices = problem.method.choices();
+        let n_virt = match choices.elements {
+            None => {
                 let h0 = problem.h0();
                 let k = problem.kernel;
                 // All four are built even when one overflows, so that a capacity error names the
@@ -168,12 +169,12 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                 ])?;
                 lat.len(Set::Virtual)
             }
-            Method::TaylorGalerkin { .. } if D > 2 => {
+            Some(_) if D > 2 => {
                 return Err(Error::Invalid {
                     what: "Taylor-Galerkin is implemented in 1D and 2D only (use Method::Tsph in 3D)",
                 })
             }
-            Method::TaylorGalerkin { mass, diagonal } => {
+            Some(diagonal) => {
                 crate::fem::build_operators(
                     &lat,
                     diagonal,
@@ -182,7 +183,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                     &mut ws.v2r,
                     &mut ws.v2r_grad,
                 )?;
-                if let crate::fem::Mass::Consistent { .. } = mass {
+                if choices.consistent.is_some() {
                     let Some(f) = fem.as_deref_mut() else {
                         return Err(Error::Invalid {
                             what: "a consistent mass needs a FemWorkspace (Solver::with_fem)",

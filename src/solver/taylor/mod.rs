@@ -22,7 +22,7 @@
 //! # Where each equation is computed
 //!
 //! Everything here is private to the crate; [`Solver::step`](crate::Solver::step) and
-//! [`Solver::step_with`](crate::Solver::step_with) call [`step`], which runs the two steps below
+//! [`Solver::step_with`](crate::Solver::step_with) call `step`, which runs the two steps below
 //! in order. One file per stage:
 //!
 //! | equation | what | where (file: function) |
@@ -107,7 +107,7 @@ pub(crate) fn step<T: Real, X: Exec, const D: usize, const N: usize, const E: us
     };
     let at = HalfStep { mat: &mat, moduli: &moduli, inv_rho, boundary, mean: &mean, interp: v2r, grad: v2r_grad, virt: &*virt, virt_src: &*virt_src, virt_quiet: &*virt_quiet, faces: &*faces };
     let out = (&mut real[..nr], &mut disp[..nr], &mut real_src[..nr], &mut real_quiet[..nr]);
-    let (speed_real, iterations) = match (problem.method.consistent_mass(), fem) {
+    let (speed_real, iterations) = match (problem.method.choices().consistent, fem) {
         (Some((tol, max_it)), Some(f)) => step2::consistent(exec, &at, f, &problem.lattice, (t + dt, dt, step), (T::of(tol), max_it), out)?,
         _ => {
             let at_end = boundary.values(|f| f.at(t + dt));
