@@ -1,7 +1,10 @@
 //! Linear isotropic elasticity: Hooke's law `D^e` (eq. 2 and 12; plane strain in 2D, uniaxial
 //! stress in 1D).
 
-use super::Moduli;
+use super::{Exhausted, Flow, Moduli, Source};
+use crate::error::Result;
+use crate::num::lanes::Lane;
+use crate::state::Fields;
 use crate::num::arith::Arith;
 use crate::num::Real;
 
@@ -34,4 +37,32 @@ pub fn elastic_rate<T: Real, V: Arith<T>, const D: usize>(young: T, m: &Moduli<T
         r[5] = two_g * e[2][0];
     }
     r
+}
+
+/// The elastic model ([`super::Model::Elastic`]): no yield surface, no source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Elastic;
+
+impl<T: Real> Flow<T> for Elastic {
+    /// No parameters of its own.
+    fn validate(&self) -> Result<()> {
+        Ok(())
+    }
+
+    /// Never yields.
+    fn yield_stress(&self, _evp: T) -> Option<T> {
+        None
+    }
+
+    /// Zero.
+    #[inline(always)]
+    fn source(&self, _: T, _: &Moduli<T>, _: usize, _: &[T; 6], _: T, _: Option<T>) -> core::result::Result<Source<T>, Exhausted> {
+        Ok(Source::default())
+    }
+
+    /// Always: the source is zero.
+    #[inline(always)]
+    fn surely_elastic<const D: usize>(&self, _: &Fields<Lane<T>>) -> bool {
+        true
+    }
 }

@@ -21,17 +21,29 @@
 //! particle: never a NaN.
 
 mod elastic;
+mod perzyna;
 
 pub use crate::state::Source;
-pub(crate) use elastic::elastic_rate;
+pub(crate) use elastic::{elastic_rate, Elastic};
+pub use perzyna::Perzyna;
 
-use crate::error::{finite, non_negative, positive, Error, Result};
+use crate::error::{finite, positive, Error, Result};
 use crate::num::arith::Arith;
-use crate::num::lanes::{Lane, LANES};
+use crate::num::lanes::Lane;
 use crate::state::Fields;
 use crate::Real;
 
 /// Constitutive model.
+///
+/// # Adding a model
+///
+/// A model is a type of its own in a file of its own under `src/material/` (as
+/// [`Perzyna`] in `perzyna.rs`, the elastic model in `elastic.rs`) that implements the crate's trait `Flow`: its
+/// parameter checks, its yield stress, its source (eq. 12) and the lane groups' shortcut that
+/// says its source is surely zero. `Flow` has no default methods, and `Model` dispatches to its
+/// variants by exhaustive `match`es (no `_` arm, no fallback): add the variant here, and the crate
+/// compiles again only once the new type implements every method and each dispatch names it.
+/// Then add it to the case files (`host/src/setup.rs`) and test it against an exact answer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Model<T> {
     /// Linear elasticity: no source term.
@@ -40,20 +52,57 @@ pub enum Model<T> {
     Perzyna(Perzyna<T>),
 }
 
-/// Perzyna parameters (eq. 3-6).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Perzyna<T> {
-    /// Initial yield stress `sigma0` \[Pa\], > 0.
-    pub yield_stress: T,
-    /// Hardening (> 0) or softening (< 0) modulus `H` \[Pa\].
-    pub hardening: T,
-    /// Fluidity `gamma` \[1/s\], >= 0.
-    pub fluidity: T,
-    /// Exponent `N` of `phi` \[-\], >= 0.
-    pub exponent: T,
-    /// Floor of the softened yield stress \[Pa\], in `[0, yield_stress)`. Zero: softening to zero is
-    /// an error.
-    pub residual_yield: T,
+/// What the step needs of a constitutive model (see [`Model`], "Adding a model"). Every method
+/// is required.
+pub(crate) trait Flow<T: Real> {
+    /// Checks the model's parameters; the error names the first bad one.
+    fn validate(&self) -> Result<()>;
+    /// Current yield stress `F0` at equivalent viscoplastic strain `evp` (eq. 6); `None` for a
+    /// model that never yields.
+    fn yield_stress(&self, evp: T) -> Option<T>;
+    /// The viscoplastic source (eq. 12) at a particle with stress `s` and equivalent viscoplastic
+    /// strain `evp` in dimension `d`, with the material's Young's modulus and moduli; `horizon`
+    /// as in [`Material::source`].
+    fn source(&self, young: T, m: &Moduli<T>, d: usize, s: &[T; 6], evp: T, horizon: Option<T>) -> core::result::Result<Source<T>, Exhausted>;
+    /// True when, for every lane of `u`, [`Flow::source`] in dimension `D` surely returns the
+    /// zero source without an error (false says nothing): the lane groups' shortcut, which must
+    /// decide exactly as the scalar path.
+    fn surely_elastic<const D: usize>(&self, u: &Fields<Lane<T>>) -> bool;
+}
+
+/// The dispatch on the model: one exhaustive `match` per method.
+impl<T: Real> Flow<T> for Model<T> {
+    #[inline]
+    fn validate(&self) -> Result<()> {
+        match self {
+            Model::Elastic => Flow::<T>::validate(&Elastic),
+            Model::Perzyna(p) => p.validate(),
+        }
+    }
+
+    #[inline]
+    fn yield_stress(&self, evp: T) -> Option<T> {
+        match self {
+            Model::Elastic => Flow::<T>::yield_stress(&Elastic, evp),
+            Model::Perzyna(p) => p.yield_stress(evp),
+        }
+    }
+
+    #[inline(always)]
+    fn source(&self, young: T, m: &Moduli<T>, d: usize, s: &[T; 6], evp: T, horizon: Option<T>) -> core::result::Result<Source<T>, Exhausted> {
+        match self {
+            Model::Elastic => Flow::<T>::source(&Elastic, young, m, d, s, evp, horizon),
+            Model::Perzyna(p) => p.source(young, m, d, s, evp, horizon),
+        }
+    }
+
+    #[inline(always)]
+    fn surely_elastic<const D: usize>(&self, u: &Fields<Lane<T>>) -> bool {
+        match self {
+            Model::Elastic => Flow::<T>::surely_elastic::<D>(&Elastic, u),
+            Model::Perzyna(p) => p.surely_elastic::<D>(u),
+        }
+    }
 }
 
 /// Material: density, elastic constants and the constitutive model.
@@ -125,19 +174,7 @@ impl<T: Real> Material<T> {
                 requirement: "in (-1, 0.5)",
             });
         }
-        if let Model::Perzyna(p) = &self.model {
-            positive("yield_stress", p.yield_stress)?;
-            finite("hardening", p.hardening)?;
-            non_negative("fluidity", p.fluidity)?;
-            non_negative("exponent", p.exponent)?;
-            non_negative("residual_yield", p.residual_yield)?;
-            if p.residual_yield >= p.yield_stress {
-                return Err(Error::OutOfRange {
-                    name: "residual_yield",
-                    requirement: "below yield_stress",
-                });
-            }
-        }
+        self.model.validate()?;
         Ok(())
     }
 
@@ -188,10 +225,7 @@ impl<T: Real> Material<T> {
 
     /// Current yield stress `F0 = max(sigma0 + H evp, residual)` (eq. 6).
     pub fn yield_stress(&self, evp: T) -> Option<T> {
-        match &self.model {
-            Model::Elastic => None,
-            Model::Perzyna(p) => Some((p.yield_stress + p.hardening * evp).r_max(p.residual_yield)),
-        }
+        self.model.yield_stress(evp)
     }
 
     /// Von Mises effective stress (eq. 5) of a stress in dimension `d` (`|sigma|` in 1D).
@@ -238,68 +272,7 @@ impl<T: Real> Material<T> {
         evp: T,
         horizon: Option<T>,
     ) -> core::result::Result<Source<T>, Exhausted> {
-        let mut out = Source::default();
-        let Model::Perzyna(p) = &self.model else {
-            return Ok(out);
-        };
-        let f0 = (p.yield_stress + p.hardening * evp).r_max(p.residual_yield);
-        if !(f0 > T::ZERO) {
-            return Err(Exhausted);
-        }
-        // F = sqrt(q). A q at most `f0^2 (1 - 4 eps)` (rounded products) is at most f0^2 in exact
-        // arithmetic, so sqrt(q) rounds to at most f0: the particle is elastic, decided without
-        // the square root (the common case; a square root is also slow where a libm `sqrtsd`
-        // meets AVX code). Any other q takes the exact test below, so the outcome is bit for bit
-        // that of `F > F0` (NaN included). Guarded against an f0^2 outside the normal range.
-        let f = if d == 1 {
-            s[0].r_abs()
-        } else {
-            let q = Self::von_mises_square(s);
-            let f0s = f0 * f0;
-            if f0s >= T::MIN_NORMAL && f0s.r_finite() && q <= f0s * (T::ONE - T::of(4.0) * T::EPS) {
-                return Ok(out);
-            }
-            q.r_sqrt()
-        };
-        if !(f > f0) {
-            return Ok(out);
-        }
-        let x = (f - f0) / f0;
-        // <phi> for F > F0; N = 0 gives 1 (the Heaviside case of eq. 38).
-        // Small whole exponents by multiplication (faster than pow, and exact for N = 1).
-        let phi = if p.exponent == T::ZERO {
-            T::ONE
-        } else if p.exponent == T::ONE {
-            x
-        } else if p.exponent == T::of(2.0) {
-            x * x
-        } else {
-            x.r_pow(p.exponent)
-        };
-        let mut rate = p.fluidity * phi;
-        let stiffness = if d == 1 {
-            self.young
-        } else {
-            T::of(3.0) * m.g
-        };
-        if let Some(h) = horizon {
-            let cap = (f - f0) / (stiffness * h);
-            if rate > cap {
-                rate = cap;
-            }
-        }
-        out.evp = rate;
-        if d == 1 {
-            let sign = if s[0] < T::ZERO { -T::ONE } else { T::ONE };
-            out.stress[0] = -self.young * rate * sign;
-        } else {
-            let (dev, _) = deviator(s);
-            let k = -stiffness * rate / f;
-            for c in 0..6 {
-                out.stress[c] = k * dev[c];
-            }
-        }
-        Ok(out)
+        self.model.source(self.young, m, d, s, evp, horizon)
     }
 }
 
@@ -338,32 +311,64 @@ fn deviator_of<T: Real, V: Arith<T>>(s: &[V; 6]) -> ([V; 6], V) {
 /// decides; "false" says nothing (each lane's source is then evaluated as before).
 #[inline(always)]
 pub(crate) fn surely_elastic<T: Real, const D: usize>(mat: &Material<T>, u: &Fields<Lane<T>>) -> bool {
-    let Model::Perzyna(p) = &mat.model else {
-        return true;
-    };
-    // F0 per lane: `r_max` element-wise (the larger, the first when not smaller).
-    let y = Lane::splat(p.yield_stress) + Lane::splat(p.hardening) * u.evp;
-    let r = p.residual_yield;
-    let f0 = Lane(y.0.map(|x| if r > x { r } else { x }));
-    // No short-circuit: the tests of all lanes are formed side by side (`&`, not `&&`).
-    let mut ok = true;
-    if D == 1 {
-        for l in 0..LANES {
-            ok &= (f0.0[l] > T::ZERO) & !(u.s[0].0[l].r_abs() > f0.0[l]);
-        }
-        return ok;
-    }
-    let q = von_mises_square_of::<T, Lane<T>>(&u.s);
-    let f0s = f0 * f0;
-    let bound = f0s * Lane::splat(T::ONE - T::of(4.0) * T::EPS);
-    for l in 0..LANES {
-        ok &= (f0.0[l] > T::ZERO) & (f0s.0[l] >= T::MIN_NORMAL) & f0s.0[l].r_finite() & (q.0[l] <= bound.0[l]);
-    }
-    ok
+    mat.model.surely_elastic::<D>(u)
 }
 
 #[cfg(test)]
 mod tests {
+
+    /// A toy model, the fixture of "Adding a model" (see [`Model`]): a constant viscoplastic
+    /// strain rate above a fixed yield stress. It is a model once it implements every method of
+    /// [`Flow`] (none has a default): leaving one out does not compile.
+    struct Toy {
+        yield_stress: f64,
+        rate: f64,
+    }
+
+    impl Flow<f64> for Toy {
+        fn validate(&self) -> Result<()> {
+            positive("yield_stress", self.yield_stress).map(|_| ())
+        }
+        fn yield_stress(&self, _evp: f64) -> Option<f64> {
+            Some(self.yield_stress)
+        }
+        fn source(&self, young: f64, _: &Moduli<f64>, _: usize, s: &[f64; 6], _: f64, _: Option<f64>) -> core::result::Result<Source<f64>, Exhausted> {
+            let mut out = Source::default();
+            if s[0].abs() > self.yield_stress {
+                out.evp = self.rate;
+                out.stress[0] = -young * self.rate * s[0].signum();
+            }
+            Ok(out)
+        }
+        fn surely_elastic<const D: usize>(&self, u: &Fields<Lane<f64>>) -> bool {
+            u.s[0].0.iter().all(|x| x.abs() <= self.yield_stress)
+        }
+    }
+
+    #[test]
+    fn a_toy_model_provides_what_the_dispatch_needs() {
+        // Expected values: the toy's own definition (rate 2/s above 1 Pa, E = 10 Pa).
+        fn run<F: Flow<f64>>(f: &F, s0: f64) -> (bool, Source<f64>) {
+            let m = Moduli { g: 0.0, lam: 0.0 };
+            let mut u = crate::state::zero::<f64, Lane<f64>>();
+            u.s[0] = Lane::splat(s0);
+            (f.surely_elastic::<1>(&u), f.source(10.0, &m, 1, &[s0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, None).unwrap())
+        }
+        let toy = Toy { yield_stress: 1.0, rate: 2.0 };
+        assert_eq!(toy.validate(), Ok(()));
+        assert!(Toy { yield_stress: 0.0, rate: 2.0 }.validate().is_err());
+        assert_eq!(toy.yield_stress(0.5), Some(1.0));
+        let (quiet, src) = run(&toy, 0.5);
+        assert!(quiet && src == Source::default());
+        let (quiet, src) = run(&toy, -3.0);
+        assert!(!quiet);
+        assert_eq!((src.evp, src.stress[0]), (2.0, 20.0));
+        // The shipped models through the same trait, by the exhaustive dispatch of `Model`.
+        assert_eq!(run(&Model::<f64>::Elastic, -3.0), (true, Source::default()));
+        let p = Model::Perzyna(Perzyna { yield_stress: 1.0, hardening: 0.0, fluidity: 2.0, exponent: 0.0, residual_yield: 0.0 });
+        assert_eq!(p.yield_stress(0.0), Some(1.0));
+        assert!(!run(&p, -3.0).0 && run(&p, -3.0).1.evp == 2.0);
+    }
     use super::*;
 
     fn perzyna(n: f64) -> Material<f64> {
