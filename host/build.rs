@@ -1,5 +1,5 @@
 //! Computes the numerics fingerprint stored in checkpoints: the FNV-1a 64 hash of the solver
-//! core's sources (`../src/*.rs`), of the host's problem setup (`src/setup.rs`), and of the
+//! core's sources (`../src/*.rs`), of the host's problem setup (`src/case/setup.rs`), and of the
 //! versions of the numeric crates the core uses (libm, nalgebra, simba, num-traits, from
 //! `Cargo.lock`). A build whose fingerprint differs may compute other numbers, so its checkpoints
 //! are refused rather than resumed into a result that matches neither build.
@@ -20,7 +20,7 @@ fn main() {
         .map(|rd| rd.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "rs")).collect())
         .unwrap_or_default();
     files.sort();
-    files.push(host.join("src").join("setup.rs"));
+    files.push(host.join("src").join("case").join("setup.rs"));
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for f in &files {
         println!("cargo:rerun-if-changed={}", f.display());

@@ -5,7 +5,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use tsph_host::checkpoint::Checkpoint;
+use tsph_host::run::checkpoint::Checkpoint;
 
 fn fnv(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -19,7 +19,7 @@ fn fnv(bytes: &[u8]) -> u64 {
 fuzz_target!(|data: &[u8]| {
     let _ = Checkpoint::decode(data);
     let mut sealed = b"TSPHCKPT".to_vec();
-    sealed.extend_from_slice(&tsph_host::checkpoint::VERSION.to_le_bytes());
+    sealed.extend_from_slice(&tsph_host::run::checkpoint::VERSION.to_le_bytes());
     sealed.extend_from_slice(&(data.len() as u64).to_le_bytes());
     sealed.extend_from_slice(data);
     sealed.extend_from_slice(&fnv(data).to_le_bytes());

@@ -1,8 +1,8 @@
 //! How a run fails ([`RunError`]), shared by the driver ([`crate::run`]) and the writers it
-//! calls ([`crate::specimen`], [`crate::block`], [`crate::folder`], ...), which do not import the
+//! calls ([`crate::outputs::specimen`], [`crate::outputs::block`], [`crate::run::folder`], ...), which do not import the
 //! driver.
 
-use crate::case::InputError;
+use crate::case::file::InputError;
 use std::path::Path;
 
 /// How a run failed.
@@ -16,7 +16,7 @@ pub enum RunError {
     Io(String),
     /// Stopped by SIGINT, SIGTERM or SIGHUP after a checkpoint and every output were written
     /// (exit code 130, 143 or 129).
-    Interrupted(crate::signals::Signal, String),
+    Interrupted(Signal, String),
 }
 
 impl std::fmt::Display for RunError {
@@ -36,4 +36,59 @@ impl From<InputError> for RunError {
 
 pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Io(format!("cannot write {}: {e}", path.display()))
+}
+
+/// A stop request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Signal {
+    /// SIGINT (Ctrl-C): exit code 130.
+    Int,
+    /// SIGTERM: exit code 143.
+    Term,
+    /// SIGHUP: exit code 129.
+    Hup,
+    /// SIGQUIT (Ctrl-\\): exit code 131.
+    Quit,
+    /// SIGUSR1: exit code 138.
+    Usr1,
+    /// SIGUSR2: exit code 140.
+    Usr2,
+    /// SIGALRM: exit code 142.
+    Alrm,
+    /// SIGXCPU (CPU time limit): exit code 152.
+    Xcpu,
+}
+
+impl Signal {
+    /// The name, as `kill -l` prints it with the `SIG` prefix.
+    pub fn name(self) -> &'static str {
+        match self {
+            Signal::Int => "SIGINT",
+            Signal::Term => "SIGTERM",
+            Signal::Hup => "SIGHUP",
+            Signal::Quit => "SIGQUIT",
+            Signal::Usr1 => "SIGUSR1",
+            Signal::Usr2 => "SIGUSR2",
+            Signal::Alrm => "SIGALRM",
+            Signal::Xcpu => "SIGXCPU",
+        }
+    }
+    /// The signal's number.
+    pub(crate) fn number(self) -> i32 {
+        use signal_hook::consts::*;
+        match self {
+            Signal::Int => SIGINT,
+            Signal::Term => SIGTERM,
+            Signal::Hup => SIGHUP,
+            Signal::Quit => SIGQUIT,
+            Signal::Usr1 => SIGUSR1,
+            Signal::Usr2 => SIGUSR2,
+            Signal::Alrm => SIGALRM,
+            Signal::Xcpu => SIGXCPU,
+        }
+    }
+    /// The exit code of a process that stopped on this signal (128 + signal number).
+    pub fn exit_code(self) -> u8 {
+        u8::try_from(128 + self.number()).unwrap_or(u8::MAX)
+    }
 }

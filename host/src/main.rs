@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use tsph_host::case;
 use tsph_host::{note, say};
 use tsph_host::run::{self, RunError};
-use tsph_host::setup;
+use tsph_host::case::setup;
 
 #[derive(Parser)]
 #[command(
@@ -126,13 +126,13 @@ progress as it goes.")]
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench { json, quick, only, method, cases } => match tsph_host::bench::bench(cases.as_deref(), quick, !json, only.as_deref(), method.as_deref()) {
+        Command::Bench { json, quick, only, method, cases } => match tsph_host::cli::bench::bench(cases.as_deref(), quick, !json, only.as_deref(), method.as_deref()) {
             Ok(r) => {
                 if json {
                     say!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
                 } else {
                     say!("machine: {}", r.machine);
-                    say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::bench::BATCHES);
+                    say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::cli::bench::BATCHES);
                     say!(
                         "{:<20} {:<5} {:>9} {:>7} {:>10} {:>10} {:>12} {:>10} {:>9} {:>7}  checksum",
                         "workload", "meth", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads"
@@ -160,7 +160,7 @@ fn main() -> ExitCode {
         },
         Command::Paper { out, cases } => {
             let existed = out.exists();
-            match tsph_host::paper::paper(cases.as_deref(), &out) {
+            match tsph_host::cli::paper::paper(cases.as_deref(), &out) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => {
                     if !existed {
@@ -192,9 +192,8 @@ fn main() -> ExitCode {
                     overrides: l.overrides.clone(),
                     resume: None,
                     force,
-                    progress: !quiet,
                 };
-                run::run_with(&s, &out, &c)
+                run::run_watched(&s, &out, &c, &mut tsph_host::cli::watch::Terminal::new(!quiet))
             });
             report(result, &out)
         }
@@ -202,7 +201,7 @@ fn main() -> ExitCode {
             let r = case::load(&case, &set)
                 .map_err(RunError::Input)
                 .and_then(|l| setup::prepare(&l).map_err(RunError::Input))
-                .and_then(|s| tsph_host::check::check(&s));
+                .and_then(|s| tsph_host::run::check::check(&s));
             match r {
                 Ok(text) => {
                     say!("{}", text.trim_end());
@@ -213,7 +212,7 @@ fn main() -> ExitCode {
         }
         Command::Resume { dir, quiet } => {
             install_signals();
-            let result = tsph_host::checkpoint::Checkpoint::load(&dir)
+            let result = tsph_host::run::checkpoint::Checkpoint::load(&dir)
                 .map_err(|m| {
                     RunError::Input(case::InputError {
                         location: String::new(),
@@ -231,9 +230,8 @@ fn main() -> ExitCode {
                         overrides: k.overrides.clone(),
                         resume: Some(k),
                         force: false,
-                        progress: !quiet,
-                    };
-                    run::run_with(&s, &dir, &c)
+                        };
+                    run::run_watched(&s, &dir, &c, &mut tsph_host::cli::watch::Terminal::new(!quiet))
                 });
             report(result, &dir)
         }
@@ -281,7 +279,7 @@ fn remove_if_empty(dir: &std::path::Path) {
 /// SIGINT, SIGTERM, SIGHUP and the other terminating signals (QUIT, USR1, USR2, ALRM, XCPU) stop a
 /// run after the current step, with its work kept.
 fn install_signals() {
-    if let Err(e) = tsph_host::signals::install() {
+    if let Err(e) = tsph_host::cli::signals::install() {
         note!("warning: cannot install the SIGINT/SIGTERM handlers ({e}): an interrupt ends the run without a checkpoint");
     }
 }

@@ -6,8 +6,8 @@ mod common;
 
 use common::{bin, case, case_text, col, csv, p_modulus, run_command, series, summary, tmp};
 use std::path::{Path, PathBuf};
-use tsph_host::analytic::ElasticBar;
-use tsph_host::metrics::compare;
+use tsph_host::outputs::analytic::ElasticBar;
+use tsph_host::outputs::metrics::compare;
 
 /// Runs `file` with `--set` overrides into a fresh folder, which it returns (with the summary).
 fn run(file: &Path, tag: &str, set: &[&str]) -> (PathBuf, serde_json::Value) {

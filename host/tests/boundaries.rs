@@ -4,8 +4,8 @@
 mod common;
 
 use common::{case, case_text, p_modulus, run_command, run_history as run, series};
-use tsph_host::analytic::ElasticBar;
-use tsph_host::metrics::compare;
+use tsph_host::outputs::analytic::ElasticBar;
+use tsph_host::outputs::metrics::compare;
 
 /// Runs a case given as text; returns the exit code and stderr.
 fn run_text(tag: &str, text: &str) -> (i32, String) {

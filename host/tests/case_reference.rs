@@ -9,7 +9,7 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use tsph_host::case::parse;
+use tsph_host::case::file::parse;
 
 /// The fields serde lists as expected in the error for an unknown key placed as `text`.
 fn expected_fields(text: &str) -> Vec<String> {

@@ -8,7 +8,7 @@ use common::{cases, tmp, tsph};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use tsph_host::case::{self, InputError};
-use tsph_host::setup;
+use tsph_host::case::setup;
 
 fn text(case: &str) -> String {
     std::fs::read_to_string(cases().join(case)).unwrap()
@@ -108,7 +108,7 @@ fn toml_string(s: &str) -> String {
 /// `"` `'` as entities; control characters other than tab, CR, LF have no representation).
 #[test]
 fn item_1_xml_text_is_escaped() {
-    let e = tsph_host::svg::esc("a&b<c>d\"e'f\u{1}g");
+    let e = tsph_host::outputs::svg::esc("a&b<c>d\"e'f\u{1}g");
     assert_eq!(e, "a&amp;b&lt;c&gt;d&quot;e&apos;f\u{fffd}g");
 }
 
@@ -143,7 +143,7 @@ fn item_8_history_writer_refuses_unrepresentable_columns() {
     let d = tmp("csvcol");
     std::fs::create_dir_all(&d).unwrap();
     for bad in ["a\rb", "a,b", "", "q\""] {
-        let r = tsph_host::output::HistoryWriter::create(&d.join("history.csv"), &["ok", bad]);
+        let r = tsph_host::outputs::write::HistoryWriter::create(&d.join("history.csv"), &["ok", bad]);
         assert!(r.is_err(), "{bad:?}");
     }
 }

@@ -436,7 +436,7 @@ fn lamb_2d_by_hand() {
 }
 
 fn figure(path: &str, t: &[f64], plots: &[Traces]) {
-    use tsph_host::svg::{Plot, Series};
+    use tsph_host::outputs::svg::{Plot, Series};
     let mut series = Vec::new();
     for ((x, sim, exact), colors) in plots.iter().zip([("#1f77b4", "black"), ("#d62728", "#555")]) {
         series.push(Series {
@@ -885,7 +885,7 @@ fn check_buried(traces: &[BuriedTrace]) {
 }
 
 fn buried_figure(path: &str, t: &[f64], dt: f64, plots: &[BuriedTraces]) {
-    use tsph_host::svg::{Plot, Series};
+    use tsph_host::outputs::svg::{Plot, Series};
     let mut series = Vec::new();
     let colors = [["#1f77b4", "#2ca02c"], ["#d62728", "#ff7f0e"]];
     for ((x, sim, _), c) in plots.iter().zip(colors) {

@@ -3,7 +3,7 @@
 //! report). The fuzz target in fuzz/ does the same from arbitrary bytes.
 
 use proptest::prelude::*;
-use tsph_host::{case, run, setup};
+use tsph_host::{case::file as case, case::setup, run};
 
 #[allow(clippy::too_many_arguments)]
 fn bar_text(

@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use tsph_host::analytic::ElasticBar;
-use tsph_host::metrics::compare;
+use tsph_host::outputs::analytic::ElasticBar;
+use tsph_host::outputs::metrics::compare;
 
 fn case(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)

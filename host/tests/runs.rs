@@ -204,7 +204,7 @@ fn a_planted_part_link_is_not_followed() {
     // The writer itself, with a link planted between the folder check and the write.
     let p = d.join("x.svg");
     std::os::unix::fs::symlink(&victim, d.join("x.svg.part")).unwrap();
-    tsph_host::output::write_atomic(&p, b"new").unwrap();
+    tsph_host::outputs::write::write_atomic(&p, b"new").unwrap();
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
     assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
 }

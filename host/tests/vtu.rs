@@ -1,7 +1,7 @@
 //! The VTU snapshots' precision (`output.vtu_precision`): `Float32` arrays by default, each value
 //! the nearest `f32` to the one `fields.csv` holds (the CSV keeps full precision), `Float64` on
 //! request, bit for bit the CSV's; cell indices `Int32`; for the 2D specimen and the 3D block
-//! alike (one writer, `host/src/vtu.rs`). Read back here from the file's own
+//! alike (one writer, `host/src/outputs/vtu.rs`). Read back here from the file's own
 //! layout (the binary arrays decompressed with zlib); CI reads them with meshio too
 //! (`.ci/vtu_check.py`).
 

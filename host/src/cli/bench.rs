@@ -2,7 +2,8 @@
 //! result so that a benchmark computing the wrong thing is caught.
 
 use crate::run::{zeroed, RunError};
-use crate::setup::{self, Method, Setup, BAR_CAPACITY, SPECIMEN_CAPACITY};
+use crate::case::limits::{BAR_CAPACITY, SPECIMEN_CAPACITY};
+use crate::case::setup::{self, Method, Setup};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -156,7 +157,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
             set.push("case.method=tg".into());
             set.push(format!("time.dt={:e}", dt / 2.0));
         }
-        let l = crate::shipped::load(cases, "specimen_2d.toml", &set)?;
+        let l = crate::case::shipped::load(cases, "specimen_2d.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
     // The 3D block: block3d_pulse.toml (elastic, a velocity pulse on the top, symmetric sides) on
@@ -172,14 +173,14 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
             "time.end=1.0".into(),
             "output.plane_z=0.25".into(),
         ];
-        let l = crate::shipped::load(cases, "block3d_pulse.toml", &set)?;
+        let l = crate::case::shipped::load(cases, "block3d_pulse.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
     const NAMES: [&str; 7] = ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801", "block_41x81x41", "block_61x121x61"];
     if let Some(o) = only.filter(|o| !NAMES.contains(o)) {
-        return Err(RunError::Input(crate::case::InputError {
+        return Err(RunError::Input(crate::case::file::InputError {
             location: "--only".into(),
-            message: format!("no workload `{}`; workloads: {}", crate::case::clip(o), NAMES.join(", ")),
+            message: format!("no workload `{}`; workloads: {}", crate::case::file::clip(o), NAMES.join(", ")),
         }));
     }
     let q = |n: u64| if quick { (n / 20).max(2) } else { n };
@@ -208,7 +209,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         out.push(f);
     };
     if want("bar_1d") {
-        let l = crate::shipped::load(cases, "bar_elastic.toml", &["time.end=1.0".into()])?;
+        let l = crate::case::shipped::load(cases, "bar_elastic.toml", &["time.end=1.0".into()])?;
         let bar = setup::prepare(&l)?;
         if tsph_on {
             push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
@@ -224,7 +225,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         }
     }
     const NS: usize = SPECIMEN_CAPACITY;
-    const ES: usize = crate::run::SPECIMEN_ENTRIES;
+    const ES: usize = crate::case::limits::SPECIMEN_ENTRIES;
     for (name, nx, ny, steps) in [
         ("specimen_2d", 21, 41, 2_000u64),
         ("specimen_81x161", 81, 161, 200),
@@ -236,16 +237,16 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         }
         if tsph_on {
             push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?);
-            if crate::par::threads() > 1 {
-                let e = crate::par::host_exec();
-                push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, crate::par::threads())?);
+            if crate::run::par::threads() > 1 {
+                let e = crate::run::par::host_exec();
+                push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, crate::run::par::threads())?);
             }
         }
         if mono_on {
             push(relabel(time::<f64, 2, NS, ES>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps))?));
-            if crate::par::threads() > 1 {
-                let e = crate::par::host_exec();
-                push(relabel(time_with::<f64, 2, NS, ES, _>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps), &e, crate::par::threads())?));
+            if crate::run::par::threads() > 1 {
+                let e = crate::run::par::host_exec();
+                push(relabel(time_with::<f64, 2, NS, ES, _>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps), &e, crate::run::par::threads())?));
             }
         }
         if f32_on {
@@ -258,8 +259,8 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
             push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
         }
     }
-    const NB: usize = setup::BLOCK_CAPACITY;
-    const EB: usize = crate::run::BLOCK_ENTRIES;
+    const NB: usize = crate::case::limits::BLOCK_CAPACITY;
+    const EB: usize = crate::case::limits::BLOCK_ENTRIES;
     for (name, nx, ny, nz, steps) in [("block_41x81x41", 41, 81, 41, 20u64), ("block_61x121x61", 61, 121, 61, 6)] {
         if !want(name) {
             continue;
@@ -267,16 +268,16 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         let b = block(nx, ny, nz)?;
         if tsph_on {
             push(time::<f64, 3, NB, EB>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps))?);
-            if crate::par::threads() > 1 {
-                let e = crate::par::host_exec();
-                push(time_with::<f64, 3, NB, EB, _>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps), &e, crate::par::threads())?);
+            if crate::run::par::threads() > 1 {
+                let e = crate::run::par::host_exec();
+                push(time_with::<f64, 3, NB, EB, _>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps), &e, crate::run::par::threads())?);
             }
         }
         if mono_on {
             push(relabel(time::<f64, 3, NB, EB>(&monotone(&b), name, q(steps))?));
-            if crate::par::threads() > 1 {
-                let e = crate::par::host_exec();
-                push(relabel(time_with::<f64, 3, NB, EB, _>(&monotone(&b), name, q(steps), &e, crate::par::threads())?));
+            if crate::run::par::threads() > 1 {
+                let e = crate::run::par::host_exec();
+                push(relabel(time_with::<f64, 3, NB, EB, _>(&monotone(&b), name, q(steps), &e, crate::run::par::threads())?));
             }
         }
     }

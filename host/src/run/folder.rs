@@ -10,7 +10,7 @@
 //! tsph does not write (see [`is_output`]) are never deleted: a folder holding any is refused even
 //! with `--force`.
 
-use crate::case::InputError;
+use crate::case::file::InputError;
 use crate::error::RunError;
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, SeekFrom, Write};
@@ -43,7 +43,7 @@ impl Drop for Lock {
 impl Lock {
     /// Creates `dir` if needed and locks it. A folder locked by another process is refused
     /// (exit code 2) with that process's id; a stale lock is taken over.
-    pub fn acquire(dir: &Path) -> Result<Lock, RunError> {
+    pub fn acquire(dir: &Path, watch: &mut dyn crate::run::watch::Watch) -> Result<Lock, RunError> {
         std::fs::create_dir_all(dir).map_err(crate::error::io(dir))?;
         let p = dir.join(LOCK);
         if std::fs::symlink_metadata(&p).is_ok_and(|m| !m.file_type().is_file()) {
@@ -70,7 +70,7 @@ impl Lock {
             Err(TryLockError::Error(e)) => return Err(RunError::Io(format!("cannot lock {}: {e}", p.display()))),
         }
         if !before.trim().is_empty() {
-            note!("note: {}: taking over a stale lock (pid {holder} ended without releasing it)", p.display());
+            watch.note(&format!("note: {}: taking over a stale lock (pid {holder} ended without releasing it)", p.display()));
         }
         let _ = f.set_len(0);
         let _ = f.seek(SeekFrom::Start(0));

@@ -12,26 +12,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
-/// A stop request.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Signal {
-    /// SIGINT (Ctrl-C): exit code 130.
-    Int,
-    /// SIGTERM: exit code 143.
-    Term,
-    /// SIGHUP: exit code 129.
-    Hup,
-    /// SIGQUIT (Ctrl-\\): exit code 131.
-    Quit,
-    /// SIGUSR1: exit code 138.
-    Usr1,
-    /// SIGUSR2: exit code 140.
-    Usr2,
-    /// SIGALRM: exit code 142.
-    Alrm,
-    /// SIGXCPU (CPU time limit): exit code 152.
-    Xcpu,
-}
+pub use crate::error::Signal;
 
 /// Every signal handled, in the order [`pending`] reports them.
 const ALL: [Signal; 8] = [
@@ -44,40 +25,6 @@ const ALL: [Signal; 8] = [
     Signal::Alrm,
     Signal::Xcpu,
 ];
-
-impl Signal {
-    /// The name, as `kill -l` prints it with the `SIG` prefix.
-    pub fn name(self) -> &'static str {
-        match self {
-            Signal::Int => "SIGINT",
-            Signal::Term => "SIGTERM",
-            Signal::Hup => "SIGHUP",
-            Signal::Quit => "SIGQUIT",
-            Signal::Usr1 => "SIGUSR1",
-            Signal::Usr2 => "SIGUSR2",
-            Signal::Alrm => "SIGALRM",
-            Signal::Xcpu => "SIGXCPU",
-        }
-    }
-    /// The signal's number.
-    fn number(self) -> i32 {
-        use signal_hook::consts::*;
-        match self {
-            Signal::Int => SIGINT,
-            Signal::Term => SIGTERM,
-            Signal::Hup => SIGHUP,
-            Signal::Quit => SIGQUIT,
-            Signal::Usr1 => SIGUSR1,
-            Signal::Usr2 => SIGUSR2,
-            Signal::Alrm => SIGALRM,
-            Signal::Xcpu => SIGXCPU,
-        }
-    }
-    /// The exit code of a process that stopped on this signal (128 + signal number).
-    pub fn exit_code(self) -> u8 {
-        u8::try_from(128 + self.number()).unwrap_or(u8::MAX)
-    }
-}
 
 static FLAGS: OnceLock<[(Signal, Arc<AtomicBool>); ALL.len()]> = OnceLock::new();
 

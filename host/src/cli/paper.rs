@@ -2,8 +2,8 @@
 //! Fig. 3-10 and 13-17, a work-precision study and a Courant-number sweep, and `report.md`.
 
 use crate::run::{self, Outcome, RunError};
-use crate::setup::{self, Setup};
-use crate::svg::{Plot, Series};
+use crate::case::setup::{self, Setup};
+use crate::outputs::svg::{Plot, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -41,11 +41,17 @@ fn label(s: &Setup) -> String {
     format!("{m}, dt = {:e} s", s.dt)
 }
 
+/// Runs one case of the paper into `dir` as [`run::run`] does, with the notes on stderr.
+fn run_case(s: &Setup, dir: &Path) -> Result<run::Outcome, RunError> {
+    let c = run::Control { force: true, ..run::Control::default() };
+    run::run_watched(s, dir, &c, &mut crate::cli::watch::Terminal::new(false))
+}
+
 fn execute(cases: Option<&Path>, out: &Path, j: &Job) -> Result<Done, RunError> {
-    let l = crate::shipped::load(cases, j.case, &j.set)?;
+    let l = crate::case::shipped::load(cases, j.case, &j.set)?;
     let mut setup = setup::prepare(&l)?;
     setup.name = j.id.to_string();
-    let outcome = run::run(&setup, &out.join("runs").join(j.id))?;
+    let outcome = run_case(&setup, &out.join("runs").join(j.id))?;
     Ok(Done { setup, outcome })
 }
 
@@ -53,7 +59,7 @@ fn probe_index(d: &Done, probe: &str) -> usize {
     d.setup.probes.iter().position(|p| p.name == probe).unwrap_or(0)
 }
 
-fn metrics<'a>(d: &'a Done, probe: &str) -> Option<&'a crate::metrics::Metrics> {
+fn metrics<'a>(d: &'a Done, probe: &str) -> Option<&'a crate::outputs::metrics::Metrics> {
     d.outcome.summary.metrics.get(probe).map(|m| &m.metrics)
 }
 
@@ -62,10 +68,10 @@ fn figure(title: &str, probe: &str, runs: &[&Done]) -> Plot {
     let mut series = Vec::new();
     if let Some(first) = runs.first() {
         let spec = &first.setup.probes[probe_index(first, probe)];
-        if let Some((f, _, _)) = crate::bar::reference(&first.setup, spec) {
+        if let Some((f, _, _)) = crate::outputs::bar::reference(&first.setup, spec) {
             let end = first.outcome.history.last().map_or(0.0, |r| r.0);
             let scale = if probe.starts_with("sigma") { 1e-3 } else { 1.0 };
-            series.push(crate::bar::reference_series(f.as_ref(), end, scale));
+            series.push(crate::outputs::bar::reference_series(f.as_ref(), end, scale));
         }
     }
     for (k, d) in runs.iter().enumerate() {
@@ -108,7 +114,7 @@ fn table(rep: &mut String, head: &[&str], rows: impl IntoIterator<Item = Vec<Str
 /// Writes `plot` as the SVG file `out/name`.
 fn write_plot(out: &Path, name: &str, plot: &Plot) -> Result<(), RunError> {
     let p = out.join(name);
-    crate::output::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))
+    crate::outputs::write::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))
 }
 
 /// Runs everything and writes `out/report.md` and the figures.
@@ -187,7 +193,7 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
         for d in &f.runs {
             let s = &d.outcome.summary;
             let m = metrics(d, f.probe);
-            let cell = |g: &dyn Fn(&crate::metrics::Metrics) -> f64, as_pct: bool| match m {
+            let cell = |g: &dyn Fn(&crate::outputs::metrics::Metrics) -> f64, as_pct: bool| match m {
                 Some(m) if as_pct => pct(g(m)),
                 Some(m) => format!("{:.4}", g(m)),
                 None => "-".into(),
@@ -225,7 +231,7 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
         std::fs::copy(&from, &to).map_err(|e| RunError::Io(format!("cannot copy {}: {e}", from.display())))?;
     }
     let p = out.join("fig15.svg");
-    crate::output::write_atomic(&p, crate::specimen::mesh_svg(21, 41, 0.5, 1.0).as_bytes()).map_err(run::io(&p))?;
+    crate::outputs::write::write_atomic(&p, crate::outputs::specimen::mesh_svg(21, 41, 0.5, 1.0).as_bytes()).map_err(run::io(&p))?;
     let _ = writeln!(
         rep,
         "Viscoplastic strain: [Fig. 13](fig13.svg) (TSPH), [Fig. 13, monotone](fig13_monotone.svg) \
@@ -263,7 +269,7 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
     let total = t0.elapsed().as_secs_f64();
     let rep = rep.replacen(" in 0 s (", &format!(" in {total:.0} s ("), 1);
     let path = out.join("report.md");
-    crate::output::write_atomic(&path, rep.as_bytes()).map_err(run::io(&path))?;
+    crate::outputs::write::write_atomic(&path, rep.as_bytes()).map_err(run::io(&path))?;
     say!("[{total:5.1} s] report: {}", path.display());
     Ok(path)
 }
@@ -298,13 +304,13 @@ fn bar_point(cases: Option<&Path>, out: &Path, id: &str, method: &[&str], partic
     set.push(format!("geometry.particles={particles}"));
     set.push(format!("time.dt={dt:e}"));
     set.push("time.allow_unstable=true".into());
-    let l = crate::shipped::load(cases, "bar_elastic.toml", &set)?;
+    let l = crate::case::shipped::load(cases, "bar_elastic.toml", &set)?;
     let mut s = setup::prepare(&l)?;
     s.name = id.to_string();
     let name = label(&s).split(',').next().unwrap_or("").to_string();
     let dir = out.join("runs").join("studies").join(id);
     // A point of the study: the metrics of sigma(L, t), if any, the time, or a note.
-    let point = |m: Option<crate::metrics::Metrics>, wall: f64, note: String| Point {
+    let point = |m: Option<crate::outputs::metrics::Metrics>, wall: f64, note: String| Point {
         method: name.clone(),
         particles,
         courant,
@@ -315,7 +321,7 @@ fn bar_point(cases: Option<&Path>, out: &Path, id: &str, method: &[&str], partic
         wall,
         note,
     };
-    match run::run(&s, &dir) {
+    match run_case(&s, &dir) {
         // An unstable run may stay finite to the end: flag one whose speed exceeds ten times the
         // loading velocity (the exact solution never exceeds it).
         Ok(o) if o.summary.max_speed > 10.0 => Ok(point(None, f64::NAN, format!("unstable: max speed {:.1e} m/s", o.summary.max_speed))),
@@ -590,7 +596,7 @@ fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) 
     println!("[{:5.1} s] plane wave", t0.elapsed().as_secs_f64());
     let (e, nu, rho) = (8e7, 0.3, 2000.0);
     let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
-    let bar = crate::analytic::ElasticBar { length: 1.0, density: rho, young: m, v0: 1.0, duration: 2e-3 };
+    let bar = crate::outputs::analytic::ElasticBar { length: 1.0, density: rho, young: m, v0: 1.0, duration: 2e-3 };
     let dy = 1.0 / 40.0;
     let _ = writeln!(rep, "\n## A plane wave in 2D: the specimen's lattice, both x faces symmetric\n");
     let _ = writeln!(
@@ -600,18 +606,18 @@ fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) 
          `syy` at the bottom centre against it. See [plane_wave.svg](plane_wave.svg).\n"
     );
     let mut rows = Vec::new();
-    let mut series = vec![crate::bar::reference_series(&|t| bar.stress(1.0, t), 10e-3, 1e-3)];
+    let mut series = vec![crate::outputs::bar::reference_series(&|t| bar.stress(1.0, t), 10e-3, 1e-3)];
     for (k, (courant, lim)) in [(0.37, "none"), (0.37, "monotone"), (0.99, "none"), (0.99, "monotone")].into_iter().enumerate() {
         let dt = courant * dy / bar.c();
         let set = vec![format!("time.dt={dt:e}"), format!("scheme.limiter={lim}")];
         let id = format!("plane_wave_{lim}_{courant}");
-        let l = crate::shipped::load(cases, "plane_wave_2d.toml", &set)?;
+        let l = crate::case::shipped::load(cases, "plane_wave_2d.toml", &set)?;
         let mut setup = setup::prepare(&l)?;
         setup.name = id.clone();
-        let o = run::run(&setup, &out.join("runs").join(&id))?;
+        let o = run_case(&setup, &out.join("runs").join(&id))?;
         let i = setup.probes.iter().position(|p| p.name == "syy_bottom").unwrap_or(0);
         let samples: Vec<(f64, f64)> = o.history.iter().map(|(t, r)| (*t, r[i])).collect();
-        if let Some(mt) = crate::metrics::compare(&samples, 10e-3, |t| bar.stress(1.0, t)) {
+        if let Some(mt) = crate::outputs::metrics::compare(&samples, 10e-3, |t| bar.stress(1.0, t)) {
             rows.push(vec![
                 lim.to_string(),
                 courant.to_string(),

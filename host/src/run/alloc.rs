@@ -1,7 +1,7 @@
 //! Memory: the core's workspaces sized for the case, allocation failure as an error.
 //!
 //! The core's storage has compile-time capacities. The host builds each method at two: the full
-//! capacity ([`crate::setup::BAR_CAPACITY`], [`crate::setup::SPECIMEN_CAPACITY`], up to about
+//! capacity ([`crate::case::limits::BAR_CAPACITY`], [`crate::case::limits::SPECIMEN_CAPACITY`], up to about
 //! 0.9 GB of address space for the 2D f64 workspace) and a small one, [`SMALL`] particles and
 //! [`SMALL_ENTRIES`] operator entries (about 40 MB in 2D f64), used whenever the case surely fits:
 //! at most [`SMALL_ENTRIES`] / [`tsph::operator::MAX_LOCAL`] = 4096 particles per set (a target has
@@ -11,13 +11,9 @@
 //! (`ulimit -v`, an exhausted machine) into [`RunError::Io`] naming what and how much, exit code 1,
 //! instead of the allocator's abort.
 
+use crate::case::limits::SMALL_ENTRIES;
 use crate::error::RunError;
-use crate::setup::Setup;
-
-/// Particle capacity of the small workspaces.
-pub const SMALL: usize = 1 << 14;
-/// Operator-entry capacity of the small workspaces.
-pub const SMALL_ENTRIES: usize = 1 << 19;
+use crate::case::setup::Setup;
 
 /// `true` if the case surely fits the small workspaces.
 pub fn fits_small(s: &Setup) -> bool {

@@ -1,9 +1,9 @@
 //! Bar-specific outputs: analytical references of the probes, their error figures, their plots.
 
-use crate::analytic::{ElasticBar, PerzynaN0Wall};
-use crate::metrics::{compare, Metrics};
-use crate::setup::{Geometry, ProbeSpec, Setup};
-use crate::svg::{Plot, Series};
+use crate::outputs::analytic::{ElasticBar, PerzynaN0Wall};
+use crate::outputs::metrics::{compare, Metrics};
+use crate::case::setup::{Geometry, ProbeSpec, Setup};
+use crate::outputs::svg::{Plot, Series};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use tsph::{Field, Model};
@@ -145,9 +145,9 @@ pub fn probe_plot(
     }
     let (nr, _) = s.geometry.counts();
     let method = match s.method {
-        crate::setup::Method::Tsph => "TSPH",
-        crate::setup::Method::Tg { .. } => "Taylor-Galerkin",
-        crate::setup::Method::Newmark => "Newmark",
+        crate::case::setup::Method::Tsph => "TSPH",
+        crate::case::setup::Method::Tg { .. } => "Taylor-Galerkin",
+        crate::case::setup::Method::Newmark => "Newmark",
     };
     series.push(Series {
         label: format!("{method}, {nr} particles, dt = {:e} s", s.dt),

@@ -1,33 +1,26 @@
 //! `tsph run`: drive the core over a validated [`Setup`], sample the probes, write the outputs.
 
-use crate::bar;
-use crate::checkpoint::Checkpoint;
-use crate::case::InputError;
-use crate::output::{write_atomic, HistoryWriter};
-use crate::setup::{Geometry, Method, Setup, BAR_CAPACITY, BLOCK_CAPACITY, SPECIMEN_CAPACITY};
-use crate::specimen;
+use crate::outputs::bar;
+use crate::run::checkpoint::Checkpoint;
+use crate::case::file::InputError;
+use crate::outputs::write::{write_atomic, HistoryWriter};
+use crate::case::limits::{BAR_CAPACITY, BAR_ENTRIES, BLOCK_CAPACITY, BLOCK_ENTRIES, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES};
+use crate::case::setup::{Geometry, Method, Setup};
+use crate::outputs::specimen;
 use std::path::Path;
 use std::time::Instant;
 use tsph::{Fields, Probe, Real, Set, Solver, Workspace};
 
 pub use crate::error::RunError;
 pub(crate) use crate::error::io;
-pub use crate::snapshot::Snapshot;
-pub use crate::summary::Summary;
-
-/// Operator entries (neighbour pairs) per operator for the bar.
-pub const BAR_ENTRIES: usize = 4 * BAR_CAPACITY;
-/// Operator entries per operator for the specimen (interior particles have 4 neighbours, edge
-/// particles with grown supports up to about 20).
-pub const SPECIMEN_ENTRIES: usize = 8 * SPECIMEN_CAPACITY;
-/// Operator entries per operator for the 3D block (interior particles have 8 neighbours; edge
-/// and corner particles with grown supports more).
-pub const BLOCK_ENTRIES: usize = 16 * BLOCK_CAPACITY;
+pub use crate::outputs::snapshot::Snapshot;
+pub use crate::outputs::summary::Summary;
+use crate::run::watch::Watch;
 
 fn setup_error(what: &str, e: tsph::Error) -> RunError {
     RunError::Input(InputError {
         location: String::new(),
-        message: format!("{what}: {e}{}", crate::setup::setup_hint(&e)),
+        message: format!("{what}: {e}{}", crate::case::setup::setup_hint(&e)),
     })
 }
 
@@ -57,8 +50,6 @@ pub struct Control {
     pub resume: Option<Checkpoint>,
     /// Replace the outputs of an earlier run in the folder (else such a folder is refused).
     pub force: bool,
-    /// Show progress on stderr (see [`crate::progress`]).
-    pub progress: bool,
 }
 
 /// Runs a validated case and writes its outputs into `out`, replacing those of an earlier run.
@@ -117,7 +108,7 @@ fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
     let bad = |m: String| RunError::Input(InputError { location: p.display().to_string(), message: m });
     let text = std::fs::read_to_string(&p).map_err(|e| bad(format!("cannot read it ({e}): cannot tell which run the folder holds")))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
-    let mine = format!("{:016x}", crate::checkpoint::case_hash(&k.case_text, &k.overrides));
+    let mine = format!("{:016x}", crate::run::checkpoint::case_hash(&k.case_text, &k.overrides));
     match v.get("case_hash").and_then(|h| h.as_str()) {
         Some(h) if h == mine => Ok(()),
         Some(h) => Err(bad(format!(
@@ -129,43 +120,48 @@ fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
     }
 }
 
-/// As [`run`], with checkpoints, restart and the folder rules of [`crate::folder`].
+/// As [`run`], with checkpoints, restart and the folder rules of [`crate::run::folder`].
 pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError> {
+    run_watched(s, out, c, &mut crate::run::watch::Silent)
+}
+
+/// As [`run_with`], telling `watch` what happens and asking it whether to stop.
+pub fn run_watched(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
     let created = !out.exists();
-    let lock = crate::folder::Lock::acquire(out)?;
-    let hash = crate::checkpoint::case_hash(&c.case_text, &c.overrides);
+    let lock = crate::run::folder::Lock::acquire(out, watch)?;
+    let hash = crate::run::checkpoint::case_hash(&c.case_text, &c.overrides);
     match &c.resume {
         Some(k) => {
             check_resume(out, k)?;
             if k.step > s.steps {
                 return Err(RunError::Input(InputError {
-                    location: crate::checkpoint::FILE.into(),
+                    location: crate::run::checkpoint::FILE.into(),
                     message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
                 }));
             }
-            crate::folder::prune(out, &k.vtu)?;
-            note!("resuming {} ({}) from step {} of {}", out.display(), s.name, k.step, s.steps);
+            crate::run::folder::prune(out, &k.vtu)?;
+            watch.note(&format!("resuming {} ({}) from step {} of {}", out.display(), s.name, k.step, s.steps));
         }
-        None => crate::folder::claim(out, c.force)?,
+        None => crate::run::folder::claim(out, c.force)?,
     }
     write_placeholder(s, out, hash)?;
-    // Workspaces sized for the case: the small capacities when it surely fits (crate::alloc).
-    let small = crate::alloc::fits_small(s);
+    // Workspaces sized for the case: the small capacities when it surely fits (crate::run::alloc).
+    let small = crate::run::alloc::fits_small(s);
     let raw = match (s.method == Method::Newmark, s.precision == "f32", small) {
-        (true, true, true) => drive_newmark::<f32, { crate::alloc::SMALL }>(s, out, c),
-        (true, false, true) => drive_newmark::<f64, { crate::alloc::SMALL }>(s, out, c),
-        (true, true, false) => drive_newmark::<f32, BAR_CAPACITY>(s, out, c),
-        (true, false, false) => drive_newmark::<f64, BAR_CAPACITY>(s, out, c),
-        (false, ..) => dispatch(s, small, Drive { out, c }),
+        (true, true, true) => drive_newmark::<f32, { crate::case::limits::SMALL }>(s, out, c, watch),
+        (true, false, true) => drive_newmark::<f64, { crate::case::limits::SMALL }>(s, out, c, watch),
+        (true, true, false) => drive_newmark::<f32, BAR_CAPACITY>(s, out, c, watch),
+        (true, false, false) => drive_newmark::<f64, BAR_CAPACITY>(s, out, c, watch),
+        (false, ..) => dispatch(s, small, Drive { out, c, watch }),
     };
     let raw = match raw {
         Err(RunError::Input(e)) if c.resume.is_none() => {
-            crate::folder::discard(out, lock, created);
+            crate::run::folder::discard(out, lock, created);
             return Err(RunError::Input(e));
         }
         r => r?,
     };
-    let o = finish(s, out, raw, hash);
+    let o = finish(s, out, raw, hash, watch);
     if let Err(RunError::Io(m)) = &o {
         // An output could not be written: the summary says so and names what is missing.
         write_incomplete(s, out, hash, m);
@@ -180,9 +176,9 @@ fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Resul
 }
 
 /// A zeroed core storage type on the heap, or an error if the memory is refused (see
-/// [`crate::alloc::try_zeroed`]: only for the core's workspaces).
+/// [`crate::run::alloc::try_zeroed`]: only for the core's workspaces).
 pub(crate) fn zeroed<W: tsph::Zeroable>() -> Result<Box<W>, RunError> {
-    crate::alloc::try_zeroed::<W>("the solver's workspace")
+    crate::run::alloc::try_zeroed::<W>("the solver's workspace")
 }
 
 struct Raw {
@@ -191,12 +187,12 @@ struct Raw {
     steps: u64,
     wall: f64,
     failure: Option<String>,
-    interrupted: Option<crate::signals::Signal>,
+    interrupted: Option<crate::error::Signal>,
     last: Option<Snapshot>,
     vtu: Vec<(f64, String)>,
     first_yield: Option<f64>,
     iterations: u32,
-    energy: Option<crate::energy::Ledger>,
+    energy: Option<crate::run::energy::Ledger>,
 }
 
 /// What the run loop needs of a method.
@@ -222,7 +218,7 @@ trait Stepper {
         None
     }
     /// The energy ledger so far, where the method keeps one.
-    fn ledger(&self) -> Option<&crate::energy::Ledger> {
+    fn ledger(&self) -> Option<&crate::run::energy::Ledger> {
         None
     }
 }
@@ -245,16 +241,16 @@ struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
     probes: Vec<Probe<T>>,
     /// Per probe: a reaction on a face instead of a point value.
     reactions: Vec<Option<(tsph::Face, bool)>>,
-    ledger: crate::energy::Ledger,
+    ledger: crate::run::energy::Ledger,
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun<'_, T, D, N, E> {
     fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
-        let r = self.solver.step_with(&crate::par::host_exec())?;
+        let r = self.solver.step_with(&crate::run::par::host_exec())?;
         self.ledger.record(&self.solver);
         Ok((r.max_speed.f64(), r.iterations))
     }
-    fn ledger(&self) -> Option<&crate::energy::Ledger> {
+    fn ledger(&self) -> Option<&crate::run::energy::Ledger> {
         Some(&self.ledger)
     }
     fn steps(&self) -> u64 {
@@ -265,7 +261,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             .iter()
             .zip(self.reactions.iter())
             .map(|(p, r)| match r {
-                Some((face, mean)) => crate::faces::reaction_of(&self.solver, *face, *mean),
+                Some((face, mean)) => crate::case::faces::reaction_of(&self.solver, *face, *mean),
                 None => p.sample(self.solver.real()).f64(),
             })
             .collect()
@@ -295,7 +291,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
     fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error> {
         let (f, d, ledger) = match state {
             [f, d] => (f, d, None),
-            [f, d, l] => (f, d, Some(crate::energy::Ledger::restore(l).ok_or(BAD_STATE)?)),
+            [f, d, l] => (f, d, Some(crate::run::energy::Ledger::restore(l).ok_or(BAD_STATE)?)),
             _ => return Err(BAD_STATE),
         };
         let n = self.solver.real().len();
@@ -318,7 +314,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             Some(l) if l.rows.len() as u64 == step + 1 => self.ledger = l,
             Some(_) => return Err(BAD_STATE),
             None => {
-                self.ledger = crate::energy::Ledger::default();
+                self.ledger = crate::run::energy::Ledger::default();
                 self.ledger.record(&self.solver);
             }
         }
@@ -378,9 +374,9 @@ trait Tiered {
 }
 
 /// Calls `job` with the workspace tier of an SPH case: its scalar type and dimension, and the
-/// small capacities of [`crate::alloc`] if `small`, else those of its kind.
+/// small capacities of [`crate::run::alloc`] if `small`, else those of its kind.
 fn dispatch<J: Tiered>(s: &Setup, small: bool, job: J) -> Result<J::Out, RunError> {
-    use crate::alloc::{SMALL, SMALL_ENTRIES as SE};
+    use crate::case::limits::{SMALL, SMALL_ENTRIES as SE};
     match (s.geometry.dim(), s.precision == "f32", small) {
         (1, true, true) => job.go::<f32, 1, SMALL, SE>(s),
         (1, false, true) => job.go::<f64, 1, SMALL, SE>(s),
@@ -435,6 +431,7 @@ fn probes_of<T: Real, const D: usize>(s: &Setup, lat: &tsph::Lattice<T, D>, h0: 
 struct Drive<'a> {
     out: &'a Path,
     c: &'a Control,
+    watch: &'a mut dyn Watch,
 }
 
 impl Tiered for Drive<'_> {
@@ -443,10 +440,10 @@ impl Tiered for Drive<'_> {
         with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
             set_initial(s, &mut solver)?;
             let probes = probes_of(s, &lat, h0)?;
-            let mut ledger = crate::energy::Ledger::default();
+            let mut ledger = crate::run::energy::Ledger::default();
             ledger.record(&solver);
             let reactions = s.probes.iter().map(|p| p.reaction).collect();
-            run_loop(s, self.out, &mut SphRun { solver, probes, reactions, ledger }, true, self.c)
+            run_loop(s, self.out, &mut SphRun { solver, probes, reactions, ledger }, true, self.c, self.watch)
         })
     }
 }
@@ -478,38 +475,36 @@ fn newmark_bar<T: Real>(s: &Setup, what: &'static str) -> Result<tsph::NewmarkBa
     })
 }
 
-fn drive_newmark<T: Real, const N: usize>(s: &Setup, out: &Path, c: &Control) -> Result<Raw, RunError> {
+fn drive_newmark<T: Real, const N: usize>(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) -> Result<Raw, RunError> {
     let bar = newmark_bar::<T>(s, "Newmark runs the bar only")?;
     let mut ws = zeroed::<tsph::NewmarkWorkspace<T, N>>()?;
     let nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
     let probes = s.probes.iter().map(|p| (p.field, T::of(p.x[0]))).collect();
-    run_loop(s, out, &mut NewmarkRun { nm, probes }, false, c)
+    run_loop(s, out, &mut NewmarkRun { nm, probes }, false, c, watch)
 }
 
-fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &Control) -> Result<Raw, RunError> {
+fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &Control, watch: &mut dyn Watch) -> Result<Raw, RunError> {
     let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
     let path = out.join("history.csv");
     let mut writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
-    let mut history = crate::alloc::history(s.steps)?;
+    let mut history = crate::run::alloc::history(s.steps)?;
     let mut max_speed = run.speed_now();
     let mut first_yield = None;
     let mut iterations = 0u32;
     let mut vtu = Vec::new();
     let every = c.resume.as_ref().map(|k| k.every).or(c.checkpoint_every).filter(|&n| n > 0);
-    // A test hook that simulates `kill -9` after a given step: abort, no cleanup, no flush.
-    let abort_after: Option<u64> = std::env::var("TSPH_TEST_ABORT_AFTER_STEP").ok().and_then(|v| v.parse().ok());
     let mut wall_before = 0.0;
     if let Some(k) = &c.resume {
         run.restore(k.step, &k.state).map_err(|e| {
             RunError::Input(InputError {
-                location: crate::checkpoint::FILE.into(),
+                location: crate::run::checkpoint::FILE.into(),
                 message: format!("checkpoint does not fit the case: {e}"),
             })
         })?;
         for (t, row) in &k.rows {
             if row.len() != names.len() {
                 return Err(RunError::Input(InputError {
-                    location: crate::checkpoint::FILE.into(),
+                    location: crate::run::checkpoint::FILE.into(),
                     message: "checkpoint rows do not match the case's probes".into(),
                 }));
             }
@@ -526,7 +521,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         let t = run.steps() as f64 * s.dt;
         let row = run.sample();
         writer.row(t, &row).map_err(io(&path))?;
-        crate::alloc::push_row(history, (t, row))
+        crate::run::alloc::push_row(history, (t, row))
     };
     if snapshots {
         std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
@@ -535,7 +530,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
         if let Some(sn) = run.snapshot() {
             let name = vtu_name(s, run.steps());
             let p = out.join(&name);
-            let bytes = crate::vtu::bytes(s, &sn);
+            let bytes = crate::outputs::vtu::bytes(s, &sn);
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
@@ -564,7 +559,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             vtu: vtu.to_vec(),
             state: run.save(),
         };
-        let p = out.join(crate::checkpoint::FILE);
+        let p = out.join(crate::run::checkpoint::FILE);
         write_atomic(&p, &k.encode()).map_err(io(&p))
     };
     if c.resume.is_none() {
@@ -581,13 +576,13 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
     let mut failure = None;
     let mut interrupted = None;
     let first = run.steps();
-    let mut progress = crate::progress::Progress::new(s.steps, first, s.dt, !c.progress);
+    watch.start(first, s.steps, s.dt);
     for _ in first..s.steps {
         match run.step() {
             Ok((speed, it)) => {
                 // The step's state is finite (the core checks it); a speed beyond the loads'
-                // bound ends the run after this row (crate::guard).
-                let blown = crate::guard::check_speed(s, speed, run.steps());
+                // bound ends the run after this row (crate::run::guard).
+                let blown = crate::run::guard::check_speed(s, speed, run.steps());
                 if speed.is_finite() {
                     max_speed = max_speed.max(speed);
                 }
@@ -609,14 +604,9 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
                         save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
                     }
                 }
-                if abort_after == Some(n) {
-                    std::process::abort();
-                }
-                if let Some(p) = progress.as_mut() {
-                    p.step(n);
-                }
+                watch.stepped(n);
                 if n < s.steps {
-                    if let Some(sig) = crate::signals::pending() {
+                    if let Some(sig) = watch.stop() {
                         save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
                         interrupted = Some(sig);
                         break;
@@ -639,7 +629,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
             }
         }
     }
-    drop(progress);
+    watch.end();
     let wall = wall_before + start.elapsed().as_secs_f64();
     writer.finish().map_err(io(&path))?;
     Ok(Raw {
@@ -658,10 +648,10 @@ fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &C
 }
 
 fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
-    crate::checkpoint::rows_checksum(rows)
+    crate::run::checkpoint::rows_checksum(rows)
 }
 
-fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError> {
+fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
     let (metrics, plots) = bar::analyse(s, &r.history);
     for (name, plot) in plots {
         let path = out.join(name);
@@ -684,7 +674,7 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         }
         Geometry::Block { .. } if r.failure.is_none() => {
             if let Some(last) = &r.last {
-                crate::block::finish(s, out, last, &r.vtu)?;
+                crate::outputs::block::finish(s, out, last, &r.vtu)?;
             }
             None
         }
@@ -695,17 +685,17 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
     if r.failure.is_some() && snapshots && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
         // The solver's state is that of the failed step: the last good one is computed again
         // (runs are deterministic: the same steps give the same bits) and written as a snapshot.
-        note!("writing the last good state (step {}): replaying the run up to it", r.steps);
+        watch.note(&format!("writing the last good state (step {}): replaying the run up to it", r.steps));
         if let Some(sn) = replay(s, r.steps)? {
             let name = vtu_name(s, r.steps);
             let p = out.join(&name);
-            let bytes = crate::vtu::bytes(s, &sn);
+            let bytes = crate::outputs::vtu::bytes(s, &sn);
             write_atomic(&p, &bytes).map_err(io(&p))?;
             vtu.push((sn.t, name));
         }
     }
     if r.failure.is_some() && !vtu.is_empty() {
-        crate::vtu::write_pvd(s, out, &vtu)?;
+        crate::outputs::vtu::write_pvd(s, out, &vtu)?;
     }
     if let Some(e) = &r.energy {
         let path = out.join("energy.csv");
@@ -761,7 +751,7 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         missing,
     };
     let mut summary = summary;
-    let r = Raw { failure: crate::guard::seal(&mut summary).or(r.failure), ..r };
+    let r = Raw { failure: crate::run::guard::seal(&mut summary).or(r.failure), ..r };
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io(e.to_string()))?;
     write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))?;
@@ -799,7 +789,7 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
                 set_initial(s, &mut solver)?;
                 for _ in 0..self.0 {
                     solver
-                        .step_with(&crate::par::host_exec())
+                        .step_with(&crate::run::par::host_exec())
                         .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
                 }
                 Ok(Some(Snapshot::of(&solver)))
@@ -809,7 +799,7 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
     if s.method == Method::Newmark {
         return Ok(None);
     }
-    dispatch(s, crate::alloc::fits_small(s), Replay(steps))
+    dispatch(s, crate::run::alloc::fits_small(s), Replay(steps))
 }
 
 /// For `tsph check`: sets a validated case up (as a run does, so the core's own refusals show)
@@ -827,7 +817,7 @@ pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
                 let t0 = Instant::now();
                 let mut n = 0;
                 while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
-                    if solver.step_with(&crate::par::host_exec()).is_err() {
+                    if solver.step_with(&crate::run::par::host_exec()).is_err() {
                         break;
                     }
                     n += 1;
@@ -852,7 +842,7 @@ pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
     }
     // The bar and the specimen at the capacities of their kind; the 3D runs at their own tiers
     // (no further instances of the solver).
-    dispatch(s, s.geometry.dim() == 3 && crate::alloc::fits_small(s), Estimate)
+    dispatch(s, s.geometry.dim() == 3 && crate::run::alloc::fits_small(s), Estimate)
 }
 
 /// Runs at most `max_steps` steps of a validated case without writing anything, and checks that
@@ -867,7 +857,7 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
                 let mut vmax = 0.0_f64;
                 for _ in 0..s.steps.min(self.0) {
                     let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
-                    crate::guard::check_speed(s, r.max_speed.f64(), solver.steps()).map_err(RunError::Numerical)?;
+                    crate::run::guard::check_speed(s, r.max_speed.f64(), solver.steps()).map_err(RunError::Numerical)?;
                     vmax = vmax.max(r.max_speed.f64());
                     let ok = solver
                         .real()
@@ -888,10 +878,10 @@ pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
         let mut vmax = 0.0_f64;
         for _ in 0..s.steps.min(max_steps) {
             let v = nm.step().map_err(|e| RunError::Numerical(e.to_string()))?;
-            crate::guard::check_speed(s, v, nm.steps()).map_err(RunError::Numerical)?;
+            crate::run::guard::check_speed(s, v, nm.steps()).map_err(RunError::Numerical)?;
             vmax = vmax.max(v);
         }
         return Ok(vmax);
     }
-    dispatch(s, crate::alloc::fits_small(s), Smoke(max_steps))
+    dispatch(s, crate::run::alloc::fits_small(s), Smoke(max_steps))
 }

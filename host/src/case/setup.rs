@@ -1,30 +1,13 @@
 //! Validation of a loaded case into a [`Setup`] ready to run: every key checked, with the file,
 //! line and key named in the error.
 
-use crate::case::{clip, short, InputError, Loaded, ProbeSection};
+use crate::case::limits::{BAR_CAPACITY, BLOCK_CAPACITY, EXTENT_MAX, EXTENT_MIN, MAGNIFY_MAX, MAX_PROBES, MAX_SNAPSHOTS, MAX_STEPS, NAME_MAX, SPACING_RATIO_MAX, SPECIMEN_CAPACITY};
+use crate::case::file::{clip, short, InputError, Loaded, ProbeSection};
 use std::path::Path;
 use tsph::{
     Error as CoreError, Field, Gradient, Interpolation, Kernel, Material,
     Model, Perzyna, Problem, Real,
 };
-
-/// Largest real-particle count of a 1D bar this host can hold.
-pub const BAR_CAPACITY: usize = 1 << 20;
-/// Largest particle count (real particles, virtual particles or Taylor-Galerkin Gauss points) of
-/// a 2D specimen this host can hold: 401 x 801 = 321 201 real particles and their 640 000
-/// triangles fit.
-pub const SPECIMEN_CAPACITY: usize = 1 << 20;
-/// Largest real-particle count of a 3D block this host can hold (a 101 x 101 x 101 block fits).
-pub const BLOCK_CAPACITY: usize = 1 << 20;
-/// Most steps one run may take.
-pub const MAX_STEPS: f64 = 1e8;
-
-/// Largest ratio of the two spacings `width / (nx - 1)` and `height / (ny - 1)` of a TSPH
-/// specimen: measured, every lattice from 3 x 3 up with ratio 6 builds its operators with
-/// `h_over_dx = 0.5` (the smallest; larger supports only help), in both orientations, every
-/// kernel form and both precisions; at ratio 6.5 and `h_over_dx = 0.5` the corner virtual
-/// particle has too few neighbours.
-pub const SPACING_RATIO_MAX: f64 = 6.0;
 
 /// What a core error at setup most likely means in case-file terms.
 pub fn setup_hint(e: &CoreError) -> &'static str {
@@ -36,19 +19,6 @@ pub fn setup_hint(e: &CoreError) -> &'static str {
         _ => "",
     }
 }
-
-/// Most VTU snapshots of one run (`steps / output.interval`).
-pub const MAX_SNAPSHOTS: u64 = 10_000;
-/// Most `[[probe]]` tables.
-pub const MAX_PROBES: usize = 1000;
-
-/// Smallest extent (`geometry.length`, `width`, `height`) [m].
-pub const EXTENT_MIN: f64 = 1e-6;
-/// Largest extent [m].
-pub const EXTENT_MAX: f64 = 1e6;
-
-/// Largest `output.magnify`: displacements magnified further leave any plot.
-pub const MAGNIFY_MAX: f64 = 1e6;
 
 /// The body and its loading.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -197,7 +167,7 @@ pub struct ProbeSpec {
     /// force [N per unit thickness in 2D; Pa in 1D] (normal component, tension positive).
     pub reaction: Option<(tsph::Face, bool)>,
     /// The expected curve given in the case file (`reference = { ... }`).
-    pub reference: Option<crate::reference::ProbeReference>,
+    pub reference: Option<crate::case::reference::ProbeReference>,
 }
 
 /// A validated case.
@@ -240,9 +210,9 @@ pub struct Setup {
     pub limiter: tsph::Limiter,
     /// `[[boundary]]` entries, replacing the kind's paper conditions (`[loading]`); `None`: the
     /// paper's conditions with `v0` and `duration`.
-    pub boundary: Option<Vec<crate::faces::FaceSpec>>,
+    pub boundary: Option<Vec<crate::case::faces::FaceSpec>>,
     /// `[initial]` state, if given (otherwise at rest and unstressed).
-    pub initial: Option<crate::faces::Initial>,
+    pub initial: Option<crate::case::faces::Initial>,
     /// `output.plane_z` [m]: the plane of the block's `plane.svg` (0 for other kinds).
     pub plane_z: f64,
     /// `output.plane_field`: the field of the block's `plane.svg`.
@@ -725,10 +695,10 @@ fn loading(l: &Loaded, d: usize, material: &Material<f64>) -> Result<(f64, f64),
             if !ld.velocity.is_finite() {
                 return Err(l.error_at("loading", "velocity", "must be a finite number".into()));
             }
-            // The blow-up guard's bound (crate::guard) and the stress it allows must have squares
+            // The blow-up guard's bound (crate::run::guard) and the stress it allows must have squares
             // inside the scalar type's range, so that the guard stops a run before it overflows.
             let (tmax, tname) = if c.case.precision == "f32" { (f32::MAX as f64, "f32") } else { (f64::MAX, "f64") };
-            let vb = crate::guard::SPEED_FACTOR * ld.velocity.abs();
+            let vb = crate::case::limits::SPEED_FACTOR * ld.velocity.abs();
             let sb = density * material.wave_speed(d) * vb;
             if !(3.0 * vb * vb <= tmax && 6.0 * sb * sb <= tmax) {
                 return Err(l.error_at(
@@ -738,8 +708,8 @@ fn loading(l: &Loaded, d: usize, material: &Material<f64>) -> Result<(f64, f64),
                         "= {} m/s is too large for {tname}: {} times it, and the stress rho c v it can create, \
                          must have squares inside the {tname} range (at most {:.2e} m/s for this material)",
                         short(ld.velocity),
-                        crate::guard::SPEED_FACTOR,
-                        ((tmax / 6.0).sqrt() / (density * material.wave_speed(d))).min((tmax / 3.0).sqrt()) / crate::guard::SPEED_FACTOR
+                        crate::case::limits::SPEED_FACTOR,
+                        ((tmax / 6.0).sqrt() / (density * material.wave_speed(d))).min((tmax / 3.0).sqrt()) / crate::case::limits::SPEED_FACTOR
                     ),
                 ));
             }
@@ -771,7 +741,7 @@ fn loading(l: &Loaded, d: usize, material: &Material<f64>) -> Result<(f64, f64),
 
 /// `[[boundary]]` and `[initial]`.
 #[allow(clippy::type_complexity)]
-fn boundary(l: &Loaded, geometry: &Geometry, method: Method) -> Result<(Option<Vec<crate::faces::FaceSpec>>, Option<crate::faces::Initial>), InputError> {
+fn boundary(l: &Loaded, geometry: &Geometry, method: Method) -> Result<(Option<Vec<crate::case::faces::FaceSpec>>, Option<crate::case::faces::Initial>), InputError> {
     let c = &l.case;
     let d = geometry.dim();
     let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match *geometry {
@@ -782,9 +752,9 @@ fn boundary(l: &Loaded, geometry: &Geometry, method: Method) -> Result<(Option<V
     let boundary = if c.boundary.is_empty() {
         None
     } else {
-        Some(crate::faces::entries(l, d, &extent, &lattice_counts)?)
+        Some(crate::case::faces::entries(l, d, &extent, &lattice_counts)?)
     };
-    let initial = crate::faces::initial(l, d)?;
+    let initial = crate::case::faces::initial(l, d)?;
     if method == Method::Newmark && (boundary.is_some() || initial.is_some()) {
         return Err(l.error_at(
             "case",
@@ -960,8 +930,8 @@ fn output(l: &Loaded, geometry: &Geometry, steps: u64) -> Result<Output, InputEr
                 None => 0.5 * depth,
             };
             let f = o.plane_field.clone().unwrap_or_else(|| "syy".into());
-            if !crate::block::PLANE_FIELDS.contains(&f.as_str()) {
-                return Err(l.error_at("output", "plane_field", format!("is `{}`; valid: {}", clip(&f), crate::block::PLANE_FIELDS.join(", "))));
+            if !crate::case::limits::PLANE_FIELDS.contains(&f.as_str()) {
+                return Err(l.error_at("output", "plane_field", format!("is `{}`; valid: {}", clip(&f), crate::case::limits::PLANE_FIELDS.join(", "))));
             }
             (z, f)
         }
@@ -1000,7 +970,7 @@ fn name(l: &Loaded) -> Result<String, InputError> {
 }
 
 /// `scheme.limiter`: the names, and where each may be used.
-fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize) -> Result<tsph::Limiter, InputError> {
+fn limiter(l: &Loaded, s: &crate::case::file::SchemeSection, method: Method, d: usize) -> Result<tsph::Limiter, InputError> {
     use tsph::Limiter as L;
     let Some(name) = s.limiter.as_deref() else {
         // Default: the recommended scheme for TSPH; the baselines as the paper has them.
@@ -1032,9 +1002,6 @@ fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize)
     }
     Ok(lim)
 }
-
-/// Longest case or probe name.
-pub const NAME_MAX: usize = 64;
 
 /// Checks a name that becomes part of a file name (`<case>.pvd`, `<probe>.svg`) or a CSV column:
 /// 1 to [`NAME_MAX`] characters from `A-Z a-z 0-9 _ . -`, not starting with a dot. `what` names
@@ -1127,7 +1094,7 @@ fn probe_entries(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, Inpu
             _ => None,
         };
         let reaction = match &p.face {
-            Some(f) => Some(crate::faces::reaction_probe(l, p, f, d)?),
+            Some(f) => Some(crate::case::faces::reaction_probe(l, p, f, d)?),
             None => None,
         };
         let (field, x) = match (&p.field, p.x, predefined) {
@@ -1184,7 +1151,7 @@ fn probe_entries(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, Inpu
             let at: Vec<String> = x[..d].iter().map(|&v| short(v)).collect();
             return Err(err("x", format!("position ({}) of probe `{}` is outside the body", at.join(", "), p.name)));
         }
-        let reference = crate::reference::parse(l, k, p.reference.as_ref())?;
+        let reference = crate::case::reference::parse(l, k, p.reference.as_ref())?;
         out.push(ProbeSpec {
             name: p.name.clone(),
             field,
@@ -1260,7 +1227,7 @@ impl Setup {
             what: "dimension does not match the case kind",
         })?;
         if let Some(entries) = &self.boundary {
-            p.boundary = crate::faces::boundary(entries, D, &p.material)?;
+            p.boundary = crate::case::faces::boundary(entries, D, &p.material)?;
         }
         if let Method::Tg { mass, diagonal } = self.method {
             p.method = tsph::Method::TaylorGalerkin { mass, diagonal };

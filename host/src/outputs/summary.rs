@@ -1,8 +1,8 @@
 //! [`Summary`]: a run's figures as written to `summary.json`, shared by the driver
-//! ([`crate::run`]) and [`crate::guard`], which seals it.
+//! ([`crate::run`]) and [`crate::run::guard`], which seals it.
 
-use crate::bar::ProbeMetrics;
-use crate::specimen::BandReport;
+use crate::outputs::bar::ProbeMetrics;
+use crate::outputs::specimen::BandReport;
 use serde::Serialize;
 use std::collections::BTreeMap;
 

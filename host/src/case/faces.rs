@@ -9,8 +9,8 @@
 //! `traction` entries that prescribe the same component there with different values are an error
 //! naming both.
 
-use crate::case::{BoundarySection, InitialSection, Loaded, TimeSection};
-use crate::case::InputError;
+use crate::case::file::{BoundarySection, InitialSection, Loaded, TimeSection};
+use crate::case::file::InputError;
 use tsph::boundary::{stress_index, TABLE_POINTS};
 use tsph::{Boundary, Component, Condition, Face, Fields, Lattice, Material, Real, TimeFunction};
 
@@ -285,7 +285,7 @@ fn entry(
                 let v = sh.list();
                 let axes: Vec<&str> = (0..d).filter(|&x| x != face.axis as usize).map(|x| ["x", "y", "z"][x]).collect();
                 let form = if d == 2 { format!("one number (along {})", axes[0]) } else { format!("`[t1, t2]` (along {} and {})", axes[0], axes[1]) };
-                if v.len() != d - 1 || (d == 2 && !matches!(sh, crate::case::Numbers::One(_))) {
+                if v.len() != d - 1 || (d == 2 && !matches!(sh, crate::case::file::Numbers::One(_))) {
                     return Err(err("shear", format!("must be {form} [{unit}] on face `{name}` of a {kind_name} case (got {} numbers)", v.len())));
                 }
                 if let Some(x) = v.iter().find(|x| !x.is_finite()) {
@@ -306,8 +306,8 @@ fn entry(
             let others: Vec<usize> = (0..d).filter(|&x| x != face.axis as usize).collect();
             let names: Vec<&str> = others.iter().map(|&x| ["x", "y", "z"][x]).collect();
             let intervals: Vec<Vec<f64>> = match (d, r) {
-                (2, crate::case::Ranges::One(v)) => vec![v.clone()],
-                (3, crate::case::Ranges::Many(v)) if v.len() == 2 => v.clone(),
+                (2, crate::case::file::Ranges::One(v)) => vec![v.clone()],
+                (3, crate::case::file::Ranges::Many(v)) if v.len() == 2 => v.clone(),
                 (2, _) => return Err(err("range", format!("must be `[lo, hi]` along {} [m]", names[0]))),
                 _ => {
                     return Err(err(
@@ -586,7 +586,7 @@ impl Initial {
 
 /// Validates a reaction probe's `face` (with `field = "force"` or `"traction"`, no position):
 /// the face and whether the probe is the mean traction.
-pub fn reaction_probe(l: &Loaded, p: &crate::case::ProbeSection, face: &str, d: usize) -> Result<(Face, bool), InputError> {
+pub fn reaction_probe(l: &Loaded, p: &crate::case::file::ProbeSection, face: &str, d: usize) -> Result<(Face, bool), InputError> {
     let Some(&(_, f)) = FACES[..2 * d].iter().find(|f| f.0 == face) else {
         return Err(l.error_at("probe", "face", format!("is `{face}` (probe `{}`); this kind has the faces {}", p.name, face_names(d))));
     };

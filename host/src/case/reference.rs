@@ -4,7 +4,7 @@
 //! compares the probe with it like with a built-in analytical solution: the error figures go to
 //! `summary.json` (`errors`, `metrics`), the curve to the probe's SVG.
 
-use crate::case::{InputError, Loaded, ReferenceSection};
+use crate::case::file::{InputError, Loaded, ReferenceSection};
 use tsph::TimeFunction;
 
 /// A validated probe reference.
@@ -49,6 +49,6 @@ pub fn parse(l: &Loaded, k: usize, r: Option<&ReferenceSection>) -> Result<Optio
         Some(e) if e.is_finite() && e > shift => e,
         Some(e) => return Err(err(format!("`end` must be a time after `shift` = {shift} s [s] (got {e})"))),
     };
-    let time = crate::faces::time_function_in(l, ("probe", k, "reference"), r.time.as_ref())?;
+    let time = crate::case::faces::time_function_in(l, ("probe", k, "reference"), r.time.as_ref())?;
     Ok(Some(ProbeReference { value: r.value, shift, end, time }))
 }

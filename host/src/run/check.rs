@@ -4,7 +4,7 @@
 //! from a few timed steps. Writes nothing.
 
 use crate::error::RunError;
-use crate::setup::{Geometry, Method, Setup};
+use crate::case::setup::{Geometry, Method, Setup};
 use std::fmt::Write as _;
 
 /// Bytes per real particle and snapshot of a VTU, measured on the 201 x 401 specimen (11
@@ -86,7 +86,7 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
     if let Geometry::Specimen { .. } = s.geometry {
         files.push(vtu_volume(s, nr, VTU_BINARY_BYTES, VTU_ASCII_BYTES));
         files.push(("fields.csv".into(), FIELDS_BYTES * nr as f64));
-        let maps = if nr > crate::specimen::RASTER_ABOVE { 2.0e6 } else { 2.0 * 75.0 * nr as f64 };
+        let maps = if nr > crate::outputs::specimen::RASTER_ABOVE { 2.0e6 } else { 2.0 * 75.0 * nr as f64 };
         files.push(("evp.svg, deformed.svg".into(), maps));
     }
     if let Geometry::Block { .. } = s.geometry {

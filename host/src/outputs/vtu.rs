@@ -6,10 +6,10 @@
 //! a run's snapshots.
 
 use crate::error::{io, RunError};
-use crate::output::write_atomic;
-use crate::setup::Setup;
-use crate::snapshot::Snapshot;
-use crate::svg::esc;
+use crate::outputs::write::write_atomic;
+use crate::case::setup::Setup;
+use crate::outputs::snapshot::Snapshot;
+use crate::outputs::svg::esc;
 use std::fmt::Write;
 use std::path::Path;
 

@@ -1,11 +1,11 @@
-//! Specimen and bar outputs besides the VTU snapshots ([`crate::vtu`]): `fields.csv`, SVG maps of the
+//! Specimen and bar outputs besides the VTU snapshots ([`crate::outputs::vtu`]): `fields.csv`, SVG maps of the
 //! viscoplastic strain and of the deformed particles, and the shear band figures.
 
-use crate::output::write_atomic;
+use crate::outputs::write::write_atomic;
 use crate::error::{io, RunError};
-use crate::snapshot::Snapshot;
-use crate::setup::{Geometry, Setup};
-use crate::svg::esc;
+use crate::outputs::snapshot::Snapshot;
+use crate::case::setup::{Geometry, Setup};
+use crate::outputs::svg::esc;
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::Path;
@@ -58,7 +58,7 @@ pub fn finish_bar(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)])
     }
     let path = out.join("fields.csv");
     write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
-    crate::vtu::write_pvd(s, out, vtu)
+    crate::outputs::vtu::write_pvd(s, out, vtu)
 }
 
 /// Length of the rays of the direction scan: the largest that stays inside the body for every
@@ -196,7 +196,7 @@ pub fn finish(
     }
     let path = out.join("fields.csv");
     write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
-    crate::vtu::write_pvd(s, out, vtu)?;
+    crate::outputs::vtu::write_pvd(s, out, vtu)?;
     let report = band(last, width, height, first_yield, s.magnify);
     let maps = [
         ("evp.svg", map(s, last, width, height, false, &report)),
@@ -275,14 +275,14 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     );
     let raster = last.fields.len() > RASTER_ABOVE;
     if raster && !deformed {
-        let mut cv = crate::raster::Canvas::new(nx, ny);
+        let mut cv = crate::outputs::raster::Canvas::new(nx, ny);
         for (i, f) in last.fields.iter().enumerate() {
             cv.set((i % nx) as i64, (ny - 1 - i / nx) as i64, rgb(f.evp / emax));
         }
         let _ = writeln!(o, "{}", cv.svg_image(px(0.0), py(height), width * sc, height * sc));
     } else if raster {
         const K: f64 = 2.0; // pixels per SVG unit
-        let mut cv = crate::raster::Canvas::new((pw * K).ceil() as usize, (ph * K).ceil() as usize);
+        let mut cv = crate::outputs::raster::Canvas::new((pw * K).ceil() as usize, (ph * K).ceil() as usize);
         let rad = 0.3 * h[0] * sc * K;
         for (i, f) in last.fields.iter().enumerate() {
             let (p, u) = (last.reference[i], last.disp[i]);

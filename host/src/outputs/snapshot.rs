@@ -1,5 +1,5 @@
 //! [`Snapshot`]: the real particles at one time, in f64, as the driver ([`crate::run`]) hands
-//! them to the writers ([`crate::vtu`], [`crate::specimen`], [`crate::block`]).
+//! them to the writers ([`crate::outputs::vtu`], [`crate::outputs::specimen`], [`crate::outputs::block`]).
 
 use tsph::{Fields, Real, Set, Solver};
 

@@ -1,12 +1,12 @@
-//! Outputs of a 3D block (`block3d`) besides its VTU snapshots ([`crate::vtu`]): `fields.csv` with
+//! Outputs of a 3D block (`block3d`) besides its VTU snapshots ([`crate::outputs::vtu`]): `fields.csv` with
 //! every component, and `plane.svg`, a map of one field on the lattice plane `z = output.plane_z`.
 
-use crate::output::write_atomic;
+use crate::outputs::write::write_atomic;
 use crate::error::{io, RunError};
-use crate::snapshot::Snapshot;
-use crate::setup::{Geometry, Setup};
-use crate::svg::esc;
-use crate::vtu::STRESS;
+use crate::outputs::snapshot::Snapshot;
+use crate::case::setup::{Geometry, Setup};
+use crate::outputs::svg::esc;
+use crate::outputs::vtu::STRESS;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -25,9 +25,6 @@ fn field_value(name: &str, f: &tsph::Fields<f64>) -> f64 {
         other => STRESS.iter().position(|s| *s == other).map_or(0.0, |c| f.s[c]),
     }
 }
-
-/// Fields a plane map can show (`output.plane_field`).
-pub const PLANE_FIELDS: [&str; 10] = ["sxx", "syy", "szz", "sxy", "syz", "szx", "vx", "vy", "vz", "evp"];
 
 /// The index of the lattice plane nearest to `z` [m] on `nz` particles over `depth`.
 pub fn plane_index(z: f64, depth: f64, nz: usize) -> usize {
@@ -51,7 +48,7 @@ pub fn plane_svg(s: &Setup, last: &Snapshot) -> String {
         let w = |a: f64| (255.0 * (1.0 - a)).round() as u8;
         if t >= 0.0 { [255, w(t), w(t)] } else { [w(-t), w(-t), 255] }
     };
-    let mut cv = crate::raster::Canvas::new(nx, ny);
+    let mut cv = crate::outputs::raster::Canvas::new(nx, ny);
     for (q, &v) in vals.iter().enumerate() {
         cv.set((q % nx) as i64, (ny - 1 - q / nx) as i64, colour(v));
     }
@@ -61,7 +58,7 @@ pub fn plane_svg(s: &Setup, last: &Snapshot) -> String {
     let mut o = String::new();
     let _ = writeln!(o, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{pw:.1}" height="{ph:.1}" font-family="sans-serif" font-size="12">"#);
     let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let title = format!("{}: {} on the plane z = {} m (lattice plane {k} of {nz})", s.name, s.plane_field, crate::case::short(z));
+    let title = format!("{}: {} on the plane z = {} m (lattice plane {k} of {nz})", s.name, s.plane_field, crate::case::file::short(z));
     let _ = writeln!(o, r#"<text x="{:.1}" y="24" text-anchor="middle" font-size="14">{}</text>"#, pw / 2.0, esc(&title));
     let _ = writeln!(o, r#"<text x="{:.1}" y="42" text-anchor="middle">t = {:.3} ms</text>"#, pw / 2.0, last.t * 1e3);
     let _ = writeln!(o, "{}", cv.svg_image(ml, mt, width * sc, height * sc));
@@ -98,7 +95,7 @@ pub fn finish(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> 
     }
     let path = out.join("fields.csv");
     write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
-    crate::vtu::write_pvd(s, out, vtu)?;
+    crate::outputs::vtu::write_pvd(s, out, vtu)?;
     let path = out.join("plane.svg");
     write_atomic(&path, plane_svg(s, last).as_bytes()).map_err(io(&path))
 }

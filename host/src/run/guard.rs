@@ -14,15 +14,13 @@
 //! mode grows by a bounded factor per step, so the stop comes long before any value overflows;
 //! a non-finite speed (the square of a huge but finite velocity that overflowed) stops it too.
 //!
-//! [`crate::setup::prepare`] refuses loads whose bounded speed `10 |v0|` or the stress it can make,
+//! [`crate::case::setup::prepare`] refuses loads whose bounded speed `10 |v0|` or the stress it can make,
 //! `rho c 10 |v0|`, would have a square outside the scalar type's range, so that the bound is
 //! reached before the arithmetic of the step (which squares speeds and stresses) overflows.
 
-use crate::summary::Summary;
-use crate::setup::Setup;
-
-/// Largest speed of a run, in units of the largest prescribed speed (see the module docs).
-pub const SPEED_FACTOR: f64 = 10.0;
+use crate::case::limits::SPEED_FACTOR;
+use crate::outputs::summary::Summary;
+use crate::case::setup::Setup;
 
 /// The largest speed `[m/s]` a run of `s` may reach: `SPEED_FACTOR |v0|` for the paper's loading.
 ///
@@ -49,8 +47,8 @@ fn deliverable_speed(s: &Setup) -> f64 {
         for f in faces {
             for tf in std::iter::once(&f.normal).chain(f.shear.iter()) {
                 v += match f.kind {
-                    crate::faces::Kind::Velocity => peak(tf),
-                    crate::faces::Kind::Traction => peak(tf) / z,
+                    crate::case::faces::Kind::Velocity => peak(tf),
+                    crate::case::faces::Kind::Traction => peak(tf) / z,
                     _ => 0.0,
                 };
             }
@@ -92,7 +90,7 @@ pub fn check_speed(s: &Setup, speed: f64, step: u64) -> Result<(), String> {
          speed the loads can deliver, {} m/s (see docs/robustness.md); the time step may be \
          above the stability limit (time.allow_unstable)",
         step as f64 * s.dt,
-        crate::case::short(bound / SPEED_FACTOR)
+        crate::case::file::short(bound / SPEED_FACTOR)
     ))
 }
 

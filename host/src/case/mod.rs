@@ -1,0 +1,13 @@
+//! The case layer: a case file (TOML) with its `--set` overrides, read ([`file`]), its face
+//! conditions and initial state ([`faces`]), probe references ([`reference`]), validated into a
+//! [`setup::Setup`] ([`setup`]); the paper's shipped case files ([`shipped`]); the limits and the
+//! lists of valid values of its keys ([`limits`]). Imports nothing of the other host layers.
+
+pub mod faces;
+pub mod file;
+pub mod limits;
+pub mod reference;
+pub mod setup;
+pub mod shipped;
+
+pub use file::{load, parse, InputError};

@@ -1,0 +1,16 @@
+//! The outputs layer: files written atomically ([`write`]), the writers of each geometry kind
+//! ([`bar`], [`specimen`], [`block`], [`vtu`]), plots ([`svg`], [`raster`]), error figures against
+//! exact solutions ([`analytic`], [`metrics`]) and the `summary.json` schema ([`summary`]).
+//! Imports the case layer and [`crate::error`], never the run layer.
+
+pub mod analytic;
+pub mod bar;
+pub mod block;
+pub mod metrics;
+pub mod raster;
+pub mod snapshot;
+pub mod specimen;
+pub mod summary;
+pub mod svg;
+pub mod vtu;
+pub mod write;

@@ -1,0 +1,17 @@
+//! The run layer: drives the core over a validated case ([`drive`]), in workspaces sized for it
+//! ([`alloc`], [`par`]), with the blow-up guard ([`guard`]), the energy ledger ([`energy`]),
+//! checkpoints ([`checkpoint`]), the output folder's rules ([`folder`]), the dry run
+//! ([`check`]) and the caller's [`Watch`] of a run ([`watch`]). Prints nothing. Imports the case and outputs layers, never the command.
+
+pub mod alloc;
+pub mod check;
+pub mod checkpoint;
+pub mod drive;
+pub mod energy;
+pub mod folder;
+pub mod guard;
+pub mod par;
+pub mod watch;
+
+pub use drive::*;
+pub use watch::{Silent, Watch};
