@@ -1,7 +1,8 @@
 //! `tsph bench`: fixed, deterministic workloads timed per particle-step, with a checksum of the
 //! result so that a benchmark computing the wrong thing is caught.
 
-use crate::run::{zeroed, RunError};
+use crate::run::stepper::zeroed;
+use crate::run::RunError;
 use crate::case::limits::{BAR_CAPACITY, SPECIMEN_CAPACITY};
 use crate::case::setup::{self, Method, Setup};
 use serde::Serialize;

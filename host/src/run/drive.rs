@@ -4,25 +4,21 @@ use crate::outputs::bar;
 use crate::run::checkpoint::Checkpoint;
 use crate::case::file::InputError;
 use crate::outputs::write::{write_atomic, HistoryWriter};
-use crate::case::limits::{BAR_CAPACITY, BAR_ENTRIES, BLOCK_CAPACITY, BLOCK_ENTRIES, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES};
+use crate::case::limits::BAR_CAPACITY;
 use crate::case::setup::{Geometry, Method, Setup};
 use crate::outputs::specimen;
 use std::path::Path;
 use std::time::Instant;
-use tsph::{Fields, Probe, Real, Set, Solver, Workspace};
+use tsph::Real;
 
 pub use crate::error::RunError;
 pub(crate) use crate::error::io;
 pub use crate::outputs::snapshot::Snapshot;
 pub use crate::outputs::summary::Summary;
+use crate::run::session::Run;
+use crate::run::stepper::{dispatch, newmark_bar, probes_of, set_initial, setup_error, with_solver, zeroed, Tiered};
 use crate::run::watch::Watch;
 
-fn setup_error(what: &str, e: tsph::Error) -> RunError {
-    RunError::Input(InputError {
-        location: String::new(),
-        message: format!("{what}: {e}{}", crate::case::setup::setup_hint(&e)),
-    })
-}
 
 /// Everything a run produced in memory.
 #[derive(Debug, Clone)]
@@ -145,15 +141,7 @@ pub fn run_watched(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) ->
         None => crate::run::folder::claim(out, c.force)?,
     }
     write_placeholder(s, out, hash)?;
-    // Workspaces sized for the case: the small capacities when it surely fits (crate::run::alloc).
-    let small = crate::run::alloc::fits_small(s);
-    let raw = match (s.method == Method::Newmark, s.precision == "f32", small) {
-        (true, true, true) => drive_newmark::<f32, { crate::case::limits::SMALL }>(s, out, c, watch),
-        (true, false, true) => drive_newmark::<f64, { crate::case::limits::SMALL }>(s, out, c, watch),
-        (true, true, false) => drive_newmark::<f32, BAR_CAPACITY>(s, out, c, watch),
-        (true, false, false) => drive_newmark::<f64, BAR_CAPACITY>(s, out, c, watch),
-        (false, ..) => dispatch(s, small, Drive { out, c, watch }),
-    };
+    let raw = Run::open(s, |run| run_loop(s, out, run, c, watch));
     let raw = match raw {
         Err(RunError::Input(e)) if c.resume.is_none() => {
             crate::run::folder::discard(out, lock, created);
@@ -170,16 +158,6 @@ pub fn run_watched(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) ->
     o
 }
 
-/// A zeroed workspace on the heap. Pages the run never touches are never committed.
-fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Result<Box<Workspace<T, D, N, E>>, RunError> {
-    zeroed()
-}
-
-/// A zeroed core storage type on the heap, or an error if the memory is refused (see
-/// [`crate::run::alloc::try_zeroed`]: only for the core's workspaces).
-pub(crate) fn zeroed<W: tsph::Zeroable>() -> Result<Box<W>, RunError> {
-    crate::run::alloc::try_zeroed::<W>("the solver's workspace")
-}
 
 struct Raw {
     history: Vec<(f64, Vec<f64>)>,
@@ -195,456 +173,228 @@ struct Raw {
     energy: Option<crate::run::energy::Ledger>,
 }
 
-/// What the run loop needs of a method.
-trait Stepper {
-    /// One step: the largest speed and the solver iterations it took.
-    fn step(&mut self) -> Result<(f64, u32), tsph::Error>;
-    /// Steps taken.
-    fn steps(&self) -> u64;
-    /// The probe samples now, in probe order.
-    fn sample(&self) -> Vec<f64>;
-    /// Largest speed now.
-    fn speed_now(&self) -> f64;
-    /// `true` if any viscoplastic flow has happened.
-    fn yielded(&self) -> bool;
-    /// The real particles now (for VTU and fields.csv), where the method has them.
-    fn snapshot(&self) -> Option<Snapshot>;
-    /// The state arrays, for a checkpoint.
-    fn save(&self) -> Vec<Vec<f64>>;
-    /// Restores a state saved by `save` at step `step`.
-    fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error>;
-    /// The reference position [m] of the particle an error names, if it names one.
-    fn locate(&self, _e: &tsph::Error) -> Option<Vec<f64>> {
-        None
-    }
-    /// The energy ledger so far, where the method keeps one.
-    fn ledger(&self) -> Option<&crate::run::energy::Ledger> {
-        None
-    }
-}
-
-/// The particle an error names: its set and index.
-fn named_particle(e: &tsph::Error) -> Option<(Set, usize)> {
-    match *e {
-        tsph::Error::NonFiniteState { set, particle, .. } | tsph::Error::YieldExhausted { set, particle, .. } => Some((set, particle)),
-        tsph::Error::IllConditioned { set, particle } => Some((set, particle)),
-        _ => None,
-    }
-}
-
-const BAD_STATE: tsph::Error = tsph::Error::Invalid {
-    what: "checkpoint state does not match the case",
-};
-
-struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: usize> {
-    solver: Solver<'w, T, D, N, E>,
-    probes: Vec<Probe<T>>,
-    /// Per probe: a reaction on a face instead of a point value.
-    reactions: Vec<Option<(tsph::Face, bool)>>,
-    ledger: crate::run::energy::Ledger,
-}
-
-impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun<'_, T, D, N, E> {
-    fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
-        let r = self.solver.step_with(&crate::run::par::host_exec())?;
-        self.ledger.record(&self.solver);
-        Ok((r.max_speed.f64(), r.iterations))
-    }
-    fn ledger(&self) -> Option<&crate::run::energy::Ledger> {
-        Some(&self.ledger)
-    }
-    fn steps(&self) -> u64 {
-        self.solver.steps()
-    }
-    fn sample(&self) -> Vec<f64> {
-        self.probes
-            .iter()
-            .zip(self.reactions.iter())
-            .map(|(p, r)| match r {
-                Some((face, mean)) => crate::case::faces::reaction_of(&self.solver, *face, *mean),
-                None => p.sample(self.solver.real()).f64(),
-            })
-            .collect()
-    }
-    fn speed_now(&self) -> f64 {
-        self.solver
-            .real()
-            .iter()
-            .map(|f| (0..D).map(|k| f.v[k].f64() * f.v[k].f64()).sum::<f64>().sqrt())
-            .fold(0.0, f64::max)
-    }
-    fn yielded(&self) -> bool {
-        self.solver.real().iter().any(|f| f.evp > T::ZERO)
-    }
-    fn snapshot(&self) -> Option<Snapshot> {
-        Some(Snapshot::of(&self.solver))
-    }
-    fn save(&self) -> Vec<Vec<f64>> {
-        let mut f = Vec::with_capacity(10 * self.solver.real().len());
-        for x in self.solver.real() {
-            f.extend(x.s.iter().chain(x.v.iter()).map(|v| v.f64()));
-            f.push(x.evp.f64());
-        }
-        let d = self.solver.displacement().iter().flat_map(|u| u.iter().map(|v| v.f64())).collect();
-        vec![f, d, self.ledger.save()]
-    }
-    fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error> {
-        let (f, d, ledger) = match state {
-            [f, d] => (f, d, None),
-            [f, d, l] => (f, d, Some(crate::run::energy::Ledger::restore(l).ok_or(BAD_STATE)?)),
-            _ => return Err(BAD_STATE),
-        };
-        let n = self.solver.real().len();
-        if f.len() != 10 * n || d.len() != D * n {
-            return Err(BAD_STATE);
-        }
-        let real: Vec<Fields<T>> = f
-            .chunks_exact(10)
-            .map(|c| Fields {
-                s: core::array::from_fn(|k| T::of(c[k])),
-                v: core::array::from_fn(|k| T::of(c[6 + k])),
-                evp: T::of(c[9]),
-            })
-            .collect();
-        let disp: Vec<[T; D]> = d.chunks_exact(D).map(|c| core::array::from_fn(|k| T::of(c[k]))).collect();
-        self.solver.restore(step, &real, &disp)?;
-        // The ledger goes on from the checkpoint's, so that energy.csv of a resumed run is the
-        // uninterrupted run's (a checkpoint without one starts it at the restored state).
-        match ledger {
-            Some(l) if l.rows.len() as u64 == step + 1 => self.ledger = l,
-            Some(_) => return Err(BAD_STATE),
-            None => {
-                self.ledger = crate::run::energy::Ledger::default();
-                self.ledger.record(&self.solver);
-            }
-        }
-        Ok(())
-    }
-    fn locate(&self, e: &tsph::Error) -> Option<Vec<f64>> {
-        let (set, i) = named_particle(e)?;
-        let lat = self.solver.problem().lattice;
-        (i < lat.len(set)).then(|| lat.position(set, i).iter().map(|x| x.f64()).collect())
-    }
-}
-
-struct NewmarkRun<'w, T: Real, const N: usize> {
-    nm: tsph::Newmark<'w, T, N>,
-    probes: Vec<(tsph::Field, T)>,
-}
-
-impl<T: Real, const N: usize> Stepper for NewmarkRun<'_, T, N> {
-    fn step(&mut self) -> Result<(f64, u32), tsph::Error> {
-        self.nm.step().map(|v| (v.f64(), 0))
-    }
-    fn steps(&self) -> u64 {
-        self.nm.steps()
-    }
-    fn sample(&self) -> Vec<f64> {
-        self.probes.iter().map(|&(f, x)| self.nm.sample(f, x).f64()).collect()
-    }
-    fn speed_now(&self) -> f64 {
-        self.nm.max_speed().f64()
-    }
-    fn yielded(&self) -> bool {
-        let n = self.nm.elements();
-        (0..n).any(|e| self.nm.element_evp(e) > T::ZERO)
-    }
-    fn snapshot(&self) -> Option<Snapshot> {
-        None
-    }
-    fn save(&self) -> Vec<Vec<f64>> {
-        self.nm.state().iter().map(|a| a.iter().map(|v| v.f64()).collect()).collect()
-    }
-    fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error> {
-        if state.len() != 7 {
-            return Err(BAD_STATE);
-        }
-        let conv: Vec<Vec<T>> = state.iter().map(|a| a.iter().map(|&v| T::of(v)).collect()).collect();
-        let arrays: [&[T]; 7] = core::array::from_fn(|k| conv[k].as_slice());
-        self.nm.restore(step, arrays)
-    }
-}
-
-/// A computation over a solver of any workspace tier: see [`dispatch`].
-trait Tiered {
-    /// What it returns.
-    type Out;
-    /// Runs it with the scalar type `T`, dimension `D` and capacities `N`, `E`.
-    fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError>;
-}
-
-/// Calls `job` with the workspace tier of an SPH case: its scalar type and dimension, and the
-/// small capacities of [`crate::run::alloc`] if `small`, else those of its kind.
-fn dispatch<J: Tiered>(s: &Setup, small: bool, job: J) -> Result<J::Out, RunError> {
-    use crate::case::limits::{SMALL, SMALL_ENTRIES as SE};
-    match (s.geometry.dim(), s.precision == "f32", small) {
-        (1, true, true) => job.go::<f32, 1, SMALL, SE>(s),
-        (1, false, true) => job.go::<f64, 1, SMALL, SE>(s),
-        (3, true, true) => job.go::<f32, 3, SMALL, SE>(s),
-        (3, false, true) => job.go::<f64, 3, SMALL, SE>(s),
-        (3, true, false) => job.go::<f32, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
-        (3, false, false) => job.go::<f64, 3, BLOCK_CAPACITY, BLOCK_ENTRIES>(s),
-        (_, true, true) => job.go::<f32, 2, SMALL, SE>(s),
-        (_, false, true) => job.go::<f64, 2, SMALL, SE>(s),
-        (1, true, false) => job.go::<f32, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
-        (1, false, false) => job.go::<f64, 1, BAR_CAPACITY, BAR_ENTRIES>(s),
-        (_, true, false) => job.go::<f32, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
-        (_, false, false) => job.go::<f64, 2, SPECIMEN_CAPACITY, SPECIMEN_ENTRIES>(s),
-    }
-}
-
-/// Builds the case's problem, a zeroed workspace (and a FEM one for the consistent mass) and
-/// the solver on them, and hands `body` the solver, the problem's `h0` and its lattice.
-fn with_solver<T: Real, const D: usize, const N: usize, const E: usize, R>(
-    s: &Setup,
-    body: impl for<'w> FnOnce(Solver<'w, T, D, N, E>, T, tsph::Lattice<T, D>) -> Result<R, RunError>,
-) -> Result<R, RunError> {
-    let problem = s.problem::<T, D>().map_err(|e| setup_error("building the problem", e))?;
-    let h0 = problem.h0();
-    let lat = problem.lattice;
-    let mut ws = workspace::<T, D, N, E>()?;
-    let consistent = matches!(
-        problem.method,
-        tsph::Method::TaylorGalerkin { mass: tsph::Mass::Consistent { .. }, .. }
-    );
-    let mut fem = consistent.then(zeroed::<tsph::FemWorkspace<T, N, E>>).transpose()?;
-    let solver = match fem.as_deref_mut() {
-        Some(f) => Solver::with_fem(problem, &mut ws, f),
-        None => Solver::new(problem, &mut ws),
-    }
-    .map_err(|e| setup_error("setting up the particles failed", e))?;
-    body(solver, h0, lat)
-}
-
-/// The case's probes on the lattice.
-fn probes_of<T: Real, const D: usize>(s: &Setup, lat: &tsph::Lattice<T, D>, h0: T) -> Result<Vec<Probe<T>>, RunError> {
-    s.probes
-        .iter()
-        .map(|p| {
-            let x: [T; D] = core::array::from_fn(|k| T::of(p.x[k]));
-            Probe::new(lat, p.field, &x, h0).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))
-        })
-        .collect()
-}
-
-/// A run of an SPH case (TSPH or Taylor-Galerkin) into `out`.
-struct Drive<'a> {
+/// What a run records into its folder as it goes: `history.csv` (and the rows in memory), the VTU
+/// snapshots, the checkpoints, the first yield and the solver iterations.
+struct Recorder<'a> {
+    s: &'a Setup,
     out: &'a Path,
     c: &'a Control,
-    watch: &'a mut dyn Watch,
+    path: std::path::PathBuf,
+    writer: HistoryWriter,
+    history: Vec<(f64, Vec<f64>)>,
+    snapshots: bool,
+    vtu: Vec<(f64, String)>,
+    every: Option<u64>,
+    first_yield: Option<f64>,
+    iterations: u32,
+    wall_before: f64,
+    start: Instant,
 }
 
-impl Tiered for Drive<'_> {
-    type Out = Raw;
-    fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Raw, RunError> {
-        with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
-            set_initial(s, &mut solver)?;
-            let probes = probes_of(s, &lat, h0)?;
-            let mut ledger = crate::run::energy::Ledger::default();
-            ledger.record(&solver);
-            let reactions = s.probes.iter().map(|p| p.reaction).collect();
-            run_loop(s, self.out, &mut SphRun { solver, probes, reactions, ledger }, true, self.c, self.watch)
-        })
+impl<'a> Recorder<'a> {
+    /// Creates `history.csv` (and `vtu/` for snapshots); a resumed run takes its rows, snapshots
+    /// and figures from the checkpoint.
+    fn new(s: &'a Setup, out: &'a Path, run: &mut Run<'_>, c: &'a Control) -> Result<Recorder<'a>, RunError> {
+        let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
+        let path = out.join("history.csv");
+        let writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
+        let mut r = Recorder {
+            s,
+            out,
+            c,
+            history: crate::run::alloc::history(s.steps)?,
+            path,
+            writer,
+            snapshots: s.method != Method::Newmark,
+            vtu: Vec::new(),
+            every: c.resume.as_ref().map(|k| k.every).or(c.checkpoint_every).filter(|&n| n > 0),
+            first_yield: None,
+            iterations: 0,
+            wall_before: 0.0,
+            start: Instant::now(),
+        };
+        if let Some(k) = &c.resume {
+            r.resume(run, k, names.len())?;
+        }
+        if r.snapshots {
+            std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
+        }
+        Ok(r)
     }
-}
 
-/// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.
-fn set_initial<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, solver: &mut Solver<T, D, N, E>) -> Result<(), RunError> {
-    let Some(init) = &s.initial else { return Ok(()) };
-    let p = solver.problem();
-    let real = init.fields(&p.lattice, &p.boundary);
-    let disp = vec![[T::ZERO; D]; real.len()];
-    solver.restore(0, &real, &disp).map_err(|e| setup_error("setting the initial state failed", e))
-}
-
-/// The case's bar for Newmark (`what` says why a case of another kind is refused).
-fn newmark_bar<T: Real>(s: &Setup, what: &'static str) -> Result<tsph::NewmarkBar<T>, RunError> {
-    let Geometry::Bar { length, particles } = s.geometry else {
-        return Err(setup_error("newmark", tsph::Error::Invalid { what }));
-    };
-    let m = s.problem::<T, 1>().map_err(|e| setup_error("building the problem", e))?.material;
-    Ok(tsph::NewmarkBar {
-        length: T::of(length),
-        nodes: particles,
-        material: m,
-        loading: tsph::TimeFunction::Pulse {
-            value: T::of(s.v0),
-            duration: T::of(s.duration),
-        },
-        dt: T::of(s.dt),
-    })
-}
-
-fn drive_newmark<T: Real, const N: usize>(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) -> Result<Raw, RunError> {
-    let bar = newmark_bar::<T>(s, "Newmark runs the bar only")?;
-    let mut ws = zeroed::<tsph::NewmarkWorkspace<T, N>>()?;
-    let nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
-    let probes = s.probes.iter().map(|p| (p.field, T::of(p.x[0]))).collect();
-    run_loop(s, out, &mut NewmarkRun { nm, probes }, false, c, watch)
-}
-
-fn run_loop(s: &Setup, out: &Path, run: &mut dyn Stepper, snapshots: bool, c: &Control, watch: &mut dyn Watch) -> Result<Raw, RunError> {
-    let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
-    let path = out.join("history.csv");
-    let mut writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
-    let mut history = crate::run::alloc::history(s.steps)?;
-    let mut max_speed = run.speed_now();
-    let mut first_yield = None;
-    let mut iterations = 0u32;
-    let mut vtu = Vec::new();
-    let every = c.resume.as_ref().map(|k| k.every).or(c.checkpoint_every).filter(|&n| n > 0);
-    let mut wall_before = 0.0;
-    if let Some(k) = &c.resume {
-        run.restore(k.step, &k.state).map_err(|e| {
+    /// Restores the run and the records of the checkpoint `k`.
+    fn resume(&mut self, run: &mut Run<'_>, k: &Checkpoint, probes: usize) -> Result<(), RunError> {
+        run.stepper().restore(k.step, &k.state).map_err(|e| {
             RunError::Input(InputError {
                 location: crate::run::checkpoint::FILE.into(),
                 message: format!("checkpoint does not fit the case: {e}"),
             })
         })?;
         for (t, row) in &k.rows {
-            if row.len() != names.len() {
+            if row.len() != probes {
                 return Err(RunError::Input(InputError {
                     location: crate::run::checkpoint::FILE.into(),
                     message: "checkpoint rows do not match the case's probes".into(),
                 }));
             }
-            writer.row(*t, row).map_err(io(&path))?;
+            self.writer.row(*t, row).map_err(io(&self.path))?;
         }
-        history = k.rows.clone();
-        max_speed = k.max_speed;
-        wall_before = k.wall;
-        first_yield = k.first_yield;
-        iterations = k.iterations;
-        vtu = k.vtu.clone();
+        self.history = k.rows.clone();
+        run.set_max_speed(k.max_speed);
+        self.wall_before = k.wall;
+        self.first_yield = k.first_yield;
+        self.iterations = k.iterations;
+        self.vtu = k.vtu.clone();
+        Ok(())
     }
-    let record = |run: &dyn Stepper, history: &mut Vec<(f64, Vec<f64>)>, writer: &mut HistoryWriter| -> Result<(), RunError> {
-        let t = run.steps() as f64 * s.dt;
-        let row = run.sample();
-        writer.row(t, &row).map_err(io(&path))?;
-        crate::run::alloc::push_row(history, (t, row))
-    };
-    if snapshots {
-        std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
+
+    /// The wall-clock seconds of the run so far (with those before a resume).
+    fn wall(&self) -> f64 {
+        self.wall_before + self.start.elapsed().as_secs_f64()
     }
-    let snap = |run: &dyn Stepper, vtu: &mut Vec<(f64, String)>| -> Result<(), RunError> {
+
+    /// The probes' row now.
+    fn row(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
+        let t = run.steps() as f64 * self.s.dt;
+        let row = run.probes();
+        self.writer.row(t, &row).map_err(io(&self.path))?;
+        crate::run::alloc::push_row(&mut self.history, (t, row))
+    }
+
+    /// A VTU snapshot now, if the method has particles.
+    fn snapshot(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
         if let Some(sn) = run.snapshot() {
-            let name = vtu_name(s, run.steps());
-            let p = out.join(&name);
-            let bytes = crate::outputs::vtu::bytes(s, &sn);
+            let name = vtu_name(self.s, run.steps());
+            let p = self.out.join(&name);
+            let bytes = crate::outputs::vtu::bytes(self.s, &sn);
             write_atomic(&p, &bytes).map_err(io(&p))?;
-            vtu.push((sn.t, name));
+            self.vtu.push((sn.t, name));
         }
         Ok(())
-    };
-    let save = |run: &dyn Stepper,
-                history: &[(f64, Vec<f64>)],
-                max_speed: f64,
-                first_yield: Option<f64>,
-                iterations: u32,
-                wall: f64,
-                vtu: &[(f64, String)]|
-     -> Result<(), RunError> {
+    }
+
+    /// A checkpoint now, `wall` seconds into the run.
+    fn checkpoint(&self, run: &mut Run<'_>, wall: f64) -> Result<(), RunError> {
+        let c = self.c;
         let k = Checkpoint {
             case_file: c.case_file.clone(),
             case_text: c.case_text.clone(),
             overrides: c.overrides.clone(),
-            every: every.unwrap_or(0),
+            every: self.every.unwrap_or(0),
             step: run.steps(),
-            rows: history.to_vec(),
-            checksum: checksum_of(history),
-            max_speed,
-            first_yield,
-            iterations,
+            rows: self.history.to_vec(),
+            checksum: checksum_of(&self.history),
+            max_speed: run.max_speed(),
+            first_yield: self.first_yield,
+            iterations: self.iterations,
             wall,
-            vtu: vtu.to_vec(),
-            state: run.save(),
+            vtu: self.vtu.to_vec(),
+            state: run.stepper().save(),
         };
-        let p = out.join(crate::run::checkpoint::FILE);
+        let p = self.out.join(crate::run::checkpoint::FILE);
         write_atomic(&p, &k.encode()).map_err(io(&p))
-    };
-    if c.resume.is_none() {
-        record(run, &mut history, &mut writer)?;
-        if snapshots {
-            snap(run, &mut vtu)?;
-        }
-        // A first checkpoint at step 0, so that a run killed early resumes too.
-        if every.is_some() {
-            save(run, &history, max_speed, first_yield, iterations, 0.0, &vtu)?;
-        }
     }
-    let start = Instant::now();
+
+    /// The records of a fresh run at step 0: its row, its snapshot, a first checkpoint (so that
+    /// a run killed early resumes too).
+    fn begin(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
+        if self.c.resume.is_none() {
+            self.row(run)?;
+            if self.snapshots {
+                self.snapshot(run)?;
+            }
+            if self.every.is_some() {
+                self.checkpoint(run, 0.0)?;
+            }
+        }
+        self.start = Instant::now();
+        Ok(())
+    }
+
+    /// The records of every step taken, `iterations` solver iterations: its row.
+    fn stepped(&mut self, run: &mut Run<'_>, iterations: u32) -> Result<(), RunError> {
+        self.iterations = self.iterations.max(iterations);
+        self.row(run)?;
+        Ok(())
+    }
+
+    /// The records after a step within the blow-up bound: the first yield, a snapshot and a
+    /// checkpoint when due.
+    fn kept(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
+        let s = self.s;
+        if self.first_yield.is_none() && run.stepper().yielded() {
+            self.first_yield = Some(run.steps() as f64 * s.dt);
+        }
+        let n = run.steps();
+        if self.snapshots && (n.is_multiple_of(s.vtu_every) || n == s.steps) {
+            self.snapshot(run)?;
+        }
+        if let Some(e) = self.every {
+            if n.is_multiple_of(e) && n < s.steps {
+                self.checkpoint(run, self.wall())?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The records of the run as it ended.
+    fn end(self, run: &mut Run<'_>, failure: Option<String>, interrupted: Option<crate::error::Signal>) -> Result<Raw, RunError> {
+        let wall = self.wall();
+        self.writer.finish().map_err(io(&self.path))?;
+        Ok(Raw {
+            history: self.history,
+            max_speed: run.max_speed(),
+            steps: run.steps(),
+            wall,
+            failure,
+            interrupted,
+            last: run.snapshot(),
+            vtu: self.vtu,
+            first_yield: self.first_yield,
+            iterations: self.iterations,
+            energy: run.energy().cloned(),
+        })
+    }
+}
+
+/// Steps the open run to the case's end, records each step, and stops early on a failure, a
+/// blow-up or a stop request of `watch` (after a checkpoint).
+fn run_loop(s: &Setup, out: &Path, run: &mut Run<'_>, c: &Control, watch: &mut dyn Watch) -> Result<Raw, RunError> {
+    let mut rec = Recorder::new(s, out, run, c)?;
+    rec.begin(run)?;
     let mut failure = None;
     let mut interrupted = None;
     let first = run.steps();
     watch.start(first, s.steps, s.dt);
     for _ in first..s.steps {
-        match run.step() {
-            Ok((speed, it)) => {
-                // The step's state is finite (the core checks it); a speed beyond the loads'
-                // bound ends the run after this row (crate::run::guard).
-                let blown = crate::run::guard::check_speed(s, speed, run.steps());
-                if speed.is_finite() {
-                    max_speed = max_speed.max(speed);
-                }
-                iterations = iterations.max(it);
-                record(run, &mut history, &mut writer)?;
-                if let Err(why) = blown {
-                    failure = Some(why);
-                    break;
-                }
-                if first_yield.is_none() && run.yielded() {
-                    first_yield = Some(run.steps() as f64 * s.dt);
-                }
-                let n = run.steps();
-                if snapshots && (n.is_multiple_of(s.vtu_every) || n == s.steps) {
-                    snap(run, &mut vtu)?;
-                }
-                if let Some(e) = every {
-                    if n.is_multiple_of(e) && n < s.steps {
-                        save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
-                    }
-                }
-                watch.stepped(n);
-                if n < s.steps {
-                    if let Some(sig) = watch.stop() {
-                        save(run, &history, max_speed, first_yield, iterations, wall_before + start.elapsed().as_secs_f64(), &vtu)?;
-                        interrupted = Some(sig);
-                        break;
-                    }
-                }
+        let (speed, it) = match run.step_once() {
+            Ok(r) => r,
+            Err(why) => {
+                failure = Some(why);
+                break;
             }
-            Err(e) => {
-                let at = match run.locate(&e).as_deref() {
-                    Some([x]) => format!(", at x = {x:.6e} m"),
-                    Some([x, y]) => format!(", at (x, y) = ({x:.6e}, {y:.6e}) m"),
-                    Some([x, y, z]) => format!(", at (x, y, z) = ({x:.6e}, {y:.6e}, {z:.6e}) m"),
-                    _ => String::new(),
-                };
-                failure = Some(format!(
-                    "{e}{at} (t = {:.6e} s); the last good step is {}",
-                    (run.steps() + 1) as f64 * s.dt,
-                    run.steps()
-                ));
+        };
+        // The step's state is finite (the core checks it); a speed beyond the loads' bound ends
+        // the run after this row (crate::run::guard).
+        let blown = crate::run::guard::check_speed(s, speed, run.steps());
+        rec.stepped(run, it)?;
+        if let Err(why) = blown {
+            failure = Some(why);
+            break;
+        }
+        rec.kept(run)?;
+        let n = run.steps();
+        watch.stepped(n);
+        if n < s.steps {
+            if let Some(sig) = watch.stop() {
+                rec.checkpoint(run, rec.wall())?;
+                interrupted = Some(sig);
                 break;
             }
         }
     }
     watch.end();
-    let wall = wall_before + start.elapsed().as_secs_f64();
-    writer.finish().map_err(io(&path))?;
-    Ok(Raw {
-        history,
-        max_speed,
-        steps: run.steps(),
-        wall,
-        failure,
-        interrupted,
-        last: run.snapshot(),
-        vtu,
-        first_yield,
-        iterations,
-        energy: run.ledger().cloned(),
-    })
+    rec.end(run, failure, interrupted)
 }
 
 fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {

@@ -11,7 +11,10 @@ pub mod energy;
 pub mod folder;
 pub mod guard;
 pub mod par;
+pub mod session;
+pub mod stepper;
 pub mod watch;
 
 pub use drive::*;
+pub use session::Run;
 pub use watch::{Silent, Watch};
