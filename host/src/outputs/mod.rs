@@ -5,6 +5,7 @@
 
 pub mod analytic;
 pub mod bar;
+pub mod kind;
 pub mod block;
 pub mod metrics;
 pub mod raster;

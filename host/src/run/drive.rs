@@ -5,8 +5,8 @@ use crate::run::checkpoint::Checkpoint;
 use crate::case::file::InputError;
 use crate::outputs::write::{write_atomic, HistoryWriter};
 use crate::case::limits::BAR_CAPACITY;
-use crate::case::setup::{Geometry, Method, Setup};
-use crate::outputs::specimen;
+use crate::case::setup::{Method, Setup};
+use crate::outputs::kind::OutputSet;
 use std::path::Path;
 use std::time::Instant;
 use tsph::Real;
@@ -16,7 +16,7 @@ pub(crate) use crate::error::io;
 pub use crate::outputs::snapshot::Snapshot;
 pub use crate::outputs::summary::Summary;
 use crate::run::session::Run;
-use crate::run::stepper::{dispatch, newmark_bar, probes_of, set_initial, setup_error, with_solver, zeroed, Tiered};
+use crate::run::stepper::{check_problem, dispatch, newmark_bar, probes_of, set_initial, setup_error, with_solver, zeroed, Tiered};
 use crate::run::watch::Watch;
 
 
@@ -72,12 +72,7 @@ fn write_placeholder(s: &Setup, out: &Path, hash: u64) -> Result<(), RunError> {
 fn expected_outputs(s: &Setup) -> Vec<String> {
     let mut v = vec!["history.csv".to_string()];
     v.extend(s.probes.iter().map(|p| format!("{}.svg", p.name)));
-    if matches!(s.geometry, Geometry::Specimen { .. }) {
-        v.extend(["fields.csv".to_string(), "evp.svg".into(), "deformed.svg".into(), format!("{}.pvd", s.name)]);
-    }
-    if matches!(s.geometry, Geometry::Block { .. }) {
-        v.extend(["fields.csv".to_string(), "plane.svg".into(), format!("{}.pvd", s.name)]);
-    }
+    v.extend(OutputSet::of(s).expected(s));
     v
 }
 
@@ -123,6 +118,8 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
 
 /// As [`run_with`], telling `watch` what happens and asking it whether to stop.
 pub fn run_watched(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
+    // The core's refusals of the case come before the folder is claimed.
+    check_problem(s)?;
     let created = !out.exists();
     let lock = crate::run::folder::Lock::acquire(out, watch)?;
     let hash = crate::run::checkpoint::case_hash(&c.case_text, &c.overrides);
@@ -401,106 +398,32 @@ fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
     crate::run::checkpoint::rows_checksum(rows)
 }
 
+/// Writes the outputs of a run that ended (the probe plots, the kind's field outputs, the last
+/// good snapshot of a failed run, `energy.csv`, `summary.json`) and turns its end into the
+/// result: the outcome, or the failure or interrupt with its message.
 fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
+    let kind = OutputSet::of(s);
     let (metrics, plots) = bar::analyse(s, &r.history);
     for (name, plot) in plots {
         let path = out.join(name);
         write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
     }
-    let errors = metrics.iter().map(|(k, m)| (k.clone(), m.metrics.l1)).collect();
     // After a failure the state is that of an incomplete step: field outputs are not written.
     // After an interrupt it is that of the last step taken: they are (the resumed run replaces
     // them).
-    let band = match s.geometry {
-        Geometry::Specimen { .. } if r.failure.is_none() => match &r.last {
-            Some(last) => Some(specimen::finish(s, out, last, &r.vtu, r.first_yield)?),
-            None => None,
-        },
-        Geometry::Bar { .. } if r.failure.is_none() => {
-            if let Some(last) = &r.last {
-                specimen::finish_bar(s, out, last, &r.vtu)?;
-            }
-            None
-        }
-        Geometry::Block { .. } if r.failure.is_none() => {
-            if let Some(last) = &r.last {
-                crate::outputs::block::finish(s, out, last, &r.vtu)?;
-            }
-            None
-        }
+    let band = match (&r.last, r.failure.is_none()) {
+        (Some(last), true) => kind.finish(s, out, last, &r.vtu, r.first_yield)?,
         _ => None,
     };
-    let mut vtu = r.vtu.clone();
-    let snapshots = matches!(s.geometry, Geometry::Specimen { .. } | Geometry::Block { .. });
-    if r.failure.is_some() && snapshots && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
-        // The solver's state is that of the failed step: the last good one is computed again
-        // (runs are deterministic: the same steps give the same bits) and written as a snapshot.
-        watch.note(&format!("writing the last good state (step {}): replaying the run up to it", r.steps));
-        if let Some(sn) = replay(s, r.steps)? {
-            let name = vtu_name(s, r.steps);
-            let p = out.join(&name);
-            let bytes = crate::outputs::vtu::bytes(s, &sn);
-            write_atomic(&p, &bytes).map_err(io(&p))?;
-            vtu.push((sn.t, name));
-        }
-    }
-    if r.failure.is_some() && !vtu.is_empty() {
-        crate::outputs::vtu::write_pvd(s, out, &vtu)?;
+    if r.failure.is_some() {
+        write_last_good(s, out, &r, kind, watch)?;
     }
     if let Some(e) = &r.energy {
         let path = out.join("energy.csv");
         write_atomic(&path, e.csv().as_bytes()).map_err(io(&path))?;
     }
-    let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
-    let mut missing = Vec::new();
-    let mut failure = r.failure.clone();
-    if r.failure.is_some() {
-        if matches!(s.geometry, Geometry::Specimen { .. }) {
-            missing.extend(["fields.csv", "evp.svg", "deformed.svg"].map(String::from));
-        }
-        if matches!(s.geometry, Geometry::Block { .. }) {
-            missing.extend(["fields.csv", "plane.svg"].map(String::from));
-        }
-        missing.push(format!("history.csv after step {}", r.steps));
-    }
-    if let Some(sig) = r.interrupted {
-        missing.push(format!("history.csv after step {}", r.steps));
-        failure = Some(format!(
-            "interrupted by {} at step {} of {}; `tsph resume {}` continues it",
-            sig.name(),
-            r.steps,
-            s.steps,
-            out.display()
-        ));
-    }
-    let checksum = checksum_of(&r.history);
-    let summary = Summary {
-        case: s.name.clone(),
-        case_hash: format!("{hash:016x}"),
-        kind: s.geometry.kind().into(),
-        method: s.method.name().into(),
-        jacobi_iterations_max: (r.iterations > 0).then_some(r.iterations),
-        precision: s.precision.clone(),
-        steps: r.steps,
-        dt: s.dt,
-        end_time: r.steps as f64 * s.dt,
-        n_real,
-        n_virtual,
-        h_over_dx: s.kernel.h_over_dx,
-        courant: s.material.wave_speed(s.geometry.dim()) * s.dt / s.geometry.min_spacing(),
-        wall_seconds: r.wall,
-        max_speed: r.max_speed,
-        checksum: format!("{checksum:016x}"),
-        errors,
-        metrics,
-        first_yield_time: r.first_yield,
-        energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
-        band,
-        complete: failure.is_none(),
-        failure: failure.clone(),
-        missing,
-    };
-    let mut summary = summary;
+    let (failure, missing) = failure_of(s, out, &r, kind);
+    let mut summary = summary_of(s, &r, hash, metrics, band, failure.clone(), missing);
     let r = Raw { failure: crate::run::guard::seal(&mut summary).or(r.failure), ..r };
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io(e.to_string()))?;
@@ -520,6 +443,88 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Re
         history: r.history,
         last: r.last,
     })
+}
+
+/// After a failure: the last good state as a VTU snapshot if the kind keeps one and it is not
+/// written yet (the solver's state is that of the failed step, so the last good one is computed
+/// again: runs are deterministic, the same steps give the same bits), and the `.pvd` series.
+fn write_last_good(s: &Setup, out: &Path, r: &Raw, kind: OutputSet, watch: &mut dyn Watch) -> Result<(), RunError> {
+    let mut vtu = r.vtu.clone();
+    if kind.keeps_last_good() && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
+        watch.note(&format!("writing the last good state (step {}): replaying the run up to it", r.steps));
+        if let Some(sn) = replay(s, r.steps)? {
+            let name = vtu_name(s, r.steps);
+            let p = out.join(&name);
+            let bytes = crate::outputs::vtu::bytes(s, &sn);
+            write_atomic(&p, &bytes).map_err(io(&p))?;
+            vtu.push((sn.t, name));
+        }
+    }
+    if !vtu.is_empty() {
+        crate::outputs::vtu::write_pvd(s, out, &vtu)?;
+    }
+    Ok(())
+}
+
+/// The summary's `failure` and `missing` of a run that ended as `r` did.
+fn failure_of(s: &Setup, out: &Path, r: &Raw, kind: OutputSet) -> (Option<String>, Vec<String>) {
+    let mut missing = Vec::new();
+    let mut failure = r.failure.clone();
+    if r.failure.is_some() {
+        missing.extend(kind.field_files().iter().map(|f| f.to_string()));
+        missing.push(format!("history.csv after step {}", r.steps));
+    }
+    if let Some(sig) = r.interrupted {
+        missing.push(format!("history.csv after step {}", r.steps));
+        failure = Some(format!(
+            "interrupted by {} at step {} of {}; `tsph resume {}` continues it",
+            sig.name(),
+            r.steps,
+            s.steps,
+            out.display()
+        ));
+    }
+    (failure, missing)
+}
+
+/// The figures of a run that ended as `r` did, for `summary.json`.
+fn summary_of(
+    s: &Setup,
+    r: &Raw,
+    hash: u64,
+    metrics: std::collections::BTreeMap<String, bar::ProbeMetrics>,
+    band: Option<crate::outputs::specimen::BandReport>,
+    failure: Option<String>,
+    missing: Vec<String>,
+) -> Summary {
+    let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
+    let errors = metrics.iter().map(|(k, m)| (k.clone(), m.metrics.l1)).collect();
+    Summary {
+        case: s.name.clone(),
+        case_hash: format!("{hash:016x}"),
+        kind: s.geometry.kind().into(),
+        method: s.method.name().into(),
+        jacobi_iterations_max: (r.iterations > 0).then_some(r.iterations),
+        precision: s.precision.clone(),
+        steps: r.steps,
+        dt: s.dt,
+        end_time: r.steps as f64 * s.dt,
+        n_real,
+        n_virtual,
+        h_over_dx: s.kernel.h_over_dx,
+        courant: s.material.wave_speed(s.geometry.dim()) * s.dt / s.geometry.min_spacing(),
+        wall_seconds: r.wall,
+        max_speed: r.max_speed,
+        checksum: format!("{:016x}", checksum_of(&r.history)),
+        errors,
+        metrics,
+        first_yield_time: r.first_yield,
+        energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
+        band,
+        complete: failure.is_none(),
+        failure,
+        missing,
+    }
 }
 
 /// The file name of the VTU snapshot at `step`, relative to the output folder.

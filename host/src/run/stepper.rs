@@ -16,6 +16,22 @@ pub(crate) fn setup_error(what: &str, e: tsph::Error) -> RunError {
     })
 }
 
+/// Builds the case's core problem in its scalar type and dimension and drops it: a refusal of the
+/// core ("building the problem") comes back before anything is written or claimed.
+pub(crate) fn check_problem(s: &Setup) -> Result<(), RunError> {
+    fn build<T: Real, const D: usize>(s: &Setup) -> Result<(), RunError> {
+        s.problem::<T, D>().map(drop).map_err(|e| setup_error("building the problem", e))
+    }
+    match (s.geometry.dim(), s.precision == "f32") {
+        (1, true) => build::<f32, 1>(s),
+        (1, false) => build::<f64, 1>(s),
+        (3, true) => build::<f32, 3>(s),
+        (3, false) => build::<f64, 3>(s),
+        (_, true) => build::<f32, 2>(s),
+        (_, false) => build::<f64, 2>(s),
+    }
+}
+
 /// A zeroed workspace on the heap. Pages the run never touches are never committed.
 pub(crate) fn workspace<T: Real, const D: usize, const N: usize, const E: usize>() -> Result<Box<Workspace<T, D, N, E>>, RunError> {
     zeroed()
