@@ -7,7 +7,7 @@
 
 use std::path::Path;
 use tsph::{Solver, Workspace};
-use tsph_host::{case, setup};
+use tsph_host::case::{self, setup};
 
 fn shipped(name: &str) -> setup::Setup {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name);
