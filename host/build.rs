@@ -1,6 +1,6 @@
 //! Computes the numerics fingerprint stored in checkpoints: the FNV-1a 64 hash of the solver
 //! core's sources (every `.rs` file below `../src`, subfolders included, by relative path and
-//! contents), of the host's problem setup (`src/setup.rs`), and of the versions of the numeric
+//! contents), of the host's problem setup (`src/case/setup.rs`), and of the versions of the numeric
 //! crates the core uses (libm, nalgebra, simba, num-traits, from `Cargo.lock`). A build whose
 //! fingerprint differs may compute other numbers, so its checkpoints are refused rather than
 //! resumed into a result that matches neither build. The computation is in `fingerprint.rs`,

@@ -63,12 +63,12 @@ fn hash_tree(h: &mut u64, dir: &std::path::Path) -> Vec<std::path::PathBuf> {
 }
 
 /// The numerics fingerprint of the workspace whose host crate is at `host`: the core's sources
-/// (every `.rs` file below `host/../src`), the host's `src/setup.rs`, and the versions of the
+/// (every `.rs` file below `host/../src`), the host's `src/case/setup.rs`, and the versions of the
 /// numeric crates in `Cargo.lock`. Returns the hash and the files it read.
 fn numerics_fingerprint(host: &std::path::Path) -> (u64, Vec<std::path::PathBuf>) {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut files = hash_tree(&mut h, &host.join("..").join("src"));
-    let setup = host.join("src").join("setup.rs");
+    let setup = host.join("src").join("case").join("setup.rs");
     fnv(&mut h, b"setup.rs");
     fnv(&mut h, &std::fs::read(&setup).unwrap_or_default());
     files.push(setup);

@@ -1,0 +1,642 @@
+//! `tsph run`: drive the core over a validated [`Setup`], sample the probes, write the outputs.
+
+use crate::outputs::bar;
+use crate::run::checkpoint::Checkpoint;
+use crate::case::file::InputError;
+use crate::outputs::write::{write_atomic, HistoryWriter};
+use crate::case::limits::BAR_CAPACITY;
+use crate::case::setup::{Method, Setup};
+use crate::outputs::kind::OutputSet;
+use std::path::Path;
+use std::time::Instant;
+use tsph::Real;
+
+pub use crate::error::RunError;
+pub(crate) use crate::error::io;
+pub use crate::outputs::snapshot::Snapshot;
+pub use crate::outputs::summary::Summary;
+use crate::run::session::Run;
+use crate::run::stepper::{check_problem, dispatch, newmark_bar, probes_of, set_initial, setup_error, with_solver, zeroed, Tiered};
+use crate::run::watch::Watch;
+
+
+/// Everything a run produced in memory.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Summary.
+    pub summary: Summary,
+    /// `(t, samples)` rows.
+    pub history: Vec<(f64, Vec<f64>)>,
+    /// Real particles at the end (not for Newmark).
+    pub last: Option<Snapshot>,
+}
+
+/// Checkpointing and restart of a run.
+#[derive(Debug, Clone, Default)]
+pub struct Control {
+    /// Write `DIR/checkpoint.bin` every this many steps.
+    pub checkpoint_every: Option<u64>,
+    /// The case as loaded (stored in checkpoints so a resumed run is rebuilt from it).
+    pub case_file: String,
+    /// Case text.
+    pub case_text: String,
+    /// `--set` overrides.
+    pub overrides: Vec<String>,
+    /// Continue from this checkpoint.
+    pub resume: Option<Checkpoint>,
+    /// Replace the outputs of an earlier run in the folder (else such a folder is refused).
+    pub force: bool,
+}
+
+/// Runs a validated case and writes its outputs into `out`, replacing those of an earlier run.
+pub fn run(s: &Setup, out: &Path) -> Result<Outcome, RunError> {
+    run_with(s, out, &Control { force: true, ..Control::default() })
+}
+
+/// The `summary.json` written before anything else of a run (or of a resumed piece): whatever
+/// happens next, the folder never holds a summary that calls it complete before it is.
+fn write_placeholder(s: &Setup, out: &Path, hash: u64) -> Result<(), RunError> {
+    let v = serde_json::json!({
+        "case": s.name,
+        "case_hash": format!("{hash:016x}"),
+        "complete": false,
+        "failure": "the run has not finished: it is running (it holds tsph.lock) or was killed; `tsph resume DIR` continues it from checkpoint.bin if there is one",
+        "missing": ["summary"],
+    });
+    let path = out.join("summary.json");
+    let json = serde_json::to_string_pretty(&v).map_err(|e| RunError::Io(e.to_string()))?;
+    write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))
+}
+
+/// The outputs a complete run of `s` leaves in its folder.
+fn expected_outputs(s: &Setup) -> Vec<String> {
+    let mut v = vec!["history.csv".to_string()];
+    v.extend(s.probes.iter().map(|p| format!("{}.svg", p.name)));
+    v.extend(OutputSet::of(s).expected(s));
+    v
+}
+
+/// After an output failed to be written: a summary with `complete: false`, the reason, and the
+/// outputs missing (the folder was emptied when the run began, so what is there is this run's).
+fn write_incomplete(s: &Setup, out: &Path, hash: u64, why: &str) {
+    let mut missing: Vec<String> = expected_outputs(s).into_iter().filter(|f| !out.join(f).exists()).collect();
+    missing.push("summary".into());
+    let v = serde_json::json!({
+        "case": s.name,
+        "case_hash": format!("{hash:016x}"),
+        "complete": false,
+        "failure": why,
+        "missing": missing,
+    });
+    if let Ok(json) = serde_json::to_string_pretty(&v) {
+        let _ = write_atomic(&out.join("summary.json"), format!("{json}\n").as_bytes());
+    }
+}
+
+/// Refuses a checkpoint of another run than the one the folder's `summary.json` names.
+fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
+    let p = out.join("summary.json");
+    let bad = |m: String| RunError::Input(InputError { location: p.display().to_string(), message: m });
+    let text = std::fs::read_to_string(&p).map_err(|e| bad(format!("cannot read it ({e}): cannot tell which run the folder holds")))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
+    let mine = format!("{:016x}", crate::run::checkpoint::case_hash(&k.case_text, &k.overrides));
+    match v.get("case_hash").and_then(|h| h.as_str()) {
+        Some(h) if h == mine => Ok(()),
+        Some(h) => Err(bad(format!(
+            "the folder holds a run of case hash {h} (`{}`), checkpoint.bin one of case hash {mine} (`{}`): it is another run's checkpoint; refusing to resume",
+            v.get("case").and_then(|c| c.as_str()).unwrap_or("?"),
+            k.case_file
+        ))),
+        None => Err(bad("it names no case_hash: cannot tell which run the folder holds".into())),
+    }
+}
+
+/// As [`run`], with checkpoints, restart and the folder rules of [`crate::run::folder`].
+pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError> {
+    run_watched(s, out, c, &mut crate::run::watch::Silent)
+}
+
+/// As [`run_with`], telling `watch` what happens and asking it whether to stop.
+pub fn run_watched(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
+    // The core's refusals of the case come before the folder is claimed.
+    check_problem(s)?;
+    let created = !out.exists();
+    let lock = crate::run::folder::Lock::acquire(out, watch)?;
+    let hash = crate::run::checkpoint::case_hash(&c.case_text, &c.overrides);
+    match &c.resume {
+        Some(k) => {
+            check_resume(out, k)?;
+            if k.step > s.steps {
+                return Err(RunError::Input(InputError {
+                    location: crate::run::checkpoint::FILE.into(),
+                    message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
+                }));
+            }
+            crate::run::folder::prune(out, &k.vtu)?;
+            watch.note(&format!("resuming {} ({}) from step {} of {}", out.display(), s.name, k.step, s.steps));
+        }
+        None => crate::run::folder::claim(out, c.force)?,
+    }
+    write_placeholder(s, out, hash)?;
+    let raw = Run::open(s, |run| run_loop(s, out, run, c, watch));
+    let raw = match raw {
+        Err(RunError::Input(e)) if c.resume.is_none() => {
+            crate::run::folder::discard(out, lock, created);
+            return Err(RunError::Input(e));
+        }
+        r => r?,
+    };
+    let o = finish(s, out, raw, hash, watch);
+    if let Err(RunError::Io(m)) = &o {
+        // An output could not be written: the summary says so and names what is missing.
+        write_incomplete(s, out, hash, m);
+    }
+    drop(lock);
+    o
+}
+
+
+struct Raw {
+    history: Vec<(f64, Vec<f64>)>,
+    max_speed: f64,
+    steps: u64,
+    wall: f64,
+    failure: Option<String>,
+    interrupted: Option<crate::error::Signal>,
+    last: Option<Snapshot>,
+    vtu: Vec<(f64, String)>,
+    first_yield: Option<f64>,
+    iterations: u32,
+    energy: Option<crate::run::energy::Ledger>,
+}
+
+/// What a run records into its folder as it goes: `history.csv` (and the rows in memory), the VTU
+/// snapshots, the checkpoints, the first yield and the solver iterations.
+struct Recorder<'a> {
+    s: &'a Setup,
+    out: &'a Path,
+    c: &'a Control,
+    path: std::path::PathBuf,
+    writer: HistoryWriter,
+    history: Vec<(f64, Vec<f64>)>,
+    snapshots: bool,
+    vtu: Vec<(f64, String)>,
+    every: Option<u64>,
+    first_yield: Option<f64>,
+    iterations: u32,
+    wall_before: f64,
+    start: Instant,
+}
+
+impl<'a> Recorder<'a> {
+    /// Creates `history.csv` (and `vtu/` for snapshots); a resumed run takes its rows, snapshots
+    /// and figures from the checkpoint.
+    fn new(s: &'a Setup, out: &'a Path, run: &mut Run<'_>, c: &'a Control) -> Result<Recorder<'a>, RunError> {
+        let names: Vec<&str> = s.probes.iter().map(|p| p.name.as_str()).collect();
+        let path = out.join("history.csv");
+        let writer = HistoryWriter::create(&path, &names).map_err(io(&path))?;
+        let mut r = Recorder {
+            s,
+            out,
+            c,
+            history: crate::run::alloc::history(s.steps)?,
+            path,
+            writer,
+            snapshots: s.method != Method::Newmark,
+            vtu: Vec::new(),
+            every: c.resume.as_ref().map(|k| k.every).or(c.checkpoint_every).filter(|&n| n > 0),
+            first_yield: None,
+            iterations: 0,
+            wall_before: 0.0,
+            start: Instant::now(),
+        };
+        if let Some(k) = &c.resume {
+            r.resume(run, k, names.len())?;
+        }
+        if r.snapshots {
+            std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
+        }
+        Ok(r)
+    }
+
+    /// Restores the run and the records of the checkpoint `k`.
+    fn resume(&mut self, run: &mut Run<'_>, k: &Checkpoint, probes: usize) -> Result<(), RunError> {
+        run.stepper().restore(k.step, &k.state).map_err(|e| {
+            RunError::Input(InputError {
+                location: crate::run::checkpoint::FILE.into(),
+                message: format!("checkpoint does not fit the case: {e}"),
+            })
+        })?;
+        for (t, row) in &k.rows {
+            if row.len() != probes {
+                return Err(RunError::Input(InputError {
+                    location: crate::run::checkpoint::FILE.into(),
+                    message: "checkpoint rows do not match the case's probes".into(),
+                }));
+            }
+            self.writer.row(*t, row).map_err(io(&self.path))?;
+        }
+        self.history = k.rows.clone();
+        run.set_max_speed(k.max_speed);
+        self.wall_before = k.wall;
+        self.first_yield = k.first_yield;
+        self.iterations = k.iterations;
+        self.vtu = k.vtu.clone();
+        Ok(())
+    }
+
+    /// The wall-clock seconds of the run so far (with those before a resume).
+    fn wall(&self) -> f64 {
+        self.wall_before + self.start.elapsed().as_secs_f64()
+    }
+
+    /// The probes' row now.
+    fn row(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
+        let t = run.steps() as f64 * self.s.dt;
+        let row = run.probes();
+        self.writer.row(t, &row).map_err(io(&self.path))?;
+        crate::run::alloc::push_row(&mut self.history, (t, row))
+    }
+
+    /// A VTU snapshot now, if the method has particles.
+    fn snapshot(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
+        if let Some(sn) = run.snapshot() {
+            let name = vtu_name(self.s, run.steps());
+            let p = self.out.join(&name);
+            let bytes = crate::outputs::vtu::bytes(self.s, &sn);
+            write_atomic(&p, &bytes).map_err(io(&p))?;
+            self.vtu.push((sn.t, name));
+        }
+        Ok(())
+    }
+
+    /// A checkpoint now, `wall` seconds into the run.
+    fn checkpoint(&self, run: &mut Run<'_>, wall: f64) -> Result<(), RunError> {
+        let c = self.c;
+        let k = Checkpoint {
+            case_file: c.case_file.clone(),
+            case_text: c.case_text.clone(),
+            overrides: c.overrides.clone(),
+            every: self.every.unwrap_or(0),
+            step: run.steps(),
+            rows: self.history.to_vec(),
+            checksum: checksum_of(&self.history),
+            max_speed: run.max_speed(),
+            first_yield: self.first_yield,
+            iterations: self.iterations,
+            wall,
+            vtu: self.vtu.to_vec(),
+            state: run.stepper().save(),
+        };
+        let p = self.out.join(crate::run::checkpoint::FILE);
+        write_atomic(&p, &k.encode()).map_err(io(&p))
+    }
+
+    /// The records of a fresh run at step 0: its row, its snapshot, a first checkpoint (so that
+    /// a run killed early resumes too).
+    fn begin(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
+        if self.c.resume.is_none() {
+            self.row(run)?;
+            if self.snapshots {
+                self.snapshot(run)?;
+            }
+            if self.every.is_some() {
+                self.checkpoint(run, 0.0)?;
+            }
+        }
+        self.start = Instant::now();
+        Ok(())
+    }
+
+    /// The records of every step taken, `iterations` solver iterations: its row.
+    fn stepped(&mut self, run: &mut Run<'_>, iterations: u32) -> Result<(), RunError> {
+        self.iterations = self.iterations.max(iterations);
+        self.row(run)?;
+        Ok(())
+    }
+
+    /// The records after a step within the blow-up bound: the first yield, a snapshot and a
+    /// checkpoint when due.
+    fn kept(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
+        let s = self.s;
+        if self.first_yield.is_none() && run.stepper().yielded() {
+            self.first_yield = Some(run.steps() as f64 * s.dt);
+        }
+        let n = run.steps();
+        if self.snapshots && (n.is_multiple_of(s.vtu_every) || n == s.steps) {
+            self.snapshot(run)?;
+        }
+        if let Some(e) = self.every {
+            if n.is_multiple_of(e) && n < s.steps {
+                self.checkpoint(run, self.wall())?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The records of the run as it ended.
+    fn end(self, run: &mut Run<'_>, failure: Option<String>, interrupted: Option<crate::error::Signal>) -> Result<Raw, RunError> {
+        let wall = self.wall();
+        self.writer.finish().map_err(io(&self.path))?;
+        Ok(Raw {
+            history: self.history,
+            max_speed: run.max_speed(),
+            steps: run.steps(),
+            wall,
+            failure,
+            interrupted,
+            last: run.snapshot(),
+            vtu: self.vtu,
+            first_yield: self.first_yield,
+            iterations: self.iterations,
+            energy: run.energy().cloned(),
+        })
+    }
+}
+
+/// Steps the open run to the case's end, records each step, and stops early on a failure, a
+/// blow-up or a stop request of `watch` (after a checkpoint).
+fn run_loop(s: &Setup, out: &Path, run: &mut Run<'_>, c: &Control, watch: &mut dyn Watch) -> Result<Raw, RunError> {
+    let mut rec = Recorder::new(s, out, run, c)?;
+    rec.begin(run)?;
+    let mut failure = None;
+    let mut interrupted = None;
+    let first = run.steps();
+    watch.start(first, s.steps, s.dt);
+    for _ in first..s.steps {
+        let (speed, it) = match run.step_once() {
+            Ok(r) => r,
+            Err(why) => {
+                failure = Some(why);
+                break;
+            }
+        };
+        // The step's state is finite (the core checks it); a speed beyond the loads' bound ends
+        // the run after this row (crate::run::guard).
+        let blown = crate::run::guard::check_speed(s, speed, run.steps());
+        rec.stepped(run, it)?;
+        if let Err(why) = blown {
+            failure = Some(why);
+            break;
+        }
+        rec.kept(run)?;
+        let n = run.steps();
+        watch.stepped(n);
+        if n < s.steps {
+            if let Some(sig) = watch.stop() {
+                rec.checkpoint(run, rec.wall())?;
+                interrupted = Some(sig);
+                break;
+            }
+        }
+    }
+    watch.end();
+    rec.end(run, failure, interrupted)
+}
+
+fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
+    crate::run::checkpoint::rows_checksum(rows)
+}
+
+/// Writes the outputs of a run that ended (the probe plots, the kind's field outputs, the last
+/// good snapshot of a failed run, `energy.csv`, `summary.json`) and turns its end into the
+/// result: the outcome, or the failure or interrupt with its message.
+fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
+    let kind = OutputSet::of(s);
+    let (metrics, plots) = bar::analyse(s, &r.history);
+    for (name, plot) in plots {
+        let path = out.join(name);
+        write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
+    }
+    // After a failure the state is that of an incomplete step: field outputs are not written.
+    // After an interrupt it is that of the last step taken: they are (the resumed run replaces
+    // them).
+    let band = match (&r.last, r.failure.is_none()) {
+        (Some(last), true) => kind.finish(s, out, last, &r.vtu, r.first_yield)?,
+        _ => None,
+    };
+    if r.failure.is_some() {
+        write_last_good(s, out, &r, kind, watch)?;
+    }
+    if let Some(e) = &r.energy {
+        let path = out.join("energy.csv");
+        write_atomic(&path, e.csv().as_bytes()).map_err(io(&path))?;
+    }
+    let (failure, missing) = failure_of(s, out, &r, kind);
+    let mut summary = summary_of(s, &r, hash, metrics, band, failure.clone(), missing);
+    let r = Raw { failure: crate::run::guard::seal(&mut summary).or(r.failure), ..r };
+    let path = out.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io(e.to_string()))?;
+    write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))?;
+    if let (Some(sig), Some(f)) = (r.interrupted, failure) {
+        return Err(RunError::Interrupted(sig, f));
+    }
+    if let Some(f) = r.failure {
+        return Err(RunError::Numerical(format!(
+            "numerical failure: {f}; outputs up to step {} are in {}",
+            r.steps,
+            out.display()
+        )));
+    }
+    Ok(Outcome {
+        summary,
+        history: r.history,
+        last: r.last,
+    })
+}
+
+/// After a failure: the last good state as a VTU snapshot if the kind keeps one and it is not
+/// written yet (the solver's state is that of the failed step, so the last good one is computed
+/// again: runs are deterministic, the same steps give the same bits), and the `.pvd` series.
+fn write_last_good(s: &Setup, out: &Path, r: &Raw, kind: OutputSet, watch: &mut dyn Watch) -> Result<(), RunError> {
+    let mut vtu = r.vtu.clone();
+    if kind.keeps_last_good() && !vtu.iter().any(|(_, n)| *n == vtu_name(s, r.steps)) {
+        watch.note(&format!("writing the last good state (step {}): replaying the run up to it", r.steps));
+        if let Some(sn) = replay(s, r.steps)? {
+            let name = vtu_name(s, r.steps);
+            let p = out.join(&name);
+            let bytes = crate::outputs::vtu::bytes(s, &sn);
+            write_atomic(&p, &bytes).map_err(io(&p))?;
+            vtu.push((sn.t, name));
+        }
+    }
+    if !vtu.is_empty() {
+        crate::outputs::vtu::write_pvd(s, out, &vtu)?;
+    }
+    Ok(())
+}
+
+/// The summary's `failure` and `missing` of a run that ended as `r` did.
+fn failure_of(s: &Setup, out: &Path, r: &Raw, kind: OutputSet) -> (Option<String>, Vec<String>) {
+    let mut missing = Vec::new();
+    let mut failure = r.failure.clone();
+    if r.failure.is_some() {
+        missing.extend(kind.field_files().iter().map(|f| f.to_string()));
+        missing.push(format!("history.csv after step {}", r.steps));
+    }
+    if let Some(sig) = r.interrupted {
+        missing.push(format!("history.csv after step {}", r.steps));
+        failure = Some(format!(
+            "interrupted by {} at step {} of {}; `tsph resume {}` continues it",
+            sig.name(),
+            r.steps,
+            s.steps,
+            out.display()
+        ));
+    }
+    (failure, missing)
+}
+
+/// The figures of a run that ended as `r` did, for `summary.json`.
+fn summary_of(
+    s: &Setup,
+    r: &Raw,
+    hash: u64,
+    metrics: std::collections::BTreeMap<String, bar::ProbeMetrics>,
+    band: Option<crate::outputs::specimen::BandReport>,
+    failure: Option<String>,
+    missing: Vec<String>,
+) -> Summary {
+    let (n_real, n_virtual) = s.geometry.counts_for(&s.method);
+    let errors = metrics.iter().map(|(k, m)| (k.clone(), m.metrics.l1)).collect();
+    Summary {
+        case: s.name.clone(),
+        case_hash: format!("{hash:016x}"),
+        kind: s.geometry.kind().into(),
+        method: s.method.name().into(),
+        jacobi_iterations_max: (r.iterations > 0).then_some(r.iterations),
+        precision: s.precision.clone(),
+        steps: r.steps,
+        dt: s.dt,
+        end_time: r.steps as f64 * s.dt,
+        n_real,
+        n_virtual,
+        h_over_dx: s.kernel.h_over_dx,
+        courant: s.material.wave_speed(s.geometry.dim()) * s.dt / s.geometry.min_spacing(),
+        wall_seconds: r.wall,
+        max_speed: r.max_speed,
+        checksum: format!("{:016x}", checksum_of(&r.history)),
+        errors,
+        metrics,
+        first_yield_time: r.first_yield,
+        energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
+        band,
+        complete: failure.is_none(),
+        failure,
+        missing,
+    }
+}
+
+/// The file name of the VTU snapshot at `step`, relative to the output folder.
+fn vtu_name(s: &Setup, step: u64) -> String {
+    format!("vtu/{}_{:06}.vtu", s.name, step)
+}
+
+/// The real particles after `steps` steps of a validated SPH case, computed again from the
+/// start (for the last good state of a failed run); `None` for Newmark.
+fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
+    struct Replay(u64);
+    impl Tiered for Replay {
+        type Out = Option<Snapshot>;
+        fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError> {
+            with_solver::<T, D, N, E, _>(s, |mut solver, _, _| {
+                // From the same start as the run: its `[initial]` state, if any.
+                set_initial(s, &mut solver)?;
+                for _ in 0..self.0 {
+                    solver
+                        .step_with(&crate::run::par::host_exec())
+                        .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
+                }
+                Ok(Some(Snapshot::of(&solver)))
+            })
+        }
+    }
+    if s.method == Method::Newmark {
+        return Ok(None);
+    }
+    dispatch(s, crate::run::alloc::fits_small(s), Replay(steps))
+}
+
+/// For `tsph check`: sets a validated case up (as a run does, so the core's own refusals show)
+/// and times a few steps (at most 200, or about half a second). Returns the solver's memory in
+/// bytes (0 for Newmark), the seconds per step, and the steps timed.
+pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
+    const BUDGET: f64 = 0.5;
+    const MAX: u64 = 200;
+    struct Estimate;
+    impl Tiered for Estimate {
+        type Out = (usize, f64, u64);
+        fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError> {
+            with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
+                probes_of(s, &lat, h0)?;
+                let t0 = Instant::now();
+                let mut n = 0;
+                while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
+                    if solver.step_with(&crate::run::par::host_exec()).is_err() {
+                        break;
+                    }
+                    n += 1;
+                }
+                Ok((solver.used_bytes(), t0.elapsed().as_secs_f64() / n.max(1) as f64, n))
+            })
+        }
+    }
+    if s.method == Method::Newmark {
+        let bar = newmark_bar::<f64>(s, "Newmark runs the bar only")?;
+        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>()?;
+        let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
+        let t0 = Instant::now();
+        let mut n = 0;
+        while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
+            if nm.step().is_err() {
+                break;
+            }
+            n += 1;
+        }
+        return Ok((0, t0.elapsed().as_secs_f64() / n.max(1) as f64, n));
+    }
+    // The bar and the specimen at the capacities of their kind; the 3D runs at their own tiers
+    // (no further instances of the solver).
+    dispatch(s, s.geometry.dim() == 3 && crate::run::alloc::fits_small(s), Estimate)
+}
+
+/// Runs at most `max_steps` steps of a validated case without writing anything, and checks that
+/// every unknown stays finite: for fuzzing and property tests. Returns the largest speed.
+pub fn smoke(s: &Setup, max_steps: u64) -> Result<f64, RunError> {
+    struct Smoke(u64);
+    impl Tiered for Smoke {
+        type Out = f64;
+        fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<f64, RunError> {
+            with_solver::<T, D, N, E, _>(s, |mut solver, _, _| {
+                set_initial(s, &mut solver)?;
+                let mut vmax = 0.0_f64;
+                for _ in 0..s.steps.min(self.0) {
+                    let r = solver.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+                    crate::run::guard::check_speed(s, r.max_speed.f64(), solver.steps()).map_err(RunError::Numerical)?;
+                    vmax = vmax.max(r.max_speed.f64());
+                    let ok = solver
+                        .real()
+                        .iter()
+                        .all(|f| f.s.iter().chain(f.v.iter()).all(|x| x.r_finite()) && f.evp.r_finite());
+                    if !ok || !vmax.is_finite() {
+                        return Err(RunError::Numerical("non-finite state not caught by the core".into()));
+                    }
+                }
+                Ok(vmax)
+            })
+        }
+    }
+    if s.method == Method::Newmark {
+        let bar = newmark_bar::<f64>(s, "bar only")?;
+        let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>()?;
+        let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("newmark", e))?;
+        let mut vmax = 0.0_f64;
+        for _ in 0..s.steps.min(max_steps) {
+            let v = nm.step().map_err(|e| RunError::Numerical(e.to_string()))?;
+            crate::run::guard::check_speed(s, v, nm.steps()).map_err(RunError::Numerical)?;
+            vmax = vmax.max(v);
+        }
+        return Ok(vmax);
+    }
+    dispatch(s, crate::run::alloc::fits_small(s), Smoke(max_steps))
+}
