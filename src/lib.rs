@@ -146,6 +146,7 @@ pub mod operator;
 pub mod probe;
 pub mod problem;
 pub mod rows;
+pub mod shape;
 pub mod sizing;
 pub mod solver;
 mod real;
