@@ -32,6 +32,7 @@ pub mod paper;
 pub mod progress;
 pub mod raster;
 pub mod reference;
+pub mod regions;
 pub mod par;
 pub mod run;
 pub mod setup;
