@@ -29,9 +29,9 @@ use crate::lattice::Lattice;
 use crate::Real;
 
 /// Most nodes (primitives and operations) of a [`Shape`].
-pub const MAX_NODES: usize = 32;
+pub const MAX_NODES: usize = 16;
 /// Most polygon vertices of a [`Shape`], all polygons together.
-pub const MAX_VERTICES: usize = 256;
+pub const MAX_VERTICES: usize = 64;
 /// Levels of halving of a box in [`Shape::measure_in`] before a leaf is approximated.
 pub const MAX_DEPTH: u32 = 8;
 
@@ -119,11 +119,32 @@ pub struct Measure {
 }
 
 /// A region of space built from primitives; see the module documentation.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Fixed capacity ([`MAX_NODES`] nodes, [`MAX_VERTICES`] polygon vertices) and `Copy`, so that a
+/// [`Lattice`] can carry its body: about 2.2 KB in 3D.
+#[derive(Clone, Copy)]
 pub struct Shape<const D: usize> {
-    nodes: heapless::Vec<Node<D>, MAX_NODES>,
-    vertices: heapless::Vec<[f64; 2], MAX_VERTICES>,
+    nodes: [Node<D>; MAX_NODES],
+    n_nodes: u8,
+    vertices: [[f64; 2]; MAX_VERTICES],
+    n_vertices: u16,
     root: u8,
+}
+
+impl<const D: usize> PartialEq for Shape<D> {
+    fn eq(&self, o: &Self) -> bool {
+        self.root == o.root && self.nodes() == o.nodes() && self.vertices() == o.vertices()
+    }
+}
+
+impl<const D: usize> core::fmt::Debug for Shape<D> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Shape")
+            .field("nodes", &self.nodes())
+            .field("vertices", &self.vertices())
+            .field("root", &self.root)
+            .finish()
+    }
 }
 
 impl<const D: usize> Default for Shape<D> {
@@ -194,6 +215,16 @@ fn box_volume<const D: usize>(lo: &[f64; D], hi: &[f64; D]) -> f64 {
     v
 }
 
+/// The edges `(v[i], v[i + 1])` of a closed polygon, the last one back to the first vertex.
+fn edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+    v.iter().copied().zip(v.iter().copied().cycle().skip(1))
+}
+
+/// Twice the signed area of a closed polygon (positive counter-clockwise).
+fn area2(v: &[[f64; 2]]) -> f64 {
+    edges(v).map(|(a, b)| a[0] * b[1] - b[0] * a[1]).sum()
+}
+
 /// `true` if segments `a b` and `c d` share a point.
 fn segments_meet(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     fn orient(p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> f64 {
@@ -223,34 +254,29 @@ fn edge_integral(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> f64 {
     }
     let slope = (b[1] - a[1]) / (xb - xa);
     let y = |x: f64| a[1] + (x - xa) * slope;
-    // Break points where the edge crosses y0 or y1, inside (l, r).
-    let mut cuts = [l, r, r, r];
-    let mut n = 1;
-    if slope != 0.0 {
-        for yc in [lo[1], hi[1]] {
-            let xc = xa + (yc - a[1]) / slope;
-            if xc > l && xc < r {
-                cuts[n] = xc;
-                n += 1;
-            }
+    // Break points where the edge crosses y0 or y1, inside (l, r), in increasing order.
+    let cut = |yc: f64| {
+        let xc = xa + (yc - a[1]) / slope;
+        (slope != 0.0 && xc > l && xc < r).then_some(xc)
+    };
+    let (mut c0, mut c1) = (cut(lo[1]).unwrap_or(r), cut(hi[1]).unwrap_or(r));
+    if c1 < c0 {
+        core::mem::swap(&mut c0, &mut c1);
+    }
+    let piece = |u: f64, v: f64| {
+        if v <= u {
+            return 0.0;
         }
-    }
-    if n == 3 && cuts[1] > cuts[2] {
-        cuts.swap(1, 2);
-    }
-    cuts[n] = r;
-    let mut s = 0.0;
-    for p in 0..n {
-        let (u, v) = (cuts[p], cuts[p + 1]);
         let ym = y(0.5 * (u + v));
-        s += if ym <= lo[1] {
+        if ym <= lo[1] {
             0.0
         } else if ym >= hi[1] {
             (hi[1] - lo[1]) * (v - u)
         } else {
             (0.5 * (y(u) + y(v)) - lo[1]) * (v - u)
-        };
-    }
+        }
+    };
+    let s = piece(l, c0) + piece(c0, c1) + piece(c1, r);
     if xa < xb {
         s
     } else {
@@ -292,20 +318,27 @@ impl<const D: usize> Shape<D> {
     /// An empty shape (no nodes; every query on it is an error until a node is pushed).
     pub const fn new() -> Self {
         Shape {
-            nodes: heapless::Vec::new(),
-            vertices: heapless::Vec::new(),
+            nodes: [Node::Complement(0); MAX_NODES],
+            n_nodes: 0,
+            vertices: [[0.0; 2]; MAX_VERTICES],
+            n_vertices: 0,
             root: 0,
         }
     }
 
     /// The nodes, in the order pushed.
     pub fn nodes(&self) -> &[Node<D>] {
-        &self.nodes
+        self.nodes.get(..self.n_nodes as usize).unwrap_or(&[])
+    }
+
+    /// `true` if the shape has no node (no region: the whole lattice is the body).
+    pub fn is_empty(&self) -> bool {
+        self.n_nodes == 0
     }
 
     /// The vertices of every polygon.
     pub fn vertices(&self) -> &[[f64; 2]] {
-        &self.vertices
+        self.vertices.get(..self.n_vertices as usize).unwrap_or(&[])
     }
 
     /// Index of the root node.
@@ -319,7 +352,7 @@ impl<const D: usize> Shape<D> {
     ///
     /// [`Error::Invalid`] if there is no node `id`.
     pub fn set_root(&mut self, id: u8) -> Result<()> {
-        if (id as usize) < self.nodes.len() {
+        if id < self.n_nodes {
             self.root = id;
             Ok(())
         } else {
@@ -328,18 +361,20 @@ impl<const D: usize> Shape<D> {
     }
 
     fn push_node(&mut self, n: Node<D>) -> Result<u8> {
-        let id = self.nodes.len();
-        self.nodes.push(n).map_err(|_| Error::Capacity {
+        let id = self.n_nodes as usize;
+        let slot = self.nodes.get_mut(id).ok_or(Error::Capacity {
             what: "shape nodes",
             needed: id + 1,
             capacity: MAX_NODES,
         })?;
+        *slot = n;
+        self.n_nodes += 1;
         self.root = id as u8;
         Ok(id as u8)
     }
 
     fn child(&self, a: u8) -> Result<u8> {
-        if (a as usize) < self.nodes.len() {
+        if a < self.n_nodes {
             Ok(a)
         } else {
             Err(invalid("shape operation on a node that does not exist"))
@@ -427,24 +462,23 @@ impl<const D: usize> Shape<D> {
         for v in vertices {
             finite_all("polygon.vertices", v)?;
         }
-        let n = vertices.len().saturating_sub(1);
-        if vertices.len() < 2 || vertices[0] != vertices[n] {
+        let (Some(first), Some(last)) = (vertices.first(), vertices.last()) else {
+            return Err(invalid("polygon is not closed: its last vertex must repeat the first"));
+        };
+        if vertices.len() < 2 || first != last {
             return Err(invalid("polygon is not closed: its last vertex must repeat the first"));
         }
-        let v = &vertices[..n];
+        let v = vertices.get(..vertices.len() - 1).unwrap_or(&[]);
+        let n = v.len();
         if n < 3 {
             return Err(invalid("polygon needs at least 3 distinct vertices"));
         }
-        for i in 0..n {
-            if v[i] == v[(i + 1) % n] {
-                return Err(invalid("polygon has two equal consecutive vertices"));
-            }
+        if edges(v).any(|(a, b)| a == b) {
+            return Err(invalid("polygon has two equal consecutive vertices"));
         }
-        for i in 0..n {
-            for j in i + 1..n {
-                let adjacent = j == i + 1 || (i == 0 && j == n - 1);
-                let (a, b, c, d) = (v[i], v[(i + 1) % n], v[j], v[(j + 1) % n]);
-                if adjacent {
+        for (i, (a, b)) in edges(v).enumerate() {
+            for (j, (c, d)) in edges(v).enumerate().skip(i + 1) {
+                if j == i + 1 || (i == 0 && j == n - 1) {
                     // Neighbours share one vertex; they must not fold back onto each other.
                     let (p, q, r) = if j == i + 1 { (a, b, d) } else { (c, a, b) };
                     let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
@@ -457,29 +491,19 @@ impl<const D: usize> Shape<D> {
                 }
             }
         }
-        let mut area2 = 0.0;
-        for i in 0..n {
-            let (a, b) = (v[i], v[(i + 1) % n]);
-            area2 += a[0] * b[1] - b[0] * a[1];
-        }
-        if !(area2.abs() > 0.0) {
+        if !(area2(v).abs() > 0.0) {
             return Err(invalid("polygon has zero area"));
         }
-        let start = self.vertices.len();
-        if start + n > MAX_VERTICES || start + n > u16::MAX as usize {
+        let start = self.n_vertices as usize;
+        let Some(slots) = self.vertices.get_mut(start..start + n) else {
             return Err(Error::Capacity {
                 what: "polygon vertices",
                 needed: start + n,
                 capacity: MAX_VERTICES,
             });
-        }
-        for p in v {
-            self.vertices.push(*p).map_err(|_| Error::Capacity {
-                what: "polygon vertices",
-                needed: start + n,
-                capacity: MAX_VERTICES,
-            })?;
-        }
+        };
+        slots.copy_from_slice(v);
+        self.n_vertices += n as u16;
         let leaf = Primitive::Polygon {
             start: start as u16,
             len: n as u16,
@@ -487,7 +511,7 @@ impl<const D: usize> Shape<D> {
         match self.push_node(Node::Leaf(leaf)) {
             Ok(id) => Ok(id),
             Err(e) => {
-                self.vertices.truncate(start);
+                self.n_vertices = start as u16;
                 Err(e)
             }
         }
@@ -534,7 +558,7 @@ impl<const D: usize> Shape<D> {
     }
 
     fn check(&self) -> Result<usize> {
-        if self.nodes.is_empty() {
+        if self.n_nodes == 0 {
             return Err(invalid("shape has no region"));
         }
         Ok(self.root as usize)
@@ -550,14 +574,18 @@ impl<const D: usize> Shape<D> {
     fn fold<V: Copy + Default>(&self, mut leaf: impl FnMut(usize, &Primitive<D>) -> V, combine: impl Fn(&Node<D>, V, V) -> V) -> Result<V> {
         let root = self.check()?;
         let mut val = [V::default(); MAX_NODES];
-        for (i, n) in self.nodes.iter().enumerate().take(root + 1) {
-            val[i] = match n {
+        let get = |val: &[V; MAX_NODES], a: &u8| val.get(*a as usize).copied().unwrap_or_default();
+        for (i, n) in self.nodes().iter().enumerate().take(root + 1) {
+            let x = match n {
                 Node::Leaf(p) => leaf(i, p),
-                Node::Union(a, b) | Node::Intersection(a, b) | Node::Difference(a, b) => combine(n, val[*a as usize], val[*b as usize]),
-                Node::Complement(a) => combine(n, val[*a as usize], V::default()),
+                Node::Union(a, b) | Node::Intersection(a, b) | Node::Difference(a, b) => combine(n, get(&val, a), get(&val, b)),
+                Node::Complement(a) => combine(n, get(&val, a), V::default()),
             };
+            if let Some(slot) = val.get_mut(i) {
+                *slot = x;
+            }
         }
-        Ok(val[root])
+        Ok(val.get(root).copied().unwrap_or_default())
     }
 
     /// `true` if `p` is inside the shape (closed primitives; a point on a surface may go either
@@ -694,19 +722,12 @@ impl<const D: usize> Shape<D> {
             Primitive::Polygon { start, len } => {
                 let v = self.polygon_vertices(start, len);
                 let q = [p[0], p.get(1).copied().unwrap_or(0.0)];
-                let n = v.len();
-                let mut area2 = 0.0;
-                for i in 0..n {
-                    let (a, b) = (v[i], v[(i + 1) % n]);
-                    area2 += a[0] * b[1] - b[0] * a[1];
-                }
-                let orient = if area2 > 0.0 { 1.0 } else { -1.0 };
+                let orient = if area2(v) > 0.0 { 1.0 } else { -1.0 };
                 let mut best = f64::INFINITY;
                 let mut away = [0.0, 0.0];
                 let mut edge_normal = [0.0, 0.0];
                 let mut inside = false;
-                for i in 0..n {
-                    let (a, b) = (v[i], v[(i + 1) % n]);
+                for (a, b) in edges(v) {
                     // Crossing number along +x.
                     if (a[1] > q[1]) != (b[1] > q[1]) {
                         let xc = a[0] + (q[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
@@ -936,12 +957,10 @@ impl<const D: usize> Shape<D> {
                 half_length,
             } => {
                 let k = (0..D).find(|&k| axis[k].abs() == 1.0)?;
-                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                if D != 3 {
-                    return None;
-                }
+                let (i, j) = ((k + 1) % D, (k + 2) % D);
                 let len = (hi[k].min(center[k] + half_length) - lo[k].max(center[k] - half_length)).max(0.0);
-                Some(len * disk_in_rect([center[i], center[j]], radius, [lo[i], lo[j]], [hi[i], hi[j]]))
+                let at = |x: &[f64; D], a: usize| x.get(a).copied().unwrap_or(0.0);
+                Some(len * disk_in_rect([at(&center, i), at(&center, j)], radius, [at(lo, i), at(lo, j)], [at(hi, i), at(hi, j)]))
             }
             Primitive::Polygon { start, len } => {
                 if D != 2 {
@@ -957,10 +976,10 @@ impl<const D: usize> Shape<D> {
     fn classify(&self, lo: &[f64; D], hi: &[f64; D], leaves: &mut [Class; MAX_NODES]) -> Result<(Class, usize, usize)> {
         let mut count = 0;
         let mut last = 0;
-        for (i, n) in self.nodes.iter().enumerate() {
+        for (i, (n, slot)) in self.nodes().iter().zip(leaves.iter_mut()).enumerate() {
             if let Node::Leaf(p) = n {
-                leaves[i] = self.classify_leaf(p, lo, hi);
-                if leaves[i] == Class::Crossed {
+                *slot = self.classify_leaf(p, lo, hi);
+                if *slot == Class::Crossed {
                     count += 1;
                     last = i;
                 }
@@ -1041,11 +1060,16 @@ impl<const D: usize> Shape<D> {
         }
         if count == 1 {
             // The tree is the crossed primitive or its complement inside this box.
-            leaves[last] = Class::Inside;
+            let set = |c: Class, leaves: &mut [Class; MAX_NODES]| {
+                if let Some(x) = leaves.get_mut(last) {
+                    *x = c;
+                }
+            };
+            set(Class::Inside, &mut leaves);
             let with = self.tree_class(&leaves)?;
-            leaves[last] = Class::Outside;
+            set(Class::Outside, &mut leaves);
             let without = self.tree_class(&leaves)?;
-            if let Node::Leaf(p) = &self.nodes[last] {
+            if let Some(Node::Leaf(p)) = self.nodes().get(last) {
                 if let Some(v) = self.leaf_measure(p, lo, hi) {
                     let v = v.clamp(0.0, vol);
                     m.value += match (with, without) {
@@ -1133,16 +1157,9 @@ pub fn clipped_volume<T: Real, const D: usize>(shape: &Shape<D>, lat: &Lattice<T
 /// over its edges clipped to the rectangle's `x` range, each edge's height clamped to its `y`
 /// range.
 fn polygon_in_rect(v: &[[f64; 2]], lo: [f64; 2], hi: [f64; 2]) -> f64 {
-    let n = v.len();
-    let mut s = 0.0;
-    let mut area2 = 0.0;
-    for i in 0..n {
-        let (a, b) = (v[i], v[(i + 1) % n]);
-        s += edge_integral(a, b, lo, hi);
-        area2 += a[0] * b[1] - b[0] * a[1];
-    }
+    let s: f64 = edges(v).map(|(a, b)| edge_integral(a, b, lo, hi)).sum();
     // Counter-clockwise: the top edges run right to left, so the sum is minus the area.
-    let a = if area2 > 0.0 { -s } else { s };
+    let a = if area2(v) > 0.0 { -s } else { s };
     a.max(0.0)
 }
 
