@@ -430,6 +430,12 @@ pub enum Component {
     /// condition's value is the impedance `Z` \[Pa s/m\] (a positive constant): `rho c_p` for
     /// `b = a`, `rho c_s` for a shear pair.
     Absorbing(u8),
+    /// The traction on the body's surface ([`Face::SURFACE`]) in its local frame, with the
+    /// outward normal `n` of [`Lattice::surface_normal`]: `sigma . n = value n` (a normal
+    /// traction, tension positive: `-value` is a pressure; `0` a free surface), no shear. The
+    /// stress becomes `P sigma P + value n n` with `P = I - n n`: the components in the
+    /// tangent plane are kept.
+    Surface,
 }
 
 /// Index in the stress layout of the component `sigma_ab`.
@@ -442,6 +448,27 @@ pub const fn stress_index(a: usize, b: usize) -> usize {
         (1, 2) | (2, 1) => 4,
         _ => 5,
     }
+}
+
+/// `s <- P s P + t n n` with `P = I - n n` (the stress layout `xx, yy, zz, xy, yz, zx`): the
+/// traction on the plane of normal `n` becomes `t n`, the stress in that plane is kept.
+fn surface_traction<T: Real>(n: &[T; 3], t: T, s: &mut [T; 6]) {
+    let idx = |a: usize, b: usize| stress_index(a, b);
+    let full = |s: &[T; 6], a: usize, b: usize| s.get(idx(a, b)).copied().unwrap_or(T::ZERO);
+    let p = |a: usize, b: usize| if a == b { T::ONE - n[a] * n[b] } else { -(n[a] * n[b]) };
+    let mut o = [T::ZERO; 6];
+    for (a, b) in [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0)] {
+        let mut x = T::ZERO;
+        for c in 0..3 {
+            for d in 0..3 {
+                x += p(a, c) * full(s, c, d) * p(d, b);
+            }
+        }
+        if let Some(slot) = o.get_mut(idx(a, b)) {
+            *slot = x + t * n[a] * n[b];
+        }
+    }
+    *s = o;
 }
 
 /// One prescribed component on one face, or on part of it.
@@ -477,10 +504,59 @@ impl<T: Real> Condition<T> {
         }
     }
 
-    /// `true` if real particle `i` of `lat` is on this condition's face and within its range.
+    /// `true` if this condition is on part of its face ([`Condition::range`] not the whole).
+    pub fn is_partial(&self) -> bool {
+        self.range.iter().any(|r| r[0] > T::of(f64::MIN) || r[1] < T::of(f64::MAX))
+    }
+
+    /// The share of real particle `i`'s part of the face (its Voronoi cell's face, within the
+    /// box) that this condition's range covers, from 0 to 1: 1 on a whole face. A prescribed
+    /// stress on part of a face is scaled by it, so that a traction `t` on a patch acts as the
+    /// force `t` times the patch's area (the particles at the patch's edges carry their share).
+    pub fn share<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> T {
+        if !self.is_partial() {
+            return T::ONE;
+        }
+        let x = lat.position(Set::Real, i);
+        let h = lat.spacing();
+        let n = lat.counts();
+        let a = self.face.axis as usize;
+        let mut share = 1.0;
+        let mut slot = 0;
+        for j in 0..D {
+            if j == a {
+                continue;
+            }
+            let Some(&[lo, hi]) = self.range.get(slot) else {
+                break;
+            };
+            slot += 1;
+            let (c, w) = (x[j].f64(), 0.5 * h[j].f64());
+            let top = n[j].saturating_sub(1) as f64 * h[j].f64();
+            let (l, r) = ((c - w).max(0.0), (c + w).min(top));
+            if r <= l {
+                return T::ZERO;
+            }
+            share *= ((r.min(hi.f64()) - l.max(lo.f64())).max(0.0) / (r - l)).min(1.0);
+        }
+        // Rounded to a multiple of 2^-40, so that a cell the range covers up to the rounding of
+        // its ends gets exactly 1 (and half a cell exactly 1/2).
+        let q = 1_099_511_627_776.0;
+        T::of(libm::round(share * q) / q)
+    }
+
+    /// `true` if real particle `i` of `lat` is on this condition's face and within its range (a
+    /// prescribed stress on part of a face: its share of the face overlaps the range,
+    /// [`Condition::share`]).
     pub fn reaches<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> bool {
-        if !lat.on_face(i, self.face) {
+        if self.face == Face::SURFACE {
+            return lat.on_surface(i);
+        }
+        if !lat.on_face(i, self.face) || !lat.present(Set::Real, i) {
             return false;
+        }
+        if matches!(self.component, Component::Stress(_)) && self.is_partial() {
+            return self.share(lat, i) > T::ZERO;
         }
         let x = lat.position(Set::Real, i);
         let h = lat.spacing();
@@ -640,6 +716,17 @@ impl<T: Real> Boundary<T> {
         Ok(self)
     }
 
+    /// The traction on the body's surface ([`Face::SURFACE`], [`Component::Surface`]):
+    /// `sigma . n = value n` on every surface particle, in its local frame; `Constant(0)` makes
+    /// the surface free.
+    ///
+    /// # Errors
+    ///
+    /// As [`Boundary::push`].
+    pub fn surface(&mut self, value: TimeFunction<T>) -> Result<&mut Self> {
+        self.push(Condition::new(Face::SURFACE, Component::Surface, value))
+    }
+
     /// Absorbing (non-reflecting) face of a body of `material` in dimension `d`: the
     /// characteristic condition `sigma_n = -rho c_p v_n`, `tau = -rho c_s v_t` (`n` the outward
     /// normal), imposed by keeping the outgoing characteristics of each face particle's own state
@@ -683,7 +770,12 @@ impl<T: Real> Boundary<T> {
     /// component the dimension does not have.
     pub fn validate<const D: usize>(&self) -> Result<()> {
         for c in self.conditions.iter() {
-            if c.face.axis as usize >= D {
+            if (c.face == Face::SURFACE) != (c.component == Component::Surface) {
+                return Err(Error::Invalid {
+                    what: "a surface traction acts on the body's surface (Face::SURFACE), and only it does",
+                });
+            }
+            if c.face.axis as usize >= D && c.face != Face::SURFACE {
                 return Err(Error::Invalid {
                     what: "boundary face on an axis the lattice does not have",
                 });
@@ -691,6 +783,7 @@ impl<T: Real> Boundary<T> {
             let ok = match c.component {
                 Component::Velocity(k) | Component::Absorbing(k) => (k as usize) < D,
                 Component::Stress(k) => (k as usize) < crate::state::stress_count(D),
+                Component::Surface => true,
             };
             if !ok {
                 return Err(Error::Invalid {
@@ -704,7 +797,7 @@ impl<T: Real> Boundary<T> {
     /// The conditions that act on real particle `i` of `lat`, one bit per condition (bit `k`:
     /// [`Boundary::conditions`]`[k]`); 0 for a particle no condition reaches.
     pub fn mask_of<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> u32 {
-        if lat.faces_of(i) == 0 {
+        if lat.faces_of(i) == 0 && !lat.on_surface(i) {
             return 0;
         }
         let mut mask = 0u32;
@@ -781,7 +874,7 @@ impl<T: Real> Boundary<T> {
         }
         let values = self.values(|f| f.at(t));
         for (i, f) in fields.iter_mut().enumerate() {
-            self.apply_faces(self.mask_of(lat, i), &values, f);
+            self.apply_faces(self.mask_of(lat, i), &values, f, lat, i);
         }
     }
 
@@ -794,7 +887,7 @@ impl<T: Real> Boundary<T> {
         let values = self.values(|f| f.at(t));
         for (i, p) in particles.iter_mut().enumerate() {
             let mut f = p.unpack();
-            self.apply_faces(self.mask_of(lat, i), &values, &mut f);
+            self.apply_faces(self.mask_of(lat, i), &values, &mut f, lat, i);
             *p = crate::state::Packed::pack(&f);
         }
     }
@@ -813,7 +906,9 @@ impl<T: Real> Boundary<T> {
     /// [`Boundary::apply`] over the whole set (conditions in order, a later one on the same
     /// component wins).
     #[inline]
-    pub(crate) fn apply_faces(&self, mask: u32, values: &[T; MAX_CONDITIONS], f: &mut Fields<T>) {
+    /// `lat` and `i` name the particle: a stress on part of a face takes its share
+    /// ([`Condition::share`]), a surface traction its normal ([`Lattice::surface_normal`]).
+    pub(crate) fn apply_faces<const D: usize>(&self, mask: u32, values: &[T; MAX_CONDITIONS], f: &mut Fields<T>, lat: &Lattice<T, D>, i: usize) {
         if mask == 0 {
             return;
         }
@@ -829,7 +924,7 @@ impl<T: Real> Boundary<T> {
                 }
                 Component::Stress(s) => {
                     if let Some(x) = f.s.get_mut(s as usize) {
-                        *x = value;
+                        *x = if c.is_partial() { value * c.share(lat, i) } else { value };
                     }
                 }
                 Component::Absorbing(b) => {
@@ -849,6 +944,7 @@ impl<T: Real> Boundary<T> {
                         *x = -half * w / value;
                     }
                 }
+                Component::Surface => surface_traction(&lat.surface_normal(i), value, &mut f.s),
             }
         }
     }
@@ -918,7 +1014,7 @@ mod tests {
         b.apply(&lat, 0.5, &mut whole[..n]);
         let values = b.values(|f| f.at(0.5));
         for (i, f) in each.iter_mut().enumerate().take(n) {
-            b.apply_faces(b.mask_of(&lat, i), &values, f);
+            b.apply_faces(b.mask_of(&lat, i), &values, f, &lat, i);
         }
         assert_eq!(whole, each);
         // And the data did act: the corner (0, 0) has the later xy condition, the last low-y one.

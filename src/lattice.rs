@@ -12,6 +12,7 @@
 //! reference configuration (Lagrangian kernel).
 
 use crate::error::{positive, Error, Result, Set};
+use crate::shape::Shape;
 use crate::Real;
 
 /// A face of the lattice's bounding box: `axis` and whether it is the low (`x = 0`) or high side.
@@ -24,6 +25,11 @@ pub struct Face {
 }
 
 impl Face {
+    /// Not a face of the box: the surface of the body's shape ([`Lattice::with_body`]), which a
+    /// condition reaches on the particles whose Voronoi cell the shape cuts
+    /// ([`Lattice::on_surface`]).
+    pub const SURFACE: Face = Face { axis: 3, high: false };
+
     /// The face at coordinate 0 of `axis`.
     pub const fn low(axis: u8) -> Self {
         Face { axis, high: false }
@@ -61,10 +67,19 @@ impl Face {
 /// assert_eq!(lat.position(Set::Virtual, 0), [0.0125, 0.0125]);
 /// # Ok::<(), tsph::Error>(())
 /// ```
+///
+/// **Bodies of other shapes.** [`Lattice::with_body`] restricts the body to a [`Shape`] inside
+/// the lattice's box. Particles keep their lattice indices and positions; a particle whose
+/// Voronoi cell the shape does not reach is *absent* ([`Lattice::present`]: no volume, in no
+/// operator, its state stays zero), and the volume of every other is its cell clipped by the
+/// shape, so that the volumes of each set sum to the body's measure
+/// ([`crate::shape::clipped_volume`]). A lattice without a body is the whole box, with the
+/// volumes above to the bit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lattice<T: Real, const D: usize> {
     n: [usize; D],
     dx: [T; D],
+    body: Shape<D>,
 }
 
 impl<T: Real, const D: usize> Lattice<T, D> {
@@ -105,7 +120,69 @@ impl<T: Real, const D: usize> Lattice<T, D> {
                 requirement: "fewer than 2^32 in total",
             });
         }
-        Ok(Lattice { n, dx })
+        Ok(Lattice { n, dx, body: Shape::new() })
+    }
+
+    /// The same lattice with the body restricted to `shape` (see the type's documentation).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if the shape has no region, or no particle of the lattice lies in it.
+    pub fn with_body(self, shape: Shape<D>) -> Result<Self> {
+        if shape.is_empty() {
+            return Err(Error::Invalid { what: "the body's shape has no region" });
+        }
+        let l = Lattice { body: shape, ..self };
+        if !(0..l.len(Set::Real)).any(|i| l.present(Set::Real, i)) {
+            return Err(Error::Invalid {
+                what: "the body's region holds no particle of the lattice",
+            });
+        }
+        Ok(l)
+    }
+
+    /// `true` if real particle `i` is on the surface of the body's shape: present, and its
+    /// Voronoi cell (within the box) cut by the shape. Always `false` without a body.
+    pub fn on_surface(&self, i: usize) -> bool {
+        if self.body.is_empty() {
+            return false;
+        }
+        crate::shape::clipped_volume(&self.body, self, Set::Real, i).is_ok_and(|(_, f)| f > 0.0 && libm::round(f * 1_099_511_627_776.0) < 1_099_511_627_776.0)
+    }
+
+    /// The outward unit normal of the body's surface nearest to real particle `i` (the
+    /// gradient of the shape's signed distance, [`Shape::normal`]), in 3 components (zero beyond
+    /// `D`); zero without a body or where the normal is undefined.
+    pub fn surface_normal(&self, i: usize) -> [T; 3] {
+        let mut n = [T::ZERO; 3];
+        if self.body.is_empty() {
+            return n;
+        }
+        let x = self.position(Set::Real, i);
+        let mut p = [0.0; D];
+        for k in 0..D {
+            p[k] = x[k].f64();
+        }
+        if let Ok(g) = self.body.normal(&p) {
+            for (a, b) in n.iter_mut().zip(g.iter()) {
+                *a = T::of(*b);
+            }
+        }
+        n
+    }
+
+    /// The body's shape, if the body is not the whole box.
+    pub fn body(&self) -> Option<&Shape<D>> {
+        (!self.body.is_empty()).then_some(&self.body)
+    }
+
+    /// `true` if particle `i` of `set` holds material: always for the whole box, else when its
+    /// clipped volume is positive.
+    pub fn present(&self, set: Set, i: usize) -> bool {
+        if self.body.is_empty() {
+            return true;
+        }
+        self.volume(set, i) > T::ZERO
     }
 
     /// Real particles per axis.
@@ -184,8 +261,29 @@ impl<T: Real, const D: usize> Lattice<T, D> {
     }
 
     /// Voronoi volume of particle `i` of `set` (Fig. 2) [m^D]: `prod dx[k]`, halved per axis on
-    /// which a real particle lies on a face.
+    /// which a real particle lies on a face; in a body of another shape, that cell clipped by the
+    /// shape (0 for an absent particle).
     pub fn volume(&self, set: Set, i: usize) -> T {
+        let cell = self.cell_volume(set, i);
+        if self.body.is_empty() {
+            return cell;
+        }
+        // The clipped cell as a fraction of the whole, rounded to a multiple of 2^-40 (a change
+        // of at most 4.5e-13 of the cell): a cell inside the body keeps the lattice's volume to
+        // the bit and a cell that an axis-aligned face halves gets exactly half of it, so that
+        // rows along such faces share their weights (row classes, lane groups) as on a box.
+        let f = crate::shape::clipped_volume(&self.body, self, set, i).map_or(0.0, |(_, f)| f);
+        let q = 1_099_511_627_776.0;
+        let f = libm::round(f * q) / q;
+        if f >= 1.0 {
+            cell
+        } else {
+            cell * T::of(f)
+        }
+    }
+
+    /// The volume of particle `i`'s cell in the whole box (Fig. 2), before a body clips it.
+    fn cell_volume(&self, set: Set, i: usize) -> T {
         let m = self.multi_index(set, i);
         let mut v = T::ONE;
         for k in 0..D {

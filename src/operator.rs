@@ -367,7 +367,12 @@ fn gather<T: Real, const D: usize>(
             }
         }
         if at.shape == KernelShape::Radial || kernel::inside(at.shape, &d, h) {
-            push_local(out, (j as u32, d, lat.volume(src, j), 0))
+            let v = lat.volume(src, j);
+            // An absent particle of a body (no volume) is not a neighbour.
+            if lat.body().is_some() && v == T::ZERO {
+                return Ok(());
+            }
+            push_local(out, (j as u32, d, v, 0))
         } else {
             Ok(())
         }
@@ -968,6 +973,11 @@ pub(crate) fn interpolation_rows<T: Real, const D: usize>(
 ) -> Result<()> {
     let mut w = heapless::Vec::<(u32, T), MAX_LOCAL>::new();
     for i in 0..n {
+        // An absent target of a body has an empty row: its values stay zero.
+        if !lat.present(dst, i) {
+            row(i, &[])?;
+            continue;
+        }
         let p = At::particle(lat, dst, i).mirrored(mirror(i)).with_shape(shape);
         interpolation_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
         row(i, &w)?;
@@ -987,6 +997,10 @@ pub(crate) fn gradient_rows<T: Real, const D: usize>(
 ) -> Result<()> {
     let mut w = heapless::Vec::<(u32, [T; D]), MAX_LOCAL>::new();
     for i in 0..n {
+        if !lat.present(dst, i) {
+            row(i, [T::ZERO; D], &[])?;
+            continue;
+        }
         let p = At::particle(lat, dst, i).mirrored(mirror(i)).with_shape(shape);
         let own = gradient_weights(lat, src, &p, h0, form, &mut w).map_err(|e| at(e, dst, i))?;
         row(i, own, &w)?;

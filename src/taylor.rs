@@ -258,6 +258,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
             mat: &mat,
             moduli: &moduli,
             inv_rho,
+            lat: &self.problem.lattice,
             boundary,
             mean: &mean,
             interp: v2r,
@@ -348,7 +349,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                         for c in 0..D {
                             u[c] += dt * own.v[c];
                         }
-                        boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, &mut f);
+                        boundary.apply_faces(faces.get(i).copied().unwrap_or(0), &at_end, &mut f, &lat, i);
                         *p = Packed::pack(&f);
                         store_source(sslot, q, &checked_source::<T, D>(&mat, &moduli, &f, dt, step, Set::Real, i)?, false);
                         speed2 = speed2.r_max(speed2_of::<T, D>(&f));
@@ -377,6 +378,7 @@ struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
     mat: &'a Material<T>,
     moduli: &'a Moduli<T>,
     inv_rho: T,
+    lat: &'a crate::lattice::Lattice<T, D>,
     boundary: &'a Boundary<T>,
     mean: &'a [T; crate::boundary::MAX_CONDITIONS],
     interp: &'a InterpRows<T, N, E>,
@@ -394,7 +396,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     #[inline(always)]
     fn rate(&self, i: usize) -> (Fields<T>, Fields<T>) {
         let (mut own, src) = interp_one::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src);
-        self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own);
+        self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own, self.lat, i);
         let (gv, gs) = gradients(self.grad, i, &own, self.virt);
         (Solver::<T, D, N, E>::rates(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src), own)
     }

@@ -508,6 +508,7 @@ fn conflicts_on<const D: usize>(l: &Loaded, entries: &[FaceSpec], lat: &Lattice<
                             Component::Velocity(k) => ["vx", "vy", "vz"][k as usize % 3],
                             Component::Stress(k) => ["sxx", "syy", "szz", "sxy", "syz", "szx"][k as usize % 6],
                             Component::Absorbing(_) => "the characteristic",
+                            Component::Surface => "the surface traction",
                         };
                         return Err(l.error_in(
                             "boundary",
