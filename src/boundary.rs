@@ -455,7 +455,8 @@ pub const fn stress_index(a: usize, b: usize) -> usize {
 fn surface_traction<T: Real>(n: &[T; 3], t: T, s: &mut [T; 6]) {
     let idx = |a: usize, b: usize| stress_index(a, b);
     let full = |s: &[T; 6], a: usize, b: usize| s.get(idx(a, b)).copied().unwrap_or(T::ZERO);
-    let p = |a: usize, b: usize| if a == b { T::ONE - n[a] * n[b] } else { -(n[a] * n[b]) };
+    let nk = |a: usize| n.get(a).copied().unwrap_or(T::ZERO);
+    let p = |a: usize, b: usize| if a == b { T::ONE - nk(a) * nk(b) } else { -(nk(a) * nk(b)) };
     let mut o = [T::ZERO; 6];
     for (a, b) in [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0)] {
         let mut x = T::ZERO;
@@ -465,7 +466,7 @@ fn surface_traction<T: Real>(n: &[T; 3], t: T, s: &mut [T; 6]) {
             }
         }
         if let Some(slot) = o.get_mut(idx(a, b)) {
-            *slot = x + t * n[a] * n[b];
+            *slot = x + t * nk(a) * nk(b);
         }
     }
     *s = o;

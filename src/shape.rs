@@ -856,7 +856,7 @@ impl<const D: usize> Shape<D> {
             Primitive::Ball { center, radius } => {
                 let (mut near, mut far) = (0.0, 0.0);
                 for k in 0..D {
-                    let c = center[k].clamp(lo[k], hi[k]) - center[k];
+                    let c = center[k].max(lo[k]).min(hi[k]) - center[k];
                     near += c * c;
                     let f = (lo[k] - center[k]).abs().max((hi[k] - center[k]).abs());
                     far += f * f;
@@ -1071,7 +1071,7 @@ impl<const D: usize> Shape<D> {
             let without = self.tree_class(&leaves)?;
             if let Some(Node::Leaf(p)) = self.nodes().get(last) {
                 if let Some(v) = self.leaf_measure(p, lo, hi) {
-                    let v = v.clamp(0.0, vol);
+                    let v = v.max(0.0).min(vol);
                     m.value += match (with, without) {
                         (Class::Inside, Class::Outside) => v,
                         (Class::Outside, Class::Inside) => vol - v,
