@@ -452,6 +452,7 @@ pub const fn stress_index(a: usize, b: usize) -> usize {
 
 /// `s <- P s P + t n n` with `P = I - n n` (the stress layout `xx, yy, zz, xy, yz, zx`): the
 /// traction on the plane of normal `n` becomes `t n`, the stress in that plane is kept.
+#[inline(never)]
 fn surface_traction<T: Real>(n: &[T; 3], t: T, s: &mut [T; 6]) {
     let idx = |a: usize, b: usize| stress_index(a, b);
     let full = |s: &[T; 6], a: usize, b: usize| s.get(idx(a, b)).copied().unwrap_or(T::ZERO);
@@ -506,6 +507,7 @@ impl<T: Real> Condition<T> {
     }
 
     /// `true` if this condition is on part of its face ([`Condition::range`] not the whole).
+    #[inline(always)]
     pub fn is_partial(&self) -> bool {
         self.range.iter().any(|r| r[0] > T::of(f64::MIN) || r[1] < T::of(f64::MAX))
     }
@@ -514,6 +516,7 @@ impl<T: Real> Condition<T> {
     /// box) that this condition's range covers, from 0 to 1: 1 on a whole face. A prescribed
     /// stress on part of a face is scaled by it, so that a traction `t` on a patch acts as the
     /// force `t` times the patch's area (the particles at the patch's edges carry their share).
+    #[inline(never)]
     pub fn share<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> T {
         if !self.is_partial() {
             return T::ONE;
@@ -906,9 +909,10 @@ impl<T: Real> Boundary<T> {
     /// `values` (from [`Boundary::values`]): the same result, particle by particle, as
     /// [`Boundary::apply`] over the whole set (conditions in order, a later one on the same
     /// component wins).
-    #[inline]
+    ///
     /// `lat` and `i` name the particle: a stress on part of a face takes its share
     /// ([`Condition::share`]), a surface traction its normal ([`Lattice::surface_normal`]).
+    #[inline(always)]
     pub(crate) fn apply_faces<const D: usize>(&self, mask: u32, values: &[T; MAX_CONDITIONS], f: &mut Fields<T>, lat: &Lattice<T, D>, i: usize) {
         if mask == 0 {
             return;

@@ -394,6 +394,131 @@ fn build<const D: usize>(
     }
 }
 
+/// What `tsph check` says of a body: particle counts per set, the particles' volumes against
+/// the shape's measure, the smallest volume fraction, the surface particles.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BodyReport {
+    /// Real particles present (their Voronoi cell holds material).
+    pub real: usize,
+    /// Virtual particles present.
+    pub virtual_particles: usize,
+    /// Lattice slots of each set (present or not).
+    pub slots: [usize; 2],
+    /// Sum of the real particles' volumes \[m^D\].
+    pub volume_particles: f64,
+    /// The same for the virtual particles.
+    pub volume_particles_virtual: f64,
+    /// The shape's measure inside the lattice's box \[m^D\].
+    pub volume_shape: f64,
+    /// `true` if `volume_shape` and every particle volume are closed forms (exact to
+    /// round-off); `false`: adaptive quadrature.
+    pub exact: bool,
+    /// Smallest volume fraction of a present real particle (its volume over its whole cell's).
+    pub smallest_fraction: f64,
+    /// Real particles on the body's surface (cells the shape cuts).
+    pub surface: usize,
+}
+
+/// The report of the body of `lat` ([`tsph::Lattice::with_body`]); `None` for the whole box.
+pub fn report<T: tsph::Real, const D: usize>(lat: &tsph::Lattice<T, D>) -> Option<BodyReport> {
+    use tsph::shape::clipped_volume;
+    use tsph::Set;
+    let shape = lat.body()?;
+    let mut r = BodyReport {
+        real: 0,
+        virtual_particles: 0,
+        slots: [lat.len(Set::Real), lat.len(Set::Virtual)],
+        volume_particles: 0.0,
+        volume_particles_virtual: 0.0,
+        volume_shape: 0.0,
+        exact: true,
+        smallest_fraction: 1.0,
+        surface: 0,
+    };
+    for set in [Set::Real, Set::Virtual] {
+        for i in 0..lat.len(set) {
+            let Ok((m, f)) = clipped_volume(shape, lat, set, i) else { continue };
+            r.exact &= m.exact;
+            if !lat.present(set, i) {
+                continue;
+            }
+            let v = lat.volume(set, i).f64();
+            if set == Set::Real {
+                r.real += 1;
+                r.volume_particles += v;
+                r.smallest_fraction = r.smallest_fraction.min(f);
+                r.surface += lat.on_surface(i) as usize;
+            } else {
+                r.virtual_particles += 1;
+                r.volume_particles_virtual += v;
+            }
+        }
+    }
+    let n = lat.counts();
+    let h = lat.spacing();
+    let mut hi = [0.0; D];
+    for k in 0..D {
+        hi[k] = (n[k] - 1) as f64 * h[k].f64();
+    }
+    if let Ok(m) = shape.measure_in(&[0.0; D], &hi) {
+        r.volume_shape = m.value;
+        r.exact &= m.exact;
+    }
+    Some(r)
+}
+
+/// An SVG picture of a 2D body's real particles (present ones filled, surface ones in another
+/// colour with their outward normals; absent slots as faint dots), in the lattice's box.
+pub fn picture<T: tsph::Real>(lat: &tsph::Lattice<T, 2>, title: &str) -> String {
+    use std::fmt::Write;
+    use tsph::Set;
+    let n = lat.counts();
+    let h = lat.spacing();
+    let (w, hh) = ((n[0] - 1) as f64 * h[0].f64(), (n[1] - 1) as f64 * h[1].f64());
+    let size = 640.0;
+    let scale = size / w.max(hh);
+    let (pw, ph) = (w * scale + 80.0, hh * scale + 90.0);
+    let r = (0.3 * h[0].f64().min(h[1].f64()) * scale).clamp(0.4, 4.0);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{pw:.0}\" height=\"{ph:.0}\" font-family=\"sans-serif\" font-size=\"13\">\n\
+         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"40\" y=\"22\">{}</text>\n\
+         <rect x=\"40\" y=\"40\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#999\"/>\n",
+        xml(title),
+        w * scale,
+        hh * scale
+    );
+    let to = |x: [T; 2]| (40.0 + x[0].f64() * scale, 40.0 + (hh - x[1].f64()) * scale);
+    for i in 0..lat.len(Set::Real) {
+        let (x, y) = to(lat.position(Set::Real, i));
+        if !lat.present(Set::Real, i) {
+            let _ = writeln!(s, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.2}\" fill=\"#ddd\"/>", r * 0.5);
+        } else if lat.on_surface(i) {
+            let nrm = lat.surface_normal(i);
+            let l = 1.5 * h[0].f64() * scale;
+            let _ = writeln!(
+                s,
+                "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r:.2}\" fill=\"#d62728\"/><line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#d62728\" stroke-width=\"0.8\"/>",
+                x + l * nrm[0].f64(),
+                y - l * nrm[1].f64()
+            );
+        } else {
+            let _ = writeln!(s, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r:.2}\" fill=\"#1f77b4\"/>");
+        }
+    }
+    let _ = write!(
+        s,
+        "<text x=\"40\" y=\"{:.0}\"><tspan fill=\"#1f77b4\">\u{25CF}</tspan> particle   <tspan fill=\"#d62728\">\u{25CF}</tspan> surface particle and its outward normal   <tspan fill=\"#bbb\">\u{25CF}</tspan> lattice slot outside the body</text>\n</svg>\n",
+        ph - 20.0
+    );
+    s
+}
+
+fn xml(t: &str) -> String {
+    t.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
