@@ -148,7 +148,7 @@ pub mod workspace;
 
 // The module paths of the flat layout, kept so that `tsph::lattice::Lattice` and the like still
 // name what they named.
-pub use domain::lattice;
+pub use domain::{lattice, shape};
 pub use fem::newmark;
 pub use operator::{kernel, rows};
 pub use problem::{cases, sizing};

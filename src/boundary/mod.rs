@@ -87,7 +87,7 @@ mod tests {
         b.apply(&lat, 0.5, &mut whole[..n]);
         let values = b.values(|f| f.at(0.5));
         for (i, f) in each.iter_mut().enumerate().take(n) {
-            b.apply_faces(b.mask_of(&lat, i), &values, f);
+            b.apply_faces(b.mask_of(&lat, i), &values, f, &lat, i);
         }
         assert_eq!(whole, each);
         // And the data did act: the corner (0, 0) has the later xy condition, the last low-y one.

@@ -7,6 +7,7 @@ pub mod faces;
 pub mod file;
 pub mod limits;
 pub mod reference;
+pub mod regions;
 pub mod setup;
 pub mod shipped;
 

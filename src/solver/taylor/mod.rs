@@ -105,7 +105,7 @@ pub(crate) fn step<T: Real, X: Exec, const D: usize, const N: usize, const E: us
     } else {
         boundary.values(|f| f.inner_mean(t, t + dt))
     };
-    let at = HalfStep { mat: &mat, moduli: &moduli, inv_rho, boundary, mean: &mean, interp: v2r, grad: v2r_grad, virt: &*virt, virt_src: &*virt_src, virt_quiet: &*virt_quiet, faces: &*faces };
+    let at = HalfStep { mat: &mat, moduli: &moduli, inv_rho, lat: &problem.lattice, boundary, mean: &mean, interp: v2r, grad: v2r_grad, virt: &*virt, virt_src: &*virt_src, virt_quiet: &*virt_quiet, faces: &*faces };
     let out = (&mut real[..nr], &mut disp[..nr], &mut real_src[..nr], &mut real_quiet[..nr]);
     let (speed_real, iterations) = match (problem.method.choices().consistent, fem) {
         (Some((tol, max_it)), Some(f)) => step2::consistent(exec, &at, f, &problem.lattice, (t + dt, dt, step), (T::of(tol), max_it), out)?,

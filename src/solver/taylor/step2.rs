@@ -27,6 +27,7 @@ pub(super) struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E:
     pub(super) mat: &'a Material<T>,
     pub(super) moduli: &'a Moduli<T>,
     pub(super) inv_rho: T,
+    pub(super) lat: &'a Lattice<T, D>,
     pub(super) boundary: &'a Boundary<T>,
     pub(super) mean: &'a [T; crate::boundary::MAX_CONDITIONS],
     pub(super) interp: &'a InterpRows<T, N, E>,
@@ -44,7 +45,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
     #[inline(always)]
     pub(super) fn rate(&self, i: usize) -> (Fields<T>, Fields<T>) {
         let (mut own, src) = interp_one::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src);
-        self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own);
+        self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own, self.lat, i);
         let (gv, gs) = gradients(self.grad, i, &own, self.virt);
         (rates_of::<T, D>(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src), own)
     }
@@ -156,7 +157,7 @@ impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D>
         for c in 0..D {
             u[c] += dt * own.v[c];
         }
-        boundary.apply_faces(faces.get(i).copied().unwrap_or(0), at_end, &mut f);
+        boundary.apply_faces(faces.get(i).copied().unwrap_or(0), at_end, &mut f, at.lat, i);
         *p = Packed::pack(&f);
         store_source(sslot, q, &checked_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?, false);
         *speed2 = speed2.r_max(speed2_of::<T, D>(&f));
