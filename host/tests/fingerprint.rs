@@ -49,5 +49,7 @@ fn the_built_fingerprint_is_the_one_of_the_sources_now() {
     let (h, files) = numerics_fingerprint(host);
     assert!(files.iter().any(|f| f.ends_with("lib.rs")), "{files:?}");
     assert_eq!(format!("{h:016x}"), env!("TSPH_NUMERICS"));
-    assert!(rust_folders(&host.join("..").join("src")).len() >= 1);
+    // The walk reaches the core's subfolders, two levels down too.
+    let folders: Vec<String> = rust_folders(&host.join("..").join("src")).into_iter().map(|(rel, _)| rel).collect();
+    assert!(folders.iter().any(|f| f == "solver/taylor"), "{folders:?}");
 }
