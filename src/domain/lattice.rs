@@ -142,12 +142,43 @@ impl<T: Real, const D: usize> Lattice<T, D> {
     }
 
     /// `true` if real particle `i` is on the surface of the body's shape: present, and its
-    /// Voronoi cell (within the box) cut by the shape. Always `false` without a body.
+    /// Voronoi cell (within the box) cut by the shape or a lattice neighbour absent (a surface
+    /// that runs along the cells' boundaries). Always `false` without a body.
     pub fn on_surface(&self, i: usize) -> bool {
         if self.body.is_empty() {
             return false;
         }
-        clipped_volume(&self.body, self, Set::Real, i).is_ok_and(|(_, f)| f > 0.0 && libm::round(f * 1_099_511_627_776.0) < 1_099_511_627_776.0)
+        if !self.present(Set::Real, i) {
+            return false;
+        }
+        let cut = clipped_volume(&self.body, self, Set::Real, i).is_ok_and(|(_, f)| libm::round(f * 1_099_511_627_776.0) < 1_099_511_627_776.0);
+        cut || self.absent_neighbour(i)
+    }
+
+    /// `true` if a lattice neighbour of real particle `i` (one spacing along an axis, inside the
+    /// box) is absent: the body's surface runs between them.
+    fn absent_neighbour(&self, i: usize) -> bool {
+        let m = self.multi_index(Set::Real, i);
+        for k in 0..D {
+            for up in [false, true] {
+                let mut q = m;
+                if up {
+                    if m[k] + 1 >= self.n[k] {
+                        continue;
+                    }
+                    q[k] += 1;
+                } else {
+                    if m[k] == 0 {
+                        continue;
+                    }
+                    q[k] -= 1;
+                }
+                if !self.present(Set::Real, self.linear_index(Set::Real, &q)) {
+                    return true;
+                }
+            }
+        }
+        false
     }
 
     /// The outward unit normal of the body's surface nearest to real particle `i` (the
