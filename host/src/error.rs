@@ -34,7 +34,8 @@ impl From<InputError> for RunError {
     }
 }
 
-pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+/// Maps an I/O error writing `path` to [`RunError::Io`] naming the file.
+pub fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Io(format!("cannot write {}: {e}", path.display()))
 }
 
@@ -74,7 +75,7 @@ impl Signal {
         }
     }
     /// The signal's number.
-    pub(crate) fn number(self) -> i32 {
+    pub fn number(self) -> i32 {
         use signal_hook::consts::*;
         match self {
             Signal::Int => SIGINT,

@@ -14,7 +14,6 @@ macro_rules! note {
 }
 
 pub mod case;
-pub mod cli;
 pub mod error;
 pub mod outputs;
 pub mod run;

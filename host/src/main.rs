@@ -1,5 +1,7 @@
 //! `tsph`: run Taylor-SPH cases from TOML case files.
 
+mod cli;
+
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -126,13 +128,13 @@ progress as it goes.")]
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench { json, quick, only, method, cases } => match tsph_host::cli::bench::bench(cases.as_deref(), quick, !json, only.as_deref(), method.as_deref()) {
+        Command::Bench { json, quick, only, method, cases } => match cli::bench::bench(cases.as_deref(), quick, !json, only.as_deref(), method.as_deref()) {
             Ok(r) => {
                 if json {
                     say!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
                 } else {
                     say!("machine: {}", r.machine);
-                    say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", tsph_host::cli::bench::BATCHES);
+                    say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", cli::bench::BATCHES);
                     say!(
                         "{:<20} {:<5} {:>9} {:>7} {:>10} {:>10} {:>12} {:>10} {:>9} {:>7}  checksum",
                         "workload", "meth", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads"
@@ -160,7 +162,7 @@ fn main() -> ExitCode {
         },
         Command::Paper { out, cases } => {
             let existed = out.exists();
-            match tsph_host::cli::paper::paper(cases.as_deref(), &out) {
+            match cli::paper::paper(cases.as_deref(), &out) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => {
                     if !existed {
@@ -193,7 +195,7 @@ fn main() -> ExitCode {
                     resume: None,
                     force,
                 };
-                run::run_watched(&s, &out, &c, &mut tsph_host::cli::watch::Terminal::new(!quiet))
+                run::run_watched(&s, &out, &c, &mut cli::watch::Terminal::new(!quiet))
             });
             report(result, &out)
         }
@@ -231,7 +233,7 @@ fn main() -> ExitCode {
                         resume: Some(k),
                         force: false,
                         };
-                    run::run_watched(&s, &dir, &c, &mut tsph_host::cli::watch::Terminal::new(!quiet))
+                    run::run_watched(&s, &dir, &c, &mut cli::watch::Terminal::new(!quiet))
                 });
             report(result, &dir)
         }
@@ -279,7 +281,7 @@ fn remove_if_empty(dir: &std::path::Path) {
 /// SIGINT, SIGTERM, SIGHUP and the other terminating signals (QUIT, USR1, USR2, ALRM, XCPU) stop a
 /// run after the current step, with its work kept.
 fn install_signals() {
-    if let Err(e) = tsph_host::cli::signals::install() {
+    if let Err(e) = cli::signals::install() {
         note!("warning: cannot install the SIGINT/SIGTERM handlers ({e}): an interrupt ends the run without a checkpoint");
     }
 }

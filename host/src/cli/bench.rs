@@ -1,10 +1,11 @@
 //! `tsph bench`: fixed, deterministic workloads timed per particle-step, with a checksum of the
 //! result so that a benchmark computing the wrong thing is caught.
 
-use crate::run::stepper::zeroed;
-use crate::run::RunError;
-use crate::case::limits::{BAR_CAPACITY, SPECIMEN_CAPACITY};
-use crate::case::setup::{self, Method, Setup};
+use tsph_host::note;
+use tsph_host::run::stepper::zeroed;
+use tsph_host::run::RunError;
+use tsph_host::case::limits::{BAR_CAPACITY, SPECIMEN_CAPACITY};
+use tsph_host::case::setup::{self, Method, Setup};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -158,7 +159,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
             set.push("case.method=tg".into());
             set.push(format!("time.dt={:e}", dt / 2.0));
         }
-        let l = crate::case::shipped::load(cases, "specimen_2d.toml", &set)?;
+        let l = tsph_host::case::shipped::load(cases, "specimen_2d.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
     // The 3D block: block3d_pulse.toml (elastic, a velocity pulse on the top, symmetric sides) on
@@ -174,14 +175,14 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
             "time.end=1.0".into(),
             "output.plane_z=0.25".into(),
         ];
-        let l = crate::case::shipped::load(cases, "block3d_pulse.toml", &set)?;
+        let l = tsph_host::case::shipped::load(cases, "block3d_pulse.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
     const NAMES: [&str; 7] = ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801", "block_41x81x41", "block_61x121x61"];
     if let Some(o) = only.filter(|o| !NAMES.contains(o)) {
-        return Err(RunError::Input(crate::case::file::InputError {
+        return Err(RunError::Input(tsph_host::case::file::InputError {
             location: "--only".into(),
-            message: format!("no workload `{}`; workloads: {}", crate::case::file::clip(o), NAMES.join(", ")),
+            message: format!("no workload `{}`; workloads: {}", tsph_host::case::file::clip(o), NAMES.join(", ")),
         }));
     }
     let q = |n: u64| if quick { (n / 20).max(2) } else { n };
@@ -210,7 +211,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         out.push(f);
     };
     if want("bar_1d") {
-        let l = crate::case::shipped::load(cases, "bar_elastic.toml", &["time.end=1.0".into()])?;
+        let l = tsph_host::case::shipped::load(cases, "bar_elastic.toml", &["time.end=1.0".into()])?;
         let bar = setup::prepare(&l)?;
         if tsph_on {
             push(time::<f64, 1, BAR_CAPACITY, { 4 * BAR_CAPACITY }>(&bar, "bar_1d", q(20_000))?);
@@ -226,7 +227,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         }
     }
     const NS: usize = SPECIMEN_CAPACITY;
-    const ES: usize = crate::case::limits::SPECIMEN_ENTRIES;
+    const ES: usize = tsph_host::case::limits::SPECIMEN_ENTRIES;
     for (name, nx, ny, steps) in [
         ("specimen_2d", 21, 41, 2_000u64),
         ("specimen_81x161", 81, 161, 200),
@@ -238,16 +239,16 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         }
         if tsph_on {
             push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tsph")?, name, q(steps))?);
-            if crate::run::par::threads() > 1 {
-                let e = crate::run::par::host_exec();
-                push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, crate::run::par::threads())?);
+            if tsph_host::run::par::threads() > 1 {
+                let e = tsph_host::run::par::host_exec();
+                push(time_with::<f64, 2, NS, ES, _>(&spec(nx, ny, "tsph")?, name, q(steps), &e, tsph_host::run::par::threads())?);
             }
         }
         if mono_on {
             push(relabel(time::<f64, 2, NS, ES>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps))?));
-            if crate::run::par::threads() > 1 {
-                let e = crate::run::par::host_exec();
-                push(relabel(time_with::<f64, 2, NS, ES, _>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps), &e, crate::run::par::threads())?));
+            if tsph_host::run::par::threads() > 1 {
+                let e = tsph_host::run::par::host_exec();
+                push(relabel(time_with::<f64, 2, NS, ES, _>(&monotone(&spec(nx, ny, "tsph")?), name, q(steps), &e, tsph_host::run::par::threads())?));
             }
         }
         if f32_on {
@@ -260,8 +261,8 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
             push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
         }
     }
-    const NB: usize = crate::case::limits::BLOCK_CAPACITY;
-    const EB: usize = crate::case::limits::BLOCK_ENTRIES;
+    const NB: usize = tsph_host::case::limits::BLOCK_CAPACITY;
+    const EB: usize = tsph_host::case::limits::BLOCK_ENTRIES;
     for (name, nx, ny, nz, steps) in [("block_41x81x41", 41, 81, 41, 20u64), ("block_61x121x61", 61, 121, 61, 6)] {
         if !want(name) {
             continue;
@@ -269,16 +270,16 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         let b = block(nx, ny, nz)?;
         if tsph_on {
             push(time::<f64, 3, NB, EB>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps))?);
-            if crate::run::par::threads() > 1 {
-                let e = crate::run::par::host_exec();
-                push(time_with::<f64, 3, NB, EB, _>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps), &e, crate::run::par::threads())?);
+            if tsph_host::run::par::threads() > 1 {
+                let e = tsph_host::run::par::host_exec();
+                push(time_with::<f64, 3, NB, EB, _>(&{ let mut b = b.clone(); b.limiter = tsph::Limiter::None; b }, name, q(steps), &e, tsph_host::run::par::threads())?);
             }
         }
         if mono_on {
             push(relabel(time::<f64, 3, NB, EB>(&monotone(&b), name, q(steps))?));
-            if crate::run::par::threads() > 1 {
-                let e = crate::run::par::host_exec();
-                push(relabel(time_with::<f64, 3, NB, EB, _>(&monotone(&b), name, q(steps), &e, crate::run::par::threads())?));
+            if tsph_host::run::par::threads() > 1 {
+                let e = tsph_host::run::par::host_exec();
+                push(relabel(time_with::<f64, 3, NB, EB, _>(&monotone(&b), name, q(steps), &e, tsph_host::run::par::threads())?));
             }
         }
     }

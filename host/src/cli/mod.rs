@@ -1,4 +1,4 @@
-//! The command layer: the `paper` and `bench` subcommands, progress on stderr ([`progress`]) and
+//! The command layer (a module of the `tsph` binary, not of the library): the `paper` and `bench` subcommands, progress on stderr ([`progress`]) and
 //! the signal handlers ([`signals`]). The top floor: nothing below imports it.
 
 pub mod bench;

@@ -1,9 +1,10 @@
 //! `tsph paper`: every case of the paper with the paper's time steps, the counterparts of
 //! Fig. 3-10 and 13-17, a work-precision study and a Courant-number sweep, and `report.md`.
 
-use crate::run::{self, Outcome, RunError};
-use crate::case::setup::{self, Setup};
-use crate::outputs::svg::{Plot, Series};
+use tsph_host::say;
+use tsph_host::run::{self, Outcome, RunError};
+use tsph_host::case::setup::{self, Setup};
+use tsph_host::outputs::svg::{Plot, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -48,7 +49,7 @@ fn run_case(s: &Setup, dir: &Path) -> Result<run::Outcome, RunError> {
 }
 
 fn execute(cases: Option<&Path>, out: &Path, j: &Job) -> Result<Done, RunError> {
-    let l = crate::case::shipped::load(cases, j.case, &j.set)?;
+    let l = tsph_host::case::shipped::load(cases, j.case, &j.set)?;
     let mut setup = setup::prepare(&l)?;
     setup.name = j.id.to_string();
     let outcome = run_case(&setup, &out.join("runs").join(j.id))?;
@@ -59,7 +60,7 @@ fn probe_index(d: &Done, probe: &str) -> usize {
     d.setup.probes.iter().position(|p| p.name == probe).unwrap_or(0)
 }
 
-fn metrics<'a>(d: &'a Done, probe: &str) -> Option<&'a crate::outputs::metrics::Metrics> {
+fn metrics<'a>(d: &'a Done, probe: &str) -> Option<&'a tsph_host::outputs::metrics::Metrics> {
     d.outcome.summary.metrics.get(probe).map(|m| &m.metrics)
 }
 
@@ -68,10 +69,10 @@ fn figure(title: &str, probe: &str, runs: &[&Done]) -> Plot {
     let mut series = Vec::new();
     if let Some(first) = runs.first() {
         let spec = &first.setup.probes[probe_index(first, probe)];
-        if let Some((f, _, _)) = crate::outputs::bar::reference(&first.setup, spec) {
+        if let Some((f, _, _)) = tsph_host::outputs::bar::reference(&first.setup, spec) {
             let end = first.outcome.history.last().map_or(0.0, |r| r.0);
             let scale = if probe.starts_with("sigma") { 1e-3 } else { 1.0 };
-            series.push(crate::outputs::bar::reference_series(f.as_ref(), end, scale));
+            series.push(tsph_host::outputs::bar::reference_series(f.as_ref(), end, scale));
         }
     }
     for (k, d) in runs.iter().enumerate() {
@@ -114,7 +115,7 @@ fn table(rep: &mut String, head: &[&str], rows: impl IntoIterator<Item = Vec<Str
 /// Writes `plot` as the SVG file `out/name`.
 fn write_plot(out: &Path, name: &str, plot: &Plot) -> Result<(), RunError> {
     let p = out.join(name);
-    crate::outputs::write::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))
+    tsph_host::outputs::write::write_atomic(&p, plot.to_svg().as_bytes()).map_err(run::io(&p))
 }
 
 /// Runs everything and writes `out/report.md` and the figures.
@@ -193,7 +194,7 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
         for d in &f.runs {
             let s = &d.outcome.summary;
             let m = metrics(d, f.probe);
-            let cell = |g: &dyn Fn(&crate::outputs::metrics::Metrics) -> f64, as_pct: bool| match m {
+            let cell = |g: &dyn Fn(&tsph_host::outputs::metrics::Metrics) -> f64, as_pct: bool| match m {
                 Some(m) if as_pct => pct(g(m)),
                 Some(m) => format!("{:.4}", g(m)),
                 None => "-".into(),
@@ -231,7 +232,7 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
         std::fs::copy(&from, &to).map_err(|e| RunError::Io(format!("cannot copy {}: {e}", from.display())))?;
     }
     let p = out.join("fig15.svg");
-    crate::outputs::write::write_atomic(&p, crate::outputs::specimen::mesh_svg(21, 41, 0.5, 1.0).as_bytes()).map_err(run::io(&p))?;
+    tsph_host::outputs::write::write_atomic(&p, tsph_host::outputs::specimen::mesh_svg(21, 41, 0.5, 1.0).as_bytes()).map_err(run::io(&p))?;
     let _ = writeln!(
         rep,
         "Viscoplastic strain: [Fig. 13](fig13.svg) (TSPH), [Fig. 13, monotone](fig13_monotone.svg) \
@@ -269,7 +270,7 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
     let total = t0.elapsed().as_secs_f64();
     let rep = rep.replacen(" in 0 s (", &format!(" in {total:.0} s ("), 1);
     let path = out.join("report.md");
-    crate::outputs::write::write_atomic(&path, rep.as_bytes()).map_err(run::io(&path))?;
+    tsph_host::outputs::write::write_atomic(&path, rep.as_bytes()).map_err(run::io(&path))?;
     say!("[{total:5.1} s] report: {}", path.display());
     Ok(path)
 }
@@ -304,13 +305,13 @@ fn bar_point(cases: Option<&Path>, out: &Path, id: &str, method: &[&str], partic
     set.push(format!("geometry.particles={particles}"));
     set.push(format!("time.dt={dt:e}"));
     set.push("time.allow_unstable=true".into());
-    let l = crate::case::shipped::load(cases, "bar_elastic.toml", &set)?;
+    let l = tsph_host::case::shipped::load(cases, "bar_elastic.toml", &set)?;
     let mut s = setup::prepare(&l)?;
     s.name = id.to_string();
     let name = label(&s).split(',').next().unwrap_or("").to_string();
     let dir = out.join("runs").join("studies").join(id);
     // A point of the study: the metrics of sigma(L, t), if any, the time, or a note.
-    let point = |m: Option<crate::outputs::metrics::Metrics>, wall: f64, note: String| Point {
+    let point = |m: Option<tsph_host::outputs::metrics::Metrics>, wall: f64, note: String| Point {
         method: name.clone(),
         particles,
         courant,
@@ -596,7 +597,7 @@ fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) 
     println!("[{:5.1} s] plane wave", t0.elapsed().as_secs_f64());
     let (e, nu, rho) = (8e7, 0.3, 2000.0);
     let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
-    let bar = crate::outputs::analytic::ElasticBar { length: 1.0, density: rho, young: m, v0: 1.0, duration: 2e-3 };
+    let bar = tsph_host::outputs::analytic::ElasticBar { length: 1.0, density: rho, young: m, v0: 1.0, duration: 2e-3 };
     let dy = 1.0 / 40.0;
     let _ = writeln!(rep, "\n## A plane wave in 2D: the specimen's lattice, both x faces symmetric\n");
     let _ = writeln!(
@@ -606,18 +607,18 @@ fn plane_wave(cases: Option<&Path>, out: &Path, rep: &mut String, t0: &Instant) 
          `syy` at the bottom centre against it. See [plane_wave.svg](plane_wave.svg).\n"
     );
     let mut rows = Vec::new();
-    let mut series = vec![crate::outputs::bar::reference_series(&|t| bar.stress(1.0, t), 10e-3, 1e-3)];
+    let mut series = vec![tsph_host::outputs::bar::reference_series(&|t| bar.stress(1.0, t), 10e-3, 1e-3)];
     for (k, (courant, lim)) in [(0.37, "none"), (0.37, "monotone"), (0.99, "none"), (0.99, "monotone")].into_iter().enumerate() {
         let dt = courant * dy / bar.c();
         let set = vec![format!("time.dt={dt:e}"), format!("scheme.limiter={lim}")];
         let id = format!("plane_wave_{lim}_{courant}");
-        let l = crate::case::shipped::load(cases, "plane_wave_2d.toml", &set)?;
+        let l = tsph_host::case::shipped::load(cases, "plane_wave_2d.toml", &set)?;
         let mut setup = setup::prepare(&l)?;
         setup.name = id.clone();
         let o = run_case(&setup, &out.join("runs").join(&id))?;
         let i = setup.probes.iter().position(|p| p.name == "syy_bottom").unwrap_or(0);
         let samples: Vec<(f64, f64)> = o.history.iter().map(|(t, r)| (*t, r[i])).collect();
-        if let Some(mt) = crate::outputs::metrics::compare(&samples, 10e-3, |t| bar.stress(1.0, t)) {
+        if let Some(mt) = tsph_host::outputs::metrics::compare(&samples, 10e-3, |t| bar.stress(1.0, t)) {
             rows.push(vec![
                 lim.to_string(),
                 courant.to_string(),

@@ -72,7 +72,7 @@ impl Progress {
             let pct = n.saturating_mul(100) / self.total;
             if pct >= self.next_line && n < self.total {
                 self.next_line = (pct / LINE_EVERY_PERCENT + 1) * LINE_EVERY_PERCENT;
-                crate::note!("progress: {pct:>3}% {what}");
+                tsph_host::note!("progress: {pct:>3}% {what}");
             }
         }
     }

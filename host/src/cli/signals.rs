@@ -12,7 +12,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
-pub use crate::error::Signal;
+pub use tsph_host::error::Signal;
 
 /// Every signal handled, in the order [`pending`] reports them.
 const ALL: [Signal; 8] = [

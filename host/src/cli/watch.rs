@@ -4,8 +4,8 @@
 //! abort, no cleanup, no flush (the tests of checkpoints and resumption use it).
 
 use crate::cli::progress::Progress;
-use crate::error::Signal;
-use crate::run::Watch;
+use tsph_host::error::Signal;
+use tsph_host::run::Watch;
 
 /// The command's watch of one run.
 pub struct Terminal {
@@ -24,7 +24,7 @@ impl Terminal {
 
 impl Watch for Terminal {
     fn note(&mut self, message: &str) {
-        crate::note!("{message}");
+        tsph_host::note!("{message}");
     }
     fn start(&mut self, first: u64, total: u64, dt: f64) {
         self.bar = Progress::new(total, first, dt, !self.progress);

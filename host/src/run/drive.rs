@@ -12,7 +12,7 @@ use std::time::Instant;
 use tsph::Real;
 
 pub use crate::error::RunError;
-pub(crate) use crate::error::io;
+pub use crate::error::io;
 pub use crate::outputs::snapshot::Snapshot;
 pub use crate::outputs::summary::Summary;
 use crate::run::session::Run;

@@ -39,7 +39,7 @@ pub(crate) fn workspace<T: Real, const D: usize, const N: usize, const E: usize>
 
 /// A zeroed core storage type on the heap, or an error if the memory is refused (see
 /// [`crate::run::alloc::try_zeroed`]: only for the core's workspaces).
-pub(crate) fn zeroed<W: tsph::Zeroable>() -> Result<Box<W>, RunError> {
+pub fn zeroed<W: tsph::Zeroable>() -> Result<Box<W>, RunError> {
     crate::run::alloc::try_zeroed::<W>("the solver's workspace")
 }
 

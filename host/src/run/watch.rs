@@ -1,7 +1,7 @@
 //! [`Watch`]: what the caller of a run hears between steps, and how it asks the run to stop. The
 //! run library prints nothing, installs no signal handler and never ends the process: the `tsph`
 //! command passes a watch that shows progress, prints the notes and polls its signal handlers
-//! (`crate::cli::watch`); a library user passes [`Silent`] or its own.
+//! (`cli::watch` of the binary); a library user passes [`Silent`] or its own.
 
 use crate::error::Signal;
 
