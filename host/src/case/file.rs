@@ -429,6 +429,11 @@ pub struct Case {
     /// `[[probe]]`
     #[serde(default)]
     pub probe: Vec<ProbeSection>,
+    /// `[[region]]`: named shapes ([`crate::case::regions`]).
+    #[serde(default)]
+    pub region: Vec<crate::case::regions::RegionSection>,
+    /// `[body]`: the region the body fills (default: the whole lattice box).
+    pub body: Option<crate::case::regions::BodySection>,
 }
 
 /// Applies one `--set section.key=value` to a parsed document. The value is parsed as a TOML

@@ -217,7 +217,52 @@ pub struct Setup {
     pub plane_z: f64,
     /// `output.plane_field`: the field of the block's `plane.svg`.
     pub plane_field: String,
+    /// `[body]`: the body's shape when it is not the whole lattice box.
+    pub body: Option<Body>,
 }
+
+/// The shape of a body that is not the whole box, in the case's dimension.
+#[derive(Debug, Clone)]
+pub enum Body {
+    /// A 2D case's (`specimen2d`).
+    Two(tsph::shape::Shape<2>),
+    /// A 3D case's (`block3d`).
+    Three(tsph::shape::Shape<3>),
+}
+
+/// `[[region]]` and `[body]`: the body's shape, checked: the region exists, is well formed and
+/// holds particles of the lattice.
+fn body(l: &Loaded, geometry: &Geometry) -> Result<Option<Body>, InputError> {
+    use crate::case::regions::{shape, RegionError};
+    let c = &l.case;
+    let Some(b) = &c.body else {
+        if let Some(r) = c.region.first() {
+            return Err(l.error_in("region", 0, "name", format!("region `{}` is defined but no `[body] region = ...` uses it", r.name)));
+        }
+        return Ok(None);
+    };
+    let located = |e: RegionError| match e.index {
+        Some(i) => l.error_in("region", i, e.key, e.message),
+        None => l.error_at("body", e.key, e.message),
+    };
+    let at_body = |m: String| l.error_at("body", "region", m);
+    match *geometry {
+        Geometry::Bar { .. } => Err(at_body("is for 2D and 3D cases (`specimen2d`, `block3d`); a bar is its lattice".into())),
+        Geometry::Specimen { width, height, nx, ny } => {
+            let s = shape::<2>(&c.region, &b.region).map_err(located)?;
+            let lat = tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).map_err(|e| at_body(e.to_string()))?;
+            lat.with_body(s).map_err(|e| at_body(format!("`{}`: {e}", b.region)))?;
+            Ok(Some(Body::Two(s)))
+        }
+        Geometry::Block { width, height, depth, nx, ny, nz } => {
+            let s = shape::<3>(&c.region, &b.region).map_err(located)?;
+            let lat = tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).map_err(|e| at_body(e.to_string()))?;
+            lat.with_body(s).map_err(|e| at_body(format!("`{}`: {e}", b.region)))?;
+            Ok(Some(Body::Three(s)))
+        }
+    }
+}
+
 
 /// Checks that every number of an `f32` case is representable in f32: zero or a normal f32
 /// (`1.2e-38 <= |x| <= 3.4e38`), so that it is not rounded to infinity or flushed towards zero.
@@ -385,6 +430,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let probes = probes(l, &geometry, method)?;
     let output = output(l, &geometry, steps)?;
     let name = name(l)?;
+    let body = body(l, &geometry)?;
     Ok(Setup {
         name,
         precision: c.case.precision.clone(),
@@ -407,6 +453,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         initial,
         plane_z: output.plane_z,
         plane_field: output.plane_field,
+        body,
     })
 }
 
@@ -1170,6 +1217,51 @@ fn convert<T: Real, const A: usize, const B: usize>(p: Problem<T, A>) -> Option<
 }
 
 impl Setup {
+    /// The body's shape in dimension `D`, if the body is not the whole box and `D` is its
+    /// dimension.
+    pub fn shape<const D: usize>(&self) -> Option<tsph::shape::Shape<D>> {
+        let any: &dyn std::any::Any = match self.body.as_ref()? {
+            Body::Two(s) => s,
+            Body::Three(s) => s,
+        };
+        any.downcast_ref::<tsph::shape::Shape<D>>().copied()
+    }
+
+    /// `tsph check`'s report of the body ([`crate::case::regions::report`]); `None` for the
+    /// whole box.
+    pub fn body_report(&self) -> Option<crate::case::regions::BodyReport> {
+        match self.geometry {
+            Geometry::Specimen { width, height, nx, ny } => {
+                let lat = tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).ok()?.with_body(self.shape::<2>()?).ok()?;
+                crate::case::regions::report(&lat)
+            }
+            Geometry::Block { width, height, depth, nx, ny, nz } => {
+                let lat = tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).ok()?.with_body(self.shape::<3>()?).ok()?;
+                crate::case::regions::report(&lat)
+            }
+            Geometry::Bar { .. } => None,
+        }
+    }
+
+    /// `Ok` if `tsph run` can run this case: not yet for a body other than the whole box (its
+    /// surface closure is not stable: docs/case-files.md, "Bodies"), which `tsph check` reports.
+    ///
+    /// # Errors
+    ///
+    /// The refusal, located at `body.region`.
+    pub fn runnable(&self, l: &Loaded) -> Result<(), InputError> {
+        if self.body.is_none() {
+            return Ok(());
+        }
+        Err(l.error_at(
+            "body",
+            "region",
+            "makes a body other than the lattice's box: `tsph check` reports its particles and volumes, but bodies are not run yet \
+             (the scheme's closure on a body's own surface is not stable: docs/case-files.md, \"Bodies\"); remove `[body]` to run the whole box"
+                .into(),
+        ))
+    }
+
     /// The core problem in scalar type `T` and dimension `D` (which must match the geometry).
     pub fn problem<T: Real, const D: usize>(&self) -> Result<Problem<T, D>, CoreError> {
         let m = &self.material;
@@ -1228,6 +1320,11 @@ impl Setup {
         })?;
         if let Some(entries) = &self.boundary {
             p.boundary = crate::case::faces::boundary(entries, D, &p.material)?;
+        }
+        if let Some(shape) = self.shape::<D>() {
+            // The body's surface is free (its particles' traction zero in their local frame).
+            p.lattice = p.lattice.with_body(shape)?;
+            p.boundary.surface(tsph::TimeFunction::Constant(T::ZERO))?;
         }
         if let Method::Tg { mass, diagonal } = self.method {
             p.method = tsph::Method::TaylorGalerkin { mass, diagonal };

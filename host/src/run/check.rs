@@ -50,6 +50,19 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
     let mut o = String::new();
     let _ = writeln!(o, "{}: {} case, method {}, {}", s.name, s.geometry.kind(), s.method.name(), s.precision);
     let _ = writeln!(o, "  particles      {nr} real + {nv} virtual");
+    if let Some(b) = s.body_report() {
+        let unit = if d == 2 { "m2 (per m of thickness: an area)" } else { "m3" };
+        let _ = writeln!(o, "  body           {} real + {} virtual particles in the body (of the lattice's {} + {}), {} on its surface", b.real, b.virtual_particles, b.slots[0], b.slots[1], b.surface);
+        let _ = writeln!(
+            o,
+            "  body volume    {:.9e} {unit} from the real particles, {:.9e} from the virtual ones, the shape's {:.9e} ({})",
+            b.volume_particles,
+            b.volume_particles_virtual,
+            b.volume_shape,
+            if b.exact { "closed forms: exact to round-off" } else { "adaptive quadrature" }
+        );
+        let _ = writeln!(o, "  smallest cell  {:.4} of a whole cell (the smallest volume fraction of a particle)", b.smallest_fraction);
+    }
     let _ = writeln!(o, "  time           {} steps of dt = {:e} s to t = {:e} s", s.steps, s.dt, s.steps as f64 * s.dt);
     let spacing: Vec<(&str, f64)> = match s.geometry {
         Geometry::Bar { length, particles } => vec![("dx", length / (particles - 1) as f64)],
