@@ -225,9 +225,9 @@ pub struct Setup {
 #[derive(Debug, Clone)]
 pub enum Body {
     /// A 2D case's (`specimen2d`).
-    Two(tsph::shape::Shape<2>),
+    Two(Box<tsph::shape::Shape<2>>),
     /// A 3D case's (`block3d`).
-    Three(tsph::shape::Shape<3>),
+    Three(Box<tsph::shape::Shape<3>>),
 }
 
 /// `[[region]]` and `[body]`: the body's shape, checked: the region exists, is well formed and
@@ -252,13 +252,13 @@ fn body(l: &Loaded, geometry: &Geometry) -> Result<Option<Body>, InputError> {
             let s = shape::<2>(&c.region, &b.region).map_err(located)?;
             let lat = tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).map_err(|e| at_body(e.to_string()))?;
             lat.with_body(s).map_err(|e| at_body(format!("`{}`: {e}", b.region)))?;
-            Ok(Some(Body::Two(s)))
+            Ok(Some(Body::Two(Box::new(s))))
         }
         Geometry::Block { width, height, depth, nx, ny, nz } => {
             let s = shape::<3>(&c.region, &b.region).map_err(located)?;
             let lat = tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).map_err(|e| at_body(e.to_string()))?;
             lat.with_body(s).map_err(|e| at_body(format!("`{}`: {e}", b.region)))?;
-            Ok(Some(Body::Three(s)))
+            Ok(Some(Body::Three(Box::new(s))))
         }
     }
 }
@@ -1221,8 +1221,8 @@ impl Setup {
     /// dimension.
     pub fn shape<const D: usize>(&self) -> Option<tsph::shape::Shape<D>> {
         let any: &dyn std::any::Any = match self.body.as_ref()? {
-            Body::Two(s) => s,
-            Body::Three(s) => s,
+            Body::Two(s) => s.as_ref(),
+            Body::Three(s) => s.as_ref(),
         };
         any.downcast_ref::<tsph::shape::Shape<D>>().copied()
     }
