@@ -60,6 +60,13 @@ pub enum Limiter {
     /// waves (the sharpest fronts at small Courant numbers), MC on the shear waves (superbee's
     /// compression there left extrema of 1.2 % in a 2D plane wave, MC 0.8 %).
     Monotone,
+    /// `limiter = "smooth"`: `monotone` (superbee / MC) only within one lattice spacing of a
+    /// detected jump; elsewhere the unlimited value clipped to Sweby's region
+    /// (`phi = max(0, min(2 r, 1))`), and left unlimited at a smooth extremum (three second
+    /// differences of one sign, the middle one at most 1.25 times either neighbour's: the
+    /// Colella-Sekora test). It gains no energy on smooth waves and keeps their peaks, at the
+    /// price of somewhat wider fronts (docs/shock-capturing.md, "Smooth waves and energy").
+    Smooth,
 }
 
 impl Limiter {
@@ -70,8 +77,8 @@ impl Limiter {
     #[inline(always)]
     pub fn for_wave(self, fam: usize) -> Limiter {
         match (self, fam) {
-            (Limiter::Monotone, 0) => Limiter::Superbee,
-            (Limiter::Monotone, _) => Limiter::Mc,
+            (Limiter::Monotone | Limiter::Smooth, 0) => Limiter::Superbee,
+            (Limiter::Monotone | Limiter::Smooth, _) => Limiter::Mc,
             (other, _) => other,
         }
     }
@@ -93,7 +100,7 @@ impl Limiter {
             Limiter::None => ab,
             Limiter::Minmod => aa.r_min(ab),
             Limiter::Mc => (two * aa).r_min(two * ab).r_min(T::of(0.5) * (aa + ab)),
-            Limiter::Superbee | Limiter::Monotone => (two * aa).r_min(ab).r_max(aa.r_min(two * ab)),
+            Limiter::Superbee | Limiter::Monotone | Limiter::Smooth => (two * aa).r_min(ab).r_max(aa.r_min(two * ab)),
             // 2 a b / (a + b) for a, b of one sign, as |.| (in this order: no underflow).
             Limiter::VanLeer => two * ab * (aa / (aa + ab)),
         };
@@ -236,7 +243,11 @@ impl<T: Real, const D: usize> Waves<T, D> {
     /// The correction of virtual particle `v`'s half-step value `u` (the components dimension
     /// `D` uses), from the characteristic differences of all virtual particles.
     #[inline(always)]
-    pub fn correct(&self, limiter: Limiter, v: usize, edges: u8, chars: &[Chars<T, D>], u: &mut crate::Fields<T>) {
+    pub fn correct(&self, limiter: Limiter, v: usize, edge_masks: &[u8], chars: &[Chars<T, D>], u: &mut crate::Fields<T>) {
+        if limiter == Limiter::Smooth {
+            return self.correct_wide(limiter, v, edge_masks, chars, u);
+        }
+        let edges = edge_masks.get(v).copied().unwrap_or(0);
         let Some(own) = chars.get(v) else { return };
         let half = T::of(0.5);
         for k in 0..D {
@@ -279,4 +290,98 @@ impl<T: Real, const D: usize> Waves<T, D> {
             }
         }
     }
+
+    /// [`Waves::correct`] for [`Limiter::Smooth`]: the same characteristic correction, with each
+    /// wave's limited difference from five differences along the axis (two on each side; an
+    /// absent one counts as zero, the upwind one at a face follows the mirror rule).
+    fn correct_wide(&self, limiter: Limiter, v: usize, edge_masks: &[u8], chars: &[Chars<T, D>], u: &mut crate::Fields<T>) {
+        let Some(own) = chars.get(v) else { return };
+        let edges = edge_masks.get(v).copied().unwrap_or(0);
+        let half = T::of(0.5);
+        let has = |j: usize, bit: usize| edge_masks.get(j).is_some_and(|e| e & (1 << bit) != 0);
+        for k in 0..D {
+            let s = self.stride[k];
+            let lo_i = if edges & (1 << (2 * k)) != 0 { v.checked_sub(s) } else { None };
+            let hi_i = if edges & (1 << (2 * k + 1)) != 0 { v.checked_add(s) } else { None };
+            let lo = lo_i.and_then(|j| chars.get(j));
+            let hi = hi_i.and_then(|j| chars.get(j));
+            let lo2 = lo_i.filter(|&j| has(j, 2 * k)).and_then(|j| j.checked_sub(s)).and_then(|j| chars.get(j));
+            let hi2 = hi_i.filter(|&j| has(j, 2 * k + 1)).and_then(|j| j.checked_add(s)).and_then(|j| chars.get(j));
+            for c in 0..D {
+                let fam = if c == k { 0 } else { 1 };
+                let damp = self.damp[k][fam];
+                let lim = limiter.for_wave(fam);
+                let at = |n: Option<&Chars<T, D>>, w: usize| n.map_or(T::ZERO, |n| n[w][k][c]);
+                // w-: carried towards +x_k, upwind neighbours at -x_k; s = +1.
+                let a0 = lo.map_or_else(|| self.ghost(k, 0, c, own[1][k][c]), |n| n[0][k][c]);
+                let l0 = smooth_limited(lim, [at(lo2, 0), a0, own[0][k][c], at(hi, 0), at(hi2, 0)]);
+                let dm = -(damp * (own[0][k][c] - l0));
+                // w+: carried towards -x_k, upwind neighbours at +x_k; s = -1.
+                let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
+                let l1 = smooth_limited(lim, [at(hi2, 1), a1, own[1][k][c], at(lo, 1), at(lo2, 1)]);
+                let dp = damp * (own[1][k][c] - l1);
+                let ds = half * (dp + dm);
+                let dv = half * (dp - dm) * self.inv_z[fam];
+                if c == k {
+                    if let Some(x) = u.s.get_mut(stress_index(k, k)) {
+                        *x += ds;
+                    }
+                    if D > 1 {
+                        let share = self.lam_over_m * ds;
+                        for t in 0..3 {
+                            if t != k {
+                                if let Some(x) = u.s.get_mut(t) {
+                                    *x += share;
+                                }
+                            }
+                        }
+                    }
+                } else if let Some(x) = u.s.get_mut(stress_index(k, c)) {
+                    *x += ds;
+                }
+                if let Some(x) = u.v.get_mut(c) {
+                    *x += dv;
+                }
+            }
+        }
+    }
+}
+
+/// A jump core at an interface: `|Delta_I| > PSI0 (|Delta_{I-1}| + |Delta_{I+1}|)`. On samples
+/// of a sinusoid with `N` points per wavelength the ratio is at most `1 / (2 cos(2 pi / N))`
+/// (0.53 at `N = 20`), on a jump smeared over three spacings above 1.
+pub const PSI0: f64 = 0.6;
+/// The Colella-Sekora ratio: a smooth extremum's second difference is at most this many times
+/// its neighbours'.
+pub const CURVATURE_RATIO: f64 = 1.25;
+
+/// The limited difference of [`Limiter::Smooth`] for one wave at one interface `I`, from the
+/// differences `d = [Delta_{I-2}, Delta_{I-1}, Delta_I, Delta_{I+1}, Delta_{I+2}]` counted along
+/// the wave's direction (`Delta_{I-1}` upwind); `lim` is the TVD limiter used near jumps.
+#[inline(always)]
+pub fn smooth_limited<T: Real>(lim: Limiter, d: [T; 5]) -> T {
+    let [m2, m1, b, p1, _] = d;
+    let a = m1;
+    let abs = d.map(|x| x.r_abs());
+    let psi0 = T::of(PSI0);
+    let core = |x: T, l: T, r: T| x > psi0 * (l + r);
+    // Within one spacing of a jump core: the TVD limiter (superbee / MC).
+    if core(abs[2], abs[1], abs[3]) || core(abs[1], abs[0], abs[2]) || core(abs[3], abs[2], abs[4]) {
+        return lim.limited(a, b);
+    }
+    let two = T::of(2.0);
+    let same = (a > T::ZERO && b > T::ZERO) || (a < T::ZERO && b < T::ZERO);
+    if !same || two * abs[1] < abs[2] {
+        // Sweby's region would clip the unlimited value: keep it at a smooth extremum.
+        let (dm, d0, dp) = (a - m2, b - a, p1 - b);
+        let one_sign = (d0 > T::ZERO && dm > T::ZERO && dp > T::ZERO) || (d0 < T::ZERO && dm < T::ZERO && dp < T::ZERO);
+        if one_sign && d0.r_abs() <= T::of(CURVATURE_RATIO) * dm.r_abs().r_min(dp.r_abs()) {
+            return b;
+        }
+        if !same {
+            return T::ZERO;
+        }
+        return if b > T::ZERO { two * abs[1] } else { -(two * abs[1]) };
+    }
+    b
 }

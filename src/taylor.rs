@@ -191,7 +191,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                     for (k, ((p, s), q)) in vs.iter_mut().zip(ss.iter_mut()).zip(qs.iter_mut()).enumerate() {
                         let v = off + k;
                         let mut u = p.unpack();
-                        waves.correct(limiter, v, edges.get(v).copied().unwrap_or(0), chars, &mut u);
+                        waves.correct(limiter, v, edges, chars, &mut u);
                         *p = Packed::pack(&u);
                         store_source(s, q, &checked_source::<T, D>(&mat, &moduli, &u, dt, step, Set::Virtual, v)?, false);
                         speed2 = speed2.r_max(speed2_of::<T, D>(&u));

@@ -1006,7 +1006,7 @@ fn limiter(l: &Loaded, s: &crate::case::SchemeSection, method: Method, d: usize)
         // Default: the recommended scheme for TSPH; the baselines as the paper has them.
         return Ok(if method == Method::Tsph { L::MONOTONE } else { L::None });
     };
-    let named = [("none", L::None), ("monotone", L::MONOTONE), ("minmod", L::Minmod), ("van_leer", L::VanLeer), ("mc", L::Mc), ("superbee", L::Superbee)];
+    let named = [("none", L::None), ("monotone", L::MONOTONE), ("minmod", L::Minmod), ("van_leer", L::VanLeer), ("mc", L::Mc), ("superbee", L::Superbee), ("smooth", L::Smooth)];
     let lim = choice(l, "scheme", "limiter", name, &named)?;
     if lim != L::None {
         match method {
