@@ -13,6 +13,10 @@
 use tsph::boundary::stress_index;
 use tsph::{Material, Real, Set, Solver};
 
+/// The largest `energy_balance_error` of a run that is not flagged (`summary.json`
+/// `energy_balance_exceeded`, and a warning on stderr): 5 % of the largest energy in play.
+pub const BALANCE_LIMIT: f64 = 0.05;
+
 /// The ledger of one run.
 #[derive(Debug, Clone, Default)]
 pub struct Ledger {

@@ -755,11 +755,20 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64) -> Result<Outcome, RunError>
         metrics,
         first_yield_time: r.first_yield,
         energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
+        energy_balance_exceeded: r.energy.as_ref().and_then(|e| e.balance_error()).is_some_and(|e| e > crate::energy::BALANCE_LIMIT),
         band,
         complete: failure.is_none(),
         failure: failure.clone(),
         missing,
     };
+    if summary.energy_balance_exceeded {
+        eprintln!(
+            "warning: {}: energy balance error {:.3} exceeds {} (kinetic + elastic + dissipated differs from the work done on the faces; see energy.csv)",
+            summary.case,
+            summary.energy_balance_error.unwrap_or(0.0),
+            crate::energy::BALANCE_LIMIT
+        );
+    }
     let mut summary = summary;
     let r = Raw { failure: crate::guard::seal(&mut summary).or(r.failure), ..r };
     let path = out.join("summary.json");

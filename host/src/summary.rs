@@ -53,6 +53,11 @@ pub struct Summary {
     /// Taylor-Galerkin runs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy_balance_error: Option<f64>,
+    /// `true` when `energy_balance_error` exceeds [`crate::energy::BALANCE_LIMIT`] (5 %): the
+    /// ledger does not close and the energy figures of the run are not to be trusted (the run
+    /// also says so on stderr).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub energy_balance_exceeded: bool,
     /// Shear band figures (specimen).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub band: Option<BandReport>,
