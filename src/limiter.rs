@@ -349,8 +349,11 @@ impl<T: Real, const D: usize> Waves<T, D> {
 
 /// A jump core at an interface: `|Delta_I| > PSI0 (|Delta_{I-1}| + |Delta_{I+1}|)`. On samples
 /// of a sinusoid with `N` points per wavelength the ratio is at most `1 / (2 cos(2 pi / N))`
-/// (0.53 at `N = 20`), on a jump smeared over three spacings above 1.
-pub const PSI0: f64 = 0.6;
+/// (0.53 at `N = 20`, 0.62 at `N = 10`), on a jump smeared over three spacings above 1. The
+/// value trades energy against fronts (measured in docs/shock-capturing.md: 0.6 gives sharper
+/// fronts and gains 2.4 % of energy in 152 ms on the free 2D square, 0.7 does not gain over that
+/// time).
+pub const PSI0: f64 = 0.7;
 /// The Colella-Sekora ratio: a smooth extremum's second difference is at most this many times
 /// its neighbours'.
 pub const CURVATURE_RATIO: f64 = 1.25;

@@ -1,0 +1,60 @@
+//! `Limiter::Smooth`'s choice at one interface (`tsph::limiter::smooth_limited`), on data whose
+//! answer is known: samples of a sinusoid are smooth everywhere (the unlimited value is kept,
+//! peaks included), a jump is limited as `monotone` limits it.
+
+use tsph::limiter::{smooth_limited, CURVATURE_RATIO, PSI0};
+use tsph::Limiter;
+
+/// The five differences around interface `i + 1/2` of `w_j = sin(2 pi j / n + phase)`.
+fn sine(n: f64, phase: f64, i: i32) -> [f64; 5] {
+    let w = |j: i32| (2.0 * std::f64::consts::PI * j as f64 / n + phase).sin();
+    [-2, -1, 0, 1, 2].map(|o| w(i + o + 1) - w(i + o))
+}
+
+/// On a sinusoid of `n` samples per wavelength the jump ratio is at most
+/// `1 / (2 cos(2 pi / n)) < PSI0` (`n >= 12`) and the second differences are
+/// `-4 sin^2(pi / n) w_j`, of one sign near a peak and, for `n >= 20`, within `CURVATURE_RATIO`
+/// of each other wherever Sweby's region would clip: every interface keeps the unlimited
+/// difference, the peaks' too (where a TVD limiter returns zero). At `n = 12` the curvature test
+/// fails next to the peaks and they are clipped (checked too).
+#[test]
+fn a_sinusoid_is_left_unlimited() {
+    assert!(1.0 / (2.0 * (2.0 * std::f64::consts::PI / 12.0).cos()) < PSI0);
+    let coarse = (0..12).filter(|&i| {
+        let d = sine(12.0, 0.0, i);
+        smooth_limited(Limiter::Superbee, d) != d[2]
+    });
+    assert!(coarse.count() > 0);
+    for n in [20.0, 40.0, 80.0] {
+        for phase in [0.0, 0.1, 0.37, 1.0] {
+            for i in 0..n as i32 {
+                let d = sine(n, phase, i);
+                assert_eq!(smooth_limited(Limiter::Superbee, d), d[2], "n {n} phase {phase} i {i}: {d:?}");
+            }
+        }
+        // The TVD limiter it replaces clips the peaks of the same data.
+        let clipped = (0..n as i32).filter(|&i| {
+            let d = sine(n, 0.1, i);
+            Limiter::Superbee.limited(d[1], d[2]) != d[2]
+        });
+        assert!(clipped.count() > 0, "n {n}");
+    }
+    assert!(CURVATURE_RATIO > 1.0);
+}
+
+/// A jump (`Delta_I = 1`, its neighbours 0) and the interfaces next to it are limited by `lim`:
+/// the same values as `lim.limited` (the TVD function of the module docs).
+#[test]
+fn a_jump_is_limited_as_monotone_limits_it() {
+    let jump = [0.0, 0.0, 1.0, 0.0, 0.0];
+    for lim in [Limiter::Superbee, Limiter::Mc] {
+        for shift in 0..3 {
+            // The jump at Delta_{I-1}, Delta_I or Delta_{I+1}.
+            let mut d = [0.0; 5];
+            d[1 + shift] = 1.0;
+            d[2] += 0.25; // a smeared front: the own difference is not zero
+            assert_eq!(smooth_limited(lim, d), lim.limited(d[1], d[2]), "{lim:?} {d:?}");
+        }
+        assert_eq!(smooth_limited(lim, jump), 0.0);
+    }
+}
