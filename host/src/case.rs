@@ -213,7 +213,8 @@ impl Default for KernelSection {
 pub struct SchemeSection {
     /// Shock capturing of the half step: `none` (the paper's scheme), `monotone` (the
     /// recommended non-oscillatory scheme), or a named limiter `minmod`, `van_leer`, `mc`,
-    /// `superbee`. Default: `monotone` for `tsph`, `none` for `tg` and `newmark`.
+    /// `superbee`, or `smooth` (monotone only at detected jumps: keeps smooth peaks and gains far
+    /// less energy than `monotone`). Default: `monotone` for `tsph`, `none` for `tg` and `newmark`.
     pub limiter: Option<String>,
 }
 
