@@ -64,8 +64,10 @@ pub enum Limiter {
     /// detected jump; elsewhere the unlimited value clipped to Sweby's region
     /// (`phi = max(0, min(2 r, 1))`), and left unlimited at a smooth extremum (three second
     /// differences of one sign, the middle one at most 1.25 times either neighbour's: the
-    /// Colella-Sekora test). It gains no energy on smooth waves and keeps their peaks, at the
-    /// price of somewhat wider fronts (docs/shock-capturing.md, "Smooth waves and energy").
+    /// Colella-Sekora test). It keeps smooth peaks and gains far less energy than `monotone` in
+    /// freely ringing bodies (none by 152 ms on a free 2D square, +0.67 % in 76 ms on a 3D cube,
+    /// against +48 % and +20 %), at the price of wider fronts (L1 1.5 to 1.7 times `monotone`'s at
+    /// Courant numbers up to 0.5): docs/shock-capturing.md, "Smooth waves and energy".
     Smooth,
 }
 
