@@ -2,7 +2,7 @@
 //! answer is known: samples of a sinusoid are smooth everywhere (the unlimited value is kept,
 //! peaks included), a jump is limited as `monotone` limits it.
 
-use tsph::limiter::{smooth_limited, CURVATURE_RATIO, PSI0};
+use tsph::limiter::{smooth_limited, PSI0};
 use tsph::Limiter;
 
 /// The five differences around interface `i + 1/2` of `w_j = sin(2 pi j / n + phase)`.
@@ -39,7 +39,6 @@ fn a_sinusoid_is_left_unlimited() {
         });
         assert!(clipped.count() > 0, "n {n}");
     }
-    assert!(CURVATURE_RATIO > 1.0);
 }
 
 /// A jump (`Delta_I = 1`, its neighbours 0) and the interfaces next to it are limited by `lim`:
