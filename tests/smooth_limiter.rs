@@ -2,8 +2,11 @@
 //! answer is known: samples of a sinusoid are smooth everywhere (the unlimited value is kept,
 //! peaks included), a jump is limited as `monotone` limits it.
 
+mod common;
+
+use common::{big_stack, bits, Reversed};
 use tsph::limiter::{smooth_limited, PSI0};
-use tsph::Limiter;
+use tsph::{cases, Kernel, Limiter, Material, Model, Perzyna, Solver, Workspace};
 
 /// The five differences around interface `i + 1/2` of `w_j = sin(2 pi j / n + phase)`.
 fn sine(n: f64, phase: f64, i: i32) -> [f64; 5] {
@@ -56,4 +59,52 @@ fn a_jump_is_limited_as_monotone_limits_it() {
         }
         assert_eq!(smooth_limited(lim, jump), 0.0);
     }
+}
+
+/// `smooth` reads the differences of virtual particles two spacings away: lane groups off, and a
+/// chunked executor run backwards (chunks of 37 particles, so neighbours across chunk ends), give
+/// the serial lane path's bits, on the shear-band specimen (plastic sources) and the bar.
+#[test]
+fn smooth_step_is_the_same_with_lanes_and_chunks() {
+    big_stack(|| {
+        let perzyna = Material {
+            density: 2000.0,
+            young: 8e7,
+            poisson: 0.3,
+            model: Model::Perzyna(Perzyna { yield_stress: 5e5, hardening: -8e6, fluidity: 25.0, exponent: 1.0, residual_yield: 1e5 }),
+        };
+        let elastic = Material { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic };
+        let spec = || {
+            let mut p = cases::specimen(0.5, 1.0, 21, 41, perzyna, 1.0, 10e-3, 2e-5, Kernel::default()).unwrap();
+            p.limiter = Limiter::Smooth;
+            p
+        };
+        let bar = || {
+            let mut p = cases::bar(1.0, 100, elastic, 1.0, 2.5e-3, 3e-5, Kernel::default()).unwrap();
+            p.limiter = Limiter::Smooth;
+            p
+        };
+        let mut w = [(); 3].map(|_| Workspace::<f64, 2, 2048, 16384>::boxed());
+        let [wa, wb, wc] = &mut w;
+        let (mut a, mut b, mut c) = (Solver::new(spec(), wa).unwrap(), Solver::new(spec(), wb).unwrap(), Solver::new(spec(), wc).unwrap());
+        b.set_lane_groups(false);
+        for _ in 0..400 {
+            a.step().unwrap();
+            b.step().unwrap();
+            c.step_with(&Reversed(37)).unwrap();
+        }
+        assert_eq!(bits(&a), bits(&b));
+        assert_eq!(bits(&a), bits(&c));
+        let mut w = [(); 3].map(|_| Workspace::<f64, 1, 2048, 16384>::boxed());
+        let [wa, wb, wc] = &mut w;
+        let (mut a, mut b, mut c) = (Solver::new(bar(), wa).unwrap(), Solver::new(bar(), wb).unwrap(), Solver::new(bar(), wc).unwrap());
+        b.set_lane_groups(false);
+        for _ in 0..300 {
+            a.step().unwrap();
+            b.step().unwrap();
+            c.step_with(&Reversed(37)).unwrap();
+        }
+        assert_eq!(bits(&a), bits(&b));
+        assert_eq!(bits(&a), bits(&c));
+    });
 }
