@@ -424,6 +424,14 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Re
     }
     let (failure, missing) = failure_of(s, out, &r, kind);
     let mut summary = summary_of(s, &r, hash, metrics, band, failure.clone(), missing);
+    if summary.energy_balance_exceeded {
+        watch.note(&format!(
+            "warning: {}: energy balance error {:.3} exceeds {} (kinetic + elastic + dissipated differs from the work done on the faces; see energy.csv)",
+            summary.case,
+            summary.energy_balance_error.unwrap_or(0.0),
+            crate::run::energy::BALANCE_LIMIT
+        ));
+    }
     let r = Raw { failure: crate::run::guard::seal(&mut summary).or(r.failure), ..r };
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| RunError::Io(e.to_string()))?;
@@ -520,6 +528,7 @@ fn summary_of(
         metrics,
         first_yield_time: r.first_yield,
         energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
+        energy_balance_exceeded: r.energy.as_ref().and_then(|e| e.balance_error()).is_some_and(|e| e > crate::run::energy::BALANCE_LIMIT),
         band,
         complete: failure.is_none(),
         failure,
