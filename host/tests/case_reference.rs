@@ -40,7 +40,7 @@ fn accepted_keys() -> BTreeSet<String> {
     }
     let mut keys = BTreeSet::new();
     for s in &sections {
-        let header = if s == "probe" || s == "boundary" { format!("[[{s}]]") } else { format!("[{s}]") };
+        let header = if s == "probe" || s == "boundary" || s == "region" { format!("[[{s}]]") } else { format!("[{s}]") };
         for k in expected_fields(&format!("{header}\nzz_not_a_key = 1\n")) {
             keys.insert(format!("{s}.{k}"));
         }
