@@ -272,7 +272,17 @@ impl<T: Real> Material<T> {
         evp: T,
         horizon: Option<T>,
     ) -> core::result::Result<Source<T>, Exhausted> {
-        self.model.source(self.young, m, d, s, evp, horizon)
+        // The exhaustive dispatch of `Flow::source` for `Model`, each arm calling its model.
+        match &self.model {
+            Model::Elastic => Flow::<T>::source(&Elastic, self.young, m, d, s, evp, horizon),
+            Model::Perzyna(p) => {
+                // By a copy of the stress: where the model's source is not inlined (the step's
+                // lane loops), only the copy's address escapes, not the caller's unknowns, which
+                // then stay in registers (without it, 1.4 % more instructions on the quick specimen).
+                let s = *s;
+                p.source(self.young, m, d, &s, evp, horizon)
+            }
+        }
     }
 }
 
