@@ -612,7 +612,7 @@ pub fn reaction_probe(l: &Loaded, p: &crate::case::file::ProbeSection, face: &st
 /// The normal reaction on `face` now: `sum_i A_i sigma_aa` over its particles (tension
 /// positive, `A_i` the particle's share of the face), or that over the face's area if `mean`.
 pub fn reaction_of<T: Real, const D: usize, const N: usize, const E: usize>(solver: &tsph::Solver<T, D, N, E>, face: Face, mean: bool) -> f64 {
-    let lat = solver.problem().lattice;
+    let lat = &solver.problem().lattice;
     let a = face.axis as usize;
     let Some(&h) = lat.spacing().get(a) else { return 0.0 };
     let real = solver.real();

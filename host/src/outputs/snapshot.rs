@@ -27,7 +27,7 @@ pub struct Snapshot {
 impl Snapshot {
     /// The real particles of `s` now.
     pub(crate) fn of<T: Real, const D: usize, const N: usize, const E: usize>(s: &Solver<T, D, N, E>) -> Self {
-        let lat = s.problem().lattice;
+        let lat = &s.problem().lattice;
         let c = lat.counts();
         let dims = [c[0], if D > 1 { c[1] } else { 1 }];
         let reference = (0..lat.len(Set::Real))

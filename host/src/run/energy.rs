@@ -33,7 +33,7 @@ impl Ledger {
     /// Records the state of `solver` at its current time (the first call sets the reference).
     pub fn record<T: Real, const D: usize, const N: usize, const E: usize>(&mut self, solver: &Solver<T, D, N, E>) {
         let p = solver.problem();
-        let lat = p.lattice;
+        let lat = &p.lattice;
         let h = lat.spacing();
         let first = self.rows.is_empty();
         if first {

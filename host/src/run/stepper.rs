@@ -170,7 +170,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
     }
     fn locate(&self, e: &tsph::Error) -> Option<Vec<f64>> {
         let (set, i) = named_particle(e)?;
-        let lat = self.solver.problem().lattice;
+        let lat = &self.solver.problem().lattice;
         (i < lat.len(set)).then(|| lat.position(set, i).iter().map(|x| x.f64()).collect())
     }
 }
