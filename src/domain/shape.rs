@@ -119,7 +119,7 @@ pub struct Measure {
 /// A region of space built from primitives; see the module documentation.
 ///
 /// Fixed capacity ([`MAX_NODES`] nodes, [`MAX_VERTICES`] polygon vertices) and `Copy`, so that a
-/// [`Lattice`] can carry its body: about 2.2 KB in 3D.
+/// [`Lattice`](crate::Lattice) can carry its body: about 2.2 KB in 3D.
 #[derive(Clone, Copy)]
 pub struct Shape<const D: usize> {
     nodes: [Node<D>; MAX_NODES],
