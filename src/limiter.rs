@@ -269,29 +269,36 @@ impl<T: Real, const D: usize> Waves<T, D> {
                 let d1 = own[1][k][c];
                 let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
                 let dp = damp * (d1 - lim.limited(a1, d1));
-                let ds = half * (dp + dm);
-                let dv = half * (dp - dm) * self.inv_z[fam];
-                if c == k {
-                    if let Some(x) = u.s.get_mut(stress_index(k, k)) {
-                        *x += ds;
-                    }
-                    if D > 1 {
-                        let share = self.lam_over_m * ds;
-                        for t in 0..3 {
-                            if t != k {
-                                if let Some(x) = u.s.get_mut(t) {
-                                    *x += share;
-                                }
-                            }
+                self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
+            }
+        }
+    }
+
+    /// Adds the correction of wave family `fam` along axis `k`, component `c`, to `u`: `ds` to
+    /// the stress it carries (the longitudinal one's `lambda / M` share to the other normal
+    /// stresses), `dv_z / Z` to the velocity.
+    #[inline(always)]
+    fn add(&self, k: usize, c: usize, fam: usize, ds: T, dv_z: T, u: &mut crate::Fields<T>) {
+        let dv = dv_z * self.inv_z[fam];
+        if c == k {
+            if let Some(x) = u.s.get_mut(stress_index(k, k)) {
+                *x += ds;
+            }
+            if D > 1 {
+                let share = self.lam_over_m * ds;
+                for t in 0..3 {
+                    if t != k {
+                        if let Some(x) = u.s.get_mut(t) {
+                            *x += share;
                         }
                     }
-                } else if let Some(x) = u.s.get_mut(stress_index(k, c)) {
-                    *x += ds;
-                }
-                if let Some(x) = u.v.get_mut(c) {
-                    *x += dv;
                 }
             }
+        } else if let Some(x) = u.s.get_mut(stress_index(k, c)) {
+            *x += ds;
+        }
+        if let Some(x) = u.v.get_mut(c) {
+            *x += dv;
         }
     }
 
@@ -324,28 +331,7 @@ impl<T: Real, const D: usize> Waves<T, D> {
                 let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
                 let l1 = smooth_limited(lim, [at(hi2, 1), a1, own[1][k][c], at(lo, 1), at(lo2, 1)]);
                 let dp = damp * (own[1][k][c] - l1);
-                let ds = half * (dp + dm);
-                let dv = half * (dp - dm) * self.inv_z[fam];
-                if c == k {
-                    if let Some(x) = u.s.get_mut(stress_index(k, k)) {
-                        *x += ds;
-                    }
-                    if D > 1 {
-                        let share = self.lam_over_m * ds;
-                        for t in 0..3 {
-                            if t != k {
-                                if let Some(x) = u.s.get_mut(t) {
-                                    *x += share;
-                                }
-                            }
-                        }
-                    }
-                } else if let Some(x) = u.s.get_mut(stress_index(k, c)) {
-                    *x += ds;
-                }
-                if let Some(x) = u.v.get_mut(c) {
-                    *x += dv;
-                }
+                self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
             }
         }
     }

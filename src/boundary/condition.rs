@@ -2,7 +2,7 @@
 //! [`Boundary`] of a problem that holds them, checks them and applies them.
 
 use super::time::TimeFunction;
-use crate::domain::lattice::{Face, Lattice};
+use crate::domain::lattice::{snap, voronoi_cell, Face, Lattice};
 use crate::error::{positive, Error, Result};
 use crate::state::{stress_index, Fields};
 use crate::{Real, Set};
@@ -104,9 +104,7 @@ impl<T: Real> Condition<T> {
         if !self.is_partial() {
             return T::ONE;
         }
-        let x = lat.position(Set::Real, i);
-        let h = lat.spacing();
-        let n = lat.counts();
+        let (cell_lo, cell_hi) = voronoi_cell(lat, Set::Real, i);
         let a = self.face.axis as usize;
         let mut share = 1.0;
         let mut slot = 0;
@@ -118,18 +116,15 @@ impl<T: Real> Condition<T> {
                 break;
             };
             slot += 1;
-            let (c, w) = (x[j].f64(), 0.5 * h[j].f64());
-            let top = n[j].saturating_sub(1) as f64 * h[j].f64();
-            let (l, r) = ((c - w).max(0.0), (c + w).min(top));
+            let (l, r) = (cell_lo[j], cell_hi[j]);
             if r <= l {
                 return T::ZERO;
             }
             share *= ((r.min(hi.f64()) - l.max(lo.f64())).max(0.0) / (r - l)).min(1.0);
         }
-        // Rounded to a multiple of 2^-40, so that a cell the range covers up to the rounding of
-        // its ends gets exactly 1 (and half a cell exactly 1/2).
-        let q = 1_099_511_627_776.0;
-        T::of(libm::round(share * q) / q)
+        // A cell the range covers up to the rounding of its ends gets exactly 1 (and half a
+        // cell exactly 1/2).
+        T::of(snap(share))
     }
 
     /// `true` if real particle `i` of `lat` is on this condition's face and within its range (a

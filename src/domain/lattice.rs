@@ -151,7 +151,7 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         if !self.present(Set::Real, i) {
             return false;
         }
-        let cut = clipped_volume(&self.body, self, Set::Real, i).is_ok_and(|(_, f)| libm::round(f * 1_099_511_627_776.0) < 1_099_511_627_776.0);
+        let cut = clipped_volume(&self.body, self, Set::Real, i).is_ok_and(|(_, f)| snap(f) < 1.0);
         cut || self.absent_neighbour(i)
     }
 
@@ -299,13 +299,10 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         if self.body.is_empty() {
             return cell;
         }
-        // The clipped cell as a fraction of the whole, rounded to a multiple of 2^-40 (a change
-        // of at most 4.5e-13 of the cell): a cell inside the body keeps the lattice's volume to
-        // the bit and a cell that an axis-aligned face halves gets exactly half of it, so that
+        // A cell inside the body keeps the lattice's volume to the bit and a cell that an
+        // axis-aligned face halves gets exactly half of it (the fraction is snapped), so that
         // rows along such faces share their weights (row classes, lane groups) as on a box.
-        let f = clipped_volume(&self.body, self, set, i).map_or(0.0, |(_, f)| f);
-        let q = 1_099_511_627_776.0;
-        let f = libm::round(f * q) / q;
+        let f = snap(clipped_volume(&self.body, self, set, i).map_or(0.0, |(_, f)| f));
         if f >= 1.0 {
             cell
         } else {
@@ -446,6 +443,13 @@ impl<T: Real, const D: usize> Lattice<T, D> {
             }
         }
     }
+}
+
+/// A fraction rounded to a multiple of 2^-40 (a change of at most 4.5e-13): one that the
+/// rounding of a cell's ends moves off 1 or 1/2 gets exactly that value back.
+pub(crate) fn snap(f: f64) -> f64 {
+    let q = 1_099_511_627_776.0;
+    libm::round(f * q) / q
 }
 
 /// The Voronoi cell of particle `i` of `set` on `lat`, as the box `(lo, hi)` \[m\]: a real
