@@ -120,8 +120,7 @@ fn holed_plate_volumes() {
 /// energy ever rising above the initial value (0.1 % allowed) over 400 steps at Courant number
 /// 0.5, with both schemes; the particles in the hole stay exactly zero.
 ///
-/// (A hole whose surface cuts cells, a circle or a square off the lattice lines, is unstable
-/// with this closure today: docs/case-files.md, "Bodies".)
+/// (A hole whose surface cuts cells: `a_plate_with_a_circular_hole_rings_without_blowing_up`.)
 #[test]
 fn a_plate_with_a_square_hole_rings_without_gaining_energy() {
     big_stack(|| {
@@ -206,4 +205,55 @@ fn the_surface_condition_sets_the_traction_in_the_local_frame() {
     }
     // The rim of a hole of 8 spacings radius: about 2 pi 8 cut cells.
     assert!(surface > 40 && surface < 80, "{surface}");
+}
+
+/// Expected (no work is done on a free body): a 1 m plate on 41 x 41 particles with a circular
+/// hole off the lattice's symmetry (radius 0.13 m, centre (0.503, 0.488) m), every face and the
+/// hole's surface traction free, rings from a smooth initial velocity for 1000 steps at Courant
+/// number 0.5 with both schemes, finite throughout. This is a bound on a known defect, not the
+/// exact answer: the energy should never rise, but on a curved surface the scheme gains up to
+/// +2.7 % in the first hundred steps (measured: paper's scheme 1.027, limited 1.026 of the
+/// initial energy; the square hole on lattice lines +2 to +3 % on the same lattice) and keeps
+/// gaining slowly over thousands of steps (docs/case-files.md, "Bodies"); the bound, 1.06, fails
+/// for the closure used before cells with a corner outside the body were dropped (the energy
+/// tripled within 50 steps).
+#[test]
+fn a_plate_with_a_circular_hole_rings_without_blowing_up() {
+    big_stack(|| {
+        let lat = Lattice::<f64, 2>::new([41, 41], [1.0, 1.0]).unwrap();
+        let mut s = Shape::<2>::new();
+        let plate = s.primitive(Primitive::Box { lo: [0.0, 0.0], hi: [1.0, 1.0] }).unwrap();
+        let hole = s.primitive(Primitive::Ball { center: [0.503, 0.488], radius: 0.13 }).unwrap();
+        s.difference(plate, hole).unwrap();
+        let body = lat.with_body(s).unwrap();
+        let dx = body.spacing()[0];
+        let c = (8e7 * 1.2 / 2000.0f64).sqrt();
+        let mut b = Boundary::new();
+        for f in [Face::low(0), Face::high(0), Face::low(1), Face::high(1)] {
+            b.traction_free(f, 2).unwrap();
+        }
+        b.surface(TimeFunction::Constant(0.0)).unwrap();
+        let n = body.len(Set::Real);
+        for limiter in [Limiter::None, Limiter::MONOTONE] {
+            let p = tsph_problem(body, material(), b.clone(), 0.5 * dx / c, limiter);
+            let mut ws = Workspace::<f64, 2, 1681, 65536>::boxed();
+            let mut solver = Solver::new(p, &mut ws).unwrap();
+            let mut real = vec![Fields::ZERO; n];
+            for (k, f) in real.iter_mut().enumerate() {
+                if body.present(Set::Real, k) {
+                    let x = body.position(Set::Real, k);
+                    f.v[0] = 0.1 * libm::sin(3.0 * x[0]) * libm::cos(2.0 * x[1]);
+                    f.v[1] = 0.05 * libm::cos(x[0] + x[1]);
+                }
+            }
+            solver.restore(0, &real, &vec![[0.0; 2]; n]).unwrap();
+            let e0 = solver.energy().total();
+            let mut emax: f64 = 0.0;
+            for _ in 0..1000 {
+                solver.step().unwrap();
+                emax = emax.max(solver.energy().total());
+            }
+            assert!(emax.is_finite() && emax <= 1.06 * e0, "{limiter:?}: energy grew: {e0} -> max {emax}");
+        }
+    });
 }

@@ -187,7 +187,6 @@ fn main() -> ExitCode {
             }
             let result = case::load(&case, &set).map_err(RunError::Input).and_then(|l| {
                 let s = setup::prepare(&l).map_err(RunError::Input)?;
-                s.runnable(&l).map_err(RunError::Input)?;
                 let c = run::Control {
                     checkpoint_every,
                     case_file: l.file.clone(),

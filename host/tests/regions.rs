@@ -1,6 +1,6 @@
 //! `[[region]]` and `[body]` in case files: `tsph check` reports the body (particles, volumes
-//! against the shape's exact measure), `tsph run` refuses to run it yet, and bad regions are
-//! refused with the entry, key, file and line.
+//! against the shape's exact measure), `tsph run` runs it, the shipped holed specimen yields at
+//! its hole's rim first, and bad regions are refused with the entry, key, file and line.
 
 mod common;
 use common::*;
@@ -51,9 +51,9 @@ fn volumes(out: &str) -> [f64; 3] {
 
 /// Expected: a quarter plate with a hole of radius a = 10 mm (20 spacings per radius) has the
 /// area `W^2 - pi a^2 / 4` (the exact measure), from both particle sets and from the shape, to
-/// 1e-12; `tsph run` refuses it (exit 2, no folder).
+/// 1e-12; `tsph run` runs it, and the particles in the hole (no material) stay exactly at rest.
 #[test]
-fn check_reports_the_holed_plate_and_run_refuses_it() {
+fn check_reports_the_holed_plate_and_run_runs_it() {
     let f = case_text("holed-plate", &plate("[[region]]\nname = \"body\"\nkind = \"difference\"\nof = [\"plate\", \"hole\"]\n[body]\nregion = \"body\""));
     let o = tsph(&["check", f.to_str().unwrap()]);
     let out = String::from_utf8_lossy(&o.stdout);
@@ -64,11 +64,44 @@ fn check_reports_the_holed_plate_and_run_refuses_it() {
     }
     assert!(out.contains("closed forms"), "{out}");
     let dir = fresh("holed-plate-run");
-    let o = tsph(&["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("body.region") && err.contains("not run yet"), "{err}");
-    assert!(!dir.exists());
+    let o = tsph(&["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (names, rows) = csv(&dir.join("fields.csv"));
+    let (x, y, vy) = (col(&names, "X"), col(&names, "Y"), col(&names, "vy"));
+    let mut inside = 0;
+    for r in &rows {
+        // Nodes more than one spacing (0.5 mm) inside the hole hold no material.
+        if r[x].hypot(r[y]) < 0.01 - 0.6e-3 {
+            inside += 1;
+            assert_eq!(r[vy], 0.0, "{r:?}");
+        }
+    }
+    assert!(inside > 100, "{inside}");
+    assert!(rows.iter().any(|r| r[vy] != 0.0));
+}
+
+/// Expected (the stress concentration of a hole, independent of the code): in the shipped
+/// `plate_hole` (the paper's specimen with a central hole of radius 0.1 m), the incident
+/// compressive wave of `rho c v` = 464 kPa stays below the yield stress in the bulk (the box
+/// specimen first yields after the reflection from the fixed bottom, past 4.3 ms) but is
+/// concentrated about threefold at the hole's rim where the wave passes it (Kirsch: the hoop
+/// stress at `theta = 90` degrees is 3 times the remote uniaxial stress), so the body yields
+/// first there: between the wave's arrival at the hole (0.4 m / 232 m/s = 1.7 ms) and 3 ms,
+/// with the largest plastic strain at 2.6 ms within two spacings of the rim. The energy ledger
+/// closes to 2 % (the box specimen on the same lattice: 0.8 %).
+#[test]
+fn the_holed_specimen_yields_first_at_the_rim() {
+    let dir = fresh("plate-hole");
+    let s = run(&case("plate_hole.toml"), &dir, &["time.end=2.6e-3"]);
+    let t = s["band"]["first_yield_time"].as_f64().unwrap();
+    assert!(t > 1.7e-3 && t < 3e-3, "{t}");
+    let (names, rows) = csv(&dir.join("fields.csv"));
+    let (x, y, evp) = (col(&names, "X"), col(&names, "Y"), col(&names, "evp"));
+    let top = rows.iter().max_by(|a, b| a[evp].total_cmp(&b[evp])).unwrap();
+    let r = top[x].hypot(top[y] - 0.5);
+    assert!(top[evp] > 0.0 && (r - 0.1).abs() < 2.0 * 0.0125, "max evp {} at r = {r}", top[evp]);
+    let e = s["energy_balance_error"].as_f64().unwrap();
+    assert!(e.abs() < 0.02, "{e}");
 }
 
 /// Expected: each bad region is refused before anything runs, naming the entry's key and its

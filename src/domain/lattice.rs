@@ -69,12 +69,16 @@ impl Face {
 /// ```
 ///
 /// **Bodies of other shapes.** [`Lattice::with_body`] restricts the body to a [`Shape`] inside
-/// the lattice's box. Particles keep their lattice indices and positions; a particle whose
-/// Voronoi cell the shape does not reach is *absent* ([`Lattice::present`]: no volume, in no
-/// operator, its state stays zero), and the volume of every other is its cell clipped by the
-/// shape, so that the volumes of each set sum to the body's measure
-/// ([`clipped_volume`]). A lattice without a body is the whole box, with the
-/// volumes above to the bit.
+/// the lattice's box. Particles keep their lattice indices and positions. A real particle is
+/// present when the shape reaches its Voronoi cell, with that cell clipped by the shape as its
+/// volume ([`clipped_volume`]). A virtual particle (a cell) is present when the shape reaches
+/// it *and* all its corner nodes are present, so that no virtual particle lies outside the
+/// real particles around it (a cell whose outer corners hold no material would be reached by
+/// extrapolation alone, and the step is unstable there: docs/case-files.md, "Bodies"). The
+/// material of such an orphan cell goes to its present face neighbour with the largest volume
+/// fraction ([`Lattice::volume`]), so that the volumes of each set still sum to the body's
+/// measure. An absent particle has no volume, is in no operator, and its state stays zero. A
+/// lattice without a body is the whole box, with the volumes above to the bit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lattice<T: Real, const D: usize> {
     n: [usize; D],
@@ -142,43 +146,170 @@ impl<T: Real, const D: usize> Lattice<T, D> {
     }
 
     /// `true` if real particle `i` is on the surface of the body's shape: present, and its
-    /// Voronoi cell (within the box) cut by the shape or a lattice neighbour absent (a surface
-    /// that runs along the cells' boundaries). Always `false` without a body.
+    /// Voronoi cell (within the box) cut by the shape or a corner of a cell (within the box)
+    /// that is absent (the surface runs through or along that cell). Always `false` without a
+    /// body.
     pub fn on_surface(&self, i: usize) -> bool {
-        if self.body.is_empty() {
+        if self.body.is_empty() || self.deep(Set::Real, i) {
             return false;
         }
         if !self.present(Set::Real, i) {
             return false;
         }
-        let cut = clipped_volume(&self.body, self, Set::Real, i).is_ok_and(|(_, f)| snap(f) < 1.0);
-        cut || self.absent_neighbour(i)
+        let cut = self.fraction(Set::Real, i) < 1.0;
+        cut || self.corner_of_absent_cell(i)
     }
 
-    /// `true` if a lattice neighbour of real particle `i` (one spacing along an axis, inside the
-    /// box) is absent: the body's surface runs between them.
-    fn absent_neighbour(&self, i: usize) -> bool {
+    /// `true` if one of the cells (within the box) that real node `i` is a corner of is absent.
+    fn corner_of_absent_cell(&self, i: usize) -> bool {
         let m = self.multi_index(Set::Real, i);
+        for c in 0..(1usize << D) {
+            let mut q = m;
+            let mut inside = true;
+            for (k, x) in q.iter_mut().enumerate() {
+                if (c >> k) & 1 == 1 {
+                    if *x == 0 {
+                        inside = false;
+                    } else {
+                        *x -= 1;
+                    }
+                } else if *x + 1 >= self.n[k] {
+                    inside = false;
+                }
+            }
+            if inside && !self.present(Set::Virtual, self.linear_index(Set::Virtual, &q)) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// `true` if particle `i` of `set` lies so deep inside the body that its cell and every cell
+    /// next to it hold material throughout (its lattice point at least two cell diagonals inside
+    /// the shape's surface): the answer of every test below without measuring a cell.
+    fn deep(&self, set: Set, i: usize) -> bool {
+        let x = self.position(set, i);
+        let mut p = [0.0; D];
+        let mut diag = 0.0;
+        for k in 0..D {
+            p[k] = x[k].f64();
+            let h = self.dx[k].f64();
+            diag += h * h;
+        }
+        self.body.distance(&p).is_ok_and(|d| d < -2.0 * libm::sqrt(diag))
+    }
+
+    /// The volume fraction of particle `i`'s Voronoi cell that the shape covers, snapped
+    /// ([`snap`]); 0 where it cannot be measured.
+    fn fraction(&self, set: Set, i: usize) -> f64 {
+        if self.deep(set, i) {
+            return 1.0;
+        }
+        snap(clipped_volume(&self.body, self, set, i).map_or(0.0, |(_, f)| f))
+    }
+
+    /// `true` if cell `i` (virtual particle) holds material and every corner node does.
+    fn cell_present(&self, i: usize) -> bool {
+        if self.deep(Set::Virtual, i) {
+            return true;
+        }
+        self.fraction(Set::Virtual, i) > 0.0 && self.corners_hold_material(i)
+    }
+
+    /// `true` if every corner node of cell `i` holds material.
+    fn corners_hold_material(&self, i: usize) -> bool {
+        let m = self.multi_index(Set::Virtual, i);
+        (0..(1usize << D)).all(|c| {
+            let mut q = m;
+            for (k, x) in q.iter_mut().enumerate() {
+                *x += (c >> k) & 1;
+            }
+            self.fraction(Set::Real, self.linear_index(Set::Real, &q)) > 0.0
+        })
+    }
+
+    /// The present face neighbour of orphan cell `i` (material, but a corner without) that takes
+    /// its material: the one with the largest volume fraction, the first in the order -x, +x,
+    /// -y, ... on a tie; `None` if no face neighbour is present.
+    fn heir(&self, i: usize) -> Option<usize> {
+        let m = self.multi_index(Set::Virtual, i);
+        let d = self.dims(Set::Virtual);
+        let mut best: Option<(usize, f64)> = None;
         for k in 0..D {
             for up in [false, true] {
                 let mut q = m;
                 if up {
-                    if m[k] + 1 >= self.n[k] {
+                    if q[k] + 1 >= d[k] {
                         continue;
                     }
                     q[k] += 1;
                 } else {
-                    if m[k] == 0 {
+                    if q[k] == 0 {
                         continue;
                     }
                     q[k] -= 1;
                 }
-                if !self.present(Set::Real, self.linear_index(Set::Real, &q)) {
-                    return true;
+                let j = self.linear_index(Set::Virtual, &q);
+                if !self.cell_present(j) {
+                    continue;
+                }
+                let f = self.fraction(Set::Virtual, j);
+                if best.is_none_or(|(_, g)| f > g) {
+                    best = Some((j, f));
                 }
             }
         }
-        false
+        best.map(|(j, _)| j)
+    }
+
+    /// The material of the orphan cells next to cell `i` whose heir it is, as a fraction of one
+    /// cell's volume.
+    fn inherited(&self, i: usize) -> f64 {
+        let m = self.multi_index(Set::Virtual, i);
+        let d = self.dims(Set::Virtual);
+        let mut sum = 0.0;
+        for k in 0..D {
+            for up in [false, true] {
+                let mut q = m;
+                if up {
+                    if q[k] + 1 >= d[k] {
+                        continue;
+                    }
+                    q[k] += 1;
+                } else {
+                    if q[k] == 0 {
+                        continue;
+                    }
+                    q[k] -= 1;
+                }
+                let j = self.linear_index(Set::Virtual, &q);
+                let f = self.fraction(Set::Virtual, j);
+                if f > 0.0 && !self.corners_hold_material(j) && self.heir(j) == Some(i) {
+                    sum += f;
+                }
+            }
+        }
+        sum
+    }
+
+    /// The material of cells that hold some but are absent and have no present face neighbour
+    /// to take it (lost from the virtual set's volume), as a fraction of one cell; 0 for most
+    /// bodies. `tsph check` reports it.
+    pub fn orphaned(&self) -> f64 {
+        if self.body.is_empty() {
+            return 0.0;
+        }
+        (0..self.len(Set::Virtual))
+            .filter(|&i| !self.deep(Set::Virtual, i))
+            .map(|i| {
+                let f = self.fraction(Set::Virtual, i);
+                if f > 0.0 && !self.corners_hold_material(i) && self.heir(i).is_none() {
+                    f
+                } else {
+                    0.0
+                }
+            })
+            .sum()
     }
 
     /// The outward unit normal of the body's surface nearest to real particle `i` (the
@@ -207,13 +338,17 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         (!self.body.is_empty()).then_some(&self.body)
     }
 
-    /// `true` if particle `i` of `set` holds material: always for the whole box, else when its
-    /// clipped volume is positive.
+    /// `true` if particle `i` of `set` is part of the body: always for the whole box; else a real
+    /// particle when the shape reaches its Voronoi cell, a virtual one when the shape reaches
+    /// its cell and every corner node is present (see the type's documentation).
     pub fn present(&self, set: Set, i: usize) -> bool {
         if self.body.is_empty() {
             return true;
         }
-        self.volume(set, i) > T::ZERO
+        match set {
+            Set::Real => self.fraction(Set::Real, i) > 0.0,
+            Set::Virtual => self.cell_present(i),
+        }
     }
 
     /// Real particles per axis.
@@ -293,7 +428,8 @@ impl<T: Real, const D: usize> Lattice<T, D> {
 
     /// Voronoi volume of particle `i` of `set` (Fig. 2) [m^D]: `prod dx[k]`, halved per axis on
     /// which a real particle lies on a face; in a body of another shape, that cell clipped by the
-    /// shape (0 for an absent particle).
+    /// shape, plus for a virtual particle the material of the orphan cells it takes (0 for an
+    /// absent particle; see the type's documentation).
     pub fn volume(&self, set: Set, i: usize) -> T {
         let cell = self.cell_volume(set, i);
         if self.body.is_empty() {
@@ -302,8 +438,15 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         // A cell inside the body keeps the lattice's volume to the bit and a cell that an
         // axis-aligned face halves gets exactly half of it (the fraction is snapped), so that
         // rows along such faces share their weights (row classes, lane groups) as on a box.
-        let f = snap(clipped_volume(&self.body, self, set, i).map_or(0.0, |(_, f)| f));
-        if f >= 1.0 {
+        if self.deep(set, i) {
+            return cell;
+        }
+        let f = match set {
+            Set::Real => self.fraction(Set::Real, i),
+            Set::Virtual if self.cell_present(i) => snap(self.fraction(Set::Virtual, i) + self.inherited(i)),
+            Set::Virtual => 0.0,
+        };
+        if f == 1.0 {
             cell
         } else {
             cell * T::of(f)

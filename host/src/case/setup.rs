@@ -1243,25 +1243,6 @@ impl Setup {
         }
     }
 
-    /// `Ok` if `tsph run` can run this case: not yet for a body other than the whole box (its
-    /// surface closure is not stable: docs/case-files.md, "Bodies"), which `tsph check` reports.
-    ///
-    /// # Errors
-    ///
-    /// The refusal, located at `body.region`.
-    pub fn runnable(&self, l: &Loaded) -> Result<(), InputError> {
-        if self.body.is_none() {
-            return Ok(());
-        }
-        Err(l.error_at(
-            "body",
-            "region",
-            "makes a body other than the lattice's box: `tsph check` reports its particles and volumes, but bodies are not run yet \
-             (the scheme's closure on a body's own surface is not stable: docs/case-files.md, \"Bodies\"); remove `[body]` to run the whole box"
-                .into(),
-        ))
-    }
-
     /// The core problem in scalar type `T` and dimension `D` (which must match the geometry).
     pub fn problem<T: Real, const D: usize>(&self) -> Result<Problem<T, D>, CoreError> {
         let m = &self.material;
