@@ -187,6 +187,7 @@ impl<T: Real> Condition<T> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Boundary<T> {
     conditions: heapless::Vec<Condition<T>, MAX_CONDITIONS>,
+    damping: T,
 }
 
 impl<T: Real> Default for Boundary<T> {
@@ -201,6 +202,66 @@ impl<T: Real> Boundary<T> {
     pub const fn new() -> Self {
         Boundary {
             conditions: heapless::Vec::new(),
+            damping: T::ZERO,
+        }
+    }
+
+    /// Mass-proportional damping of rate `rate` \[1/s\] (dynamic relaxation): the body force
+    /// `-rho rate v` on every particle, so that a slowly loaded body settles to its static
+    /// state. The step applies it exactly, after the two Taylor steps: every real particle's
+    /// velocity is multiplied by `exp(-rate dt)`, then the prescribed velocities are set again.
+    /// A mode of angular frequency `omega` is critically damped at `rate = 2 omega`; the
+    /// lowest mode of a body settles fastest near that value. 0 (the default) is no damping
+    /// and computes exactly what a problem without it computes.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] or [`Error::OutOfRange`] (`damping`) unless `rate` is finite and
+    /// zero or positive.
+    pub fn damping(&mut self, rate: T) -> Result<&mut Self> {
+        if !rate.is_finite() {
+            return Err(Error::NonFinite { name: "damping" });
+        }
+        if rate < T::ZERO {
+            return Err(Error::OutOfRange { name: "damping", requirement: "zero or positive [1/s]" });
+        }
+        self.damping = rate;
+        Ok(self)
+    }
+
+    /// The damping rate of [`Boundary::damping`] \[1/s\] (0: none).
+    pub fn damping_rate(&self) -> T {
+        self.damping
+    }
+
+    /// Sets the prescribed velocities at time `t` on the real particles stored packed, and
+    /// nothing else (after the damping has scaled every velocity).
+    pub(crate) fn reapply_velocities<const D: usize>(&self, lat: &Lattice<T, D>, t: T, particles: &mut [crate::state::Packed<T, D>]) {
+        if !self.conditions.iter().any(|c| matches!(c.component, Component::Velocity(_))) {
+            return;
+        }
+        let values = self.values(|f| f.at(t));
+        for (i, p) in particles.iter_mut().enumerate() {
+            let mask = self.mask_of(lat, i);
+            if mask == 0 {
+                continue;
+            }
+            let mut f = p.unpack();
+            let mut changed = false;
+            for (k, (c, &value)) in self.conditions.iter().zip(values.iter()).enumerate() {
+                if mask & (1u32 << (k as u32 & 31)) == 0 {
+                    continue;
+                }
+                if let Component::Velocity(a) = c.component {
+                    if let Some(x) = f.v.get_mut(a as usize) {
+                        *x = value;
+                        changed = true;
+                    }
+                }
+            }
+            if changed {
+                *p = crate::state::Packed::pack(&f);
+            }
         }
     }
 

@@ -446,6 +446,25 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         r
     }
 
+    /// The damping of [`crate::Boundary::damping`] over one step: every real velocity times
+    /// `exp(-rate dt)`, then the prescribed velocities at the new time.
+    fn damp(&mut self) {
+        let rate = self.problem.boundary.damping_rate().f64() * self.problem.dt.f64();
+        let factor = T::of(libm::exp(-rate));
+        let n = self.n_real.min(self.ws.real.len());
+        let (nv, t) = (D.min(3), self.time());
+        if let Some(real) = self.ws.real.get_mut(..n) {
+            for p in real.iter_mut() {
+                let mut f = p.unpack();
+                for x in f.v.iter_mut().take(nv) {
+                    *x *= factor;
+                }
+                *p = Packed::pack(&f);
+            }
+            self.problem.boundary.reapply_velocities(&self.problem.lattice, t, real);
+        }
+    }
+
     /// The two Taylor steps of [`Solver::step_with`] (its failure latch aside): [`taylor::step`]
     /// from the current time; the step counts as taken only once the new state's sources exist,
     /// so that after an error `steps()` still names the last good step.
@@ -455,6 +474,9 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         let t = self.time();
         let (speed2, iterations) = taylor::step(&self.problem, &mut *self.ws, self.fem.as_deref_mut(), (t, step), counts, exec)?;
         self.step = step;
+        if self.problem.boundary.damping_rate() > T::ZERO {
+            self.damp();
+        }
         Ok(StepReport {
             time: self.time(),
             // sqrt is monotone and correctly rounded: the square root of the largest square is

@@ -435,6 +435,17 @@ pub struct Case {
     pub region: Vec<crate::case::regions::RegionSection>,
     /// `[body]`: the region the body fills (default: the whole lattice box).
     pub body: Option<crate::case::regions::BodySection>,
+    /// `[damping]`: mass-proportional damping (dynamic relaxation), off by default.
+    pub damping: Option<DampingSection>,
+}
+
+/// `[damping]`
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSection {
+    /// The rate `alpha` of the body force `-rho alpha v` \[1/s\]; a mode of angular frequency
+    /// `omega` is critically damped at `alpha = 2 omega`.
+    pub rate: f64,
 }
 
 /// Applies one `--set section.key=value` to a parsed document. The value is parsed as a TOML

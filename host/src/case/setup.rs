@@ -193,6 +193,8 @@ pub struct Setup {
     pub kernel: Kernel<f64>,
     /// Probes.
     pub probes: Vec<ProbeSpec>,
+    /// Mass-proportional damping rate \[1/s\] (`[damping] rate`; 0: none).
+    pub damping: f64,
     /// Method.
     pub method: Method,
     /// Steps between VTU snapshots (specimen).
@@ -431,6 +433,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let output = output(l, &geometry, steps)?;
     let name = name(l)?;
     let body = body(l, &geometry)?;
+    let damping = damping(l)?;
     Ok(Setup {
         name,
         precision: c.case.precision.clone(),
@@ -454,7 +457,29 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         plane_z: output.plane_z,
         plane_field: output.plane_field,
         body,
+        damping,
     })
+}
+
+/// `[damping] rate`: finite, zero or positive, and not so large that one step damps the
+/// velocity by more than `1 - exp(-4)` (at `rate dt > 4` the body would be stopped every step:
+/// a quasi-static answer needs many steps per relaxation time anyway).
+fn damping(l: &Loaded) -> Result<f64, InputError> {
+    let Some(d) = &l.case.damping else {
+        return Ok(0.0);
+    };
+    let dt = l.case.time.dt;
+    if !d.rate.is_finite() || d.rate < 0.0 {
+        return Err(l.error_at("damping", "rate", format!("must be a finite rate, zero or positive [1/s], not {}", d.rate)));
+    }
+    if d.rate * dt > 4.0 {
+        return Err(l.error_at(
+            "damping",
+            "rate",
+            format!("{} 1/s damps the velocity by a factor exp(-{:.3}) per step (dt = {dt} s): at most 4 / dt = {:.4e} 1/s", d.rate, d.rate * dt, 4.0 / dt),
+        ));
+    }
+    Ok(d.rate)
 }
 
 /// `[geometry]` (with `case.kind`): the lattice of the case's kind.
@@ -1306,6 +1331,9 @@ impl Setup {
             // The body's surface is free (its particles' traction zero in their local frame).
             p.lattice = p.lattice.with_body(shape)?;
             p.boundary.surface(tsph::TimeFunction::Constant(T::ZERO))?;
+        }
+        if self.damping > 0.0 {
+            p.boundary.damping(T::of(self.damping))?;
         }
         if let Method::Tg { mass, diagonal } = self.method {
             p.method = tsph::Method::TaylorGalerkin { mass, diagonal };

@@ -3,7 +3,9 @@
 //! Per step: kinetic energy and stored elastic energy of the real particles (their Voronoi
 //! volumes, [`tsph::Solver::energy`]); energy dissipated by viscoplastic flow,
 //! `sum_steps sum_i V_i F_i (evp_i^{n+1} - evp_i^n)` with the effective stress `F` averaged over the
-//! step (for von Mises and Perzyna `sigma : d eps_vp = F d evp`, module docs of `tsph::material`);
+//! step (for von Mises and Perzyna `sigma : d eps_vp = F d evp`, module docs of `tsph::material`),
+//! plus, with mass-proportional damping of rate `alpha` (`[damping]`), the energy it removes,
+//! `sum_steps dt alpha (K^n + K^{n+1})` (its power is `sum_i V_i rho alpha v_i^2 = 2 alpha K`);
 //! work done on the body through its faces, `sum_steps dt (P^n + P^{n+1}) / 2` with the power
 //! `P = sum_faces sum_i A_i sum_b t_b v_b`, `t_b = n_a sigma_ab` the traction on face particle `i`
 //! and `A_i` its share of the face (its Voronoi volume over half a spacing normal to the face); and
@@ -78,6 +80,11 @@ impl Ledger {
         } else {
             self.work += 0.5 * (self.power + power) * p.dt.f64();
             self.dissipated += ddiss;
+            let alpha = p.boundary.damping_rate().f64();
+            if alpha > 0.0 {
+                let before = self.rows.last().map_or(0.0, |r| r[1]);
+                self.dissipated += p.dt.f64() * alpha * (before + kinetic);
+            }
         }
         self.power = power;
         let t = solver.steps() as f64 * p.dt.f64();
