@@ -257,3 +257,25 @@ fn a_plate_with_a_circular_hole_rings_without_blowing_up() {
         }
     });
 }
+
+/// Expected (geometry): where a hole's rim meets a face of the lattice's box (a quarter model's
+/// symmetry face), the rim's node takes the hole's outward normal (into the hole), not the box
+/// face's, which the face's own conditions govern: at `(a, 0)` the normal is `(-1, 0)`, at
+/// `(0, a)` it is `(0, -1)`; a node on the box face away from the hole is not a surface particle.
+#[test]
+fn a_rim_node_on_a_box_face_takes_the_hole_normal() {
+    let (a, w) = (0.01, 0.04);
+    let lat = Lattice::<f64, 2>::new([41, 41], [w, w]).unwrap();
+    let mut s = Shape::<2>::new();
+    let plate = s.primitive(Primitive::Box { lo: [0.0, 0.0], hi: [w, w] }).unwrap();
+    let hole = s.primitive(Primitive::Ball { center: [0.0, 0.0], radius: a }).unwrap();
+    s.difference(plate, hole).unwrap();
+    let body = lat.with_body(s).unwrap();
+    let at = |x: usize, y: usize| y * 41 + x;
+    for (i, want) in [(at(10, 0), [-1.0, 0.0]), (at(0, 10), [0.0, -1.0])] {
+        assert!(body.on_surface(i), "{i}");
+        let n = body.surface_normal(i);
+        assert!((n[0] - want[0]).abs() < 1e-4 && (n[1] - want[1]).abs() < 1e-4, "{i}: {n:?}");
+    }
+    assert!(!body.on_surface(at(30, 0)));
+}

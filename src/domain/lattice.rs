@@ -320,10 +320,21 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         if self.body.is_empty() {
             return n;
         }
+        // A node on a face of the lattice's box asks at a point a hair inside the box, so that
+        // the body's own surface through it (a hole's rim meeting a symmetry face) wins over a
+        // part of the shape's boundary that lies on the box face, which the face's conditions
+        // govern.
         let x = self.position(Set::Real, i);
+        let m = self.multi_index(Set::Real, i);
         let mut p = [0.0; D];
         for k in 0..D {
             p[k] = x[k].f64();
+            let hair = 1e-6 * self.dx[k].f64();
+            if m[k] == 0 {
+                p[k] += hair;
+            } else if m[k] + 1 == self.n[k] {
+                p[k] -= hair;
+            }
         }
         if let Ok(g) = self.body.normal(&p) {
             for (a, b) in n.iter_mut().zip(g.iter()) {
