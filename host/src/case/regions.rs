@@ -417,6 +417,9 @@ pub struct BodyReport {
     pub smallest_fraction: f64,
     /// Real particles on the body's surface (cells the shape cuts).
     pub surface: usize,
+    /// Cells left out of the body (a corner node without material) that no face neighbour in
+    /// the body took the material of, as whole cells (0: the virtual volumes add up).
+    pub orphaned_cells: f64,
 }
 
 /// The report of the body of `lat` ([`tsph::Lattice::with_body`]); `None` for the whole box.
@@ -434,6 +437,7 @@ pub fn report<T: tsph::Real, const D: usize>(lat: &tsph::Lattice<T, D>) -> Optio
         exact: true,
         smallest_fraction: 1.0,
         surface: 0,
+        orphaned_cells: lat.orphaned(),
     };
     for set in [Set::Real, Set::Virtual] {
         for i in 0..lat.len(set) {

@@ -62,6 +62,13 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
             if b.exact { "closed forms: exact to round-off" } else { "adaptive quadrature" }
         );
         let _ = writeln!(o, "  smallest cell  {:.4} of a whole cell (the smallest volume fraction of a particle)", b.smallest_fraction);
+        if b.orphaned_cells > 0.0 {
+            let _ = writeln!(
+                o,
+                "  warning        {:.4} cells of material lie in cells left out of the body (a corner without material) with no neighbour in the body to take it: the virtual volumes fall short by that much",
+                b.orphaned_cells
+            );
+        }
     }
     let _ = writeln!(o, "  time           {} steps of dt = {:e} s to t = {:e} s", s.steps, s.dt, s.steps as f64 * s.dt);
     let spacing: Vec<(&str, f64)> = match s.geometry {
