@@ -325,16 +325,14 @@ impl Case {
     /// Validates the case as `tsph check` does (the particles are set up, a few steps timed) and
     /// returns its report as a dict: `name`, `kind`, `method`, `precision`, `n_real`,
     /// `n_virtual`, `steps`, `dt`, `end_time`, `wave_speed`, `courant` (per axis, `{"dx": ...}`),
-    /// `dt_limit` (None if unconditionally stable), `stable`, `seconds_per_step`, `memory_bytes`,
-    /// `report` (each line of the command's report by its heading, lists for repeated or
-    /// continued lines) and `text` (the report as the command prints it). Raises `CaseError` for
-    /// a case the command refuses.
+    /// `dt_limit` (None if unconditionally stable), `stable`, `report` (each line of the
+    /// command's report by its heading, `"particles"`, `"memory"`, `"run_time"`, ...: lists for
+    /// repeated or continued lines) and `text` (the report as the command prints it). Raises
+    /// `CaseError` for a case the command refuses.
     fn check(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let (_, s) = self.src.setup()?;
         let s2 = s.clone();
-        let (text, est) = py
-            .detach(move || -> Result<_, HostError> { Ok((tsph_host::run::check::check(&s2)?, tsph_host::run::estimate(&s2)?)) })
-            .map_err(|e| self.run_error(e))?;
+        let text = py.detach(move || tsph_host::run::check::check(&s2)).map_err(|e| self.run_error(e))?;
         let d = PyDict::new(py);
         let (nr, nv) = s.geometry.counts_for(&s.method);
         let dim = s.geometry.dim();
@@ -352,8 +350,6 @@ impl Case {
         let limit = s.method.courant_limit().map(|cmax| cmax * s.geometry.min_spacing() / c);
         d.set_item("dt_limit", limit)?;
         d.set_item("stable", limit.is_none_or(|l| s.dt <= l * (1.0 + 1e-12)))?;
-        d.set_item("memory_bytes", est.0)?;
-        d.set_item("seconds_per_step", est.1)?;
         let report = PyDict::new(py);
         let courant = PyDict::new(py);
         let mut last: Option<String> = None;

@@ -29,6 +29,15 @@ def _run_one(case, folder, force):
     return s
 
 
+def _name(case):
+    from . import CaseError
+
+    try:
+        return case.name
+    except CaseError:
+        return "case"  # its run fails with the case's error, in its summary
+
+
 def sweep(cases, out, client=None, workers=None, force=False):
     """Runs many cases in parallel, each as ``tsph.run`` does into its own folder under ``out``.
 
@@ -50,7 +59,7 @@ def sweep(cases, out, client=None, workers=None, force=False):
         names, items = list(cases.keys()), list(cases.values())
     else:
         items = list(cases)
-        names = [f"{i:03d}-{c.name}" for i, c in enumerate(items)]
+        names = [f"{i:03d}-{_name(c)}" for i, c in enumerate(items)]
     if len(set(names)) != len(names):
         raise ValueError("two runs of the sweep would share a folder")
     root = Path(out)
