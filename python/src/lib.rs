@@ -255,6 +255,19 @@ impl Case {
     /// `Run`'s) to say.
     fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
         key::parse(key).map_err(|m| self.src.error(&InputError { location: format!("set {key}"), message: m }))?;
+        if let (true, Some((first, second))) = (key::plain(key), key.split_once('.')) {
+            if let Ok(doc) = self.src.doc() {
+                if let Some(toml::Value::Array(a)) = doc.get(first.trim()) {
+                    let (first, second) = (first.trim(), second.trim());
+                    let message = format!(
+                        "`{first}` is an array of tables ([[{first}]], {} entr{}): set one entry's key, `{first}[0].{second}`",
+                        a.len(),
+                        if a.len() == 1 { "y" } else { "ies" }
+                    );
+                    return Err(self.src.error(&InputError { location: format!("set {key}"), message }));
+                }
+            }
+        }
         let v = to_toml(value)?;
         let mut next = self.src.clone();
         next.sets.push((key.to_string(), v));

@@ -46,3 +46,28 @@ def test_sets_are_the_commands_overrides(tmp_path):
     s = tsph.run(case, out=tmp_path / "p")
     c = json.loads((tmp_path / "c" / "summary.json").read_text())
     assert (s["checksum"], s["case_hash"]) == (c["checksum"], c["case_hash"])
+
+
+@pytest.mark.parametrize("sets", [["time.dt=-1.0"], ["material.young=-5.0"], ["probe.x=3.0"]])
+def test_case_errors_are_the_commands(sets):
+    exe = tsph_command()
+    if exe is None:
+        pytest.skip("no tsph command")
+    args = [exe, "check", case_path("bar_elastic")]
+    for s in sets:
+        args += ["--set", s]
+    r = subprocess.run(args, capture_output=True, text=True)
+    case = tsph.Case.load(case_path("bar_elastic"))
+    if r.returncode == 2 and "probe" not in sets[0]:
+        for s in sets:
+            k, v = s.split("=")
+            case.set(k, float(v))
+        with pytest.raises(tsph.CaseError) as e:
+            case.check()
+        assert r.stderr.strip() == f"error: {e.value}"
+    else:
+        # `probe` is an array of tables: the command refuses the key itself.
+        assert r.returncode == 2 and "arrays of tables" in r.stderr
+        with pytest.raises(tsph.CaseError) as e:
+            case.set("probe.x", 3.0)
+        assert e.value.key == "probe.x" and "probe[0].x" in e.value.message
