@@ -437,11 +437,14 @@ pub struct Case {
     pub body: Option<crate::case::regions::BodySection>,
 }
 
-/// Applies one `--set section.key=value` to a parsed document. The value is parsed as a TOML
-/// value; a bare word that is not valid TOML is taken as a string.
+/// Applies one `--set KEY=VALUE` to a parsed document. `KEY` is `section.key`, or
+/// `section[i].key` for the `i`-th (from 0) table of an array of tables (`boundary[0].normal`,
+/// `probe[1].x`); further dotted parts reach into inline tables (`boundary[0].time.frequency`).
+/// `VALUE` is one TOML value on one line (a bare word that is not valid TOML is taken as a
+/// string); anything after it, a second line or a table header, is refused.
 pub fn apply_override(doc: &mut toml::Table, spec: &str) -> Result<(), InputError> {
     let err = |m: String| InputError {
-        location: format!("--set {spec}"),
+        location: format!("--set {}", clip(spec)),
         message: m,
     };
     let (key, raw) = spec
@@ -449,27 +452,91 @@ pub fn apply_override(doc: &mut toml::Table, spec: &str) -> Result<(), InputErro
         .ok_or_else(|| err("expected section.key=value".into()))?;
     let key = key.trim();
     let raw = raw.trim();
-    let path: Vec<&str> = key.split('.').collect();
-    if path.len() != 2 || path.iter().any(|p| p.is_empty()) {
-        return Err(err(format!(
-            "key `{key}` must be `section.key` (for example `time.dt`)"
-        )));
+    if raw.contains(|c: char| c == '\n' || c == '\r') {
+        return Err(err("a --set value must be one TOML value on one line; give each key its own --set".into()));
     }
+    let (first, index, rest) = split_set_key(key).ok_or_else(|| {
+        err(format!(
+            "key `{}` must be `section.key` or `section[i].key` (for example `time.dt` or `boundary[0].normal`)",
+            clip(key)
+        ))
+    })?;
     let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
-        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
+        Ok(mut t) => {
+            let v = t.remove("v").unwrap_or(toml::Value::String(raw.into()));
+            if !t.is_empty() {
+                return Err(err("a --set value must be one TOML value, nothing after it".into()));
+            }
+            v
+        }
+        Err(_) if raw.chars().any(char::is_control) => {
+            return Err(err("a --set value must not hold control characters".into()));
+        }
         Err(_) => toml::Value::String(raw.into()),
     };
-    let section = doc
-        .entry(path[0].to_string())
-        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-    let Some(table) = section.as_table_mut() else {
-        return Err(err(format!(
-            "`{}` is not a table in this case file (arrays of tables such as [[probe]] cannot be set)",
-            path[0]
-        )));
+    let section = match index {
+        None => doc.entry(first.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new())),
+        Some(i) => {
+            let Some(array) = doc.get_mut(first).and_then(|v| v.as_array_mut()) else {
+                return Err(err(format!("`{first}` is not an array of tables ([[{first}]]) in this case file")));
+            };
+            let n = array.len();
+            array.get_mut(i).ok_or_else(|| {
+                err(format!(
+                    "`{first}[{i}]`: the case file has {n} [[{first}]] table{} (indices 0 to {}); --set changes a table, it does not add one",
+                    if n == 1 { "" } else { "s" },
+                    n.saturating_sub(1)
+                ))
+            })?
+        }
     };
-    table.insert(path[1].to_string(), value);
+    let mut table = section;
+    let mut at = match index {
+        Some(i) => format!("{first}[{i}]"),
+        None => first.to_string(),
+    };
+    for (k, part) in rest.iter().enumerate() {
+        let Some(t) = table.as_table_mut() else {
+            return Err(err(if index.is_none() && k == 0 {
+                format!("`{at}` is not a table in this case file (an array of tables such as [[probe]] is set as `{at}[i].key`)")
+            } else {
+                format!("`{at}` is not a table in this case file")
+            }));
+        };
+        if k + 1 == rest.len() {
+            t.insert(part.to_string(), value);
+            return Ok(());
+        }
+        at = format!("{at}.{part}");
+        table = t.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    }
     Ok(())
+}
+
+/// The parts of a `--set` key: the section, the index of an array-of-tables entry if given
+/// (`boundary[0]`), and the keys below (at least one); `None` if it is not of that form.
+fn split_set_key(key: &str) -> Option<(&str, Option<usize>, Vec<&str>)> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let valid = |p: &str| !p.is_empty() && p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if parts.len() < 2 || !parts[1..].iter().all(|p| valid(p)) {
+        return None;
+    }
+    let (first, index) = match parts[0].split_once('[') {
+        None => (parts[0], None),
+        Some((name, i)) => {
+            let i = i.strip_suffix(']')?;
+            if i.is_empty() || !i.chars().all(|c| c.is_ascii_digit()) {
+                return None;
+            }
+            (name, Some(i.parse().ok()?))
+        }
+    };
+    valid(first).then_some((first, index, parts[1..].to_vec()))
+}
+
+/// `true` if one of `overrides` sets `key` (`section.key` or `section[i].key`).
+fn sets(overrides: &[String], key: &str) -> bool {
+    overrides.iter().any(|o| o.split('=').next().map(str::trim) == Some(key))
 }
 
 /// A number in short form for messages: plain below a million and down to 1e-4, else the
@@ -664,12 +731,12 @@ impl Loaded {
     }
 
     fn error_located(&self, section: &str, index: Option<usize>, key: &str, message: String) -> InputError {
-        let from_set = self
-            .overrides
-            .iter()
-            .any(|o| o.split('=').next().map(str::trim) == Some(&format!("{section}.{key}")));
-        let location = if from_set {
-            format!("--set {section}.{key}")
+        let set_key = match index {
+            Some(i) => format!("{section}[{i}].{key}"),
+            None => format!("{section}.{key}"),
+        };
+        let location = if sets(&self.overrides, &set_key) {
+            format!("--set {set_key}")
         } else {
             match locate_in(&self.text, section, index, key) {
                 Some(line) => format!("{}:{line}", self.file),
@@ -686,7 +753,9 @@ impl Loaded {
 impl Loaded {
     /// An error at `key` of the `index`-th (0-based) `[[section]]` entry, located in the file.
     pub fn error_in(&self, section: &str, index: usize, key: &str, message: String) -> InputError {
+        let set_key = format!("{section}[{index}].{key}");
         let location = match locate_entry(&self.text, section, index, key) {
+            _ if sets(&self.overrides, &set_key) => format!("--set {set_key}"),
             Some(line) => format!("{}:{line}", self.file),
             None => self.file.clone(),
         };
@@ -697,13 +766,56 @@ impl Loaded {
     }
 }
 
-/// Reads and parses a case file, applying `--set` overrides.
+/// Reads the regular file `path` (a link to one is followed), at most `max` bytes: a FIFO, a
+/// device (`/dev/zero`), a socket or a directory is refused before it is opened, so that reading
+/// never blocks on a FIFO nobody writes or runs on without end; a longer file is refused too.
+pub fn read_regular(path: &Path, max: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let kind = |m: &std::fs::Metadata| -> std::io::Result<()> {
+        use std::os::unix::fs::FileTypeExt;
+        let t = m.file_type();
+        let what = if t.is_dir() {
+            "a directory"
+        } else if t.is_fifo() {
+            "a FIFO"
+        } else if t.is_char_device() || t.is_block_device() {
+            "a device"
+        } else if t.is_socket() {
+            "a socket"
+        } else if !t.is_file() {
+            "not a regular file"
+        } else if m.len() > max {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("it is {} bytes, more than the {max} bytes allowed", m.len()),
+            ));
+        } else {
+            return Ok(());
+        };
+        Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, format!("it is {what}, not a regular file")))
+    };
+    kind(&std::fs::metadata(path)?)?;
+    let f = std::fs::File::open(path)?;
+    // The file opened is checked again (it may have been swapped since), and read to `max` only.
+    kind(&f.metadata()?)?;
+    let mut b = Vec::new();
+    f.take(max + 1).read_to_end(&mut b)?;
+    if b.len() as u64 > max {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidData, format!("it is more than the {max} bytes allowed")));
+    }
+    Ok(b)
+}
+
+/// Reads and parses a case file, applying `--set` overrides. The file must be a regular file of
+/// at most [`crate::case::limits::CASE_FILE_MAX`] bytes of UTF-8.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Loaded, InputError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| InputError {
+    let err = |m: String| InputError {
         location: file.clone(),
-        message: format!("cannot read the case file: {e}"),
-    })?;
+        message: format!("cannot read the case file: {m}"),
+    };
+    let bytes = read_regular(path, crate::case::limits::CASE_FILE_MAX).map_err(|e| err(e.to_string()))?;
+    let text = String::from_utf8(bytes).map_err(|_| err("it is not UTF-8 text".into()))?;
     parse(file, text, overrides)
 }
 

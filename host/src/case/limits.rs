@@ -16,6 +16,9 @@ pub const MAX_STEPS: f64 = 1e8;
 
 // Limits of the case file's keys.
 
+/// Largest case file [bytes]: 16 MiB (the shipped cases are a few kB; a thousand probes are 60 kB).
+pub const CASE_FILE_MAX: u64 = 16 << 20;
+
 /// Largest ratio of the two spacings `width / (nx - 1)` and `height / (ny - 1)` of a TSPH
 /// specimen: measured, every lattice from 3 x 3 up with ratio 6 builds its operators with
 /// `h_over_dx = 0.5` (the smallest; larger supports only help), in both orientations, every

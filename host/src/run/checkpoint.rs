@@ -19,6 +19,9 @@ use std::path::Path;
 /// Format version of the checkpoint files this build reads and writes.
 pub const VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"TSPHCKPT";
+/// Largest checkpoint file read [bytes]: 64 GiB (a checkpoint holds the history rows and the
+/// solver's state, which the run holds in memory too).
+const CHECKPOINT_MAX: u64 = 64 << 30;
 /// Checkpoint file name inside the output directory.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -298,7 +301,7 @@ impl Checkpoint {
     /// Reads `dir/checkpoint.bin`.
     pub fn load(dir: &Path) -> Result<Self, String> {
         let p = dir.join(FILE);
-        let b = std::fs::read(&p).map_err(|e| format!("{}: cannot read the checkpoint: {e}", p.display()))?;
+        let b = crate::case::file::read_regular(&p, CHECKPOINT_MAX).map_err(|e| format!("{}: cannot read the checkpoint: {e}", p.display()))?;
         Self::decode(&b).map_err(|e| format!("{}: {e}", p.display()))
     }
 }
