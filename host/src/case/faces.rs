@@ -10,7 +10,7 @@
 //! naming both.
 
 use crate::case::file::{BoundarySection, InitialSection, Loaded, TimeSection};
-use crate::case::file::InputError;
+use crate::case::file::{short, InputError};
 use tsph::boundary::{stress_index, TABLE_POINTS};
 use tsph::{Boundary, Component, Condition, Face, Fields, Lattice, Material, Real, TimeFunction};
 
@@ -175,20 +175,57 @@ pub fn time_function_in(l: &Loaded, at: (&str, usize, &str), t: Option<&TimeSect
         "ricker" => {
             let delay = need("delay", t.delay)?;
             if !(delay.is_finite() && delay >= 0.0) {
-                return Err(err(format!("`delay` must be zero or positive [s] (got {delay})")));
+                return Err(err(format!("`delay` must be zero or positive [s] (got {})", short(delay))));
+            }
+            let end = l.case.time.end;
+            if end.is_finite() && end > 0.0 && delay > end {
+                return Err(err(format!(
+                    "`delay` = {} s is after the run's end (time.end = {} s): the wavelet, centred at its delay, would not act during the run",
+                    short(delay),
+                    short(end)
+                )));
             }
             TimeFunction::Ricker {
                 amplitude: 1.0,
-                frequency: positive("frequency", need("frequency", t.frequency)?, "Hz")?,
+                frequency: sampled(l, &err, positive("frequency", need("frequency", t.frequency)?, "Hz")?)?,
                 delay,
             }
         }
         _ => TimeFunction::Sine {
             amplitude: 1.0,
-            frequency: positive("frequency", need("frequency", t.frequency)?, "Hz")?,
+            frequency: sampled(l, &err, positive("frequency", need("frequency", t.frequency)?, "Hz")?)?,
             cycles: positive("cycles", t.cycles.unwrap_or(1.0), "periods")?,
         },
     })
+}
+
+/// Refuses a `frequency` [Hz] of more than one period per time step: `frequency * time.end`
+/// periods in the run's `time.end / time.dt` steps, which cannot sample them.
+fn sampled(l: &Loaded, err: &dyn Fn(String) -> InputError, f: f64) -> Result<f64, InputError> {
+    let t = &l.case.time;
+    if t.dt.is_finite() && t.dt > 0.0 && t.end.is_finite() && t.end > 0.0 && f * t.dt > 1.0 {
+        return Err(err(format!(
+            "`frequency` = {} Hz is more than one period per time step: {} periods over the run's {} s in {} steps of time.dt = {} s (at most 1 / time.dt = {:.4e} Hz)",
+            short(f),
+            short(f * t.end),
+            short(t.end),
+            short((t.end / t.dt).ceil()),
+            short(t.dt),
+            1.0 / t.dt
+        )));
+    }
+    Ok(f)
+}
+
+/// The largest magnitude a time function takes.
+pub fn peak(f: &TimeFunction<f64>) -> f64 {
+    use TimeFunction as F;
+    match *f {
+        F::Constant(v) => v.abs(),
+        F::Pulse { value, .. } | F::Ramp { value, .. } => value.abs(),
+        F::Table { len, value, .. } => value.iter().take(len as usize).fold(0.0_f64, |a, x| a.max(x.abs())),
+        F::Ricker { amplitude, .. } | F::Sine { amplitude, .. } => amplitude.abs(),
+    }
 }
 
 /// Validates the `[[boundary]]` entries of a case of dimension `d` on the box `[0, extent]`

@@ -424,6 +424,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let material = material(l, d)?;
     let (v0, duration) = loading(l, d, &material)?;
     let (boundary, initial) = boundary(l, &geometry, method)?;
+    loads_fit(l, d, &material, boundary.as_deref())?;
     let steps = time(l, &geometry, &material, method)?;
     let kernel = kernel(l)?;
     let limiter = limiter(l, &c.scheme, method, d)?;
@@ -723,6 +724,22 @@ fn material(l: &Loaded, d: usize) -> Result<Material<f64>, InputError> {
         model,
     };
     material.validate().map_err(|e| core_input_error(l, e))?;
+    // The acoustic impedance rho c: a load of 1 m/s makes stresses of rho c times it, bounded by
+    // the guard at SPEED_FACTOR times that; their squares must be inside the scalar type's range
+    // (so that a material no load of 1 m/s can drive is blamed, not the load).
+    let (tmax, tname) = range_of(l);
+    let zp = material.density * material.wave_speed(d);
+    let sb = zp * crate::case::limits::SPEED_FACTOR;
+    if !(6.0 * sb * sb <= tmax) {
+        let key = if material.density.abs().log10().abs() >= material.young.abs().log10().abs() { "density" } else { "young" };
+        return Err(l.error_at(
+            "material",
+            key,
+            format!(
+                "gives an acoustic impedance rho c = {zp:.3e} kg/(m^2 s) too large for {tname}: a load of 1 m/s would make stresses whose squares leave the {tname} range"
+            ),
+        ));
+    }
     Ok(material)
 }
 
@@ -784,6 +801,65 @@ fn loading(l: &Loaded, d: usize, material: &Material<f64>) -> Result<(f64, f64),
         }),
         (None, false) => Ok((0.0, 0.0)),
     }
+}
+
+/// The largest value of the precision's scalar, and its name.
+fn range_of(l: &Loaded) -> (f64, &'static str) {
+    if l.case.case.precision == "f32" {
+        (f32::MAX as f64, "f32")
+    } else {
+        (f64::MAX, "f64")
+    }
+}
+
+/// Refuses `[[boundary]]` loads whose blow-up bound (crate::run::guard: `SPEED_FACTOR` times the
+/// speed the loads can deliver) or the stress `rho c` times it would have a square outside the
+/// scalar type's range, as `loading.velocity` is refused: the guard must stop a run before its
+/// arithmetic overflows. The error names the entry's time function when its own peak is above 1
+/// (a table's values), else the value.
+fn loads_fit(l: &Loaded, d: usize, m: &Material<f64>, faces: Option<&[crate::case::faces::FaceSpec]>) -> Result<(), InputError> {
+    use crate::case::faces::{peak, Kind};
+    let Some(faces) = faces else { return Ok(()) };
+    let (tmax, tname) = range_of(l);
+    let cs = if d == 1 { m.wave_speed(1) } else { (m.shear_modulus() / m.density).sqrt() };
+    let z = m.density * cs;
+    let zp = m.density * m.wave_speed(d);
+    let mut total = 0.0;
+    let mut worst: Option<(f64, &crate::case::faces::FaceSpec)> = None;
+    for f in faces {
+        let mut v = 0.0;
+        for tf in std::iter::once(&f.normal).chain(f.shear.iter()) {
+            v += match f.kind {
+                Kind::Velocity => peak(tf),
+                Kind::Traction => peak(tf) / z,
+                _ => 0.0,
+            };
+        }
+        total += v;
+        if worst.is_none_or(|(w, _)| v > w) {
+            worst = Some((v, f));
+        }
+    }
+    let vb = crate::case::limits::SPEED_FACTOR * total;
+    let sb = zp * vb;
+    if 3.0 * vb * vb <= tmax && 6.0 * sb * sb <= tmax {
+        return Ok(());
+    }
+    let Some((_, f)) = worst else { return Ok(()) };
+    let b = &l.case.boundary[f.entry];
+    let table_peak = b.time.as_ref().and_then(|t| t.value.as_ref()).map_or(1.0, |v| v.iter().fold(0.0_f64, |a, x| a.max(x.abs())));
+    let key = if table_peak > 1.0 { "time" } else { "normal" };
+    Err(l.error_in(
+        "boundary",
+        f.entry,
+        key,
+        format!(
+            "makes a load too large for {tname}: the loads can deliver {} m/s; {} times it, and the stress rho c v it can create, must have squares inside the {tname} range (at most {:.2e} m/s for this material)",
+            short(total),
+            crate::case::limits::SPEED_FACTOR,
+            ((tmax / 6.0).sqrt() / zp).min((tmax / 3.0).sqrt()) / crate::case::limits::SPEED_FACTOR
+        ),
+    ))
 }
 
 /// `[[boundary]]` and `[initial]`.

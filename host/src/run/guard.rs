@@ -47,8 +47,8 @@ fn deliverable_speed(s: &Setup) -> f64 {
         for f in faces {
             for tf in std::iter::once(&f.normal).chain(f.shear.iter()) {
                 v += match f.kind {
-                    crate::case::faces::Kind::Velocity => peak(tf),
-                    crate::case::faces::Kind::Traction => peak(tf) / z,
+                    crate::case::faces::Kind::Velocity => crate::case::faces::peak(tf),
+                    crate::case::faces::Kind::Traction => crate::case::faces::peak(tf) / z,
                     _ => 0.0,
                 };
             }
@@ -61,17 +61,6 @@ fn deliverable_speed(s: &Setup) -> f64 {
         v += i.stress.iter().fold(0.0_f64, |a, x| a.max(x.abs())) / z;
     }
     v
-}
-
-/// The largest magnitude a time function takes.
-fn peak(f: &tsph::TimeFunction<f64>) -> f64 {
-    use tsph::TimeFunction as F;
-    match *f {
-        F::Constant(v) => v.abs(),
-        F::Pulse { value, .. } | F::Ramp { value, .. } => value.abs(),
-        F::Table { len, value, .. } => value.iter().take(len as usize).fold(0.0_f64, |a, x| a.max(x.abs())),
-        F::Ricker { amplitude, .. } | F::Sine { amplitude, .. } => amplitude.abs(),
-    }
 }
 
 /// `Err(why)` if the largest speed after step `step` shows a blow-up.
