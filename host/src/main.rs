@@ -48,9 +48,12 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         /// Output directory (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Override a case-file key, e.g. `--set time.dt=2.5e-5` or `--set material.model=elastic`.
-        /// The value is parsed as TOML; a bare word that is not valid TOML is a string.
-        /// Repeatable. A key that does not exist is an error, as in the file.
+        /// Override a case-file key, e.g. `--set time.dt=2.5e-5` or `--set material.model=elastic`;
+        /// an entry of an array of tables by its index from 0: `--set boundary[0].normal=-1e6`,
+        /// `--set probe[1].x=0.05`, `--set boundary[3].time.frequency=200.0`. The value is one TOML
+        /// value on one line (nothing after it); a bare word that is not valid TOML is a string.
+        /// Repeatable. A key that does not exist, or an index past the file's tables, is an
+        /// error, as in the file.
         #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
         set: Vec<String>,
         /// Write DIR/checkpoint.bin every N steps (versioned, checksummed); `tsph resume DIR`
@@ -58,7 +61,8 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
         /// Replace the outputs of an earlier run in DIR. Without it, a DIR that holds any is
-        /// refused. Files tsph does not write are never deleted: a DIR holding any is refused.
+        /// refused. Only the files that run's summary.json records as its own are deleted: a DIR
+        /// holding any other file is refused.
         #[arg(long)]
         force: bool,
         /// No progress on stderr (errors are still printed).
@@ -71,7 +75,7 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
     Check {
         /// The case file (TOML).
         case: PathBuf,
-        /// Override a case-file key, as for `run`.
+        /// Override a case-file key, as for `run` (`section.key=value`, `section[i].key=value`).
         #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
         set: Vec<String>,
     },

@@ -44,6 +44,7 @@ fn label(s: &Setup) -> String {
 
 /// Runs one case of the paper into `dir` as [`run::run`] does, with the notes on stderr.
 fn run_case(s: &Setup, dir: &Path) -> Result<run::Outcome, RunError> {
+    tsph_host::run::folder::real_dir(dir)?;
     let c = run::Control { force: true, ..run::Control::default() };
     run::run_watched(s, dir, &c, &mut crate::cli::watch::Terminal::new(false))
 }
@@ -121,6 +122,11 @@ fn write_plot(out: &Path, name: &str, plot: &Plot) -> Result<(), RunError> {
 /// Runs everything and writes `out/report.md` and the figures.
 pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
     let t0 = Instant::now();
+    // The folders it writes into are its own, not links planted in their place (`runs/` linked
+    // to another folder, say): as `tsph run`, it never writes through a link.
+    for d in [out.join("runs"), out.join("runs").join("studies")] {
+        tsph_host::run::folder::real_dir(&d)?;
+    }
     std::fs::create_dir_all(out).map_err(run::io(out))?;
     let jobs = vec![
         job("bar_elastic_tsph", "bar_elastic.toml", &[]),
@@ -229,7 +235,9 @@ pub fn paper(cases: Option<&Path>, out: &Path) -> Result<PathBuf, RunError> {
     ] {
         let from = out.join("runs").join(&d.setup.name).join(file);
         let to = out.join(format!("fig{fig}.svg"));
-        std::fs::copy(&from, &to).map_err(|e| RunError::Io(format!("cannot copy {}: {e}", from.display())))?;
+        // Read and written anew (a link planted at `to` is replaced, not written through).
+        let bytes = std::fs::read(&from).map_err(|e| RunError::Io(format!("cannot copy {}: {e}", from.display())))?;
+        tsph_host::outputs::write::write_atomic(&to, &bytes).map_err(run::io(&to))?;
     }
     let p = out.join("fig15.svg");
     tsph_host::outputs::write::write_atomic(&p, tsph_host::outputs::specimen::mesh_svg(21, 41, 0.5, 1.0).as_bytes()).map_err(run::io(&p))?;

@@ -67,4 +67,7 @@ pub struct Summary {
     pub failure: Option<String>,
     /// The outputs of a complete run that this folder lacks (empty if complete).
     pub missing: Vec<String>,
+    /// Every file the run may write at the folder's top level (its VTU snapshots aside, which
+    /// are `vtu/<case>_NNNNNN.vtu`): the files `--force` may remove, no others.
+    pub files: Vec<String>,
 }

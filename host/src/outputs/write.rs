@@ -32,9 +32,15 @@ fn create_part(path: &Path) -> std::io::Result<(File, PathBuf)> {
 
 /// Writes `bytes` to `path` atomically (temporary file, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    // A test hook that simulates a full disk when writing the file of this name.
-    if let Ok(name) = std::env::var("TSPH_TEST_FAIL_WRITE") {
-        if path.file_name().is_some_and(|n| n.to_string_lossy() == name) {
+    // A test hook that simulates a full disk when writing the file of this name
+    // (`TSPH_TEST_FAIL_WRITE=NAME`), or from its `N`-th write on (`NAME@N`, from 1).
+    if let Ok(hook) = std::env::var("TSPH_TEST_FAIL_WRITE") {
+        static WRITES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let (name, from) = match hook.split_once('@') {
+            Some((n, k)) => (n.to_string(), k.parse().unwrap_or(1)),
+            None => (hook, 1),
+        };
+        if path.file_name().is_some_and(|n| n.to_string_lossy() == name) && WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1 >= from {
             return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, "no space left on device (injected)"));
         }
     }
@@ -43,6 +49,25 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     f.sync_all()?;
     drop(f);
     std::fs::rename(&tmp, path)
+}
+
+/// Replaces the contents of the existing regular file `path` in place (truncated, then
+/// written): for the one file that must say why a run failed when the disk is too full to
+/// create a new one. A link, or a file with another name (a hard link), is not written.
+pub fn overwrite(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::os::unix::fs::MetadataExt;
+    let m = std::fs::symlink_metadata(path)?;
+    if !m.file_type().is_file() || m.nlink() > 1 {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file of its own"));
+    }
+    let mut f = std::fs::OpenOptions::new().write(true).open(path)?;
+    let o = f.metadata()?;
+    if (o.dev(), o.ino()) != (m.dev(), m.ino()) {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "replaced while opened"));
+    }
+    f.set_len(0)?;
+    f.write_all(bytes)?;
+    f.sync_all()
 }
 
 /// Streams `history.csv`: a header `t,<probe>,...`, then one row per step; values in SI units,

@@ -2,11 +2,11 @@
 
 use crate::outputs::bar;
 use crate::run::checkpoint::Checkpoint;
-use crate::case::file::InputError;
 use crate::outputs::write::{write_atomic, HistoryWriter};
 use crate::case::limits::BAR_CAPACITY;
 use crate::case::setup::{Method, Setup};
 use crate::outputs::kind::OutputSet;
+use crate::run::folder::{expected_outputs, run_files, vtu_name};
 use std::path::Path;
 use std::time::Instant;
 use tsph::Real;
@@ -60,25 +60,22 @@ fn write_placeholder(s: &Setup, out: &Path, hash: u64) -> Result<(), RunError> {
         "case": s.name,
         "case_hash": format!("{hash:016x}"),
         "complete": false,
-        "failure": "the run has not finished: it is running (it holds tsph.lock) or was killed; `tsph resume DIR` continues it from checkpoint.bin if there is one",
+        "failure": "the run has not finished: it is running (it holds tsph.lock), was killed, or failed without the room to say why here (its error is on its stderr); `tsph resume DIR` continues it from checkpoint.bin if there is one",
         "missing": ["summary"],
+        "files": run_files(s),
     });
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&v).map_err(|e| RunError::Io(e.to_string()))?;
     write_atomic(&path, format!("{json}\n").as_bytes()).map_err(io(&path))
 }
 
-/// The outputs a complete run of `s` leaves in its folder.
-fn expected_outputs(s: &Setup) -> Vec<String> {
-    let mut v = vec!["history.csv".to_string()];
-    v.extend(s.probes.iter().map(|p| format!("{}.svg", p.name)));
-    v.extend(OutputSet::of(s).expected(s));
-    v
-}
-
 /// After an output failed to be written: a summary with `complete: false`, the reason, and the
 /// outputs missing (the folder was emptied when the run began, so what is there is this run's).
-fn write_incomplete(s: &Setup, out: &Path, hash: u64, why: &str) {
+///
+/// On a full disk the new summary cannot be created beside the old one: it then replaces the
+/// placeholder in place (truncated first, so its blocks are free again); if even that fails, the
+/// error says so on stderr (the placeholder's text allows for it).
+fn write_incomplete(s: &Setup, out: &Path, hash: u64, why: &str, watch: &mut dyn Watch) {
     let mut missing: Vec<String> = expected_outputs(s).into_iter().filter(|f| !out.join(f).exists()).collect();
     missing.push("summary".into());
     let v = serde_json::json!({
@@ -87,27 +84,19 @@ fn write_incomplete(s: &Setup, out: &Path, hash: u64, why: &str) {
         "complete": false,
         "failure": why,
         "missing": missing,
+        "files": run_files(s),
     });
-    if let Ok(json) = serde_json::to_string_pretty(&v) {
-        let _ = write_atomic(&out.join("summary.json"), format!("{json}\n").as_bytes());
+    let path = out.join("summary.json");
+    let Ok(json) = serde_json::to_string_pretty(&v) else { return };
+    let bytes = format!("{json}\n");
+    if write_atomic(&path, bytes.as_bytes()).is_ok() {
+        return;
     }
-}
-
-/// Refuses a checkpoint of another run than the one the folder's `summary.json` names.
-fn check_resume(out: &Path, k: &Checkpoint) -> Result<(), RunError> {
-    let p = out.join("summary.json");
-    let bad = |m: String| RunError::Input(InputError { location: p.display().to_string(), message: m });
-    let text = std::fs::read_to_string(&p).map_err(|e| bad(format!("cannot read it ({e}): cannot tell which run the folder holds")))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
-    let mine = format!("{:016x}", crate::run::checkpoint::case_hash(&k.case_text, &k.overrides));
-    match v.get("case_hash").and_then(|h| h.as_str()) {
-        Some(h) if h == mine => Ok(()),
-        Some(h) => Err(bad(format!(
-            "the folder holds a run of case hash {h} (`{}`), checkpoint.bin one of case hash {mine} (`{}`): it is another run's checkpoint; refusing to resume",
-            v.get("case").and_then(|c| c.as_str()).unwrap_or("?"),
-            k.case_file
-        ))),
-        None => Err(bad("it names no case_hash: cannot tell which run the folder holds".into())),
+    if let Err(e) = crate::outputs::write::overwrite(&path, bytes.as_bytes()) {
+        watch.note(&format!(
+            "error: {}: cannot record the failure there either ({e}); the folder's summary is the placeholder of a run that did not finish",
+            path.display()
+        ));
     }
 }
 
@@ -117,6 +106,10 @@ pub fn run_with(s: &Setup, out: &Path, c: &Control) -> Result<Outcome, RunError>
 }
 
 /// As [`run_with`], telling `watch` what happens and asking it whether to stop.
+///
+/// A resume checks everything it depends on (the checkpoint against the folder, the case and the
+/// blow-up bounds; the restored state too) before it changes anything in the folder. A run that
+/// fails after it began leaves a summary saying why, whatever the failure.
 pub fn run_watched(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
     // The core's refusals of the case come before the folder is claimed.
     check_problem(s)?;
@@ -125,36 +118,43 @@ pub fn run_watched(s: &Setup, out: &Path, c: &Control, watch: &mut dyn Watch) ->
     let hash = crate::run::checkpoint::case_hash(&c.case_text, &c.overrides);
     match &c.resume {
         Some(k) => {
-            check_resume(out, k)?;
-            if k.step > s.steps {
-                return Err(RunError::Input(InputError {
-                    location: crate::run::checkpoint::FILE.into(),
-                    message: format!("checkpoint at step {} is past the case's {} steps", k.step, s.steps),
-                }));
-            }
-            crate::run::folder::prune(out, &k.vtu)?;
+            crate::run::resume::check(s, out, k)?;
+        }
+        None => {
+            crate::run::folder::claim(out, c.force)?;
+            write_placeholder(s, out, hash)?;
+        }
+    }
+    // Whether the folder has been changed (a fresh run's is, once claimed).
+    let mut began = c.resume.is_none();
+    let raw = Run::open(s, |run| {
+        if let Some(k) = &c.resume {
+            crate::run::resume::restore(s, run, k)?;
+            // Only now, with the checkpoint restored, is the folder changed.
+            crate::run::folder::prune(out, s, &k.vtu)?;
+            began = true;
+            write_placeholder(s, out, hash)?;
             watch.note(&format!("resuming {} ({}) from step {} of {}", out.display(), s.name, k.step, s.steps));
         }
-        None => crate::run::folder::claim(out, c.force)?,
-    }
-    write_placeholder(s, out, hash)?;
-    let raw = Run::open(s, |run| run_loop(s, out, run, c, watch));
-    let raw = match raw {
+        run_loop(s, out, run, c, watch)
+    });
+    let o = match raw {
         Err(RunError::Input(e)) if c.resume.is_none() => {
             crate::run::folder::discard(out, lock, created);
             return Err(RunError::Input(e));
         }
-        r => r?,
+        Err(e) => Err(e),
+        Ok(raw) => finish(s, out, raw, hash, watch),
     };
-    let o = finish(s, out, raw, hash, watch);
-    if let Err(RunError::Io(m)) = &o {
-        // An output could not be written: the summary says so and names what is missing.
-        write_incomplete(s, out, hash, m);
+    // An output could not be written, or the memory was refused: the summary says so and names
+    // what is missing. (A refused resume has changed nothing; a numerical failure or an
+    // interrupt wrote its summary in `finish`.)
+    if let (Err(RunError::Io(m)), true) = (&o, began) {
+        write_incomplete(s, out, hash, m, watch);
     }
     drop(lock);
     o
 }
-
 
 struct Raw {
     history: Vec<(f64, Vec<f64>)>,
@@ -163,6 +163,8 @@ struct Raw {
     wall: f64,
     failure: Option<String>,
     interrupted: Option<crate::error::Signal>,
+    /// An output that could not be written, or memory refused, as the run went.
+    io: Option<String>,
     last: Option<Snapshot>,
     vtu: Vec<(f64, String)>,
     first_yield: Option<f64>,
@@ -211,7 +213,7 @@ impl<'a> Recorder<'a> {
             start: Instant::now(),
         };
         if let Some(k) = &c.resume {
-            r.resume(run, k, names.len())?;
+            r.resume(run, k)?;
         }
         if r.snapshots {
             std::fs::create_dir_all(out.join("vtu")).map_err(io(out))?;
@@ -220,20 +222,9 @@ impl<'a> Recorder<'a> {
     }
 
     /// Restores the run and the records of the checkpoint `k`.
-    fn resume(&mut self, run: &mut Run<'_>, k: &Checkpoint, probes: usize) -> Result<(), RunError> {
-        run.stepper().restore(k.step, &k.state).map_err(|e| {
-            RunError::Input(InputError {
-                location: crate::run::checkpoint::FILE.into(),
-                message: format!("checkpoint does not fit the case: {e}"),
-            })
-        })?;
+    /// (The run is restored already, and the rows checked: [`crate::run::resume`].)
+    fn resume(&mut self, run: &mut Run<'_>, k: &Checkpoint) -> Result<(), RunError> {
         for (t, row) in &k.rows {
-            if row.len() != probes {
-                return Err(RunError::Input(InputError {
-                    location: crate::run::checkpoint::FILE.into(),
-                    message: "checkpoint rows do not match the case's probes".into(),
-                }));
-            }
             self.writer.row(*t, row).map_err(io(&self.path))?;
         }
         self.history = k.rows.clone();
@@ -335,10 +326,15 @@ impl<'a> Recorder<'a> {
     }
 
     /// The records of the run as it ended.
-    fn end(self, run: &mut Run<'_>, failure: Option<String>, interrupted: Option<crate::error::Signal>) -> Result<Raw, RunError> {
+    fn end(self, run: &mut Run<'_>, failure: Option<String>, interrupted: Option<crate::error::Signal>, io_failure: Option<String>) -> Result<Raw, RunError> {
         let wall = self.wall();
-        self.writer.finish().map_err(io(&self.path))?;
+        let finished = self.writer.finish().map_err(io(&self.path));
+        let io = match (io_failure, finished) {
+            (Some(m), _) | (None, Err(RunError::Io(m))) => Some(m),
+            (None, r) => r.err().map(|e| e.to_string()),
+        };
         Ok(Raw {
+            io,
             history: self.history,
             max_speed: run.max_speed(),
             steps: run.steps(),
@@ -361,6 +357,7 @@ fn run_loop(s: &Setup, out: &Path, run: &mut Run<'_>, c: &Control, watch: &mut d
     rec.begin(run)?;
     let mut failure = None;
     let mut interrupted = None;
+    let mut io_failure = None;
     let first = run.steps();
     watch.start(first, s.steps, s.dt);
     for _ in first..s.steps {
@@ -374,24 +371,42 @@ fn run_loop(s: &Setup, out: &Path, run: &mut Run<'_>, c: &Control, watch: &mut d
         // The step's state is finite (the core checks it); a speed beyond the loads' bound ends
         // the run after this row (crate::run::guard).
         let blown = crate::run::guard::check_speed(s, speed, run.steps());
-        rec.stepped(run, it)?;
+        if let Err(e) = rec.stepped(run, it) {
+            io_failure = Some(io_message(e)?);
+            break;
+        }
         if let Err(why) = blown {
             failure = Some(why);
             break;
         }
-        rec.kept(run)?;
+        if let Err(e) = rec.kept(run) {
+            io_failure = Some(io_message(e)?);
+            break;
+        }
         let n = run.steps();
         watch.stepped(n);
         if n < s.steps {
             if let Some(sig) = watch.stop() {
-                rec.checkpoint(run, rec.wall())?;
+                if let Err(e) = rec.checkpoint(run, rec.wall()) {
+                    io_failure = Some(io_message(e)?);
+                    break;
+                }
                 interrupted = Some(sig);
                 break;
             }
         }
     }
     watch.end();
-    rec.end(run, failure, interrupted)
+    rec.end(run, failure, interrupted, io_failure)
+}
+
+/// The message of an output that could not be written (or memory refused) as the run went: the
+/// run stops there and keeps what it computed; any other error ends it at once.
+fn io_message(e: RunError) -> Result<String, RunError> {
+    match e {
+        RunError::Io(m) => Ok(m),
+        e => Err(e),
+    }
 }
 
 fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
@@ -403,25 +418,37 @@ fn checksum_of(rows: &[(f64, Vec<f64>)]) -> u64 {
 /// result: the outcome, or the failure or interrupt with its message.
 fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Result<Outcome, RunError> {
     let kind = OutputSet::of(s);
+    if let Some(m) = &r.io {
+        return Err(keep_what_can_be(s, out, &r, kind, m));
+    }
     let (metrics, plots) = bar::analyse(s, &r.history);
-    for (name, plot) in plots {
-        let path = out.join(name);
-        write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
-    }
-    // After a failure the state is that of an incomplete step: field outputs are not written.
-    // After an interrupt it is that of the last step taken: they are (the resumed run replaces
-    // them).
-    let band = match (&r.last, r.failure.is_none()) {
-        (Some(last), true) => kind.finish(s, out, last, &r.vtu, r.first_yield)?,
-        _ => None,
+    let written = || -> Result<_, RunError> {
+        for (name, plot) in plots {
+            let path = out.join(name);
+            write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
+        }
+        // After a failure the state is that of an incomplete step: field outputs are not written.
+        // After an interrupt it is that of the last step taken: they are (the resumed run replaces
+        // them).
+        let band = match (&r.last, r.failure.is_none()) {
+            (Some(last), true) => kind.finish(s, out, last, &r.vtu, r.first_yield)?,
+            _ => None,
+        };
+        if r.failure.is_some() {
+            write_last_good(s, out, &r, kind, watch)?;
+        }
+        if let Some(e) = &r.energy {
+            let path = out.join("energy.csv");
+            write_atomic(&path, e.csv().as_bytes()).map_err(io(&path))?;
+        }
+        Ok(band)
     };
-    if r.failure.is_some() {
-        write_last_good(s, out, &r, kind, watch)?;
-    }
-    if let Some(e) = &r.energy {
-        let path = out.join("energy.csv");
-        write_atomic(&path, e.csv().as_bytes()).map_err(io(&path))?;
-    }
+    let band = match written() {
+        Ok(band) => band,
+        // The other outputs are still written, whatever the one that failed.
+        Err(RunError::Io(m)) => return Err(keep_what_can_be(s, out, &r, kind, &m)),
+        Err(e) => return Err(e),
+    };
     let (failure, missing) = failure_of(s, out, &r, kind);
     let mut summary = summary_of(s, &r, hash, metrics, band, failure.clone(), missing);
     if summary.energy_balance_exceeded {
@@ -451,6 +478,25 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Re
         history: r.history,
         last: r.last,
     })
+}
+
+/// After an output could not be written as the run went (a full disk, say): the outputs that
+/// can still be written from what was computed (the probe plots, the field outputs of the last
+/// step taken, `energy.csv`), each tried whatever the others do; the error, for the summary that
+/// [`write_incomplete`] writes.
+fn keep_what_can_be(s: &Setup, out: &Path, r: &Raw, kind: OutputSet, m: &str) -> RunError {
+    let (_, plots) = bar::analyse(s, &r.history);
+    for (name, plot) in plots {
+        let _ = write_atomic(&out.join(name), plot.to_svg().as_bytes());
+    }
+    if let (Some(last), None) = (&r.last, &r.failure) {
+        let _ = kind.finish(s, out, last, &r.vtu, r.first_yield);
+    }
+    if let Some(e) = &r.energy {
+        let _ = write_atomic(&out.join("energy.csv"), e.csv().as_bytes());
+    }
+    let when = if r.steps < s.steps { format!("the run stopped at step {} of {}", r.steps, s.steps) } else { format!("the run reached its end (step {})", r.steps) };
+    RunError::Io(format!("{m}; {when}, the outputs that could be written are in {}", out.display()))
 }
 
 /// After a failure: the last good state as a VTU snapshot if the kind keeps one and it is not
@@ -533,12 +579,8 @@ fn summary_of(
         complete: failure.is_none(),
         failure,
         missing,
+        files: run_files(s),
     }
-}
-
-/// The file name of the VTU snapshot at `step`, relative to the output folder.
-fn vtu_name(s: &Setup, step: u64) -> String {
-    format!("vtu/{}_{:06}.vtu", s.name, step)
 }
 
 /// The real particles after `steps` steps of a validated SPH case, computed again from the

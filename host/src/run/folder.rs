@@ -6,14 +6,22 @@
 //! and the next run takes it over.
 //!
 //! `tsph run` starts only in an empty (or new) folder. A folder that holds the outputs of an
-//! earlier run is refused unless `--force` is given, which deletes those outputs first. Files that
-//! tsph does not write (see [`is_output`]) are never deleted: a folder holding any is refused even
-//! with `--force`.
+//! earlier run is refused unless `--force` is given, which deletes those outputs first. Which
+//! files are a run's is recorded in its `summary.json` (`files`, and the case name its snapshots
+//! `vtu/<case>_NNNNNN.vtu` carry), never judged by a file's extension (except in a folder of a
+//! tsph that did not record them, see [`is_output`]). Other files are never deleted: a folder
+//! holding any is refused even with `--force`.
+//!
+//! Every file a run opens in place (the lock; the summary on a full disk) is checked to be a
+//! regular file with no other name: a link, a FIFO, a device or a hard link is refused.
 
 use crate::case::file::InputError;
+use crate::case::setup::Setup;
+use crate::outputs::kind::OutputSet;
 use crate::error::RunError;
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, SeekFrom, Write};
+use std::os::unix::fs::{FileTypeExt, MetadataExt};
 use std::path::{Path, PathBuf};
 
 /// Name of the lock file inside the output folder.
@@ -46,8 +54,9 @@ impl Lock {
     pub fn acquire(dir: &Path, watch: &mut dyn crate::run::watch::Watch) -> Result<Lock, RunError> {
         std::fs::create_dir_all(dir).map_err(crate::error::io(dir))?;
         let p = dir.join(LOCK);
-        if std::fs::symlink_metadata(&p).is_ok_and(|m| !m.file_type().is_file()) {
-            return Err(input(dir, format!("{LOCK} is not a regular file (a link?); refusing to use this folder")));
+        let before_open = std::fs::symlink_metadata(&p).ok();
+        if let Some(m) = &before_open {
+            own_file(dir, LOCK, m)?;
         }
         let mut f = OpenOptions::new()
             .read(true)
@@ -56,6 +65,12 @@ impl Lock {
             .truncate(false)
             .open(&p)
             .map_err(|e| RunError::Io(format!("cannot open {}: {e}", p.display())))?;
+        // The file opened is the one checked (not a link or a hard link swapped in since).
+        let opened = f.metadata().map_err(|e| RunError::Io(format!("cannot read {}: {e}", p.display())))?;
+        own_file(dir, LOCK, &opened)?;
+        if before_open.is_some_and(|m| (m.dev(), m.ino()) != (opened.dev(), opened.ino())) {
+            return Err(input(dir, format!("{LOCK} was replaced while it was opened; refusing to use this folder")));
+        }
         let mut before = String::new();
         let _ = f.read_to_string(&mut before);
         let holder = before.split_whitespace().nth(1).unwrap_or("?").to_string();
@@ -80,17 +95,139 @@ impl Lock {
     }
 }
 
-/// `true` if `name`, an entry of an output folder's top level, is a file tsph writes there:
-/// `history.csv`, `summary.json`, `fields.csv`, `checkpoint.bin`, `tsph.lock`, any `*.csv`,
-/// `*.svg`, `*.pvd` or `*.part`. The folder `vtu/` is tsph's if it holds only `*.vtu` and
-/// `*.vtu.part` files.
+/// Every file a run of `s` may write at its folder's top level (the VTU snapshots aside:
+/// `vtu/<case>_NNNNNN.vtu`), recorded in its summary as `files`.
+pub fn run_files(s: &Setup) -> Vec<String> {
+    let mut v: Vec<String> = ["summary.json", "history.csv", crate::run::checkpoint::FILE, "energy.csv", "fields.csv"]
+        .iter()
+        .map(|f| f.to_string())
+        .collect();
+    v.extend(expected_outputs(s));
+    v.push(format!("{}.pvd", s.name));
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// The outputs a complete run of `s` leaves in its folder.
+pub fn expected_outputs(s: &Setup) -> Vec<String> {
+    let mut v = vec!["history.csv".to_string()];
+    v.extend(s.probes.iter().map(|p| format!("{}.svg", p.name)));
+    v.extend(OutputSet::of(s).expected(s));
+    v
+}
+
+/// The file name of the VTU snapshot at `step`, relative to the output folder.
+pub fn vtu_name(s: &Setup, step: u64) -> String {
+    format!("vtu/{}_{:06}.vtu", s.name, step)
+}
+
+/// Refuses `dir` if it is a symbolic link or not a directory: for the folders a command makes
+/// inside the one it is given (`tsph paper`'s `runs/` and run folders), which it writes into,
+/// never through a link planted in their place.
+pub fn real_dir(dir: &Path) -> Result<(), RunError> {
+    match std::fs::symlink_metadata(dir) {
+        Ok(m) if m.file_type().is_symlink() => Err(input(dir, "is a symbolic link; refusing to write through it (give the folder it points to)".into())),
+        Ok(m) if !m.is_dir() => Err(input(dir, "is not a directory".into())),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses the entry `name` of `dir` (as `m` describes it, not following links) unless it is a
+/// regular file with no other name: a symbolic link, a FIFO, a device, a socket or a hard link to
+/// another file (`nlink > 1`) would make a write or a truncation change a file outside the folder.
+pub fn own_file(dir: &Path, name: &str, m: &std::fs::Metadata) -> Result<(), RunError> {
+    let t = m.file_type();
+    let what = if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a directory"
+    } else if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else if t.is_socket() {
+        "a socket"
+    } else if m.nlink() > 1 {
+        "a hard link to another file (it has more than one name)"
+    } else {
+        return Ok(());
+    };
+    Err(input(dir, format!("{name} is {what}, not a file of its own; refusing to write to it (remove it or choose another --out)")))
+}
+
+/// `true` if `name`, an entry of an output folder's top level, is a file tsph writes there by the
+/// rule of the tsph versions whose summaries did not record their files: `history.csv`,
+/// `summary.json`, `fields.csv`, `checkpoint.bin`, `tsph.lock`, any `*.csv`, `*.svg`, `*.pvd` or
+/// `*.part`. The folder `vtu/` is tsph's if it holds only `*.vtu` and `*.vtu.part` files.
 pub fn is_output(name: &str) -> bool {
     matches!(name, "summary.json" | "checkpoint.bin" | LOCK)
         || [".csv", ".svg", ".pvd", ".part"].iter().any(|e| name.ends_with(e))
 }
 
-/// The entries of `dir` that tsph wrote (other than the lock) and those it did not.
-fn survey(dir: &Path) -> std::io::Result<(Vec<PathBuf>, Vec<String>)> {
+/// What the runs of a folder wrote, as a run's summary records it (`files`) and its case name
+/// tells (its snapshots are `vtu/<case>_NNNNNN.vtu`).
+enum Record {
+    /// A run of this case with these top-level files.
+    Run { case: String, files: Vec<String> },
+    /// A summary of an older tsph, without `files`: judged by names ([`is_output`]).
+    Names,
+    /// No summary: nothing but the lock, a checkpoint and the `.part` files of the summary, the
+    /// checkpoint and `history.csv` (a run killed as it began) is tsph's.
+    Nothing,
+}
+
+impl Record {
+    /// The record of a run of `s`.
+    fn of(s: &Setup) -> Record {
+        Record::Run { case: s.name.clone(), files: run_files(s) }
+    }
+
+    /// The record in `dir/summary.json`.
+    fn read(dir: &Path) -> Record {
+        let p = dir.join("summary.json");
+        if std::fs::symlink_metadata(&p).is_err() {
+            return Record::Nothing;
+        }
+        let v: Option<serde_json::Value> = crate::case::file::read_regular(&p, 64 << 20).ok().and_then(|b| serde_json::from_slice(&b).ok());
+        let Some(v) = v else { return Record::Nothing };
+        let case = v.get("case").and_then(|c| c.as_str()).unwrap_or("").to_string();
+        match v.get("files").and_then(|f| f.as_array()) {
+            Some(a) => Record::Run { case, files: a.iter().filter_map(|f| f.as_str().map(String::from)).collect() },
+            None => Record::Names,
+        }
+    }
+
+    /// `true` if the top-level file `name` is one the record's run writes.
+    fn top(&self, name: &str) -> bool {
+        let base = name.strip_suffix(".part").unwrap_or(name);
+        if matches!(name, "summary.json" | "checkpoint.bin" | LOCK) || (base != name && matches!(base, "summary.json" | "checkpoint.bin" | "history.csv")) {
+            return true;
+        }
+        match self {
+            Record::Run { files, .. } => files.iter().any(|f| f == base),
+            Record::Names => is_output(name),
+            Record::Nothing => false,
+        }
+    }
+
+    /// `true` if `vtu/name` is a snapshot the record's run writes.
+    fn vtu(&self, name: &str) -> bool {
+        let base = name.strip_suffix(".part").unwrap_or(name);
+        match self {
+            Record::Run { case, .. } => base
+                .strip_prefix(case.as_str())
+                .and_then(|r| r.strip_prefix('_'))
+                .and_then(|r| r.strip_suffix(".vtu"))
+                .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit())),
+            Record::Names => base.ends_with(".vtu"),
+            Record::Nothing => false,
+        }
+    }
+}
+
+/// The entries of `dir` that tsph wrote (by `record`; other than the lock) and those it did not.
+fn survey(dir: &Path, record: &Record) -> std::io::Result<(Vec<PathBuf>, Vec<String>)> {
     let (mut ours, mut foreign) = (Vec::new(), Vec::new());
     let rd = match std::fs::read_dir(dir) {
         Ok(rd) => rd,
@@ -110,7 +247,7 @@ fn survey(dir: &Path) -> std::io::Result<(Vec<PathBuf>, Vec<String>)> {
             for v in std::fs::read_dir(e.path())? {
                 let v = v?;
                 let n = v.file_name().to_string_lossy().into_owned();
-                if v.file_type()?.is_file() && (n.ends_with(".vtu") || n.ends_with(".vtu.part")) {
+                if v.file_type()?.is_file() && record.vtu(&n) {
                     files.push(v.path());
                 } else {
                     all = false;
@@ -121,7 +258,7 @@ fn survey(dir: &Path) -> std::io::Result<(Vec<PathBuf>, Vec<String>)> {
                 ours.extend(files);
                 ours.push(e.path());
             }
-        } else if !t.is_dir() && is_output(&name) {
+        } else if (t.is_file() || t.is_symlink()) && record.top(&name) {
             ours.push(e.path());
         } else {
             foreign.push(name);
@@ -132,7 +269,13 @@ fn survey(dir: &Path) -> std::io::Result<(Vec<PathBuf>, Vec<String>)> {
     Ok((ours, foreign))
 }
 
-fn list(names: &[String]) -> String {
+/// The entries of `dir` that a run of `s` does not write.
+pub fn foreign_to(dir: &Path, s: &Setup) -> std::io::Result<Vec<String>> {
+    survey(dir, &Record::of(s)).map(|(_, f)| f)
+}
+
+/// Up to five names, joined, and how many more.
+pub fn list(names: &[String]) -> String {
     let mut s = names.iter().take(5).cloned().collect::<Vec<_>>().join(", ");
     if names.len() > 5 {
         s.push_str(&format!(" and {} more", names.len() - 5));
@@ -143,7 +286,7 @@ fn list(names: &[String]) -> String {
 /// Makes `dir` ready for a new run: empty it of a previous run's outputs if `force`, refuse it
 /// otherwise; refuse it whatever `force` if it holds files tsph does not write.
 pub fn claim(dir: &Path, force: bool) -> Result<(), RunError> {
-    let (ours, foreign) = survey(dir).map_err(|e| RunError::Io(format!("cannot list {}: {e}", dir.display())))?;
+    let (ours, foreign) = survey(dir, &Record::read(dir)).map_err(|e| RunError::Io(format!("cannot list {}: {e}", dir.display())))?;
     if !foreign.is_empty() {
         return Err(input(
             dir,
@@ -187,8 +330,8 @@ pub fn claim(dir: &Path, force: bool) -> Result<(), RunError> {
 
 /// Before a resume: deletes the VTU snapshots (and any `.part` file) the checkpoint does not
 /// list, written after it by the run that was stopped; the resumed run writes them again.
-pub fn prune(dir: &Path, keep: &[(f64, String)]) -> Result<(), RunError> {
-    let (ours, _) = survey(dir).map_err(|e| RunError::Io(format!("cannot list {}: {e}", dir.display())))?;
+pub fn prune(dir: &Path, s: &Setup, keep: &[(f64, String)]) -> Result<(), RunError> {
+    let (ours, _) = survey(dir, &Record::of(s)).map_err(|e| RunError::Io(format!("cannot list {}: {e}", dir.display())))?;
     for p in ours {
         let Ok(rel) = p.strip_prefix(dir) else { continue };
         let rel = rel.to_string_lossy().into_owned();

@@ -1,6 +1,6 @@
 //! The run layer: drives the core over a validated case ([`drive`]), in workspaces sized for it
 //! ([`alloc`], [`par`]), with the blow-up guard ([`guard`]), the energy ledger ([`energy`]),
-//! checkpoints ([`checkpoint`]), the output folder's rules ([`folder`]), the dry run
+//! checkpoints ([`checkpoint`]) and the checks of a resume ([`resume`]), the output folder's rules ([`folder`]), the dry run
 //! ([`check`]) and the caller's [`Watch`] of a run ([`watch`]). Prints nothing. Imports the case and outputs layers, never the command.
 
 pub mod alloc;
@@ -11,6 +11,7 @@ pub mod energy;
 pub mod folder;
 pub mod guard;
 pub mod par;
+pub mod resume;
 pub mod session;
 pub mod stepper;
 pub mod watch;
