@@ -452,7 +452,7 @@ pub fn apply_override(doc: &mut toml::Table, spec: &str) -> Result<(), InputErro
         .ok_or_else(|| err("expected section.key=value".into()))?;
     let key = key.trim();
     let raw = raw.trim();
-    if raw.contains(|c: char| c == '\n' || c == '\r') {
+    if raw.contains(['\n', '\r']) {
         return Err(err("a --set value must be one TOML value on one line; give each key its own --set".into()));
     }
     let (first, index, rest) = split_set_key(key).ok_or_else(|| {

@@ -730,7 +730,7 @@ fn material(l: &Loaded, d: usize) -> Result<Material<f64>, InputError> {
     let (tmax, tname) = range_of(l);
     let zp = material.density * material.wave_speed(d);
     let sb = zp * crate::case::limits::SPEED_FACTOR;
-    if !(6.0 * sb * sb <= tmax) {
+    if 6.0 * sb * sb > tmax {
         let key = if material.density.abs().log10().abs() >= material.young.abs().log10().abs() { "density" } else { "young" };
         return Err(l.error_at(
             "material",

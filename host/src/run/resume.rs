@@ -72,7 +72,7 @@ pub fn check(s: &Setup, out: &Path, k: &Checkpoint) -> Result<(), RunError> {
             return Err(bad(format!("checkpoint row {i} is at t = {t:e} s, not at {i} dt = {:e} s (forged)", i as f64 * s.dt)));
         }
     }
-    if !(k.max_speed >= 0.0) {
+    if k.max_speed < 0.0 {
         return Err(bad(format!("checkpoint's largest speed {:e} m/s is negative (forged)", k.max_speed)));
     }
     crate::run::guard::check_speed(s, k.max_speed, k.step).map_err(|why| bad(format!("checkpoint's largest speed: {why}")))?;
@@ -97,7 +97,7 @@ pub fn check(s: &Setup, out: &Path, k: &Checkpoint) -> Result<(), RunError> {
         ));
     }
     for (_, n) in &k.vtu {
-        if !snapshot_step(s, n).is_some_and(|m| m <= k.step) {
+        if snapshot_step(s, n).is_none_or(|m| m > k.step) {
             return Err(bad(format!("checkpoint names a snapshot {} that a run of `{}` up to step {} does not write (forged)", crate::case::file::clip(n), s.name, k.step)));
         }
         let p = out.join(n);
