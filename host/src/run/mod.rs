@@ -1,8 +1,9 @@
 //! The run layer: drives the core over a validated case ([`drive`]), in workspaces sized for it
 //! ([`alloc`], [`par`]), with the blow-up guard ([`guard`]), the energy ledger ([`energy`]),
-//! checkpoints ([`checkpoint`]), the output folder's rules ([`folder`]), the dry run
-//! ([`check`]), the caller's [`Watch`] of a run ([`watch`]) and a run its caller owns
-//! ([`owned`]). Prints nothing. Imports the case and outputs layers, never the command.
+//! checkpoints ([`checkpoint`]) and the checks of a resume ([`resume`]), the output folder's
+//! rules ([`folder`]), the dry run ([`check`]), the caller's [`Watch`] of a run ([`watch`]) and a
+//! run its caller owns ([`owned`]). Prints nothing. Imports the case and outputs layers, never
+//! the command.
 
 pub mod alloc;
 pub mod check;
@@ -13,6 +14,7 @@ pub mod folder;
 pub mod guard;
 pub mod owned;
 pub mod par;
+pub mod resume;
 pub mod session;
 pub mod stepper;
 pub mod watch;
