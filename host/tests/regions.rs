@@ -125,3 +125,45 @@ fn bad_regions_name_the_key_and_the_line() {
         assert!(err.contains(".toml:"), "{tag}: no line: {err}");
     }
 }
+
+/// Expected (the stress concentration of a notch, independent of the code): in the shipped
+/// `notched_specimen` (the paper's specimen with a V-notch of tip (0.35, 0.5) m cut into its free
+/// side), the incident wave (464 kPa, below the yield stress in the bulk) is concentrated at the
+/// notch's tip, so the body yields there first: after the wave reaches the notch (0.45 m / 232 m/s
+/// = 1.9 ms) and long before the box specimen yields (past 4.3 ms), with the largest plastic strain
+/// at 3 ms within two spacings (25 mm) of the tip.
+#[test]
+fn the_notched_specimen_yields_first_at_the_tip() {
+    let dir = fresh("notched");
+    let s = run(&case("notched_specimen.toml"), &dir, &["time.end=3e-3"]);
+    let t = s["band"]["first_yield_time"].as_f64().unwrap();
+    assert!(t > 1.9e-3 && t < 4.3e-3, "{t}");
+    let (names, rows) = csv(&dir.join("fields.csv"));
+    let (x, y, evp) = (col(&names, "X"), col(&names, "Y"), col(&names, "evp"));
+    let top = rows.iter().max_by(|a, b| a[evp].total_cmp(&b[evp])).unwrap();
+    let d = (top[x] - 0.35).hypot(top[y] - 0.5);
+    assert!(top[evp] > 0.0 && d < 2.0 * 0.0125, "max evp {} at ({}, {})", top[evp], top[x], top[y]);
+}
+
+/// Expected: the shipped 3D block with a cylindrical hole runs, its particle volumes add up to the
+/// box's volume minus the cylinder's (closed forms, `tsph check`), the nodes inside the hole stay
+/// at rest, and its energy ledger closes to 3 % while the half-sine load acts (work done equals
+/// the energy in the body; the box block under the same load: 2.8 %, the ledger's own error).
+#[test]
+fn the_block_with_a_hole_runs() {
+    let o = tsph(&["check", case("block_hole_3d.toml").to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    let exact = 0.25 * 0.5 * 0.125 - std::f64::consts::PI * 0.05 * 0.05 * 0.125;
+    for v in volumes(&out) {
+        assert!(((v - exact) / exact).abs() < 1e-9, "{v} vs {exact}: {out}");
+    }
+    let dir = fresh("block-hole");
+    let s = run(&case("block_hole_3d.toml"), &dir, &["time.end=1e-3"]);
+    let e = s["energy_balance_error"].as_f64().unwrap();
+    assert!(e.abs() < 0.03, "{e}");
+    let (names, rows) = csv(&dir.join("fields.csv"));
+    let (x, y, vy) = (col(&names, "X"), col(&names, "Y"), col(&names, "vy"));
+    let inside: Vec<&Vec<f64>> = rows.iter().filter(|r| (r[x] - 0.125).hypot(r[y] - 0.25) < 0.05 - 0.0125).collect();
+    assert!(!inside.is_empty() && inside.iter().all(|r| r[vy] == 0.0));
+}
