@@ -67,13 +67,18 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
     },
     /// Dry run: validate a case (as `run` does, the particles set up too) and print its Courant
     /// numbers, stability limit, particle counts, steps, memory, output volume and a run time
-    /// estimated from a few timed steps. Writes nothing.
+    /// estimated from a few timed steps; for a body, its particles and volumes against the
+    /// shape's exact measure. Writes nothing.
     Check {
         /// The case file (TOML).
         case: PathBuf,
         /// Override a case-file key, as for `run`.
         #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
         set: Vec<String>,
+        /// Print one JSON object instead of the text: the numbers (counts, steps, dt, Courant
+        /// numbers, the stability limit), the body's volumes, every report line by heading.
+        #[arg(long)]
+        json: bool,
     },
     /// Continue a run that was killed, from DIR/checkpoint.bin (written by `run
     /// --checkpoint-every N`). The case is rebuilt from the checkpoint, not from the case file as
@@ -199,11 +204,17 @@ fn main() -> ExitCode {
             });
             report(result, &out)
         }
-        Command::Check { case, set } => {
+        Command::Check { case, set, json } => {
             let r = case::load(&case, &set)
                 .map_err(RunError::Input)
                 .and_then(|l| setup::prepare(&l).map_err(RunError::Input))
-                .and_then(|s| tsph_host::run::check::check(&s));
+                .and_then(|s| {
+                    if json {
+                        tsph_host::run::check::check_json(&s).map(|v| v.to_string())
+                    } else {
+                        tsph_host::run::check::check(&s)
+                    }
+                });
             match r {
                 Ok(text) => {
                     say!("{}", text.trim_end());

@@ -167,3 +167,24 @@ fn the_block_with_a_hole_runs() {
     let inside: Vec<&Vec<f64>> = rows.iter().filter(|r| (r[x] - 0.125).hypot(r[y] - 0.25) < 0.05 - 0.0125).collect();
     assert!(!inside.is_empty() && inside.iter().all(|r| r[vy] == 0.0));
 }
+
+/// Expected: `tsph check --json` prints one JSON object whose body volumes are the exact measure
+/// of the quarter plate with a hole, `W^2 - pi a^2 / 4`, to 1e-12 (full precision, where the text
+/// prints 10 digits), from both particle sets and from the shape, with the particle counts the
+/// text prints.
+#[test]
+fn check_json_gives_the_body_volumes_in_full() {
+    let f = case_text("holed-plate-json", &plate("[[region]]\nname = \"body\"\nkind = \"difference\"\nof = [\"plate\", \"hole\"]\n[body]\nregion = \"body\""));
+    let o = tsph(&["check", "--json", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let exact = 0.08 * 0.08 - std::f64::consts::PI * 1e-4 / 4.0;
+    let b = &j["body"];
+    for k in ["volume_particles", "volume_particles_virtual", "volume_shape"] {
+        let v = b[k].as_f64().unwrap();
+        assert!(((v - exact) / exact).abs() < 1e-12, "{k}: {v} vs {exact}");
+    }
+    assert_eq!(b["exact"], true);
+    assert!(j["report"]["body"].as_str().unwrap().starts_with(&format!("{} real + {} virtual", b["real"], b["virtual_particles"])), "{j}");
+    assert_eq!(j["n_real"], 161 * 161);
+}

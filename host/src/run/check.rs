@@ -141,3 +141,63 @@ fn vtu_volume(s: &Setup, nr: usize, binary: [f64; 2], ascii: [f64; 2]) -> (Strin
     let kind = format!("{}, {}", if s.vtu_ascii { "ascii" } else { "binary" }, if s.vtu_f64 { "f64" } else { "f32" });
     (format!("{snaps} VTU snapshots ({kind})"), snaps as f64 * per * nr as f64)
 }
+
+/// The report of [`check`] as one JSON object (`tsph check --json`): the case's numbers
+/// (`name`, `kind`, `method`, `precision`, `n_real`, `n_virtual`, `steps`, `dt`, `end_time`
+/// \[s\], `wave_speed` \[m/s\], `courant` per axis, `dt_limit` \[s\] or `null` for an
+/// unconditionally stable method, `stable`), the body of a case with `[body]` (`body`: particle
+/// counts, `volume_particles` and `volume_particles_virtual` against `volume_shape`, `exact`,
+/// `smallest_fraction`, `surface`, `orphaned_cells`; `null` for the whole box), every line of
+/// the printed report by its heading (`report`: a list where a heading repeats or a line
+/// continues) and the printed text (`text`).
+pub fn check_json(s: &Setup) -> Result<serde_json::Value, RunError> {
+    use serde_json::{json, Map, Value};
+    let text = check(s)?;
+    let (nr, nv) = s.geometry.counts_for(&s.method);
+    let d = s.geometry.dim();
+    let c = s.material.wave_speed(d);
+    let limit = s.method.courant_limit().map(|cmax| cmax * s.geometry.min_spacing() / c);
+    let mut report = Map::new();
+    let mut courant = Map::new();
+    let mut last: Option<String> = None;
+    for line in text.lines().skip(1) {
+        let (head, value) = (line.get(..17).unwrap_or(line).trim(), line.get(17..).unwrap_or("").trim());
+        let key = if head.is_empty() { last.clone() } else { Some(head.replace(' ', "_").to_lowercase()) };
+        let Some(key) = key else { continue };
+        if key == "courant" {
+            // `c dt / dx = 0.9900 (dx = ...)`
+            if let Some((axis, rest)) = value.strip_prefix("c dt / ").and_then(|r| r.split_once(" = ")) {
+                if let Some(x) = rest.split_whitespace().next().and_then(|x| x.parse::<f64>().ok()) {
+                    courant.insert(axis.into(), json!(x));
+                }
+            }
+        }
+        let v = Value::String(value.into());
+        match report.get_mut(&key) {
+            Some(Value::Array(a)) => a.push(v),
+            Some(old) => *old = Value::Array(vec![old.clone(), v]),
+            None => {
+                report.insert(key.clone(), v);
+            }
+        }
+        last = Some(key);
+    }
+    Ok(json!({
+        "name": s.name,
+        "kind": s.geometry.kind(),
+        "method": s.method.name(),
+        "precision": s.precision,
+        "n_real": nr,
+        "n_virtual": nv,
+        "steps": s.steps,
+        "dt": s.dt,
+        "end_time": s.steps as f64 * s.dt,
+        "wave_speed": c,
+        "courant": courant,
+        "dt_limit": limit,
+        "stable": limit.is_none_or(|l| s.dt <= l * (1.0 + 1e-12)),
+        "body": s.body_report(),
+        "report": report,
+        "text": text.trim_end(),
+    }))
+}
