@@ -43,6 +43,7 @@ fn main() -> Result<(), tsph::Error> {
     let problem = Problem {
         lattice,
         material,
+        materials: tsph::Materials::new(),
         boundary,
         dt: 0.5 * dy / cp, // Courant number 0.5 of the P wave
         kernel: Kernel::default(),

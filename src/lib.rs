@@ -19,7 +19,7 @@
 //! -8e5 Pa` (compression is negative):
 //!
 //! ```
-//! use tsph::{Boundary, Face, Kernel, Lattice, Limiter, Material, Method, Model, Problem, Solver, TimeFunction, Workspace};
+//! use tsph::{Boundary, Face, Kernel, Lattice, Limiter, Material, Materials, Method, Model, Problem, Solver, TimeFunction, Workspace};
 //!
 //! let mut boundary = Boundary::new();
 //! boundary.velocity(Face::low(0), 0, TimeFunction::Pulse { value: 1.0, duration: 2.5e-3 })?;
@@ -27,6 +27,7 @@
 //! let problem = Problem {
 //!     lattice: Lattice::new([100], [1.0])?,
 //!     material: Material { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic },
+//!     materials: Materials::new(), // one material
 //!     boundary,
 //!     dt: 5e-5,
 //!     kernel: Kernel::default(),
@@ -164,7 +165,7 @@ pub use error::{Error, Field, Result, Set};
 pub use kernel::KernelShape;
 pub use lattice::{Face, Lattice};
 pub use limiter::Limiter;
-pub use material::{Material, Model, Perzyna};
+pub use material::{Material, Materials, Model, Perzyna, MAX_MATERIALS};
 pub use newmark::{Newmark, NewmarkBar, NewmarkWorkspace};
 pub use operator::{Gradient, Interpolation, SymmetryPlanes};
 pub use probe::{Checksum, Probe};

@@ -38,7 +38,8 @@
 
 use crate::boundary::{stress_index, Boundary, Component};
 use crate::domain::lattice::Lattice;
-use crate::material::Material;
+use crate::material::{Material, MAX_MATERIALS};
+use crate::workspace::VIRT_MATERIAL_BIT;
 use crate::Real;
 use crate::error::Set;
 
@@ -253,24 +254,31 @@ impl<T: Real, const D: usize> Waves<T, D> {
         }
         let edges = edge_masks.get(v).copied().unwrap_or(0);
         let Some(own) = chars.get(v) else { return };
-        let half = T::of(0.5);
         for k in 0..D {
             let lo = if edges & (1 << (2 * k)) != 0 { v.checked_sub(self.stride[k]).and_then(|j| chars.get(j)) } else { None };
             let hi = if edges & (1 << (2 * k + 1)) != 0 { v.checked_add(self.stride[k]).and_then(|j| chars.get(j)) } else { None };
-            for c in 0..D {
-                let fam = if c == k { 0 } else { 1 };
-                let damp = self.damp[k][fam];
-                // w-: carried towards +x_k, upwind neighbour at -x_k; s = +1.
-                let d0 = own[0][k][c];
-                let a0 = lo.map_or_else(|| self.ghost(k, 0, c, own[1][k][c]), |n| n[0][k][c]);
-                let lim = limiter.for_wave(fam);
-                let dm = -(damp * (d0 - lim.limited(a0, d0)));
-                // w+: carried towards -x_k, upwind neighbour at +x_k; s = -1.
-                let d1 = own[1][k][c];
-                let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
-                let dp = damp * (d1 - lim.limited(a1, d1));
-                self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
-            }
+            self.correct_axis(limiter, k, own, lo, hi, u);
+        }
+    }
+
+    /// The correction along axis `k` of [`Waves::correct`], from the particle's own
+    /// characteristic differences and those of its neighbours at `-x_k` (`lo`) and `+x_k` (`hi`).
+    #[inline(always)]
+    fn correct_axis(&self, limiter: Limiter, k: usize, own: &Chars<T, D>, lo: Option<&Chars<T, D>>, hi: Option<&Chars<T, D>>, u: &mut crate::Fields<T>) {
+        let half = T::of(0.5);
+        for c in 0..D {
+            let fam = if c == k { 0 } else { 1 };
+            let damp = self.damp[k][fam];
+            // w-: carried towards +x_k, upwind neighbour at -x_k; s = +1.
+            let d0 = own[0][k][c];
+            let a0 = lo.map_or_else(|| self.ghost(k, 0, c, own[1][k][c]), |n| n[0][k][c]);
+            let lim = limiter.for_wave(fam);
+            let dm = -(damp * (d0 - lim.limited(a0, d0)));
+            // w+: carried towards -x_k, upwind neighbour at +x_k; s = -1.
+            let d1 = own[1][k][c];
+            let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
+            let dp = damp * (d1 - lim.limited(a1, d1));
+            self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
         }
     }
 
@@ -307,31 +315,135 @@ impl<T: Real, const D: usize> Waves<T, D> {
     /// absent one counts as zero, the upwind one at a face follows the mirror rule).
     fn correct_wide(&self, limiter: Limiter, v: usize, edge_masks: &[u8], chars: &[Chars<T, D>], u: &mut crate::Fields<T>) {
         let Some(own) = chars.get(v) else { return };
-        let edges = edge_masks.get(v).copied().unwrap_or(0);
-        let half = T::of(0.5);
-        let has = |j: usize, bit: usize| edge_masks.get(j).is_some_and(|e| e & (1 << bit) != 0);
         for k in 0..D {
-            let s = self.stride[k];
-            let lo_i = if edges & (1 << (2 * k)) != 0 { v.checked_sub(s) } else { None };
-            let hi_i = if edges & (1 << (2 * k + 1)) != 0 { v.checked_add(s) } else { None };
-            let lo = lo_i.and_then(|j| chars.get(j));
-            let hi = hi_i.and_then(|j| chars.get(j));
-            let lo2 = lo_i.filter(|&j| has(j, 2 * k)).and_then(|j| j.checked_sub(s)).and_then(|j| chars.get(j));
-            let hi2 = hi_i.filter(|&j| has(j, 2 * k + 1)).and_then(|j| j.checked_add(s)).and_then(|j| chars.get(j));
+            let [lo_i, hi_i, lo2_i, hi2_i] = self.wide_neighbours(v, k, edge_masks);
+            let get = |j: Option<usize>| j.and_then(|j| chars.get(j));
+            self.correct_wide_axis(limiter, k, own, [get(lo_i), get(hi_i), get(lo2_i), get(hi2_i)], u);
+        }
+    }
+
+    /// The neighbours along axis `k` of virtual particle `v` that [`Waves::correct_wide`] reads:
+    /// at `-x_k`, `+x_k`, `-2 x_k`, `+2 x_k` (`None` where there is none).
+    #[inline(always)]
+    fn wide_neighbours(&self, v: usize, k: usize, edge_masks: &[u8]) -> [Option<usize>; 4] {
+        let edges = edge_masks.get(v).copied().unwrap_or(0);
+        let has = |j: usize, bit: usize| edge_masks.get(j).is_some_and(|e| e & (1 << bit) != 0);
+        let s = self.stride.get(k).copied().unwrap_or(0);
+        let lo_i = if edges & (1 << (2 * k)) != 0 { v.checked_sub(s) } else { None };
+        let hi_i = if edges & (1 << (2 * k + 1)) != 0 { v.checked_add(s) } else { None };
+        let lo2 = lo_i.filter(|&j| has(j, 2 * k)).and_then(|j| j.checked_sub(s));
+        let hi2 = hi_i.filter(|&j| has(j, 2 * k + 1)).and_then(|j| j.checked_add(s));
+        [lo_i, hi_i, lo2, hi2]
+    }
+
+    /// The correction along axis `k` of [`Waves::correct_wide`], from the particle's own
+    /// characteristic differences and its neighbours' at `-x_k`, `+x_k`, `-2 x_k`, `+2 x_k`.
+    #[inline(always)]
+    fn correct_wide_axis(&self, limiter: Limiter, k: usize, own: &Chars<T, D>, [lo, hi, lo2, hi2]: [Option<&Chars<T, D>>; 4], u: &mut crate::Fields<T>) {
+        let half = T::of(0.5);
+        for c in 0..D {
+            let fam = if c == k { 0 } else { 1 };
+            let damp = self.damp[k][fam];
+            let lim = limiter.for_wave(fam);
+            let at = |n: Option<&Chars<T, D>>, w: usize| n.map_or(T::ZERO, |n| n[w][k][c]);
+            // w-: carried towards +x_k, upwind neighbours at -x_k; s = +1.
+            let a0 = lo.map_or_else(|| self.ghost(k, 0, c, own[1][k][c]), |n| n[0][k][c]);
+            let l0 = smooth_limited(lim, [at(lo2, 0), a0, own[0][k][c], at(hi, 0), at(hi2, 0)]);
+            let dm = -(damp * (own[0][k][c] - l0));
+            // w+: carried towards -x_k, upwind neighbours at +x_k; s = -1.
+            let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
+            let l1 = smooth_limited(lim, [at(hi2, 1), a1, own[1][k][c], at(lo, 1), at(lo2, 1)]);
+            let dp = damp * (own[1][k][c] - l1);
+            self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
+        }
+    }
+}
+
+impl<T: Real, const D: usize> Waves<T, D> {
+    /// The characteristic differences `n` of a neighbour of another material (its constants
+    /// `of`) re-expressed in this material's variables: the stress and velocity differences it
+    /// carries, `dx ds = (w+ + w-) / 2` and `dx Z' dv = (w+ - w-) / 2`, recombined as
+    /// `dx (ds -+ Z dv)` with this material's impedance `Z` of each wave family.
+    #[inline(always)]
+    fn converted(&self, of: &Waves<T, D>, n: &Chars<T, D>) -> Chars<T, D> {
+        let half = T::of(0.5);
+        let mut w = *n;
+        for k in 0..D {
             for c in 0..D {
                 let fam = if c == k { 0 } else { 1 };
-                let damp = self.damp[k][fam];
-                let lim = limiter.for_wave(fam);
-                let at = |n: Option<&Chars<T, D>>, w: usize| n.map_or(T::ZERO, |n| n[w][k][c]);
-                // w-: carried towards +x_k, upwind neighbours at -x_k; s = +1.
-                let a0 = lo.map_or_else(|| self.ghost(k, 0, c, own[1][k][c]), |n| n[0][k][c]);
-                let l0 = smooth_limited(lim, [at(lo2, 0), a0, own[0][k][c], at(hi, 0), at(hi2, 0)]);
-                let dm = -(damp * (own[0][k][c] - l0));
-                // w+: carried towards -x_k, upwind neighbours at +x_k; s = -1.
-                let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
-                let l1 = smooth_limited(lim, [at(hi2, 1), a1, own[1][k][c], at(lo, 1), at(lo2, 1)]);
-                let dp = damp * (own[1][k][c] - l1);
-                self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
+                let ratio = self.z[fam] * of.inv_z[fam];
+                let ds = half * (n[0][k][c] + n[1][k][c]);
+                let zdv = half * (n[1][k][c] - n[0][k][c]);
+                w[0][k][c] = ds - ratio * zdv;
+                w[1][k][c] = ds + ratio * zdv;
+            }
+        }
+        w
+    }
+}
+
+/// The limiter's wave constants of the virtual particles: one set for a body of one material
+/// (`M` false: the one-material step, unchanged, without a look-up), or each particle's own
+/// material's (`M` true).
+///
+/// **At an interface** each virtual particle is corrected in its own material's characteristic
+/// variables (its impedance, wave speeds and `lambda / M`): a neighbour across the interface has
+/// its differences re-expressed in them ([`Waves`]' conversion: the stress and velocity jumps it
+/// carries, recombined with this particle's impedance) before the limiter compares them, so the
+/// upwind and local differences are always of one variable.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WavesOf<'a, T, const D: usize, const M: bool> {
+    /// The constants of material 0.
+    pub(crate) one: &'a Waves<T, D>,
+    /// Every material's constants and the virtual particles' material indices (bits
+    /// `VIRT_MATERIAL_BIT ..` of the workspace's flags); `None` for one material.
+    pub(crate) multi: Option<(&'a [Waves<T, D>; MAX_MATERIALS], &'a [u8])>,
+}
+
+impl<'a, T: Real, const D: usize, const M: bool> WavesOf<'a, T, D, M> {
+    /// The material index of virtual particle `v` (0 for one material).
+    #[inline(always)]
+    fn index(flags: &[u8], v: usize) -> usize {
+        flags.get(v).map_or(0, |&m| ((m >> VIRT_MATERIAL_BIT) & 7) as usize)
+    }
+
+    /// The constants of virtual particle `v`'s material.
+    #[inline(always)]
+    pub(crate) fn at(&self, v: usize) -> &'a Waves<T, D> {
+        match self.multi {
+            Some((all, flags)) if M => all.get(Self::index(flags, v)).unwrap_or(self.one),
+            _ => self.one,
+        }
+    }
+
+    /// [`Waves::correct`] with virtual particle `v`'s own material's constants (see the type's
+    /// docs for a neighbour across an interface).
+    #[inline(always)]
+    pub(crate) fn correct(&self, limiter: Limiter, v: usize, edge_masks: &[u8], chars: &[Chars<T, D>], u: &mut crate::Fields<T>) {
+        let Some((all, flags)) = self.multi.filter(|_| M) else {
+            return self.one.correct(limiter, v, edge_masks, chars, u);
+        };
+        let iv = Self::index(flags, v);
+        let Some(w) = all.get(iv) else { return };
+        let Some(own) = chars.get(v) else { return };
+        let near = |j: Option<usize>| -> Option<Chars<T, D>> {
+            let j = j?;
+            let n = chars.get(j)?;
+            let ij = Self::index(flags, j);
+            if ij == iv {
+                Some(*n)
+            } else {
+                Some(w.converted(all.get(ij)?, n))
+            }
+        };
+        for k in 0..D {
+            let [lo, hi, lo2, hi2] = w.wide_neighbours(v, k, edge_masks);
+            let (lo, hi) = (near(lo), near(hi));
+            if limiter == Limiter::Smooth {
+                let (lo2, hi2) = (near(lo2), near(hi2));
+                w.correct_wide_axis(limiter, k, own, [lo.as_ref(), hi.as_ref(), lo2.as_ref(), hi2.as_ref()], u);
+            } else {
+                w.correct_axis(limiter, k, own, lo.as_ref(), hi.as_ref(), u);
             }
         }
     }

@@ -99,7 +99,9 @@ pub struct Workspace<T: Real, const D: usize, const N: usize, const E: usize, co
     pub(crate) faces: [u32; N],
     /// Per target: bit 0, its step-1 rows (virtual target) are the previous target's moved by
     /// one source index with equal weights; bit 1, the same for its step-2 rows (real target).
-    /// Such targets are computed in lane groups ([`crate::num::lanes`]).
+    /// Such targets are computed in lane groups ([`crate::num::lanes`]). Bits 2-4 hold the
+    /// material index of virtual particle `t`, bits 5-7 that of real particle `t` (zero in a
+    /// body of one material; [`crate::Solver::assign_materials`]).
     pub(crate) shift: [u8; N],
     /// Characteristic differences of each virtual particle at the half step (limiter only; `L`
     /// slots).
@@ -167,3 +169,10 @@ impl<T: Real, const N: usize, const E: usize> Default for FemWorkspace<T, N, E> 
         Self::new()
     }
 }
+
+/// The first bit of a virtual particle's material index in `Workspace::shift`.
+pub(crate) const VIRT_MATERIAL_BIT: u32 = 2;
+/// The first bit of a real particle's material index in `Workspace::shift`.
+pub(crate) const REAL_MATERIAL_BIT: u32 = 5;
+/// The lane-shift bits of `Workspace::shift` (below the material indices).
+pub(crate) const SHIFT_BITS: u8 = 0b11;

@@ -69,6 +69,7 @@ fn item_10_taylor_galerkin_3d_is_an_error() {
         let p = Problem {
             lattice: lat,
             material: Material { poisson: 0.3, ..elastic() },
+            materials: tsph::Materials::new(),
             boundary: Boundary::new(),
             dt: 1e-5,
             kernel: Kernel::default(),

@@ -307,6 +307,7 @@ fn f32_follows_f64() {
     let p32 = Problem::<f32, 1> {
         lattice: Lattice::new([100], [1.0]).unwrap(),
         material: Material { density: 2000.0, young: 8e7, poisson: 0.0, model: Model::Elastic },
+        materials: tsph::Materials::new(),
         boundary: b,
         dt: 5e-5,
         kernel: Kernel::default(),

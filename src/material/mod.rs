@@ -22,10 +22,13 @@
 
 mod elastic;
 mod perzyna;
+mod table;
 
 pub use crate::state::Source;
 pub(crate) use elastic::{elastic_rate, Elastic};
 pub use perzyna::Perzyna;
+pub use table::{Materials, MAX_MATERIALS};
+pub(crate) use table::{MaterialOf, PerParticle, Props};
 
 use crate::error::{finite, positive, Error, Result};
 use crate::num::arith::Arith;

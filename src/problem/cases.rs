@@ -65,7 +65,7 @@ pub fn specimen<T: Real>(
 /// The paper's scheme on `lattice`: TSPH as printed (no limiter), with a `dt` that must be within
 /// the stability limit.
 fn paper<T: Real, const D: usize>(lattice: Lattice<T, D>, material: Material<T>, boundary: Boundary<T>, dt: T, kernel: Kernel<T>) -> Problem<T, D> {
-    Problem { lattice, material, boundary, dt, kernel, method: Method::Tsph, allow_unstable: false, limiter: Limiter::None }
+    Problem { lattice, material, materials: crate::Materials::new(), boundary, dt, kernel, method: Method::Tsph, allow_unstable: false, limiter: Limiter::None }
 }
 
 /// Steps that reach `end` with step `dt`: `end / dt` when it is within 1e-6 of a whole number

@@ -17,7 +17,7 @@ use crate::error::{positive, Error, Result};
 use crate::operator::kernel::KernelShape;
 use crate::domain::lattice::Lattice;
 use crate::limiter::Limiter;
-use crate::material::Material;
+use crate::material::{Material, Materials};
 use crate::operator::{Gradient, Interpolation, SymmetryPlanes};
 use crate::Real;
 
@@ -70,8 +70,12 @@ impl<T: Real> Default for Kernel<T> {
 pub struct Problem<T: Real, const D: usize> {
     /// Particle sets.
     pub lattice: Lattice<T, D>,
-    /// Material.
+    /// Material (material 0: of every particle in a body of one material).
     pub material: Material<T>,
+    /// The further materials of a body of several (indices 1, 2, ...; empty for one material).
+    /// Which particle is of which is the workspace's, set by
+    /// [`crate::Solver::assign_materials`].
+    pub materials: Materials<T>,
     /// Boundary conditions.
     pub boundary: Boundary<T>,
     /// Time step \[s\].
@@ -120,6 +124,17 @@ impl<T: Real, const D: usize> Problem<T, D> {
     /// errors.
     pub fn validate(&self) -> Result<()> {
         self.material.validate()?;
+        for k in 1..=self.materials.len() {
+            if let Some(m) = self.materials.get(k) {
+                m.validate()?;
+            }
+        }
+        if !self.materials.is_empty() && self.method != Method::Tsph {
+            return Err(Error::OutOfRange {
+                name: "material",
+                requirement: "one material for the Taylor-Galerkin method (several need method = tsph)",
+            });
+        }
         positive("dt", self.dt)?;
         positive("h_over_dx", self.kernel.h_over_dx)?;
         if self.kernel.h_over_dx < T::of(0.5) {
@@ -182,7 +197,33 @@ impl<T: Real, const D: usize> Problem<T, D> {
     /// for the consistent-mass Taylor-Galerkin.
     pub fn stability_limit(&self) -> T {
         let c_max = if self.method.choices().consistent.is_some() { T::ONE / T::of(3.0).r_sqrt() } else { T::ONE };
-        c_max * self.lattice.min_spacing() / self.material.wave_speed(D)
+        c_max * self.lattice.min_spacing() / self.wave_speed()
+    }
+
+    /// The fastest longitudinal wave speed of the problem's materials \[m/s\]
+    /// ([`Material::wave_speed`]; of [`Problem::material`] alone for a body of one material).
+    pub fn wave_speed(&self) -> T {
+        let mut c = self.material.wave_speed(D);
+        for k in 1..=self.materials.len() {
+            if let Some(m) = self.materials.get(k) {
+                c = c.r_max(m.wave_speed(D));
+            }
+        }
+        c
+    }
+
+    /// Material `index` (0 is [`Problem::material`], then the further [`Problem::materials`]).
+    pub fn material_at(&self, index: usize) -> Option<&Material<T>> {
+        if index == 0 {
+            Some(&self.material)
+        } else {
+            self.materials.get(index)
+        }
+    }
+
+    /// Number of materials, [`Problem::material`] included.
+    pub fn material_count(&self) -> usize {
+        1 + self.materials.len()
     }
 
     /// Smoothing length `h0` \[m\].
@@ -192,6 +233,6 @@ impl<T: Real, const D: usize> Problem<T, D> {
 
     /// Courant number `c dt / dx` of the fastest wave on the smallest spacing.
     pub fn courant(&self) -> T {
-        self.material.wave_speed(D) * self.dt / self.lattice.min_spacing()
+        self.wave_speed() * self.dt / self.lattice.min_spacing()
     }
 }

@@ -13,7 +13,8 @@ use crate::problem::Problem;
 use crate::state::{stress_count, Fields, Packed, Particles};
 use crate::solver::taylor::{self, mark_shifted, sources};
 use crate::state::next_step;
-use crate::workspace::{FemWorkspace, Workspace};
+use crate::material::{MaterialOf, PerParticle, Props, MAX_MATERIALS};
+use crate::workspace::{FemWorkspace, Workspace, REAL_MATERIAL_BIT, SHIFT_BITS, VIRT_MATERIAL_BIT};
 use crate::Real;
 
 /// Energy of the real particles (see [`Solver::energy`]).
@@ -75,6 +76,9 @@ pub struct Solver<'w, T: Real, const D: usize, const N: usize, const E: usize, c
     pub(crate) n_virt: usize,
     pub(crate) step: u64,
     pub(crate) failed: Option<Error>,
+    /// Particles of more than one material ([`Solver::assign_materials`]): each particle's own
+    /// constants in the step.
+    pub(crate) multi: bool,
 }
 
 /// The first error of the operator builds; if it is a capacity error, with the largest number
@@ -211,6 +215,10 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         for (i, m) in ws.faces.iter_mut().take(n_real).enumerate() {
             *m = problem.boundary.mask_of(&lat, i);
         }
+        // Every particle of material 0 (`Solver::assign_materials` sets others).
+        for m in ws.shift.iter_mut().take(n_real.max(n_virt)) {
+            *m = 0;
+        }
         mark_shifted(ws, n_real, n_virt);
         for (v, e) in ws.edges.iter_mut().take(n_virt).enumerate() {
             *e = Waves::edges(&lat, v);
@@ -233,6 +241,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
             n_virt,
             step: 0,
             failed: None,
+            multi: false,
         };
         let (b, l) = (&s.problem.boundary, &s.problem.lattice);
         b.apply_packed(l, T::ZERO, &mut s.ws.real[..n_real]);
@@ -278,7 +287,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
     /// exact solution of an elastic problem keeps it constant.
     pub fn energy(&self) -> Energy<T> {
         let lat = &self.problem.lattice;
-        let m = &self.problem.material;
+        let one = &self.problem.material;
         let half = T::of(0.5);
         let mut e = Energy {
             kinetic: T::ZERO,
@@ -286,6 +295,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         };
         for (i, f) in self.real().iter().enumerate() {
             let vol = lat.volume(Set::Real, i);
+            let m = if self.multi { self.problem.material_at(self.material_index(Set::Real, i) as usize).unwrap_or(one) } else { one };
             let mut v2 = T::ZERO;
             for k in 0..D {
                 v2 += f.v[k] * f.v[k];
@@ -380,7 +390,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
             mark_shifted(self.ws, self.n_real, self.n_virt);
         } else {
             for m in self.ws.shift.iter_mut() {
-                *m = 0;
+                *m &= !SHIFT_BITS;
             }
         }
     }
@@ -410,8 +420,65 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         let mat = self.problem.material;
         let n = self.n_real.min(N);
         let ws = &mut *self.ws;
-        sources::<T, D, Serial>(&Serial, &mat, &mat.moduli(), &ws.real[..n], (&mut ws.real_src[..n], &mut ws.real_quiet[..n]), self.problem.dt, self.step, false)
+        let props: Option<[Props<T>; MAX_MATERIALS]> = self.multi.then(|| core::array::from_fn(|k| Props::of(self.problem.material_at(k).unwrap_or(&mat))));
+        let moduli = mat.moduli();
+        let mats = MaterialOf::<T, true> {
+            mat: &mat,
+            moduli: &moduli,
+            inv_rho: T::ONE / mat.density,
+            multi: props.as_ref().map(|props| PerParticle { props, flags: &ws.shift[..], bit: REAL_MATERIAL_BIT }),
+        };
+        // Set-up work, once per run: the look-up (none for one material) costs nothing here.
+        sources::<T, D, Serial, true>(&Serial, &mats, &ws.real[..n], (&mut ws.real_src[..n], &mut ws.real_quiet[..n]), self.problem.dt, self.step, false)
             .map(|_| ())
+    }
+
+    /// Gives each particle its material: `of(set, i)` is the index (0 for
+    /// [`Problem::material`], `k` for the further material `k` of [`Problem::materials`]) of
+    /// particle `i` of `set` (real: the material at its lattice node; virtual: at its cell's
+    /// centroid, also where an interface cuts the cell). Call it before the first step (or
+    /// before [`Solver::restore`]); the real particles' sources are recomputed. Until it is
+    /// called every particle is of material 0, and a problem whose particles are all of
+    /// material 0 steps exactly as one of one material (the same operations, the same bits).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::OutOfRange`] (`material index`) for an index beyond the problem's materials
+    /// (every particle is then of material 0 again); an error of the sources
+    /// ([`Error::YieldExhausted`], [`Error::NonFiniteState`]).
+    pub fn assign_materials(&mut self, mut of: impl FnMut(Set, usize) -> u8) -> Result<()> {
+        let count = self.problem.material_count();
+        let (nr, nv) = (self.n_real, self.n_virt);
+        let mut any = false;
+        let mut bad = false;
+        for (t, m) in self.ws.shift.iter_mut().take(nr.max(nv)).enumerate() {
+            let v = if t < nv { of(Set::Virtual, t) } else { 0 };
+            let r = if t < nr { of(Set::Real, t) } else { 0 };
+            bad |= v as usize >= count || r as usize >= count;
+            any |= v != 0 || r != 0;
+            *m = (*m & SHIFT_BITS) | (v & 7) << VIRT_MATERIAL_BIT | (r & 7) << REAL_MATERIAL_BIT;
+        }
+        if bad {
+            for m in self.ws.shift.iter_mut() {
+                *m &= SHIFT_BITS;
+            }
+            any = false;
+        }
+        self.multi = any;
+        mark_shifted(self.ws, nr, nv);
+        if bad {
+            return Err(Error::OutOfRange {
+                name: "material index",
+                requirement: "below the problem's number of materials",
+            });
+        }
+        self.real_sources()
+    }
+
+    /// The material index of particle `i` of `set` (0 for a body of one material).
+    pub fn material_index(&self, set: Set, i: usize) -> u8 {
+        let bit = if set == Set::Real { REAL_MATERIAL_BIT } else { VIRT_MATERIAL_BIT };
+        self.ws.shift.get(i).map_or(0, |&m| (m >> bit) & 7)
     }
 
     /// One full time step `t^n -> t^{n+1}` (both Taylor steps). After an error the solver stays
@@ -453,7 +520,11 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         let step = next_step(self.step)?;
         let counts = (self.n_real.min(N), self.n_virt.min(N));
         let t = self.time();
-        let (speed2, iterations) = taylor::step(&self.problem, &mut *self.ws, self.fem.as_deref_mut(), (t, step), counts, exec)?;
+        let (speed2, iterations) = if self.multi {
+            taylor::step::<T, X, D, N, E, L, true>(&self.problem, &mut *self.ws, self.fem.as_deref_mut(), (t, step), counts, exec)?
+        } else {
+            taylor::step::<T, X, D, N, E, L, false>(&self.problem, &mut *self.ws, self.fem.as_deref_mut(), (t, step), counts, exec)?
+        };
         self.step = step;
         Ok(StepReport {
             time: self.time(),

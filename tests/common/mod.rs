@@ -70,5 +70,5 @@ pub fn tsph_problem<const D: usize>(
     dt: f64,
     limiter: tsph::Limiter,
 ) -> tsph::Problem<f64, D> {
-    tsph::Problem { lattice, material, boundary, dt, kernel: tsph::Kernel::default(), method: tsph::Method::Tsph, allow_unstable: false, limiter }
+    tsph::Problem { lattice, material, materials: tsph::Materials::new(), boundary, dt, kernel: tsph::Kernel::default(), method: tsph::Method::Tsph, allow_unstable: false, limiter }
 }

@@ -438,7 +438,8 @@ pub fn convert<T: Real>(f: &TimeFunction<f64>) -> TimeFunction<T> {
 
 /// The core boundary of `entries` in dimension `d`: the implicit free conditions (fill) of every
 /// face not wholly covered by one entry, then the entries in increasing precedence.
-pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &Material<T>) -> Result<Boundary<T>, tsph::Error> {
+/// `material(face)` is the material of the face's particles (an absorbing face's impedance).
+pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &dyn Fn(Face) -> Material<T>) -> Result<Boundary<T>, tsph::Error> {
     let mut b = Boundary::new();
     for &(name, face) in &FACES[..2 * d] {
         if entries.iter().any(|e| e.face == face && e.range.is_none()) {
@@ -453,7 +454,7 @@ pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &Material<T>)
             shear: Vec::new(),
             range: None,
         };
-        for mut c in conditions_of(&free, d, material) {
+        for mut c in conditions_of(&free, d, &material(face)) {
             c.fill = true;
             b.push(c)?;
         }
@@ -461,7 +462,7 @@ pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &Material<T>)
     let mut sorted: Vec<&FaceSpec> = entries.iter().collect();
     sorted.sort_by_key(|e| (e.kind, e.entry));
     for e in sorted {
-        for c in conditions_of(e, d, material) {
+        for c in conditions_of(e, d, &material(e.face)) {
             b.push(c)?;
         }
     }

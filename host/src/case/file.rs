@@ -131,6 +131,60 @@ pub struct MaterialSection {
     pub exponent: Option<f64>,
     /// Pa, floor of the softened yield stress (0: softening to zero is an error).
     pub residual_yield: Option<f64>,
+    /// `[[material]]` entries only: the material's name (unique).
+    pub name: Option<String>,
+    /// `[[material]]` entries only (2D, 3D): the `[[region]]` the material fills.
+    pub region: Option<String>,
+    /// `[[material]]` entries only (bar): the interval `[a, b]` of x the material fills \[m\].
+    pub x: Option<Vec<f64>>,
+    /// `[[material]]` entries only: where two materials' regions overlap, the higher priority
+    /// wins (default 0; an overlap of equal priorities is refused).
+    pub priority: Option<i64>,
+}
+
+/// `[material]` (one material, the whole body) or `[[material]]` entries (several, each with
+/// its region): the first is material 0, and the fields of `[material]` read through `Deref`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaterialList {
+    /// The materials in the order written (never empty).
+    pub entries: Vec<MaterialSection>,
+    /// Written as `[[material]]` entries (an array of tables), not as one `[material]` table.
+    pub array: bool,
+}
+
+impl std::ops::Deref for MaterialList {
+    type Target = MaterialSection;
+    fn deref(&self) -> &MaterialSection {
+        // Never empty: deserialisation refuses an empty array.
+        &self.entries[0]
+    }
+}
+
+impl<'de> Deserialize<'de> for MaterialList {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = MaterialList;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a [material] table or [[material]] entries")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<MaterialList, A::Error> {
+                let m = MaterialSection::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(MaterialList { entries: vec![m], array: false })
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<MaterialList, A::Error> {
+                let mut entries = Vec::new();
+                while let Some(m) = seq.next_element::<MaterialSection>()? {
+                    entries.push(m);
+                }
+                if entries.is_empty() {
+                    return Err(serde::de::Error::custom("`material` needs at least one entry"));
+                }
+                Ok(MaterialList { entries, array: true })
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// `[loading]`
@@ -405,8 +459,8 @@ pub struct Case {
     pub case: CaseSection,
     /// `[geometry]`
     pub geometry: Geometry,
-    /// `[material]`
-    pub material: MaterialSection,
+    /// `[material]`, or `[[material]]` entries for a body of several materials.
+    pub material: MaterialList,
     /// `[loading]`: shorthand for the kind's paper conditions (needed unless `[[boundary]]`).
     pub loading: Option<Loading>,
     /// `[[boundary]]`

@@ -6,6 +6,7 @@
 pub mod faces;
 pub mod file;
 pub mod limits;
+pub mod materials;
 pub mod reference;
 pub mod regions;
 pub mod setup;

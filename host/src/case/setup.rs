@@ -2,7 +2,7 @@
 //! line and key named in the error.
 
 use crate::case::limits::{BAR_CAPACITY, BLOCK_CAPACITY, EXTENT_MAX, EXTENT_MIN, MAGNIFY_MAX, MAX_PROBES, MAX_SNAPSHOTS, MAX_STEPS, NAME_MAX, SPACING_RATIO_MAX, SPECIMEN_CAPACITY};
-use crate::case::file::{clip, short, InputError, Loaded, ProbeSection};
+use crate::case::file::{clip, short, InputError, Loaded, MaterialSection, ProbeSection};
 use std::path::Path;
 use tsph::{
     Error as CoreError, Field, Gradient, Interpolation, Kernel, Material,
@@ -219,6 +219,11 @@ pub struct Setup {
     pub plane_field: String,
     /// `[body]`: the body's shape when it is not the whole lattice box.
     pub body: Option<Body>,
+    /// `[[material]]` entries, in file order (material 0 is [`Setup::material`]); empty for
+    /// one `[material]`.
+    pub materials: Vec<crate::case::materials::MaterialEntry>,
+    /// The material index of every particle, for a body of several materials.
+    pub assignment: Option<crate::case::materials::Assignment>,
 }
 
 /// The shape of a body that is not the whole box, in the case's dimension.
@@ -236,7 +241,8 @@ fn body(l: &Loaded, geometry: &Geometry) -> Result<Option<Body>, InputError> {
     use crate::case::regions::{shape, RegionError};
     let c = &l.case;
     let Some(b) = &c.body else {
-        if let Some(r) = c.region.first() {
+        let named_by_material = c.material.entries.iter().any(|m| m.region.is_some());
+        if let Some(r) = c.region.first().filter(|_| !named_by_material) {
             return Err(l.error_in("region", 0, "name", format!("region `{}` is defined but no `[body] region = ...` uses it", r.name)));
         }
         return Ok(None);
@@ -263,6 +269,26 @@ fn body(l: &Loaded, geometry: &Geometry) -> Result<Option<Body>, InputError> {
     }
 }
 
+
+/// A material in scalar type `T`.
+fn convert_material<T: Real>(m: &Material<f64>) -> Material<T> {
+    let model = match m.model {
+        Model::Elastic => Model::Elastic,
+        Model::Perzyna(p) => Model::Perzyna(Perzyna {
+            yield_stress: T::of(p.yield_stress),
+            hardening: T::of(p.hardening),
+            fluidity: T::of(p.fluidity),
+            exponent: T::of(p.exponent),
+            residual_yield: T::of(p.residual_yield),
+        }),
+    };
+    Material {
+        density: T::of(m.density),
+        young: T::of(m.young),
+        poisson: T::of(m.poisson),
+        model,
+    }
+}
 
 /// Checks that every number of an `f32` case is representable in f32: zero or a normal f32
 /// (`1.2e-38 <= |x| <= 3.4e38`), so that it is not rounded to infinity or flushed towards zero.
@@ -424,13 +450,24 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let material = material(l, d)?;
     let (v0, duration) = loading(l, d, &material)?;
     let (boundary, initial) = boundary(l, &geometry, method)?;
-    let steps = time(l, &geometry, &material, method)?;
+    let body = body(l, &geometry)?;
+    let several = crate::case::materials::resolve(l, &geometry, body.as_ref(), |k, m| material_entry(l, d, k, m))?;
+    if several.is_some() && method != Method::Tsph {
+        return Err(l.error_at("case", "method", "must be `tsph` for a body of several materials (`[[material]]` entries)".into()));
+    }
+    let fastest = several.as_ref().map_or(material, |(e, _)| {
+        e.iter().map(|m| m.material).fold(material, |a, b| if b.wave_speed(d) > a.wave_speed(d) { b } else { a })
+    });
+    let steps = time(l, &geometry, &fastest, method)?;
     let kernel = kernel(l)?;
     let limiter = limiter(l, &c.scheme, method, d)?;
     let probes = probes(l, &geometry, method)?;
     let output = output(l, &geometry, steps)?;
     let name = name(l)?;
-    let body = body(l, &geometry)?;
+    let (materials, assignment) = several.map_or((Vec::new(), None), |(e, a)| (e, Some(a)));
+    if let (Some(a), Some(entries)) = (&assignment, &boundary) {
+        absorbing_faces(l, &geometry, a, entries, &materials)?;
+    }
     Ok(Setup {
         name,
         precision: c.case.precision.clone(),
@@ -454,7 +491,46 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         plane_z: output.plane_z,
         plane_field: output.plane_field,
         body,
+        materials,
+        assignment,
     })
+}
+
+/// An absorbing face's impedance is its particles' own: refused where they are of more than one
+/// material.
+fn absorbing_faces(
+    l: &Loaded,
+    geometry: &Geometry,
+    a: &crate::case::materials::Assignment,
+    entries: &[crate::case::faces::FaceSpec],
+    materials: &[crate::case::materials::MaterialEntry],
+) -> Result<(), InputError> {
+    for e in entries.iter().filter(|e| e.kind == crate::case::faces::Kind::Absorbing) {
+        let mats = face_materials(geometry, a, e.face);
+        if let [first, .., last] = mats.as_slice() {
+            if first != last {
+                let names: Vec<&str> = mats.iter().filter_map(|&k| materials.get(k as usize).map(|m| m.name.as_str())).collect();
+                return Err(l.error_in("boundary", e.entry, "type", format!("`absorbing` on face `{}`, whose particles are of several materials ({}); an absorbing face's impedance is that of one material", e.name, names.join(", "))));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The distinct material indices of the real particles on `face`, in increasing order.
+pub(crate) fn face_materials(geometry: &Geometry, a: &crate::case::materials::Assignment, face: tsph::Face) -> Vec<u8> {
+    fn of<const D: usize>(lat: Option<tsph::Lattice<f64, D>>, a: &crate::case::materials::Assignment, face: tsph::Face) -> Vec<u8> {
+        let Some(lat) = lat else { return Vec::new() };
+        let mut v: Vec<u8> = (0..lat.face_len(face)).filter_map(|k| lat.face_particle(face, k)).map(|i| a.of(tsph::Set::Real, i)).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+    match *geometry {
+        Geometry::Bar { length, particles } => of(tsph::Lattice::<f64, 1>::new([particles], [length]).ok(), a, face),
+        Geometry::Specimen { width, height, nx, ny } => of(tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).ok(), a, face),
+        Geometry::Block { width, height, depth, nx, ny, nz } => of(tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).ok(), a, face),
+    }
 }
 
 /// `[geometry]` (with `case.kind`): the lattice of the case's kind.
@@ -668,27 +744,40 @@ fn precision(l: &Loaded) -> Result<(), InputError> {
 
 /// `[material]` in `d` dimensions.
 fn material(l: &Loaded, d: usize) -> Result<Material<f64>, InputError> {
+    let m: &MaterialSection = &l.case.material;
+    let index = l.case.material.array.then_some(0);
+    material_entry(l, d, index, m)
+}
+
+/// One material, `[material]` (`index` `None`) or the `[[material]]` entry `index`, in `d`
+/// dimensions.
+fn material_entry(l: &Loaded, d: usize, index: Option<usize>, m: &MaterialSection) -> Result<Material<f64>, InputError> {
     let c = &l.case;
     let kind = c.case.kind.as_str();
-    let m = &c.material;
+    let err = |key: &str, msg: String| match index {
+        Some(k) => l.error_in("material", k, key, msg),
+        None => l.error_at("material", key, msg),
+    };
     let pos = |key: &str, v: f64| -> Result<f64, InputError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(l.error_at("material", key, format!("must be positive (got {})", short(v))))
+            Err(err(key, format!("must be positive (got {})", short(v))))
         }
     };
     let density = pos("density", m.density)?;
     let young = pos("young", m.young)?;
     let poisson = if d == 1 {
-        unused(l, "material", "poisson", m.poisson.is_some(), kind)?;
+        if m.poisson.is_some() {
+            return Err(err("poisson", format!("is not used by a {kind} case; remove it")));
+        }
         0.0
     } else {
         let nu = m
             .poisson
-            .ok_or_else(|| l.error_at("material", "poisson", format!("is required for a {kind} case")))?;
+            .ok_or_else(|| err("poisson", format!("is required for a {kind} case")))?;
         if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
-            return Err(l.error_at("material", "poisson", format!("must be in (-1, 0.5) (got {})", short(nu))));
+            return Err(err("poisson", format!("must be in (-1, 0.5) (got {})", short(nu))));
         }
         nu
     };
@@ -697,7 +786,7 @@ fn material(l: &Loaded, d: usize) -> Result<Material<f64>, InputError> {
         "perzyna" => {
             let need = |key: &str, v: Option<f64>| {
                 v.ok_or_else(|| {
-                    l.error_at("material", key, "is required when model = \"perzyna\"".into())
+                    err(key, "is required when model = \"perzyna\"".into())
                 })
             };
             Model::Perzyna(Perzyna {
@@ -709,11 +798,7 @@ fn material(l: &Loaded, d: usize) -> Result<Material<f64>, InputError> {
             })
         }
         other => {
-            return Err(l.error_at(
-                "material",
-                "model",
-                format!("is `{}`; valid models: `elastic`, `perzyna`", clip(other)),
-            ))
+            return Err(err("model", format!("is `{}`; valid models: `elastic`, `perzyna`", clip(other))))
         }
     };
     let material = Material {
@@ -722,7 +807,11 @@ fn material(l: &Loaded, d: usize) -> Result<Material<f64>, InputError> {
         poisson,
         model,
     };
-    material.validate().map_err(|e| core_input_error(l, e))?;
+    material.validate().map_err(|e| match (index, e) {
+        (Some(k), CoreError::OutOfRange { name, requirement }) => l.error_in("material", k, name, format!("must be {requirement}")),
+        (Some(k), CoreError::NonFinite { name }) => l.error_in("material", k, name, "must be a finite number".into()),
+        (_, e) => core_input_error(l, e),
+    })?;
     Ok(material)
 }
 
@@ -1264,23 +1353,7 @@ impl Setup {
 
     /// The core problem in scalar type `T` and dimension `D` (which must match the geometry).
     pub fn problem<T: Real, const D: usize>(&self) -> Result<Problem<T, D>, CoreError> {
-        let m = &self.material;
-        let model = match m.model {
-            Model::Elastic => Model::Elastic,
-            Model::Perzyna(p) => Model::Perzyna(Perzyna {
-                yield_stress: T::of(p.yield_stress),
-                hardening: T::of(p.hardening),
-                fluidity: T::of(p.fluidity),
-                exponent: T::of(p.exponent),
-                residual_yield: T::of(p.residual_yield),
-            }),
-        };
-        let material = Material {
-            density: T::of(m.density),
-            young: T::of(m.young),
-            poisson: T::of(m.poisson),
-            model,
-        };
+        let material = convert_material::<T>(&self.material);
         let kernel = Kernel {
             h_over_dx: T::of(self.kernel.h_over_dx),
             interpolation: self.kernel.interpolation,
@@ -1305,6 +1378,7 @@ impl Setup {
                 let b = Problem::<T, 3> {
                     lattice: tsph::Lattice::new([nx, ny, nz], [T::of(width), T::of(height), T::of(depth)])?,
                     material,
+                    materials: tsph::Materials::new(),
                     boundary: tsph::Boundary::new(),
                     dt,
                     kernel,
@@ -1318,8 +1392,15 @@ impl Setup {
         let mut p = p.ok_or(CoreError::Invalid {
             what: "dimension does not match the case kind",
         })?;
+        for m in self.materials.iter().skip(1) {
+            p.materials.push(convert_material(&m.material))?;
+        }
         if let Some(entries) = &self.boundary {
-            p.boundary = crate::case::faces::boundary(entries, D, &p.material)?;
+            let face_material = |face: tsph::Face| -> Material<T> {
+                let k = self.assignment.as_ref().and_then(|a| face_materials(&self.geometry, a, face).first().copied()).unwrap_or(0);
+                p.material_at(k as usize).copied().unwrap_or(p.material)
+            };
+            p.boundary = crate::case::faces::boundary(entries, D, &face_material)?;
         }
         if let Some(shape) = self.shape::<D>() {
             // The body's surface is free (its particles' traction zero in their local frame).

@@ -46,7 +46,7 @@ fn duration(s: f64) -> String {
 pub fn check(s: &Setup) -> Result<String, RunError> {
     let d = s.geometry.dim();
     let (nr, nv) = s.geometry.counts_for(&s.method);
-    let c = s.material.wave_speed(d);
+    let c = s.materials.iter().map(|m| m.material.wave_speed(d)).fold(s.material.wave_speed(d), f64::max);
     let mut o = String::new();
     let _ = writeln!(o, "{}: {} case, method {}, {}", s.name, s.geometry.kind(), s.method.name(), s.precision);
     let _ = writeln!(o, "  particles      {nr} real + {nv} virtual");
@@ -62,6 +62,22 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
             if b.exact { "closed forms: exact to round-off" } else { "adaptive quadrature" }
         );
         let _ = writeln!(o, "  smallest cell  {:.4} of a whole cell (the smallest volume fraction of a particle)", b.smallest_fraction);
+    }
+    if !s.materials.is_empty() {
+        let _ = writeln!(o, "  materials      {} (`[[material]]` entries; stability limit of each alone):", s.materials.len());
+        let cmax = s.method.courant_limit().unwrap_or(1.0);
+        for m in &s.materials {
+            let cm = m.material.wave_speed(d);
+            let z = m.material.density * cm;
+            let _ = writeln!(
+                o,
+                "                   {}: {} real + {} virtual particles, c = {cm:.2} m/s, Z = rho c = {z:.4e} Pa s/m, dt <= {:.6e} s",
+                m.name,
+                m.real,
+                m.virt,
+                cmax * s.geometry.min_spacing() / cm
+            );
+        }
     }
     let _ = writeln!(o, "  time           {} steps of dt = {:e} s to t = {:e} s", s.steps, s.dt, s.steps as f64 * s.dt);
     let spacing: Vec<(&str, f64)> = match s.geometry {

@@ -520,7 +520,7 @@ fn summary_of(
         n_real,
         n_virtual,
         h_over_dx: s.kernel.h_over_dx,
-        courant: s.material.wave_speed(s.geometry.dim()) * s.dt / s.geometry.min_spacing(),
+        courant: s.materials.iter().map(|m| m.material.wave_speed(s.geometry.dim())).fold(s.material.wave_speed(s.geometry.dim()), f64::max) * s.dt / s.geometry.min_spacing(),
         wall_seconds: r.wall,
         max_speed: r.max_speed,
         checksum: format!("{:016x}", checksum_of(&r.history)),

@@ -38,10 +38,10 @@ pub fn speed_bound(s: &Setup) -> f64 {
 
 /// The speed the loads of a user-defined problem can deliver [m/s] (see [`speed_bound`]).
 fn deliverable_speed(s: &Setup) -> f64 {
-    let m = &s.material;
-    // The slower wave speed of the dimension: c_s in 2D and 3D, the bar's c in 1D.
-    let c = if s.geometry.dim() == 1 { m.wave_speed(1) } else { (m.shear_modulus() / m.density).sqrt() };
-    let z = m.density * c;
+    // The slower wave speed of the dimension: c_s in 2D and 3D, the bar's c in 1D; of several
+    // materials the smallest impedance (a load delivers the largest speed there).
+    let z_of = |m: &tsph::Material<f64>| m.density * if s.geometry.dim() == 1 { m.wave_speed(1) } else { (m.shear_modulus() / m.density).sqrt() };
+    let z = s.materials.iter().map(|e| z_of(&e.material)).fold(z_of(&s.material), f64::min);
     let mut v = 0.0;
     if let Some(faces) = &s.boundary {
         for f in faces {

@@ -261,6 +261,10 @@ pub(crate) fn with_solver<T: Real, const D: usize, const N: usize, const E: usiz
         None => Solver::new(problem, &mut ws),
     }
     .map_err(|e| setup_error("setting up the particles failed", e))?;
+    let mut solver = solver;
+    if let Some(a) = &s.assignment {
+        solver.assign_materials(|set, i| a.of(set, i)).map_err(|e| setup_error("giving the particles their materials failed", e))?;
+    }
     body(solver, h0, lat)
 }
 

@@ -55,7 +55,9 @@ pub(crate) use walk::mark_shifted;
 
 use crate::error::Result;
 use crate::exec::Exec;
-use crate::limiter::{Limiter, Waves};
+use crate::limiter::{Limiter, Waves, WavesOf};
+use crate::material::{MaterialOf, PerParticle, Props, MAX_MATERIALS};
+use crate::workspace::{REAL_MATERIAL_BIT, VIRT_MATERIAL_BIT};
 use crate::num::Real;
 use crate::problem::Problem;
 use crate::workspace::{FemWorkspace, Workspace};
@@ -66,14 +68,15 @@ use step2::HalfStep;
 /// (eq. 31-32) at the first `nv` virtual particles, then step 2 (eq. 33-34) at the first `nr`
 /// real ones, in one of three forms (the paper's, the limited half step, the consistent-mass
 /// solve, which needs `fem`). Returns the largest squared speed of both sets and the Jacobi
-/// iterations (0 without a solve).
+/// iterations (0 without a solve). `M`: particles of several materials, each with its own
+/// constants (the workspace's material indices); false compiles the one-material step.
 ///
 /// # Errors
 ///
 /// A non-finite value or an exhausted yield stress, naming the step, the set and the particle;
 /// a consistent-mass solve that does not converge.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn step<T: Real, X: Exec, const D: usize, const N: usize, const E: usize, const L: usize>(
+pub(crate) fn step<T: Real, X: Exec, const D: usize, const N: usize, const E: usize, const L: usize, const M: bool>(
     problem: &Problem<T, D>,
     ws: &mut Workspace<T, D, N, E, L>,
     fem: Option<&mut FemWorkspace<T, N, E>>,
@@ -86,15 +89,23 @@ pub(crate) fn step<T: Real, X: Exec, const D: usize, const N: usize, const E: us
     let inv_rho = T::ONE / mat.density;
     let Workspace { r2v, r2v_grad, v2r, v2r_grad, real, real_src, virt, virt_src, real_quiet, virt_quiet, disp, faces, shift, chars, edges } = ws;
     let shift = &*shift;
+    // Several materials: every material's constants, each particle's index in `shift`.
+    let props: Option<[Props<T>; MAX_MATERIALS]> = M.then(|| core::array::from_fn(|k| Props::of(problem.material_at(k).unwrap_or(&mat))));
+    let per = |bit| props.as_ref().map(|props| PerParticle { props, flags: shift, bit });
+    let virt_mats = MaterialOf::<T, M> { mat: &mat, moduli: &moduli, inv_rho, multi: per(VIRT_MATERIAL_BIT) };
+    let real_mats = MaterialOf::<T, M> { mat: &mat, moduli: &moduli, inv_rho, multi: per(REAL_MATERIAL_BIT) };
 
     // Step 1 (eq. 32): virtual particles at t^{n+1/2} from the real ones at t^n.
-    let full = FullStep { mat: &mat, moduli: &moduli, inv_rho, half: T::of(0.5) * dt, dt, step, interp: r2v, grad: r2v_grad, real: &*real, real_src: &*real_src, real_quiet: &*real_quiet };
+    let full = FullStep { mats: virt_mats, half: T::of(0.5) * dt, dt, step, interp: r2v, grad: r2v_grad, real: &*real, real_src: &*real_src, real_quiet: &*real_quiet };
     let out = (&mut virt[..nv], &mut virt_src[..nv], &mut virt_quiet[..nv]);
     let speed_virt = if limiter == Limiter::None {
         step1::plain(exec, &full, shift, out)?
     } else {
         let waves = Waves::new(&mat, &problem.lattice, boundary, dt);
-        step1::limited(exec, &full, shift, (&waves, limiter), chars, edges, out)?
+        let all: Option<[Waves<T, D>; MAX_MATERIALS]> =
+            M.then(|| core::array::from_fn(|k| Waves::new(problem.material_at(k).unwrap_or(&mat), &problem.lattice, boundary, dt)));
+        let of = WavesOf::<T, D, M> { one: &waves, multi: all.as_ref().map(|a| (a, &shift[..])) };
+        step1::limited(exec, &full, shift, (&of, limiter), chars, edges, out)?
     };
 
     // Step 2 (eq. 34): real particles at t^{n+1} from the virtual ones at t^{n+1/2}. The own
@@ -105,7 +116,7 @@ pub(crate) fn step<T: Real, X: Exec, const D: usize, const N: usize, const E: us
     } else {
         boundary.values(|f| f.inner_mean(t, t + dt))
     };
-    let at = HalfStep { mat: &mat, moduli: &moduli, inv_rho, lat: &problem.lattice, boundary, mean: &mean, interp: v2r, grad: v2r_grad, virt: &*virt, virt_src: &*virt_src, virt_quiet: &*virt_quiet, faces: &*faces };
+    let at = HalfStep { mats: real_mats, lat: &problem.lattice, boundary, mean: &mean, interp: v2r, grad: v2r_grad, virt: &*virt, virt_src: &*virt_src, virt_quiet: &*virt_quiet, faces: &*faces };
     let out = (&mut real[..nr], &mut disp[..nr], &mut real_src[..nr], &mut real_quiet[..nr]);
     let (speed_real, iterations) = match (problem.method.choices().consistent, fem) {
         (Some((tol, max_it)), Some(f)) => step2::consistent(exec, &at, f, &problem.lattice, (t + dt, dt, step), (T::of(tol), max_it), out)?,

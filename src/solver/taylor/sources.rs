@@ -4,7 +4,7 @@
 use super::checks::{check, max_of, speed2_of};
 use crate::error::{Error, Result, Set};
 use crate::exec::Exec;
-use crate::material::{Exhausted, Material, Moduli, Source};
+use crate::material::{Exhausted, Material, MaterialOf, Moduli, Source};
 use crate::num::Real;
 use crate::state::{stress_count, Fields, Packed, PackedSource};
 
@@ -42,10 +42,9 @@ pub(super) fn checked_source<T: Real, const D: usize>(
 /// The Perzyna sources of the real particles (and, with `checked`, the finiteness check of their
 /// unknowns, particle by particle); returns their largest squared speed.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
+pub(crate) fn sources<T: Real, const D: usize, X: Exec, const M: bool>(
     exec: &X,
-    mat: &Material<T>,
-    moduli: &Moduli<T>,
+    mats: &MaterialOf<'_, T, M>,
     real: &[Packed<T, D>],
     out: (&mut [PackedSource<T, D>], &mut [u8]),
     dt: T,
@@ -59,6 +58,7 @@ pub(crate) fn sources<T: Real, const D: usize, X: Exec>(
             for (k, (slot, q)) in ss.iter_mut().zip(qs.iter_mut()).enumerate() {
                 let i = off + k;
                 let f = real.get(i).map_or(Fields::ZERO, Packed::unpack);
+                let (mat, moduli, _) = mats.at(i);
                 *slot = PackedSource::pack(&if checked {
                     checked_source::<T, D>(mat, moduli, &f, dt, step, Set::Real, i)?
                 } else {

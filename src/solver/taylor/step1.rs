@@ -9,18 +9,17 @@ use super::sources::{checked_source, store_source};
 use super::walk::{walk, LaneRows, Pass};
 use crate::error::{Error, Result, Set};
 use crate::exec::Exec;
-use crate::limiter::{Chars, Limiter, Waves};
-use crate::material::{surely_elastic, Material, Moduli, Source};
+use crate::limiter::{Chars, Limiter, WavesOf};
+use crate::material::{surely_elastic, MaterialOf, Source};
 use crate::num::lanes::{Lane, LANES};
 use crate::num::Real;
 use crate::operator::rows::{GradRows, InterpRows};
 use crate::state::{self, Fields, Packed, PackedSource};
 
 /// What step 1 reads: the real particles at `t^n` and the operators to the virtual ones.
-pub(super) struct FullStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
-    pub(super) mat: &'a Material<T>,
-    pub(super) moduli: &'a Moduli<T>,
-    pub(super) inv_rho: T,
+pub(super) struct FullStep<'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> {
+    /// The material of each virtual particle.
+    pub(super) mats: MaterialOf<'a, T, M>,
     pub(super) half: T,
     pub(super) dt: T,
     pub(super) step: u64,
@@ -31,13 +30,14 @@ pub(super) struct FullStep<'a, T: Real, const D: usize, const N: usize, const E:
     pub(super) real_quiet: &'a [u8],
 }
 
-impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D, N, E> {
+impl<T: Real, const D: usize, const N: usize, const E: usize, const M: bool> FullStep<'_, T, D, N, E, M> {
     /// Virtual particle `v` at the half step and its source (eq. 32).
     #[inline(always)]
     pub(super) fn one(&self, v: usize) -> Result<(Fields<T>, Source<T>)> {
+        let (mat, moduli, inv_rho) = self.mats.at(v);
         let (mut u, src) = interp_one::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src);
         let (gv, gs) = gradients(self.grad, v, &u, self.real);
-        let rate = rates_of::<T, D>(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src);
+        let rate = rates_of::<T, D>(mat, moduli, inv_rho, &gv, &gs, &src);
         u.add_scaled_in::<D>(self.half, &rate);
         self.finish(u, v).map(|s| (u, s))
     }
@@ -48,14 +48,16 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     #[allow(clippy::type_complexity)]
     pub(super) fn lanes(&self, rows: &LaneRows<'_, T, D>) -> Result<([Fields<T>; LANES], [Source<T>; LANES], bool)> {
         let v = rows.target;
+        // A lane group is of one material (`mark_shifted` breaks groups at a change).
+        let (mat, moduli, inv_rho) = self.mats.at(v);
         let (mut u, ss, se) = interp_lanes::<T, _, _, D>(&rows.interp, self.real, self.real_src, self.real_quiet)?;
         let (gv, gs) = gradients_lanes(&rows.grad, &u, self.real)?;
-        let rate = rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
+        let rate = rates::<T, Lane<T>, D>(mat.young, moduli, inv_rho, &gv, &gs, &ss, se);
         state::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
         let mut srcs = [Source::default(); LANES];
         // Every lane finite and elastic: each lane's check passes and its source is zero.
-        let quiet = state::all_finite::<T, D>(&u) && surely_elastic::<T, D>(self.mat, &u);
+        let quiet = state::all_finite::<T, D>(&u) && surely_elastic::<T, D>(mat, &u);
         for l in 0..LANES {
             fs[l] = state::lane::<T, D>(&u, l);
             if !quiet {
@@ -68,22 +70,25 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// The paper's half-step value of virtual particle `v` (no source yet) and its
     /// characteristic differences, for the limiter.
     #[inline(always)]
-    pub(super) fn one_chars(&self, v: usize, waves: &Waves<T, D>) -> (Fields<T>, Chars<T, D>) {
+    pub(super) fn one_chars(&self, v: usize, waves: &WavesOf<'_, T, D, M>) -> (Fields<T>, Chars<T, D>) {
+        let (mat, moduli, inv_rho) = self.mats.at(v);
         let (mut u, src) = interp_one::<T, _, _, D, N, E>(self.interp, v, self.real, self.real_src);
         let (gv, gs) = gradients(self.grad, v, &u, self.real);
-        let rate = rates_of::<T, D>(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src);
+        let rate = rates_of::<T, D>(mat, moduli, inv_rho, &gv, &gs, &src);
         u.add_scaled_in::<D>(self.half, &rate);
-        (u, waves.chars(&gv, &gs))
+        (u, waves.at(v).chars(&gv, &gs))
     }
 
     /// [`FullStep::one_chars`] for the lane group `v .. v + LANES` (`v = rows.target`): per lane
     /// the scalar path's operations.
     #[inline(always)]
     #[allow(clippy::type_complexity)]
-    pub(super) fn lanes_chars(&self, rows: &LaneRows<'_, T, D>, waves: &Waves<T, D>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
+    pub(super) fn lanes_chars(&self, rows: &LaneRows<'_, T, D>, waves: &WavesOf<'_, T, D, M>) -> Result<([Fields<T>; LANES], [Chars<T, D>; LANES])> {
+        let (mat, moduli, inv_rho) = self.mats.at(rows.target);
+        let waves = waves.at(rows.target);
         let (mut u, ss, se) = interp_lanes_loop::<T, _, _, D>(&rows.interp, self.real, self.real_src, self.real_quiet)?;
         let (gv, gs) = gradients_lanes(&rows.grad, &u, self.real)?;
-        let rate = rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se);
+        let rate = rates::<T, Lane<T>, D>(mat.young, moduli, inv_rho, &gv, &gs, &ss, se);
         state::add_scaled::<T, Lane<T>, D>(&mut u, Lane::splat(self.half), &rate);
         let mut fs = [Fields::ZERO; LANES];
         let mut cs = [[[[T::ZERO; D]; D]; 2]; LANES];
@@ -109,21 +114,22 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> FullStep<'_, T, D,
     /// The finiteness check of virtual particle `v`'s new values, then its source.
     #[inline(always)]
     pub(super) fn finish(&self, u: Fields<T>, v: usize) -> Result<Source<T>> {
-        checked_source::<T, D>(self.mat, self.moduli, &u, self.dt, self.step, Set::Virtual, v)
+        let (mat, moduli, _) = self.mats.at(v);
+        checked_source::<T, D>(mat, moduli, &u, self.dt, self.step, Set::Virtual, v)
     }
 }
 
 /// The pass of [`plain`] over one range: the virtual particles' values, sources and zero flags
 /// of the range, and the largest squared speed so far.
-struct Plain<'s, 'a, T: Real, const D: usize, const N: usize, const E: usize> {
-    full: &'s FullStep<'a, T, D, N, E>,
+struct Plain<'s, 'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> {
+    full: &'s FullStep<'a, T, D, N, E, M>,
     vs: &'s mut [Packed<T, D>],
     ss: &'s mut [PackedSource<T, D>],
     qs: &'s mut [u8],
     speed2: T,
 }
 
-impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D> for Plain<'_, 'a, T, D, N, E> {
+impl<'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> Pass<'a, T, D> for Plain<'_, 'a, T, D, N, E, M> {
     #[inline(always)]
     fn eligible(&self, _: usize) -> bool {
         true
@@ -158,9 +164,9 @@ impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D>
 
 /// Step 1 of the paper's scheme: every virtual particle's half-step value and source (eq. 32),
 /// with its finiteness check; returns the largest squared speed.
-pub(super) fn plain<T: Real, X: Exec, const D: usize, const N: usize, const E: usize>(
+pub(super) fn plain<T: Real, X: Exec, const D: usize, const N: usize, const E: usize, const M: bool>(
     exec: &X,
-    full: &FullStep<'_, T, D, N, E>,
+    full: &FullStep<'_, T, D, N, E, M>,
     shift: &[u8],
     (virt, virt_src, virt_quiet): (&mut [Packed<T, D>], &mut [PackedSource<T, D>], &mut [u8]),
 ) -> Result<T> {
@@ -178,14 +184,14 @@ pub(super) fn plain<T: Real, X: Exec, const D: usize, const N: usize, const E: u
 
 /// The first pass of [`limited`] over one range: the virtual particles' values (the paper's, not
 /// yet limited) and characteristic differences of the range.
-struct Characteristics<'s, 'a, T: Real, const D: usize, const N: usize, const E: usize> {
-    full: &'s FullStep<'a, T, D, N, E>,
-    waves: &'s Waves<T, D>,
+struct Characteristics<'s, 'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> {
+    full: &'s FullStep<'a, T, D, N, E, M>,
+    waves: &'s WavesOf<'s, T, D, M>,
     vs: &'s mut [Packed<T, D>],
     cs: &'s mut [Chars<T, D>],
 }
 
-impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D> for Characteristics<'_, 'a, T, D, N, E> {
+impl<'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> Pass<'a, T, D> for Characteristics<'_, 'a, T, D, N, E, M> {
     #[inline(always)]
     fn eligible(&self, _: usize) -> bool {
         true
@@ -220,11 +226,11 @@ impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D>
 /// differences (into `chars`), then the limited values (`edges`: each particle's faces) and
 /// their sources from the limited values; returns the largest squared speed.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn limited<T: Real, X: Exec, const D: usize, const N: usize, const E: usize>(
+pub(super) fn limited<T: Real, X: Exec, const D: usize, const N: usize, const E: usize, const M: bool>(
     exec: &X,
-    full: &FullStep<'_, T, D, N, E>,
+    full: &FullStep<'_, T, D, N, E, M>,
     shift: &[u8],
-    (waves, limiter): (&Waves<T, D>, Limiter),
+    (waves, limiter): (&WavesOf<'_, T, D, M>, Limiter),
     chars: &mut [Chars<T, D>],
     edges: &[u8],
     (virt, virt_src, virt_quiet): (&mut [Packed<T, D>], &mut [PackedSource<T, D>], &mut [u8]),
@@ -242,7 +248,7 @@ pub(super) fn limited<T: Real, X: Exec, const D: usize, const N: usize, const E:
         |_, _| (),
     )?;
     // ... then limited, and their sources from the limited values.
-    let (chars, (mat, moduli, dt, step)) = (&*chars, (full.mat, full.moduli, full.dt, full.step));
+    let (chars, (mats, dt, step)) = (&*chars, (full.mats, full.dt, full.step));
     exec.run(
         (virt, (virt_src, virt_quiet)),
         |off, (vs, (ss, qs))| {
@@ -252,6 +258,7 @@ pub(super) fn limited<T: Real, X: Exec, const D: usize, const N: usize, const E:
                 let mut u = p.unpack();
                 waves.correct(limiter, v, edges, chars, &mut u);
                 *p = Packed::pack(&u);
+                let (mat, moduli, _) = mats.at(v);
                 store_source(s, q, &checked_source::<T, D>(mat, moduli, &u, dt, step, Set::Virtual, v)?, false);
                 speed2 = speed2.r_max(speed2_of::<T, D>(&u));
             }

@@ -12,7 +12,7 @@ use crate::domain::lattice::Lattice;
 use crate::error::{Result, Set};
 use crate::exec::Exec;
 use crate::fem::jacobi;
-use crate::material::{surely_elastic, Material, Moduli, Source};
+use crate::material::{surely_elastic, MaterialOf, Source};
 use crate::num::lanes::{Lane, LANES};
 use crate::num::Real;
 use crate::operator::rows::{GradRows, InterpRows};
@@ -23,10 +23,9 @@ use crate::workspace::FemWorkspace;
 pub(super) type Out<'a, T, const D: usize> = (&'a mut [Packed<T, D>], &'a mut [[T; D]], &'a mut [PackedSource<T, D>], &'a mut [u8]);
 
 /// What step 2 reads: the virtual particles at the half step and the operators to the real ones.
-pub(super) struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize> {
-    pub(super) mat: &'a Material<T>,
-    pub(super) moduli: &'a Moduli<T>,
-    pub(super) inv_rho: T,
+pub(super) struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> {
+    /// The material of each real particle.
+    pub(super) mats: MaterialOf<'a, T, M>,
     pub(super) lat: &'a Lattice<T, D>,
     pub(super) boundary: &'a Boundary<T>,
     pub(super) mean: &'a [T; crate::boundary::MAX_CONDITIONS],
@@ -38,7 +37,7 @@ pub(super) struct HalfStep<'a, T: Real, const D: usize, const N: usize, const E:
     pub(super) faces: &'a [u32],
 }
 
-impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D, N, E> {
+impl<T: Real, const D: usize, const N: usize, const E: usize, const M: bool> HalfStep<'_, T, D, N, E, M> {
     /// The rates `dU/dt` at real particle `i` at the half step, and its own value there: the
     /// interpolation of the virtual values, with the boundary data (their mean over the step)
     /// on the prescribed components.
@@ -47,28 +46,31 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D,
         let (mut own, src) = interp_one::<T, _, _, D, N, E>(self.interp, i, self.virt, self.virt_src);
         self.boundary.apply_faces(self.faces.get(i).copied().unwrap_or(0), self.mean, &mut own, self.lat, i);
         let (gv, gs) = gradients(self.grad, i, &own, self.virt);
-        (rates_of::<T, D>(self.mat, self.moduli, self.inv_rho, &gv, &gs, &src), own)
+        let (mat, moduli, inv_rho) = self.mats.at(i);
+        (rates_of::<T, D>(mat, moduli, inv_rho, &gv, &gs, &src), own)
     }
 }
 
-impl<T: Real, const D: usize, const N: usize, const E: usize> HalfStep<'_, T, D, N, E> {
+impl<T: Real, const D: usize, const N: usize, const E: usize, const M: bool> HalfStep<'_, T, D, N, E, M> {
     /// [`HalfStep::rate`] for the lane group `i .. i + LANES` of real particles whose rows are
     /// shifted copies of row `i` and which lie on no face (no boundary data).
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     pub(super) fn lanes(&self, rows: &LaneRows<'_, T, D>) -> Result<(Fields<Lane<T>>, Fields<Lane<T>>)> {
+        // A lane group is of one material (`mark_shifted` breaks groups at a change).
+        let (mat, moduli, inv_rho) = self.mats.at(rows.target);
         let (own, ss, se) = interp_lanes::<T, _, _, D>(&rows.interp, self.virt, self.virt_src, self.virt_quiet)?;
         let (gv, gs) = gradients_lanes(&rows.grad, &own, self.virt)?;
-        Ok((rates::<T, Lane<T>, D>(self.mat.young, self.moduli, self.inv_rho, &gv, &gs, &ss, se), own))
+        Ok((rates::<T, Lane<T>, D>(mat.young, moduli, inv_rho, &gv, &gs, &ss, se), own))
     }
 }
 
 /// Step 2 with the lumped mass: the update `U += dt rate`, the boundary data at `t^{n+1}`
 /// (`at_end`) and the new state's sources in one pass, particle by particle; returns the largest
 /// squared speed.
-pub(super) fn lumped<T: Real, X: Exec, const D: usize, const N: usize, const E: usize>(
+pub(super) fn lumped<T: Real, X: Exec, const D: usize, const N: usize, const E: usize, const M: bool>(
     exec: &X,
-    at: &HalfStep<'_, T, D, N, E>,
+    at: &HalfStep<'_, T, D, N, E, M>,
     shift: &[u8],
     at_end: &[T; MAX_CONDITIONS],
     (dt, step): (T, u64),
@@ -88,8 +90,8 @@ pub(super) fn lumped<T: Real, X: Exec, const D: usize, const N: usize, const E: 
 
 /// The pass of [`lumped`] over one range: its inputs, the real particles' unknowns,
 /// displacements, sources and zero flags of the range, and the largest squared speed so far.
-struct Lumped<'s, 'a, T: Real, const D: usize, const N: usize, const E: usize> {
-    at: &'s HalfStep<'a, T, D, N, E>,
+struct Lumped<'s, 'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> {
+    at: &'s HalfStep<'a, T, D, N, E, M>,
     at_end: &'s [T; MAX_CONDITIONS],
     dt: T,
     step: u64,
@@ -100,7 +102,7 @@ struct Lumped<'s, 'a, T: Real, const D: usize, const N: usize, const E: usize> {
     speed2: T,
 }
 
-impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D> for Lumped<'_, 'a, T, D, N, E> {
+impl<'a, T: Real, const D: usize, const N: usize, const E: usize, const M: bool> Pass<'a, T, D> for Lumped<'_, 'a, T, D, N, E, M> {
     /// A lane group lies on no face: no boundary data.
     #[inline(always)]
     fn eligible(&self, i: usize) -> bool {
@@ -110,9 +112,9 @@ impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D>
     #[inline(always)]
     fn lanes(&mut self, k: usize, rows: &LaneRows<'a, T, D>) -> Result<()> {
         let (at, (dt, step)) = (self.at, (self.dt, self.step));
-        let (mat, moduli) = (at.mat, at.moduli);
         let Lumped { fs, ds, ss, qs, speed2, .. } = self;
         let i = rows.target;
+        let (mat, moduli, _) = at.mats.at(i);
         let (rate, own) = at.lanes(rows)?;
         let Some(Ok(cur)) = fs.get(k..k + LANES).map(<&[Packed<T, D>; LANES]>::try_from) else {
             return Err(lane_error());
@@ -146,7 +148,8 @@ impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D>
     #[inline(always)]
     fn one(&mut self, k: usize, i: usize) -> Result<bool> {
         let (at, at_end, (dt, step)) = (self.at, self.at_end, (self.dt, self.step));
-        let (mat, moduli, boundary, faces) = (at.mat, at.moduli, at.boundary, at.faces);
+        let (boundary, faces) = (at.boundary, at.faces);
+        let (mat, moduli, _) = at.mats.at(i);
         let Lumped { fs, ds, ss, qs, speed2, .. } = self;
         let (Some(p), Some(u), Some(sslot), Some(q)) = (fs.get_mut(k), ds.get_mut(k), ss.get_mut(k), qs.get_mut(k)) else {
             return Ok(false);
@@ -170,9 +173,9 @@ impl<'a, T: Real, const D: usize, const N: usize, const E: usize> Pass<'a, T, D>
 /// the boundary data at `t1 = t^{n+1}` and the sources follow the solve. Returns the largest
 /// squared speed and the iterations.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn consistent<T: Real, X: Exec, const D: usize, const N: usize, const E: usize>(
+pub(super) fn consistent<T: Real, X: Exec, const D: usize, const N: usize, const E: usize, const M: bool>(
     exec: &X,
-    at: &HalfStep<'_, T, D, N, E>,
+    at: &HalfStep<'_, T, D, N, E, M>,
     f: &mut FemWorkspace<T, N, E>,
     lat: &Lattice<T, D>,
     (t1, dt, step): (T, T, u64),
@@ -198,6 +201,6 @@ pub(super) fn consistent<T: Real, X: Exec, const D: usize, const N: usize, const
     )?;
     let iterations = jacobi(f, real, at.boundary, lat, t1, stress_count(D), tol, max_it, step)?;
     at.boundary.apply_packed(lat, t1, real);
-    let speed2 = sources::<T, D, X>(exec, at.mat, at.moduli, real, (real_src, real_quiet), dt, step, true)?;
+    let speed2 = sources::<T, D, X, M>(exec, &at.mats, real, (real_src, real_quiet), dt, step, true)?;
     Ok((speed2, iterations))
 }

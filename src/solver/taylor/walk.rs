@@ -6,7 +6,7 @@ use crate::error::Result;
 use crate::num::lanes::LANES;
 use crate::num::Real;
 use crate::operator::rows::{GradRows, InterpRows, Row};
-use crate::workspace::Workspace;
+use crate::workspace::{Workspace, REAL_MATERIAL_BIT, SHIFT_BITS, VIRT_MATERIAL_BIT};
 
 /// The two rows (interpolation and gradient) of a lane group's first target.
 #[derive(Debug, Clone, Copy)]
@@ -50,17 +50,23 @@ impl<'a, T: Real, const D: usize> LaneRows<'a, T, D> {
     }
 }
 
-/// Marks the targets whose rows are shifted copies of the previous target's (`Workspace::shift`).
+/// Marks the targets whose rows are shifted copies of the previous target's (`Workspace::shift`),
+/// keeping the material indices there; a target of another material than the previous one of its
+/// set is not marked, so that a lane group is of one material.
 #[inline]
 pub(crate) fn mark_shifted<T: Real, const D: usize, const N: usize, const E: usize, const L: usize>(
     ws: &mut Workspace<T, D, N, E, L>,
     n_real: usize,
     n_virt: usize,
 ) {
+    let mut prev = 0u8;
     for (t, m) in ws.shift.iter_mut().take(n_real.max(n_virt)).enumerate() {
-        let step1 = t < n_virt && ws.r2v.shifted(t) && ws.r2v_grad.shifted(t);
-        let step2 = t < n_real && ws.v2r.shifted(t) && ws.v2r_grad.shifted(t);
-        *m = step1 as u8 | (step2 as u8) << 1;
+        let mats = *m & !SHIFT_BITS;
+        let same = |bit: u32| t == 0 || (mats >> bit) & 7 == (prev >> bit) & 7;
+        let step1 = t < n_virt && ws.r2v.shifted(t) && ws.r2v_grad.shifted(t) && same(VIRT_MATERIAL_BIT);
+        let step2 = t < n_real && ws.v2r.shifted(t) && ws.v2r_grad.shifted(t) && same(REAL_MATERIAL_BIT);
+        *m = mats | step1 as u8 | (step2 as u8) << 1;
+        prev = mats;
     }
 }
 

@@ -1,0 +1,237 @@
+//! `[[material]]` entries: a body of several materials, each filling a region of the body,
+//! resolved into a material index per particle.
+//!
+//! ```toml
+//! [[material]]
+//! name = "steel"
+//! model = "elastic"
+//! density = 7850.0
+//! young = 200e9
+//! x = [0.0, 0.5]          # a bar: the interval of x it fills; 2D/3D: region = "name"
+//!
+//! [[material]]
+//! name = "aluminium"
+//! model = "elastic"
+//! density = 2700.0
+//! young = 70e9
+//! x = [0.5, 1.0]
+//! priority = 1            # wins where it overlaps a material of lower priority (x = 0.5)
+//! ```
+//!
+//! A real particle takes the material whose region holds its lattice node, a virtual particle
+//! the one whose region holds its cell's centroid (also where an interface cuts the cell). An
+//! entry with neither `region` nor `x` fills the whole body (a matrix around inclusions of higher
+//! priority). Refused, with the key named: a missing or repeated `name`, a particle in no
+//! material's region, a particle in two regions of equal priority, a material that ends up with
+//! no particle, more materials than the core's table holds, an absorbing face whose particles
+//! are of more than one material.
+
+use crate::case::file::{clip, short, InputError, Loaded, MaterialSection};
+use crate::case::setup::{Body, Geometry};
+use tsph::shape::Shape;
+use tsph::{Lattice, Material, Set, MAX_MATERIALS};
+
+/// One material of a body of several, as `tsph check` reports it.
+#[derive(Debug, Clone)]
+pub struct MaterialEntry {
+    /// `name`.
+    pub name: String,
+    /// Its constants.
+    pub material: Material<f64>,
+    /// Real particles of this material.
+    pub real: usize,
+    /// Virtual particles of this material.
+    pub virt: usize,
+}
+
+/// The material index of every particle (indices into the case's materials, in file order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assignment {
+    /// Per real particle.
+    pub real: Vec<u8>,
+    /// Per virtual particle.
+    pub virt: Vec<u8>,
+}
+
+impl Assignment {
+    /// The index of particle `i` of `set` (0 beyond the arrays).
+    pub fn of(&self, set: Set, i: usize) -> u8 {
+        let v = if set == Set::Real { &self.real } else { &self.virt };
+        v.get(i).copied().unwrap_or(0)
+    }
+}
+
+/// Where a material is.
+enum Zone<const D: usize> {
+    /// The whole body.
+    All,
+    /// `x = [a, b]` (a bar).
+    Interval(f64, f64),
+    /// A `[[region]]`.
+    Shape(Box<Shape<D>>),
+}
+
+impl<const D: usize> Zone<D> {
+    fn contains(&self, x: &[f64; D]) -> Result<bool, String> {
+        match self {
+            Zone::All => Ok(true),
+            Zone::Interval(a, b) => Ok(x.first().is_some_and(|&x| *a <= x && x <= *b)),
+            Zone::Shape(s) => s.contains(x).map_err(|e| e.to_string()),
+        }
+    }
+}
+
+/// The case's `[[material]]` entries checked and resolved: each entry's material (parsed by
+/// `parse`, given the entry's index) and the particles of each. `None` for one `[material]`.
+///
+/// # Errors
+///
+/// An [`InputError`] naming the entry and key (see the module docs).
+pub fn resolve(
+    l: &Loaded,
+    geometry: &Geometry,
+    body: Option<&Body>,
+    parse: impl Fn(Option<usize>, &MaterialSection) -> Result<Material<f64>, InputError>,
+) -> Result<Option<(Vec<MaterialEntry>, Assignment)>, InputError> {
+    let list = &l.case.material;
+    if !list.array {
+        for (key, present) in [("region", list.region.is_some()), ("x", list.x.is_some()), ("priority", list.priority.is_some())] {
+            if present {
+                return Err(l.error_at("material", key, "belongs to `[[material]]` entries (a body of several materials); one `[material]` fills the whole body".into()));
+            }
+        }
+        return Ok(None);
+    }
+    if list.entries.len() > MAX_MATERIALS {
+        return Err(l.error_in("material", MAX_MATERIALS, "name", format!("is one material too many: at most {MAX_MATERIALS} `[[material]]` entries")));
+    }
+    let mut entries = Vec::new();
+    for (k, m) in list.entries.iter().enumerate() {
+        let name = m.name.clone().ok_or_else(|| l.error_in("material", k, "name", "is required in a `[[material]]` entry".into()))?;
+        if name.is_empty() {
+            return Err(l.error_in("material", k, "name", "must not be empty".into()));
+        }
+        if let Some(j) = list.entries[..k].iter().position(|o| o.name.as_deref() == Some(name.as_str())) {
+            return Err(l.error_in("material", k, "name", format!("`{}` is already the name of entry {}", clip(&name), j + 1)));
+        }
+        entries.push(MaterialEntry { name, material: parse(Some(k), m)?, real: 0, virt: 0 });
+    }
+    let assignment = match *geometry {
+        Geometry::Bar { length, particles } => {
+            let lat = Lattice::<f64, 1>::new([particles], [length]).map_err(|e| l.error_at("geometry", "particles", e.to_string()))?;
+            assign(l, &lat, &zones::<1>(l, true)?, &mut entries)?
+        }
+        Geometry::Specimen { width, height, nx, ny } => {
+            let mut lat = Lattice::<f64, 2>::new([nx, ny], [width, height]).map_err(|e| l.error_at("geometry", "nx", e.to_string()))?;
+            if let Some(Body::Two(s)) = body {
+                lat = lat.with_body(**s).map_err(|e| l.error_at("body", "region", e.to_string()))?;
+            }
+            assign(l, &lat, &zones::<2>(l, false)?, &mut entries)?
+        }
+        Geometry::Block { width, height, depth, nx, ny, nz } => {
+            let mut lat = Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).map_err(|e| l.error_at("geometry", "nx", e.to_string()))?;
+            if let Some(Body::Three(s)) = body {
+                lat = lat.with_body(**s).map_err(|e| l.error_at("body", "region", e.to_string()))?;
+            }
+            assign(l, &lat, &zones::<3>(l, false)?, &mut entries)?
+        }
+    };
+    Ok(Some((entries, assignment)))
+}
+
+/// Each entry's zone and priority.
+fn zones<const D: usize>(l: &Loaded, bar: bool) -> Result<Vec<(Zone<D>, i64)>, InputError> {
+    let list = &l.case.material;
+    let mut out = Vec::new();
+    for (k, m) in list.entries.iter().enumerate() {
+        let zone = match (&m.region, &m.x) {
+            (Some(_), Some(_)) => return Err(l.error_in("material", k, "x", "and `region` both given: give one".into())),
+            (None, None) => Zone::All,
+            (None, Some(x)) => {
+                if !bar {
+                    return Err(l.error_in("material", k, "x", "is for a bar (`bar1d`); a 2D or 3D material takes `region = \"name\"` of a `[[region]]`".into()));
+                }
+                let &[a, b] = x.as_slice() else {
+                    return Err(l.error_in("material", k, "x", format!("must be two numbers `[a, b]` (got {})", x.len())));
+                };
+                if !(a.is_finite() && b.is_finite() && a < b) {
+                    return Err(l.error_in("material", k, "x", format!("must be an interval `[a, b]` with a < b (got [{}, {}])", short(a), short(b))));
+                }
+                Zone::Interval(a, b)
+            }
+            (Some(r), None) => {
+                if bar {
+                    return Err(l.error_in("material", k, "region", "is for 2D and 3D cases; a bar's material takes `x = [a, b]`".into()));
+                }
+                let s = crate::case::regions::shape::<D>(&l.case.region, r).map_err(|e| l.error_in("material", k, "region", format!("`{}`: {}", clip(r), e.message)))?;
+                Zone::Shape(Box::new(s))
+            }
+        };
+        out.push((zone, m.priority.unwrap_or(0)));
+    }
+    Ok(out)
+}
+
+/// A particle's position for messages.
+fn at<const D: usize>(x: &[f64; D]) -> String {
+    let p: Vec<String> = x.iter().map(|v| format!("{v:.6}")).collect();
+    format!("({})", p.join(", "))
+}
+
+/// Every present particle's material: the zone of highest priority that holds it.
+fn assign<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zone<D>, i64)], entries: &mut [MaterialEntry]) -> Result<Assignment, InputError> {
+    let mut a = Assignment { real: Vec::new(), virt: Vec::new() };
+    for set in [Set::Real, Set::Virtual] {
+        let what = if set == Set::Real { "real particle" } else { "virtual particle (cell centroid)" };
+        for i in 0..lat.len(set) {
+            let mut best: Option<(usize, i64)> = None;
+            if lat.present(set, i) {
+                let x = lat.position(set, i);
+                for (k, (zone, prio)) in zones.iter().enumerate() {
+                    if !zone.contains(&x).map_err(|e| l.error_in("material", k, "region", e))? {
+                        continue;
+                    }
+                    match best {
+                        Some((j, p)) if p == *prio => {
+                            return Err(l.error_in(
+                                "material",
+                                k,
+                                "priority",
+                                format!(
+                                    "`{}` overlaps `{}` (entry {}) at the {what} {i} at x = {}, with the same priority {p}: give the one that should win a higher `priority`",
+                                    entries[k].name,
+                                    entries[j].name,
+                                    j + 1,
+                                    at(&x)
+                                ),
+                            ))
+                        }
+                        Some((_, p)) if p > *prio => {}
+                        _ => best = Some((k, *prio)),
+                    }
+                }
+                let Some((k, _)) = best else {
+                    return Err(l.error_in("material", 0, "region", format!("covers, with the other entries, not the {what} {i} at x = {}: every particle needs a material", at(&x))));
+                };
+                if set == Set::Real {
+                    entries[k].real += 1;
+                } else {
+                    entries[k].virt += 1;
+                }
+            }
+            let k = best.map_or(0, |b| b.0) as u8;
+            if set == Set::Real {
+                a.real.push(k);
+            } else {
+                a.virt.push(k);
+            }
+        }
+    }
+    for (k, e) in entries.iter().enumerate() {
+        if e.real == 0 && e.virt == 0 {
+            let key = if l.case.material.entries[k].x.is_some() { "x" } else { "region" };
+            return Err(l.error_in("material", k, key, format!("gives material `{}` no particle (its region holds none, or materials of higher priority take them all)", e.name)));
+        }
+    }
+    Ok(a)
+}
