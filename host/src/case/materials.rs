@@ -19,7 +19,13 @@
 //! ```
 //!
 //! A real particle takes the material whose region holds its lattice node, a virtual particle
-//! the one whose region holds its cell's centroid (also where an interface cuts the cell). An
+//! the one whose region holds its cell's centroid; where an interface cuts a particle's cell
+//! (its Voronoi cell for a real particle, its lattice cell for a virtual one: the points just
+//! inside the cell's corners are of another material than the particle's position), the
+//! particle takes the interface material [`mixture`] of the two, an entry of the core's table
+//! named `a|b` (`a` the material at the particle). Without it the scheme is unstable at Courant
+//! numbers above about 0.95 once the impedances differ by a factor 4 (docs/validation.md, "Two
+//! materials"). An
 //! entry with neither `region` nor `x` fills the whole body (a matrix around inclusions of higher
 //! priority). Refused, with the key named: a missing or repeated `name`, a particle in no
 //! material's region, a particle in two regions of equal priority, a material that ends up with
@@ -42,6 +48,9 @@ pub struct MaterialEntry {
     pub real: usize,
     /// Virtual particles of this material.
     pub virt: usize,
+    /// For an interface entry, the two materials (indices) it mixes; `None` for an entry of the
+    /// file.
+    pub mixture: Option<(usize, usize)>,
 }
 
 /// The material index of every particle (indices into the case's materials, in file order).
@@ -114,7 +123,7 @@ pub fn resolve(
         if let Some(j) = list.entries[..k].iter().position(|o| o.name.as_deref() == Some(name.as_str())) {
             return Err(l.error_in("material", k, "name", format!("`{}` is already the name of entry {}", clip(&name), j + 1)));
         }
-        entries.push(MaterialEntry { name, material: parse(Some(k), m)?, real: 0, virt: 0 });
+        entries.push(MaterialEntry { name, material: parse(Some(k), m)?, real: 0, virt: 0, mixture: None });
     }
     let assignment = match *geometry {
         Geometry::Bar { length, particles } => {
@@ -172,6 +181,52 @@ fn zones<const D: usize>(l: &Loaded, bar: bool) -> Result<Vec<(Zone<D>, i64)>, I
     Ok(out)
 }
 
+/// The material of an interface cell between materials `a` (the one at the particle) and `b`,
+/// each filling half of it: density the mean (the cell's mass), compliance the mean (Reuss:
+/// exact for a wave normal to the interface), Poisson's ratio the mean, `a`'s model.
+pub fn mixture(a: &Material<f64>, b: &Material<f64>) -> Material<f64> {
+    Material {
+        density: 0.5 * (a.density + b.density),
+        young: 2.0 / (1.0 / a.young + 1.0 / b.young),
+        poisson: 0.5 * (a.poisson + b.poisson),
+        model: a.model,
+    }
+}
+
+/// The zone of highest priority that holds `x` (the first of equal priorities), if any.
+fn zone_at<const D: usize>(zones: &[(Zone<D>, i64)], x: &[f64; D]) -> Result<Option<usize>, (usize, String)> {
+    let mut best: Option<(usize, i64)> = None;
+    for (k, (zone, prio)) in zones.iter().enumerate() {
+        if zone.contains(x).map_err(|e| (k, e))? && best.is_none_or(|(_, p)| *prio > p) {
+            best = Some((k, *prio));
+        }
+    }
+    Ok(best.map(|b| b.0))
+}
+
+/// The other material than `main` that most of the points just inside the corners of particle
+/// `i`'s cell (of `set`) are of, if any: the cell is then cut by an interface.
+fn other_in_cell<const D: usize>(lat: &Lattice<f64, D>, zones: &[(Zone<D>, i64)], set: Set, i: usize, main: usize) -> Result<Option<usize>, (usize, String)> {
+    let (lo, hi) = tsph::lattice::voronoi_cell(lat, set, i);
+    let mut count = vec![0usize; zones.len()];
+    for corner in 0..(1usize << D) {
+        let mut p = [0.0; D];
+        for k in 0..D {
+            // A millionth of the cell inside the corner: a cell that only touches an interface
+            // is not cut by it.
+            let w = 1e-6 * (hi[k] - lo[k]);
+            p[k] = if corner & (1 << k) != 0 { hi[k] - w } else { lo[k] + w };
+        }
+        if let Some(m) = zone_at(zones, &p)? {
+            if m != main {
+                count[m] += 1;
+            }
+        }
+    }
+    let best = count.iter().enumerate().filter(|(_, &c)| c > 0).max_by_key(|(k, &c)| (c, usize::MAX - k)).map(|(k, _)| k);
+    Ok(best)
+}
+
 /// A particle's position for messages.
 fn at<const D: usize>(x: &[f64; D]) -> String {
     let p: Vec<String> = x.iter().map(|v| format!("{v:.6}")).collect();
@@ -179,7 +234,7 @@ fn at<const D: usize>(x: &[f64; D]) -> String {
 }
 
 /// Every present particle's material: the zone of highest priority that holds it.
-fn assign<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zone<D>, i64)], entries: &mut [MaterialEntry]) -> Result<Assignment, InputError> {
+fn assign<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zone<D>, i64)], entries: &mut Vec<MaterialEntry>) -> Result<Assignment, InputError> {
     let mut a = Assignment { real: Vec::new(), virt: Vec::new() };
     for set in [Set::Real, Set::Virtual] {
         let what = if set == Set::Real { "real particle" } else { "virtual particle (cell centroid)" };
@@ -210,14 +265,39 @@ fn assign<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zone<D>, 
                         _ => best = Some((k, *prio)),
                     }
                 }
-                let Some((k, _)) = best else {
+                let Some((main, _)) = best else {
                     return Err(l.error_in("material", 0, "region", format!("covers, with the other entries, not the {what} {i} at x = {}: every particle needs a material", at(&x))));
+                };
+                let other = other_in_cell(lat, zones, set, i, main).map_err(|(k, e)| l.error_in("material", k, "region", e))?;
+                let k = match other {
+                    None => main,
+                    Some(o) => {
+                        let pair = (main.min(o), main.max(o));
+                        match entries.iter().position(|e| e.mixture == Some((main, o))) {
+                            Some(k) => k,
+                            None => {
+                                if entries.len() >= MAX_MATERIALS {
+                                    return Err(l.error_in(
+                                        "material",
+                                        pair.1,
+                                        "region",
+                                        format!("makes one interface too many: the materials and the interfaces between them (one per pair in contact and side) take at most {MAX_MATERIALS} entries of the core's table"),
+                                    ));
+                                }
+                                let material = mixture(&entries[main].material, &entries[o].material);
+                                let name = format!("{}|{}", entries[main].name, entries[o].name);
+                                entries.push(MaterialEntry { name, material, real: 0, virt: 0, mixture: Some((main, o)) });
+                                entries.len() - 1
+                            }
+                        }
+                    }
                 };
                 if set == Set::Real {
                     entries[k].real += 1;
                 } else {
                     entries[k].virt += 1;
                 }
+                best = Some((k, 0));
             }
             let k = best.map_or(0, |b| b.0) as u8;
             if set == Set::Real {
@@ -227,7 +307,7 @@ fn assign<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zone<D>, 
             }
         }
     }
-    for (k, e) in entries.iter().enumerate() {
+    for (k, e) in entries.iter().enumerate().filter(|(_, e)| e.mixture.is_none()) {
         if e.real == 0 && e.virt == 0 {
             let key = if l.case.material.entries[k].x.is_some() { "x" } else { "region" };
             return Err(l.error_in("material", k, key, format!("gives material `{}` no particle (its region holds none, or materials of higher priority take them all)", e.name)));
