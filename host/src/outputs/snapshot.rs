@@ -22,6 +22,8 @@ pub struct Snapshot {
     pub z_reference: Vec<f64>,
     /// Displacement along z [m] (3D; empty below).
     pub z_disp: Vec<f64>,
+    /// Material index of every real particle, for a body of several materials (empty for one).
+    pub material: Vec<u8>,
 }
 
 impl Snapshot {
@@ -51,7 +53,9 @@ impl Snapshot {
             })
             .collect();
         let three = D > 2;
+        let material = if s.problem().material_count() > 1 { (0..lat.len(Set::Real)).map(|i| s.material_index(Set::Real, i)).collect() } else { Vec::new() };
         Snapshot {
+            material,
             t: s.steps() as f64 * s.problem().dt.f64(),
             dims,
             reference,

@@ -122,7 +122,8 @@ fn lattice_cells(nx: usize, ny: usize, nz: usize) -> (Vec<usize>, usize, u8) {
 
 /// The arrays of a snapshot's VTU: the lattice cells and, as 3-component vectors (z = 0 below
 /// 3D) or scalars, the points (reference positions), `velocity`, `displacement`, `evp` and the
-/// stresses (`sxx`, `syy`, `szz`, `sxy`; in 3D also `syz`, `szx`).
+/// stresses (`sxx`, `syy`, `szz`, `sxy`; in 3D also `syz`, `szx`); for a body of several
+/// materials also `material`, each particle's material index.
 struct VtuArrays {
     cells: usize,
     per_cell: usize,
@@ -152,6 +153,10 @@ impl VtuArrays {
         ];
         for (c, name) in STRESS.iter().enumerate().take(if three { 6 } else { 4 }) {
             point_data.push((name, 1, scalar(&|i| s.fields[i].s[c])));
+        }
+        if !s.material.is_empty() {
+            // The index into `tsph check`'s list of materials (interface materials included).
+            point_data.push(("material", 1, scalar(&|i| f64::from(s.material.get(i).copied().unwrap_or(0)))));
         }
         let points = vec3(&|i| [s.reference[i][0], s.reference[i][1], z(&s.z_reference, i)]);
         VtuArrays { cells: connectivity.len() / per_cell, per_cell, cell_type, connectivity, points, point_data }
