@@ -38,8 +38,7 @@
 
 use crate::boundary::{stress_index, Boundary, Component};
 use crate::domain::lattice::Lattice;
-use crate::material::{Material, MAX_MATERIALS};
-use crate::workspace::VIRT_MATERIAL_BIT;
+use crate::material::{Material, MAX_MATERIALS, VIRT_MATERIAL_BIT};
 use crate::Real;
 use crate::error::Set;
 

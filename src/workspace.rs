@@ -169,10 +169,3 @@ impl<T: Real, const N: usize, const E: usize> Default for FemWorkspace<T, N, E> 
         Self::new()
     }
 }
-
-/// The first bit of a virtual particle's material index in `Workspace::shift`.
-pub(crate) const VIRT_MATERIAL_BIT: u32 = 2;
-/// The first bit of a real particle's material index in `Workspace::shift`.
-pub(crate) const REAL_MATERIAL_BIT: u32 = 5;
-/// The lane-shift bits of `Workspace::shift` (below the material indices).
-pub(crate) const SHIFT_BITS: u8 = 0b11;

@@ -28,7 +28,7 @@ pub use crate::state::Source;
 pub(crate) use elastic::{elastic_rate, Elastic};
 pub use perzyna::Perzyna;
 pub use table::{Materials, MAX_MATERIALS};
-pub(crate) use table::{MaterialOf, PerParticle, Props};
+pub(crate) use table::{MaterialOf, PerParticle, Props, REAL_MATERIAL_BIT, SHIFT_BITS, VIRT_MATERIAL_BIT};
 
 use crate::error::{finite, positive, Error, Result};
 use crate::num::arith::Arith;

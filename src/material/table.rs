@@ -14,6 +14,14 @@ use super::{Material, Moduli};
 use crate::error::{Error, Result};
 use crate::num::Real;
 
+/// The first bit of a virtual particle's material index in the workspace's per-target flags
+/// (`Workspace::shift`).
+pub(crate) const VIRT_MATERIAL_BIT: u32 = 2;
+/// The first bit of a real particle's material index there.
+pub(crate) const REAL_MATERIAL_BIT: u32 = 5;
+/// The lane-shift bits there (below the material indices).
+pub(crate) const SHIFT_BITS: u8 = 0b11;
+
 /// Most materials of one problem (indices `0 .. MAX_MATERIALS`).
 pub const MAX_MATERIALS: usize = 8;
 

@@ -13,8 +13,8 @@ use crate::problem::Problem;
 use crate::state::{stress_count, Fields, Packed, Particles};
 use crate::solver::taylor::{self, mark_shifted, sources};
 use crate::state::next_step;
-use crate::material::{MaterialOf, PerParticle, Props, MAX_MATERIALS};
-use crate::workspace::{FemWorkspace, Workspace, REAL_MATERIAL_BIT, SHIFT_BITS, VIRT_MATERIAL_BIT};
+use crate::material::{MaterialOf, PerParticle, Props, MAX_MATERIALS, REAL_MATERIAL_BIT, SHIFT_BITS, VIRT_MATERIAL_BIT};
+use crate::workspace::{FemWorkspace, Workspace};
 use crate::Real;
 
 /// Energy of the real particles (see [`Solver::energy`]).

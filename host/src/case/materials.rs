@@ -33,7 +33,6 @@
 //! are of more than one material.
 
 use crate::case::file::{clip, short, InputError, Loaded, MaterialSection};
-use crate::case::setup::{Body, Geometry};
 use tsph::shape::Shape;
 use tsph::{Lattice, Material, Set, MAX_MATERIALS};
 
@@ -90,18 +89,13 @@ impl<const D: usize> Zone<D> {
     }
 }
 
-/// The case's `[[material]]` entries checked and resolved: each entry's material (parsed by
-/// `parse`, given the entry's index) and the particles of each. `None` for one `[material]`.
+/// The case's `[[material]]` entries checked, each entry's material parsed by `parse` (given the
+/// entry's index); `None` for one `[material]`. Their particles are counted by [`assign`].
 ///
 /// # Errors
 ///
 /// An [`InputError`] naming the entry and key (see the module docs).
-pub fn resolve(
-    l: &Loaded,
-    geometry: &Geometry,
-    body: Option<&Body>,
-    parse: impl Fn(Option<usize>, &MaterialSection) -> Result<Material<f64>, InputError>,
-) -> Result<Option<(Vec<MaterialEntry>, Assignment)>, InputError> {
+pub fn entries(l: &Loaded, parse: impl Fn(Option<usize>, &MaterialSection) -> Result<Material<f64>, InputError>) -> Result<Option<Vec<MaterialEntry>>, InputError> {
     let list = &l.case.material;
     if !list.array {
         for (key, present) in [("region", list.region.is_some()), ("x", list.x.is_some()), ("priority", list.priority.is_some())] {
@@ -125,27 +119,17 @@ pub fn resolve(
         }
         entries.push(MaterialEntry { name, material: parse(Some(k), m)?, real: 0, virt: 0, mixture: None });
     }
-    let assignment = match *geometry {
-        Geometry::Bar { length, particles } => {
-            let lat = Lattice::<f64, 1>::new([particles], [length]).map_err(|e| l.error_at("geometry", "particles", e.to_string()))?;
-            assign(l, &lat, &zones::<1>(l, true)?, &mut entries)?
-        }
-        Geometry::Specimen { width, height, nx, ny } => {
-            let mut lat = Lattice::<f64, 2>::new([nx, ny], [width, height]).map_err(|e| l.error_at("geometry", "nx", e.to_string()))?;
-            if let Some(Body::Two(s)) = body {
-                lat = lat.with_body(**s).map_err(|e| l.error_at("body", "region", e.to_string()))?;
-            }
-            assign(l, &lat, &zones::<2>(l, false)?, &mut entries)?
-        }
-        Geometry::Block { width, height, depth, nx, ny, nz } => {
-            let mut lat = Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).map_err(|e| l.error_at("geometry", "nx", e.to_string()))?;
-            if let Some(Body::Three(s)) = body {
-                lat = lat.with_body(**s).map_err(|e| l.error_at("body", "region", e.to_string()))?;
-            }
-            assign(l, &lat, &zones::<3>(l, false)?, &mut entries)?
-        }
-    };
-    Ok(Some((entries, assignment)))
+    Ok(Some(entries))
+}
+
+/// Every particle of `lat` (the case's lattice, `bar` for a `bar1d` case) given its material
+/// (see the module docs); counts them in `entries`, appending the interface materials.
+///
+/// # Errors
+///
+/// An [`InputError`] naming the entry and key (see the module docs).
+pub fn assign<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, bar: bool, entries: &mut Vec<MaterialEntry>) -> Result<Assignment, InputError> {
+    assign_zones(l, lat, &zones::<D>(l, bar)?, entries)
 }
 
 /// Each entry's zone and priority.
@@ -234,7 +218,7 @@ fn at<const D: usize>(x: &[f64; D]) -> String {
 }
 
 /// Every present particle's material: the zone of highest priority that holds it.
-fn assign<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zone<D>, i64)], entries: &mut Vec<MaterialEntry>) -> Result<Assignment, InputError> {
+fn assign_zones<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zone<D>, i64)], entries: &mut Vec<MaterialEntry>) -> Result<Assignment, InputError> {
     let mut a = Assignment { real: Vec::new(), virt: Vec::new() };
     for set in [Set::Real, Set::Virtual] {
         let what = if set == Set::Real { "real particle" } else { "virtual particle (cell centroid)" };

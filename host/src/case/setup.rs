@@ -451,7 +451,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
     let (v0, duration) = loading(l, d, &material)?;
     let (boundary, initial) = boundary(l, &geometry, method)?;
     let body = body(l, &geometry)?;
-    let several = crate::case::materials::resolve(l, &geometry, body.as_ref(), |k, m| material_entry(l, d, k, m))?;
+    let several = materials(l, &geometry, body.as_ref(), d)?;
     if several.is_some() && method != Method::Tsph {
         return Err(l.error_at("case", "method", "must be `tsph` for a body of several materials (`[[material]]` entries)".into()));
     }
@@ -494,6 +494,39 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         materials,
         assignment,
     })
+}
+
+/// `[[material]]` entries and the material of every particle; `None` for one `[material]`.
+#[allow(clippy::type_complexity)]
+fn materials(
+    l: &Loaded,
+    geometry: &Geometry,
+    body: Option<&Body>,
+    d: usize,
+) -> Result<Option<(Vec<crate::case::materials::MaterialEntry>, crate::case::materials::Assignment)>, InputError> {
+    use crate::case::materials::{assign, entries};
+    let Some(mut e) = entries(l, |k, m| material_entry(l, d, k, m))? else { return Ok(None) };
+    let a = match *geometry {
+        Geometry::Bar { length, particles } => {
+            let lat = tsph::Lattice::<f64, 1>::new([particles], [length]).map_err(|er| l.error_at("geometry", "particles", er.to_string()))?;
+            assign(l, &lat, true, &mut e)?
+        }
+        Geometry::Specimen { width, height, nx, ny } => {
+            let mut lat = tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).map_err(|er| l.error_at("geometry", "nx", er.to_string()))?;
+            if let Some(Body::Two(s)) = body {
+                lat = lat.with_body(**s).map_err(|er| l.error_at("body", "region", er.to_string()))?;
+            }
+            assign(l, &lat, false, &mut e)?
+        }
+        Geometry::Block { width, height, depth, nx, ny, nz } => {
+            let mut lat = tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).map_err(|er| l.error_at("geometry", "nx", er.to_string()))?;
+            if let Some(Body::Three(s)) = body {
+                lat = lat.with_body(**s).map_err(|er| l.error_at("body", "region", er.to_string()))?;
+            }
+            assign(l, &lat, false, &mut e)?
+        }
+    };
+    Ok(Some((e, a)))
 }
 
 /// An absorbing face's impedance is its particles' own: refused where they are of more than one

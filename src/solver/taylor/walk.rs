@@ -6,7 +6,8 @@ use crate::error::Result;
 use crate::num::lanes::LANES;
 use crate::num::Real;
 use crate::operator::rows::{GradRows, InterpRows, Row};
-use crate::workspace::{Workspace, REAL_MATERIAL_BIT, SHIFT_BITS, VIRT_MATERIAL_BIT};
+use crate::material::{REAL_MATERIAL_BIT, SHIFT_BITS, VIRT_MATERIAL_BIT};
+use crate::workspace::Workspace;
 
 /// The two rows (interpolation and gradient) of a lane group's first target.
 #[derive(Debug, Clone, Copy)]
