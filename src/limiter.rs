@@ -429,10 +429,13 @@ impl<'a, T: Real, const D: usize, const M: bool> WavesOf<'a, T, D, M> {
             let j = j?;
             let n = chars.get(j)?;
             let ij = Self::index(flags, j);
-            if ij == iv {
+            let of = all.get(ij)?;
+            // Of the same impedances (the same material, or another of equal constants): the
+            // differences are already in this particle's variables.
+            if ij == iv || of.z == w.z {
                 Some(*n)
             } else {
-                Some(w.converted(all.get(ij)?, n))
+                Some(w.converted(of, n))
             }
         };
         for k in 0..D {
