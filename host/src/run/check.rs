@@ -46,7 +46,7 @@ fn duration(s: f64) -> String {
 pub fn check(s: &Setup) -> Result<String, RunError> {
     let d = s.geometry.dim();
     let (nr, nv) = s.geometry.counts_for(&s.method);
-    let c = s.material.wave_speed(d);
+    let c = s.materials.iter().map(|m| m.material.wave_speed(d)).fold(s.material.wave_speed(d), f64::max);
     let mut o = String::new();
     let _ = writeln!(o, "{}: {} case, method {}, {}", s.name, s.geometry.kind(), s.method.name(), s.precision);
     let _ = writeln!(o, "  particles      {nr} real + {nv} virtual");
@@ -67,6 +67,22 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
                 o,
                 "  warning        {:.4} cells of material lie in cells left out of the body (a corner without material) with no neighbour in the body to take it: the virtual volumes fall short by that much",
                 b.orphaned_cells
+            );
+        }
+    }
+    if !s.materials.is_empty() {
+        let _ = writeln!(o, "  materials      {} (`[[material]]` entries; stability limit of each alone):", s.materials.len());
+        let cmax = s.method.courant_limit().unwrap_or(1.0);
+        for m in &s.materials {
+            let cm = m.material.wave_speed(d);
+            let z = m.material.density * cm;
+            let _ = writeln!(
+                o,
+                "                   {}: {} real + {} virtual particles, c = {cm:.2} m/s, Z = rho c = {z:.4e} Pa s/m, dt <= {:.6e} s",
+                m.name,
+                m.real,
+                m.virt,
+                cmax * s.geometry.min_spacing() / cm
             );
         }
     }
