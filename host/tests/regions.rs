@@ -127,22 +127,25 @@ fn bad_regions_name_the_key_and_the_line() {
 }
 
 /// Expected (the stress concentration of a notch, independent of the code): in the shipped
-/// `notched_specimen` (the paper's specimen with a V-notch of tip (0.35, 0.5) m cut into its free
-/// side), the incident wave (464 kPa, below the yield stress in the bulk) is concentrated at the
-/// notch's tip, so the body yields there first: after the wave reaches the notch (0.45 m / 232 m/s
-/// = 1.9 ms) and long before the box specimen yields (past 4.3 ms), with the largest plastic strain
-/// at 3 ms within two spacings (25 mm) of the tip.
+/// `notched_specimen` (the paper's specimen with a U-notch cut into its free side, its round root
+/// of radius 0.03 m centred at (0.35, 0.5) m), the incident wave (464 kPa, below the yield stress
+/// in the bulk) is concentrated at the notch's root, so the body yields there first: after the
+/// wave reaches the notch (0.47 m / 232 m/s = 2.0 ms) and long before the box specimen yields
+/// (past 4.3 ms), with the largest plastic strain at 3 ms within two spacings (25 mm) of the
+/// root's apex (0.32, 0.5) m; and the run stays stable to 10 ms.
 #[test]
-fn the_notched_specimen_yields_first_at_the_tip() {
+fn the_notched_specimen_yields_first_at_the_root() {
     let dir = fresh("notched");
     let s = run(&case("notched_specimen.toml"), &dir, &["time.end=3e-3"]);
     let t = s["band"]["first_yield_time"].as_f64().unwrap();
-    assert!(t > 1.9e-3 && t < 4.3e-3, "{t}");
+    assert!(t > 2.0e-3 && t < 4.3e-3, "{t}");
     let (names, rows) = csv(&dir.join("fields.csv"));
     let (x, y, evp) = (col(&names, "X"), col(&names, "Y"), col(&names, "evp"));
     let top = rows.iter().max_by(|a, b| a[evp].total_cmp(&b[evp])).unwrap();
-    let d = (top[x] - 0.35).hypot(top[y] - 0.5);
+    let d = (top[x] - 0.32).hypot(top[y] - 0.5);
     assert!(top[evp] > 0.0 && d < 2.0 * 0.0125, "max evp {} at ({}, {})", top[evp], top[x], top[y]);
+    let long = fresh("notched-long");
+    run(&case("notched_specimen.toml"), &long, &["time.end=10e-3", "output.interval=10e-3"]);
 }
 
 /// Expected: the shipped 3D block with a cylindrical hole runs, its particle volumes add up to the
