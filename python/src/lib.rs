@@ -472,8 +472,7 @@ impl Run {
     #[new]
     fn new(py: Python<'_>, case: &Bound<'_, PyAny>) -> PyResult<Run> {
         let case = as_case(case)?;
-        let (l, s) = case.src.setup()?;
-        s.runnable(&l).map_err(|e| case.src.error(&e))?;
+        let (_, s) = case.src.setup()?;
         let run = py.detach(move || OwnedRun::open(s)).map_err(|e| case.run_error(e))?;
         Ok(Run { src: case.src.clone(), run: Some(run), chunk: 1 })
     }
@@ -697,7 +696,6 @@ fn run(py: Python<'_>, case: &Bound<'_, PyAny>, out: PathBuf, force: bool, check
         return Err(PyValueError::new_err("checkpoint_every must be at least 1"));
     }
     let (l, s) = case.src.setup()?;
-    s.runnable(&l).map_err(|e| case.src.error(&e))?;
     let c = tsph_host::run::Control {
         checkpoint_every,
         case_file: l.file.clone(),
