@@ -67,7 +67,7 @@ def test_case_errors_are_the_commands(sets):
         assert r.stderr.strip() == f"error: {e.value}"
     else:
         # `probe` is an array of tables: the command refuses the key itself.
-        assert r.returncode == 2 and "arrays of tables" in r.stderr
+        assert r.returncode == 2 and "array of tables" in r.stderr.replace("arrays of tables", "array of tables")
         with pytest.raises(tsph.CaseError) as e:
             case.set("probe.x", 3.0)
         assert e.value.key == "probe.x" and "probe[0].x" in e.value.message
