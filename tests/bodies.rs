@@ -1,7 +1,7 @@
 //! Bodies of other shapes than the lattice's box ([`Lattice::with_body`]): absent particles, clipped
 //! volumes, and the step on them.
 
-mod common;
+use crate::common;
 
 use common::{big_stack, tsph_problem};
 use tsph::shape::{Primitive, Shape};

@@ -1,7 +1,7 @@
 //! Mass-proportional damping ([`Boundary::damping`]): the exact decay of a rigid motion, the
 //! prescribed velocities kept, no change without it, bad rates refused.
 
-mod common;
+use crate::common;
 
 use common::{big_stack, bits, tsph_problem};
 use tsph::{Boundary, Face, Fields, Lattice, Limiter, Material, Model, Set, Solver, TimeFunction, Workspace};

@@ -2,7 +2,7 @@
 //! bits as the serial loop (each output is computed by the same code from the same inputs), and
 //! report the error of the lowest particle.
 
-mod common;
+use crate::common;
 
 use common::{block, Reversed};
 use tsph::{cases, Diagonal, FemWorkspace, Kernel, Mass, Material, Method, Model, Perzyna, Serial, Solver, Workspace};

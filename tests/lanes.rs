@@ -3,7 +3,7 @@
 //! errors. The expected values come from the scalar path itself: the property tested is that
 //! grouping targets changes nothing, on runs that actually use the groups (checked).
 
-mod common;
+use crate::common;
 
 use common::{big_stack, bits, block};
 use tsph::{cases, Diagonal, FemWorkspace, Gradient, Interpolation, Kernel, Mass, Material, Method, Model, Perzyna, Problem, Solver, Workspace};

@@ -4,7 +4,7 @@
 //! solutions of the 1D wave problems (d'Alembert, with reflections) and from the TVD conditions
 //! of the limiter functions, not from this code's output.
 
-mod common;
+use crate::common;
 
 use common::{big_stack, bits, tsph_problem, Reversed};
 use tsph::{cases, Boundary, Face, Kernel, Lattice, Limiter, Material, Method, Model, Perzyna, Problem, Solver, TimeFunction, Workspace};

@@ -3,7 +3,7 @@
 //! limiter's storage), a limited problem that does not fit `L` is a capacity error (not a
 //! panic), and `Solver::used_bytes` is the size of the workspace sized exactly for the run.
 
-mod common;
+use crate::common;
 
 use common::{big_stack, bits};
 use tsph::{cases, Error, Kernel, Limiter, Material, Model, Problem, Solver, Workspace};

@@ -1,7 +1,7 @@
 //! Several materials in the core: the per-particle path computes exactly what the one-material
 //! path does when every particle's material is the same, and bad indices are refused.
 
-mod common;
+use crate::common;
 
 use common::bits;
 use tsph::{cases, Kernel, Limiter, Material, Model, Perzyna, Set, Solver, Workspace};

@@ -2,7 +2,7 @@
 //! answer is known: samples of a sinusoid are smooth everywhere (the unlimited value is kept,
 //! peaks included), a jump is limited as `monotone` limits it.
 
-mod common;
+use crate::common;
 
 use common::{big_stack, bits, Reversed};
 use tsph::limiter::{smooth_limited, PSI0};

@@ -2,7 +2,7 @@
 //! symmetric z faces (plane strain is the slab's exact state), the 1D P-wave bar (a block with
 //! symmetric sides is in uniaxial strain), and energy conservation once the load is off.
 
-mod common;
+use crate::common;
 
 use common::{bin, case, case_text, col, csv, p_modulus, run_command, series, summary, tmp};
 use std::path::{Path, PathBuf};

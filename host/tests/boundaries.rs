@@ -1,7 +1,7 @@
 //! User-defined problems: `[[boundary]]`, `[initial]` and the shipped examples, each against an
 //! exact answer computed here from the physics (d'Alembert with reflections).
 
-mod common;
+use crate::common;
 
 use common::{case, case_text, p_modulus, run_command, run_history as run, series};
 use tsph_host::outputs::analytic::ElasticBar;

@@ -1,7 +1,7 @@
 //! `energy.csv` and `summary.json`'s `energy_balance_error`, against the energy of the exact
 //! solution and the balance (a conservation law: kinetic + elastic + dissipated = initial + work).
 
-mod common;
+use crate::common;
 
 use common::{case, csv, tmp};
 

@@ -2,7 +2,7 @@
 //! names that collide, unclear or unlocated messages, blow-ups that called themselves complete,
 //! huge allocations. Each test names the item of the issue it covers.
 
-mod common;
+use crate::common;
 
 use common::{cases, tmp, tsph};
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! the folder, `--force` deleting a user's files. Each test names the item of the issue it
 //! covers; each expectation is the issue's "What to build" unless the test says otherwise.
 
-mod common;
+use crate::common;
 
 use common::{bin, case, fresh, run_command, summary};
 use std::path::{Path, PathBuf};

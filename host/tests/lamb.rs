@@ -37,7 +37,7 @@
 
 use std::f64::consts::PI;
 
-mod common;
+use crate::common;
 
 use common::{case, column, run_history as run};
 

@@ -5,7 +5,7 @@
 //! into it (d'Alembert), so the load does the work `int sigma^2 / (rho c) dt` per unit
 //! cross-section, all of it kinetic + elastic energy in the bar while the wave travels.
 
-mod common;
+use crate::common;
 
 use common::{case_text, csv, tmp};
 

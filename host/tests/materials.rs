@@ -5,7 +5,7 @@
 //! in Elastic Solids*, section 1.1.6; Kolsky, *Stress Waves in Solids*, chapter 1), and the
 //! refusals of bad input.
 
-mod common;
+use crate::common;
 
 use common::{case, case_text, col, csv, fresh, run, tsph};
 

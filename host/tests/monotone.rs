@@ -4,7 +4,7 @@
 //! fine reference is the paper's scheme at Courant number 1 on 16 times the lattice (1585
 //! particles), where it transports the elastic fronts exactly.
 
-mod common;
+use crate::common;
 
 use common::{bin, case, col, run_history, summary, tmp};
 

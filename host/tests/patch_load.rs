@@ -1,7 +1,7 @@
 //! A traction on part of a face acts as the traction times the patch's area: each particle's
 //! share of the face is clipped to the patch (`tsph::boundary::Condition::share`).
 
-mod common;
+use crate::common;
 use common::*;
 
 /// The plate of the issue: aluminium, 0.2 m x 0.05 m on a 1 mm lattice, fixed at the bottom, a

@@ -2,7 +2,7 @@
 //! against the shape's exact measure), `tsph run` runs it, the shipped holed specimen yields at
 //! its hole's rim first, and bad regions are refused with the entry, key, file and line.
 
-mod common;
+use crate::common;
 use common::*;
 
 fn plate(region_lines: &str) -> String {

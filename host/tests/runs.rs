@@ -5,7 +5,7 @@
 //! refused, a second run into a busy folder fails at once, a planted link is never written
 //! through, and SIGINT/SIGTERM leave a folder that `tsph resume` completes byte for byte.
 
-mod common;
+use crate::common;
 
 use common::{bin, summary, tmp, tsph};
 use std::path::Path;

@@ -3,7 +3,7 @@
 //! grow), smooth peaks kept (the exact travelling wave of a Ricker load), fronts without
 //! overshoot and exact at Courant number 1 (d'Alembert's solution of the paper's bar).
 
-mod common;
+use crate::common;
 
 use common::{case, case_text, col, csv, series, tmp};
 

@@ -2,7 +2,7 @@
 //! (Fig. 13), mesh independence, stability, first yield, the output files. Thresholds are the
 //! acceptance figures of the specimen issue unless a comment gives another source.
 
-mod common;
+use crate::common;
 
 use common::{case, csv, run_command, tmp};
 use std::path::PathBuf;

@@ -5,7 +5,7 @@
 //! layout (the binary arrays decompressed with zlib); CI reads them with meshio too
 //! (`.ci/vtu_check.py`).
 
-mod common;
+use crate::common;
 
 use common::{case, column, tmp, tsph};
 use std::collections::HashMap;

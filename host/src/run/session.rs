@@ -37,12 +37,26 @@ impl<'a> Run<'a> {
     /// `body`; the workspace is released when `body` returns. A refusal of the core comes back as
     /// [`RunError::Input`], as from `tsph run`.
     pub fn open<R>(s: &Setup, body: impl FnOnce(&mut Run<'_>) -> Result<R, RunError>) -> Result<R, RunError> {
+        // A thin generic shell over one non-generic opening: the solver's instantiations (every
+        // dimension, precision, tier and material path) are compiled once, in this crate, not
+        // again for each caller's closure (a test binary that opened a run took minutes to build).
+        let mut body = Some(body);
+        let mut out = None;
+        Run::open_dyn(s, &mut |run: &mut Run<'_>| {
+            let body = body.take().ok_or_else(called_twice)?;
+            out = Some(body(run)?);
+            Ok(())
+        })?;
+        out.ok_or_else(called_twice)
+    }
+
+    fn open_dyn(s: &Setup, body: &mut dyn FnMut(&mut Run<'_>) -> Result<(), RunError>) -> Result<(), RunError> {
         let small = crate::run::alloc::fits_small(s);
         match (s.method == Method::Newmark, s.precision == "f32", small) {
-            (true, true, true) => open_newmark::<f32, SMALL, R>(s, body),
-            (true, false, true) => open_newmark::<f64, SMALL, R>(s, body),
-            (true, true, false) => open_newmark::<f32, BAR_CAPACITY, R>(s, body),
-            (true, false, false) => open_newmark::<f64, BAR_CAPACITY, R>(s, body),
+            (true, true, true) => open_newmark::<f32, SMALL, ()>(s, body),
+            (true, false, true) => open_newmark::<f64, SMALL, ()>(s, body),
+            (true, true, false) => open_newmark::<f32, BAR_CAPACITY, ()>(s, body),
+            (true, false, false) => open_newmark::<f64, BAR_CAPACITY, ()>(s, body),
             (false, ..) => dispatch(s, small, Open(body)),
         }
     }
@@ -145,6 +159,11 @@ impl<'a> Run<'a> {
 }
 
 /// [`Run::open`] for an SPH case, at the tier [`dispatch`] picks.
+/// The opening gives its body the run exactly once; were it not so, the caller gets this error.
+fn called_twice() -> RunError {
+    RunError::Io("internal: the run's body was not called exactly once".into())
+}
+
 struct Open<F>(F);
 
 impl<R, F: FnOnce(&mut Run<'_>) -> Result<R, RunError>> Tiered for Open<F> {
