@@ -80,11 +80,12 @@ pub fn plane_svg(s: &Setup, last: &Snapshot) -> String {
 }
 
 /// Writes the end-of-run outputs of a block: `fields.csv` (reference and current positions,
-/// the six stresses, the velocity and evp of every real particle, x fastest), the `.pvd`
+/// the six stresses, the velocity and evp of every real particle of the body, x fastest), the `.pvd`
 /// collection and `plane.svg`.
 pub fn finish(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> Result<(), RunError> {
     let mut csv = String::from("X,Y,Z,x,y,z,sxx,syy,szz,sxy,syz,szx,vx,vy,vz,evp\n");
-    for (i, f) in last.fields.iter().enumerate() {
+    // The particles that exist (all of them for the whole box; no row outside the body).
+    for (i, f) in last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)) {
         let (p, u) = (last.reference[i], last.disp[i]);
         let (pz, uz) = (last.z_reference.get(i).copied().unwrap_or(0.0), last.z_disp.get(i).copied().unwrap_or(0.0));
         let _ = write!(csv, "{:e},{:e},{:e},{:e},{:e},{:e}", p[0], p[1], pz, p[0] + u[0], p[1] + u[1], pz + uz);

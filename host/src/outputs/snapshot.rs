@@ -24,9 +24,26 @@ pub struct Snapshot {
     pub z_disp: Vec<f64>,
     /// Material index of every real particle, for a body of several materials (empty for one).
     pub material: Vec<u8>,
+    /// For a body that is not the whole box ([`tsph::Lattice::with_body`]): which real particles
+    /// (lattice slots, in lattice order) are part of it; empty for the whole box (all are).
+    pub present: Vec<bool>,
+    /// The same for the virtual particles (the lattice cells, in lattice order).
+    pub cells: Vec<bool>,
 }
 
 impl Snapshot {
+    /// `true` if real particle `i` (a lattice slot) is part of the body: always for the whole
+    /// box. The field outputs (`fields.csv`, the VTU, the maps) hold only these.
+    pub fn exists(&self, i: usize) -> bool {
+        self.present.get(i).copied().unwrap_or(true)
+    }
+
+    /// `true` if virtual particle (lattice cell) `c` is part of the body: always for the whole
+    /// box. The VTU's cells are these.
+    pub fn cell_exists(&self, c: usize) -> bool {
+        self.cells.get(c).copied().unwrap_or(true)
+    }
+
     /// The real particles of `s` now.
     pub(crate) fn of<T: Real, const D: usize, const N: usize, const E: usize>(s: &Solver<T, D, N, E>) -> Self {
         let lat = &s.problem().lattice;
@@ -54,8 +71,12 @@ impl Snapshot {
             .collect();
         let three = D > 2;
         let material = if s.problem().material_count() > 1 { (0..lat.len(Set::Real)).map(|i| s.material_index(Set::Real, i)).collect() } else { Vec::new() };
+        let body = lat.body().is_some();
+        let mask = |set: Set| if body { (0..lat.len(set)).map(|i| lat.present(set, i)).collect() } else { Vec::new() };
         Snapshot {
             material,
+            present: mask(Set::Real),
+            cells: mask(Set::Virtual),
             t: s.steps() as f64 * s.problem().dt.f64(),
             dims,
             reference,

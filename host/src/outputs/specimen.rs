@@ -32,7 +32,7 @@ pub struct BandReport {
     pub width_at_quarter_height: f64,
     /// Row used for the width: its `y` [m].
     pub width_row_y: f64,
-    /// Fraction of the real particles with `evp > 0`.
+    /// Fraction of the real particles (of the body: those that exist) with `evp > 0`.
     pub yielded_fraction: f64,
     /// Largest evp on the free side `x = width` in the upper half `y > height / 2`: yielding
     /// away from the band.
@@ -40,7 +40,7 @@ pub struct BandReport {
     /// Time of the first viscoplastic flow anywhere [s], if any.
     pub first_yield_time: Option<f64>,
     /// Checkerboard content of the velocity field at the end:
-    /// `sqrt(sum c^2 / sum |v|^2)` with `c = (v00 - v10 - v01 + v11) / 4` over the lattice cells
+    /// `sqrt(sum c^2 / sum |v|^2)` with `c = (v00 - v10 - v01 + v11) / 4` over the lattice cells (of the body)
     /// (the pattern a 4-corner average cannot see).
     pub checkerboard: f64,
     /// Magnification of the deformed-configuration plot.
@@ -128,7 +128,8 @@ pub fn band(s: &Snapshot, width: f64, height: f64, first_yield: Option<f64>, mag
     } else {
         0
     };
-    let yielded = evp.iter().filter(|&&v| v > 0.0).count() as f64 / evp.len() as f64;
+    let present = (0..evp.len()).filter(|&i| s.exists(i)).count().max(1);
+    let yielded = evp.iter().filter(|&&v| v > 0.0).count() as f64 / present as f64;
     let free_upper = (0..ny)
         .filter(|&j| j as f64 * h[1] > 0.5 * height)
         .map(|j| evp[nx - 1 + nx * j])
@@ -137,6 +138,9 @@ pub fn band(s: &Snapshot, width: f64, height: f64, first_yield: Option<f64>, mag
     let (mut cb, mut tot) = (0.0, 0.0);
     for j in 0..ny - 1 {
         for i in 0..nx - 1 {
+            if !s.cell_exists(i + (nx - 1) * j) {
+                continue;
+            }
             let v = |i: usize, j: usize| s.fields[i + nx * j].v;
             for c in 0..2 {
                 let q = (v(i, j)[c] - v(i + 1, j)[c] - v(i, j + 1)[c] + v(i + 1, j + 1)[c]) / 4.0;
@@ -176,7 +180,8 @@ pub fn finish(
         return Err(RunError::Io("not a specimen".into()));
     };
     let mut csv = String::from("X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp\n");
-    for (i, f) in last.fields.iter().enumerate() {
+    // The particles that exist (all of them for the whole box; no row outside the body).
+    for (i, f) in last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)) {
         let (p, u) = (last.reference[i], last.disp[i]);
         let _ = writeln!(
             csv,
@@ -248,7 +253,7 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     let px = |x: f64| ml + x * sc;
     let py = |y: f64| mt + (height - y) * sc;
     // The corner value dwarfs the band: the colour scale saturates at the 98th percentile.
-    let mut sorted: Vec<f64> = last.fields.iter().map(|f| f.evp).collect();
+    let mut sorted: Vec<f64> = last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)).map(|(_, f)| f.evp).collect();
     sorted.sort_by(|a, b| a.total_cmp(b));
     let emax = sorted
         .get(((sorted.len() as f64 * 0.98) as usize).min(sorted.len().saturating_sub(1)))
@@ -276,7 +281,7 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     let raster = last.fields.len() > RASTER_ABOVE;
     if raster && !deformed {
         let mut cv = crate::outputs::raster::Canvas::new(nx, ny);
-        for (i, f) in last.fields.iter().enumerate() {
+        for (i, f) in last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)) {
             cv.set((i % nx) as i64, (ny - 1 - i / nx) as i64, rgb(f.evp / emax));
         }
         let _ = writeln!(o, "{}", cv.svg_image(px(0.0), py(height), width * sc, height * sc));
@@ -284,7 +289,7 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
         const K: f64 = 2.0; // pixels per SVG unit
         let mut cv = crate::outputs::raster::Canvas::new((pw * K).ceil() as usize, (ph * K).ceil() as usize);
         let rad = 0.3 * h[0] * sc * K;
-        for (i, f) in last.fields.iter().enumerate() {
+        for (i, f) in last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)) {
             let (p, u) = (last.reference[i], last.disp[i]);
             let (x, y) = (p[0] + s.magnify * u[0], p[1] + s.magnify * u[1]);
             cv.disc(px(x) * K, py(y) * K, rad, rgb(f.evp / emax));
@@ -294,6 +299,10 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     for (i, f) in last.fields.iter().enumerate() {
         if raster {
             break;
+        }
+        if !last.exists(i) {
+            // No particle there (outside the body): nothing drawn.
+            continue;
         }
         let p = last.reference[i];
         let c = colour(f.evp / emax);

@@ -1,6 +1,7 @@
 //! VTU snapshots (VTK XML unstructured grid) of every geometry: the real particles as points
 //! (reference positions, with the displacement as a vector to warp by) and the lattice cells as
-//! lines (1D, `dims[1] == 1`), quads (2D) or hexahedra (3D, `nz > 1`). Binary (`output.vtu =
+//! lines (1D, `dims[1] == 1`), quads (2D) or hexahedra (3D, `nz > 1`); in a body that is not the
+//! whole box, only the particles and cells that exist (no node outside the body). Binary (`output.vtu =
 //! "binary"`, the default: each array zlib-compressed and appended raw) or ASCII; float arrays
 //! `Float32` unless `output.vtu_precision = "f64"` (see `Floats`); and the `.pvd` collection of
 //! a run's snapshots.
@@ -120,11 +121,37 @@ fn lattice_cells(nx: usize, ny: usize, nz: usize) -> (Vec<usize>, usize, u8) {
     }
 }
 
+/// The cells of a body that is not the whole box: of the lattice cells `all` (`per_cell` corners
+/// each, in lattice order), those that exist, their corners renumbered to the points that exist
+/// (a cell with a corner that does not exist, which the lattice never makes, is left out).
+fn body_cells(s: &Snapshot, all: &[usize], per_cell: usize) -> Vec<usize> {
+    let mut new = vec![usize::MAX; s.reference.len()];
+    let mut k = 0;
+    for (i, slot) in new.iter_mut().enumerate() {
+        if s.exists(i) {
+            *slot = k;
+            k += 1;
+        }
+    }
+    all.chunks(per_cell)
+        .enumerate()
+        .filter(|(c, corners)| s.cell_exists(*c) && corners.iter().all(|&q| new[q] != usize::MAX))
+        .flat_map(|(_, corners)| corners.iter().map(|&q| new[q]))
+        .collect()
+}
+
 /// The arrays of a snapshot's VTU: the lattice cells and, as 3-component vectors (z = 0 below
 /// 3D) or scalars, the points (reference positions), `velocity`, `displacement`, `evp` and the
 /// stresses (`sxx`, `syy`, `szz`, `sxy`; in 3D also `syz`, `szx`); for a body of several
 /// materials also `material`, each particle's material index.
+///
+/// In a body that is not the whole box the points are the real particles that exist
+/// ([`Snapshot::exists`], in lattice order) and the cells the lattice cells that do (the virtual
+/// particles, [`Snapshot::cell_exists`]: every corner of such a cell exists), their corners
+/// renumbered; the whole box's VTU is every lattice node and cell, as before.
 struct VtuArrays {
+    /// Points written.
+    points_n: usize,
     cells: usize,
     per_cell: usize,
     cell_type: u8,
@@ -137,11 +164,15 @@ struct VtuArrays {
 impl VtuArrays {
     fn of(s: &Snapshot, full: bool) -> Self {
         let [nx, ny] = s.dims;
-        let n = s.reference.len();
         let three = s.nz > 1;
-        let (connectivity, per_cell, cell_type) = lattice_cells(nx, ny, s.nz);
-        let vec3 = |f: &dyn Fn(usize) -> [f64; 3]| Floats::new((0..n).flat_map(f).collect(), full);
-        let scalar = |f: &dyn Fn(usize) -> f64| Floats::new((0..n).map(f).collect(), full);
+        let (mut connectivity, per_cell, cell_type) = lattice_cells(nx, ny, s.nz);
+        // The particles that exist (all of them for the whole box).
+        let ids: Vec<usize> = (0..s.reference.len()).filter(|&i| s.exists(i)).collect();
+        if !(s.present.is_empty() && s.cells.is_empty()) {
+            connectivity = body_cells(s, &connectivity, per_cell);
+        }
+        let vec3 = |f: &dyn Fn(usize) -> [f64; 3]| Floats::new(ids.iter().flat_map(|&i| f(i)).collect(), full);
+        let scalar = |f: &dyn Fn(usize) -> f64| Floats::new(ids.iter().map(|&i| f(i)).collect(), full);
         let z = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);
         let mut point_data = vec![
             ("velocity", 3, vec3(&|i| {
@@ -159,7 +190,7 @@ impl VtuArrays {
             point_data.push(("material", 1, scalar(&|i| f64::from(s.material.get(i).copied().unwrap_or(0)))));
         }
         let points = vec3(&|i| [s.reference[i][0], s.reference[i][1], z(&s.z_reference, i)]);
-        VtuArrays { cells: connectivity.len() / per_cell, per_cell, cell_type, connectivity, points, point_data }
+        VtuArrays { points_n: ids.len(), cells: connectivity.len() / per_cell, per_cell, cell_type, connectivity, points, point_data }
     }
 
     /// `Int32` for the cells' indices and offsets while they fit, else `Int64`.
@@ -172,7 +203,7 @@ impl VtuArrays {
 /// shortest round-trip decimals.
 pub fn ascii(s: &Snapshot, full: bool) -> String {
     let a = VtuArrays::of(s, full);
-    let n = s.reference.len();
+    let n = a.points_n;
     let int = if a.int32() { "Int32" } else { "Int64" };
     let mut o = String::with_capacity(200 * n);
     let _ = writeln!(o, r#"<?xml version="1.0"?>"#);
@@ -224,7 +255,7 @@ pub fn binary(s: &Snapshot, full: bool) -> Vec<u8> {
     use flate2::{write::ZlibEncoder, Compression};
     use std::io::Write as _;
     let a = VtuArrays::of(s, full);
-    let n = s.reference.len();
+    let n = a.points_n;
     let int32 = a.int32();
     let ints = |it: &mut dyn Iterator<Item = usize>| -> Vec<u8> {
         if int32 {
