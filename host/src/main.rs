@@ -72,7 +72,8 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
     /// Dry run: validate a case (as `run` does, the particles set up too) and print its Courant
     /// numbers, stability limit, particle counts, steps, memory, output volume and a run time
     /// estimated from a few timed steps; for a body, its particles and volumes against the
-    /// shape's exact measure. Writes nothing.
+    /// shape's exact measure, and per material its particles and stability limit. Writes nothing
+    /// but the picture `--picture` asks for.
     Check {
         /// The case file (TOML).
         case: PathBuf,
@@ -83,6 +84,13 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         /// numbers, the stability limit), the body's volumes, every report line by heading.
         #[arg(long)]
         json: bool,
+        /// Also write the picture of the discretised body (SVG, as `body.svg` of a run: particles
+        /// coloured by material, surface particles ringed; a 3D block's section) to FILE.
+        #[arg(long, value_name = "FILE")]
+        picture: Option<PathBuf>,
+        /// Draw the surface particles' outward normals in the picture (as `output.normals`).
+        #[arg(long, requires = "picture")]
+        normals: bool,
     },
     /// Continue a run that was killed, from DIR/checkpoint.bin (written by `run
     /// --checkpoint-every N`). The case is rebuilt from the checkpoint, not from the case file as
@@ -208,11 +216,14 @@ fn main() -> ExitCode {
             });
             report(result, &out)
         }
-        Command::Check { case, set, json } => {
+        Command::Check { case, set, json, picture, normals } => {
             let r = case::load(&case, &set)
                 .map_err(RunError::Input)
                 .and_then(|l| setup::prepare(&l).map_err(RunError::Input))
                 .and_then(|s| {
+                    if let Some(p) = &picture {
+                        tsph_host::run::check::picture(&s, p, normals || s.normals)?;
+                    }
                     if json {
                         tsph_host::run::check::check_json(&s).map(|v| v.to_string())
                     } else {

@@ -348,8 +348,8 @@ impl Case {
         let text = py.detach(move || tsph_host::run::check::check(&s2)).map_err(|e| self.run_error(e))?;
         let d = PyDict::new(py);
         let (nr, nv) = s.geometry.counts_for(&s.method);
-        let dim = s.geometry.dim();
-        let c = s.material.wave_speed(dim);
+        // The fastest material's (as `tsph check --json`).
+        let c = tsph_host::run::check::wave_speed(&s);
         d.set_item("name", &s.name)?;
         d.set_item("kind", s.geometry.kind())?;
         d.set_item("method", s.method.name())?;
@@ -360,7 +360,7 @@ impl Case {
         d.set_item("dt", s.dt)?;
         d.set_item("end_time", s.steps as f64 * s.dt)?;
         d.set_item("wave_speed", c)?;
-        let limit = s.method.courant_limit().map(|cmax| cmax * s.geometry.min_spacing() / c);
+        let limit = tsph_host::run::check::dt_limit(&s);
         d.set_item("dt_limit", limit)?;
         d.set_item("stable", limit.is_none_or(|l| s.dt <= l * (1.0 + 1e-12)))?;
         let report = PyDict::new(py);

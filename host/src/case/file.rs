@@ -106,6 +106,9 @@ pub struct OutputSection {
     /// Precision of the VTU's float arrays: `"f32"` (the default) or `"f64"` (bit for bit the
     /// values of `fields.csv`).
     pub vtu_precision: Option<String>,
+    /// Draw the outward normals of the surface particles in `body.svg` (2D and 3D; default
+    /// false).
+    pub normals: Option<bool>,
 }
 
 /// `[material]`

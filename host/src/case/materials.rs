@@ -50,6 +50,26 @@ pub struct MaterialEntry {
     /// For an interface entry, the two materials (indices) it mixes; `None` for an entry of the
     /// file.
     pub mixture: Option<(usize, usize)>,
+    /// Where it is, as the entry says: `region = "name"` (the name), `x = [a, b]` or neither (the
+    /// whole body); `None` for an interface entry.
+    pub zone: Option<String>,
+    /// The `[[region]]` it fills (`region = "name"`), if it names one.
+    pub region: Option<String>,
+}
+
+impl MaterialEntry {
+    /// Where the material is, in words: `region `name``, `x = [a, b]`, `the whole body` or, for
+    /// an interface entry, `the interface of a and b`.
+    pub fn zone_text(&self, all: &[MaterialEntry]) -> String {
+        match (&self.mixture, &self.zone) {
+            (Some((a, b)), _) => {
+                let n = |k: &usize| all.get(*k).map_or("?", |m| m.name.as_str());
+                format!("the interface of {} and {} (cells cut by it)", n(a), n(b))
+            }
+            (None, Some(z)) => z.clone(),
+            (None, None) => "the whole body".into(),
+        }
+    }
 }
 
 /// The material index of every particle (indices into the case's materials, in file order).
@@ -117,7 +137,12 @@ pub fn entries(l: &Loaded, parse: impl Fn(Option<usize>, &MaterialSection) -> Re
         if let Some(j) = list.entries[..k].iter().position(|o| o.name.as_deref() == Some(name.as_str())) {
             return Err(l.error_in("material", k, "name", format!("`{}` is already the name of entry {}", clip(&name), j + 1)));
         }
-        entries.push(MaterialEntry { name, material: parse(Some(k), m)?, real: 0, virt: 0, mixture: None });
+        let zone = match (&m.region, &m.x) {
+            (Some(r), _) => Some(format!("region `{}`", clip(r))),
+            (None, Some(x)) => Some(format!("x = [{}]", x.iter().map(|v| short(*v)).collect::<Vec<_>>().join(", "))),
+            (None, None) => None,
+        };
+        entries.push(MaterialEntry { name, material: parse(Some(k), m)?, real: 0, virt: 0, mixture: None, zone, region: m.region.clone() });
     }
     Ok(Some(entries))
 }
@@ -270,7 +295,7 @@ fn assign_zones<const D: usize>(l: &Loaded, lat: &Lattice<f64, D>, zones: &[(Zon
                                 }
                                 let material = mixture(&entries[main].material, &entries[o].material);
                                 let name = format!("{}|{}", entries[main].name, entries[o].name);
-                                entries.push(MaterialEntry { name, material, real: 0, virt: 0, mixture: Some((main, o)) });
+                                entries.push(MaterialEntry { name, material, real: 0, virt: 0, mixture: Some((main, o)), zone: None, region: None });
                                 entries.len() - 1
                             }
                         }

@@ -415,6 +415,13 @@ pub struct BodyReport {
     pub exact: bool,
     /// Smallest volume fraction of a present real particle (its volume over its whole cell's).
     pub smallest_fraction: f64,
+    /// The real particle of the smallest fraction (its index in the lattice).
+    pub smallest_particle: usize,
+    /// Its reference position \[m\].
+    pub smallest_at: Vec<f64>,
+    /// Smallest volume fraction of a present virtual particle (its volume, with the material of
+    /// the cells it took, over a whole cell's).
+    pub smallest_fraction_virtual: f64,
     /// Real particles on the body's surface (cells the shape cuts).
     pub surface: usize,
     /// Cells left out of the body (a corner node without material) that no face neighbour in
@@ -436,6 +443,9 @@ pub fn report<T: tsph::Real, const D: usize>(lat: &tsph::Lattice<T, D>) -> Optio
         volume_shape: 0.0,
         exact: true,
         smallest_fraction: 1.0,
+        smallest_particle: 0,
+        smallest_at: Vec::new(),
+        smallest_fraction_virtual: f64::INFINITY,
         surface: 0,
         orphaned_cells: lat.orphaned(),
     };
@@ -450,11 +460,17 @@ pub fn report<T: tsph::Real, const D: usize>(lat: &tsph::Lattice<T, D>) -> Optio
             if set == Set::Real {
                 r.real += 1;
                 r.volume_particles += v;
-                r.smallest_fraction = r.smallest_fraction.min(f);
+                if f < r.smallest_fraction || r.smallest_at.is_empty() {
+                    r.smallest_fraction = f;
+                    r.smallest_particle = i;
+                    r.smallest_at = lat.position(Set::Real, i).iter().map(|x| x.f64()).collect();
+                }
                 r.surface += lat.on_surface(i) as usize;
             } else {
                 r.virtual_particles += 1;
                 r.volume_particles_virtual += v;
+                let cell: f64 = lat.spacing().iter().map(|x| x.f64()).product();
+                r.smallest_fraction_virtual = r.smallest_fraction_virtual.min(v / cell);
             }
         }
     }
@@ -468,59 +484,10 @@ pub fn report<T: tsph::Real, const D: usize>(lat: &tsph::Lattice<T, D>) -> Optio
         r.volume_shape = m.value;
         r.exact &= m.exact;
     }
-    Some(r)
-}
-
-/// An SVG picture of a 2D body's real particles (present ones filled, surface ones in another
-/// colour with their outward normals; absent slots as faint dots), in the lattice's box.
-pub fn picture<T: tsph::Real>(lat: &tsph::Lattice<T, 2>, title: &str) -> String {
-    use std::fmt::Write;
-    use tsph::Set;
-    let n = lat.counts();
-    let h = lat.spacing();
-    let (w, hh) = ((n[0] - 1) as f64 * h[0].f64(), (n[1] - 1) as f64 * h[1].f64());
-    let size = 640.0;
-    let scale = size / w.max(hh);
-    let (pw, ph) = (w * scale + 80.0, hh * scale + 90.0);
-    let r = (0.3 * h[0].f64().min(h[1].f64()) * scale).clamp(0.4, 4.0);
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{pw:.0}\" height=\"{ph:.0}\" font-family=\"sans-serif\" font-size=\"13\">\n\
-         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"40\" y=\"22\">{}</text>\n\
-         <rect x=\"40\" y=\"40\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#999\"/>\n",
-        xml(title),
-        w * scale,
-        hh * scale
-    );
-    let to = |x: [T; 2]| (40.0 + x[0].f64() * scale, 40.0 + (hh - x[1].f64()) * scale);
-    for i in 0..lat.len(Set::Real) {
-        let (x, y) = to(lat.position(Set::Real, i));
-        if !lat.present(Set::Real, i) {
-            let _ = writeln!(s, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.2}\" fill=\"#ddd\"/>", r * 0.5);
-        } else if lat.on_surface(i) {
-            let nrm = lat.surface_normal(i);
-            let l = 1.5 * h[0].f64() * scale;
-            let _ = writeln!(
-                s,
-                "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r:.2}\" fill=\"#d62728\"/><line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#d62728\" stroke-width=\"0.8\"/>",
-                x + l * nrm[0].f64(),
-                y - l * nrm[1].f64()
-            );
-        } else {
-            let _ = writeln!(s, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r:.2}\" fill=\"#1f77b4\"/>");
-        }
+    if !r.smallest_fraction_virtual.is_finite() {
+        r.smallest_fraction_virtual = 0.0;
     }
-    let _ = write!(
-        s,
-        "<text x=\"40\" y=\"{:.0}\"><tspan fill=\"#1f77b4\">\u{25CF}</tspan> particle   <tspan fill=\"#d62728\">\u{25CF}</tspan> surface particle and its outward normal   <tspan fill=\"#bbb\">\u{25CF}</tspan> lattice slot outside the body</text>\n</svg>\n",
-        ph - 20.0
-    );
-    s
-}
-
-fn xml(t: &str) -> String {
-    t.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    Some(r)
 }
 
 #[cfg(test)]

@@ -219,6 +219,8 @@ pub struct Setup {
     pub plane_z: f64,
     /// `output.plane_field`: the field of the block's `plane.svg`.
     pub plane_field: String,
+    /// `output.normals`: `body.svg` draws the surface particles' outward normals.
+    pub normals: bool,
     /// `[body]`: the body's shape when it is not the whole lattice box.
     pub body: Option<Body>,
     /// `[[material]]` entries, in file order (material 0 is [`Setup::material`]); empty for
@@ -259,18 +261,30 @@ fn body(l: &Loaded, geometry: &Geometry) -> Result<Option<Body>, InputError> {
         Geometry::Specimen { width, height, nx, ny } => {
             let s = shape::<2>(&c.region, &b.region).map_err(located)?;
             let lat = tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).map_err(|e| at_body(e.to_string()))?;
-            lat.with_body(s).map_err(|e| at_body(format!("`{}`: {e}", b.region)))?;
+            lat.with_body(s).map_err(|e| at_body(no_particle(&b.region, &[width, height], e)))?;
             Ok(Some(Body::Two(Box::new(s))))
         }
         Geometry::Block { width, height, depth, nx, ny, nz } => {
             let s = shape::<3>(&c.region, &b.region).map_err(located)?;
             let lat = tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).map_err(|e| at_body(e.to_string()))?;
-            lat.with_body(s).map_err(|e| at_body(format!("`{}`: {e}", b.region)))?;
+            lat.with_body(s).map_err(|e| at_body(no_particle(&b.region, &[width, height, depth], e)))?;
             Ok(Some(Body::Three(Box::new(s))))
         }
     }
 }
 
+
+/// The message of a body whose region the lattice refuses (`e`): one that holds no material in
+/// the lattice's box `[0, extent]` says so, with the box.
+fn no_particle(region: &str, extent: &[f64], e: CoreError) -> String {
+    match e {
+        CoreError::Invalid { what } if what.contains("no particle") => {
+            let b: Vec<String> = extent.iter().map(|x| format!("[0, {}]", short(*x))).collect();
+            format!("`{}` holds no material inside the lattice's box {} m (it lies entirely outside it, or is empty): the body has no particle", clip(region), b.join(" x "))
+        }
+        e => format!("`{}`: {e}", clip(region)),
+    }
+}
 
 /// A material in scalar type `T`.
 fn convert_material<T: Real>(m: &Material<f64>) -> Material<T> {
@@ -494,6 +508,7 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         initial,
         plane_z: output.plane_z,
         plane_field: output.plane_field,
+        normals: output.normals,
         body,
         damping,
         materials,
@@ -1148,6 +1163,7 @@ struct Output {
     vtu_f64: bool,
     plane_z: f64,
     plane_field: String,
+    normals: bool,
 }
 
 /// `[output]`, for a run of `steps` steps.
@@ -1216,7 +1232,10 @@ fn output(l: &Loaded, geometry: &Geometry, steps: u64) -> Result<Output, InputEr
         Some("f64") => true,
         Some(v) => return Err(l.error_at("output", "vtu_precision", format!("must be \"f32\" or \"f64\" (got {v:?})"))),
     };
-    Ok(Output { vtu_every, magnify, vtu_ascii, vtu_f64, plane_z, plane_field })
+    if d == 1 {
+        unused(l, "output", "normals", o.normals.is_some(), kind)?;
+    }
+    Ok(Output { vtu_every, magnify, vtu_ascii, vtu_f64, plane_z, plane_field, normals: o.normals.unwrap_or(false) })
 }
 
 /// `case.name` (by default the file name's stem).

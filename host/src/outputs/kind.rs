@@ -13,9 +13,11 @@ use std::path::Path;
 pub enum OutputSet {
     /// A 1D bar: `fields.csv` along the bar and the VTU series (TSPH, Taylor-Galerkin).
     Bar,
-    /// A 2D specimen: `fields.csv`, `evp.svg`, `deformed.svg`, the VTU series, the band report.
+    /// A 2D specimen: `body.svg` (before the run), `fields.csv`, `evp.svg`, `deformed.svg`, the
+    /// VTU series, the band report.
     Specimen,
-    /// A 3D block: `fields.csv`, `plane.svg`, the VTU series.
+    /// A 3D block: `body.svg` (a section, before the run), `fields.csv`, `plane.svg`, the VTU
+    /// series.
     Block,
 }
 
@@ -44,6 +46,10 @@ impl OutputSet {
         let mut v: Vec<String> = self.field_files().iter().map(|f| f.to_string()).collect();
         if self.keeps_last_good() {
             v.push(format!("{}.pvd", s.name));
+        }
+        if self != OutputSet::Bar {
+            // Written before the first step (crate::outputs::picture).
+            v.push(crate::outputs::picture::FILE.into());
         }
         v
     }

@@ -1,5 +1,5 @@
 //! The outputs layer: files written atomically ([`write`]), the writers of each geometry kind
-//! ([`bar`], [`specimen`], [`block`], [`vtu`]), plots ([`svg`], [`raster`]), error figures against
+//! ([`bar`], [`specimen`], [`block`], [`vtu`]), plots ([`svg`], [`raster`]), the picture of the body ([`picture`]), error figures against
 //! exact solutions ([`analytic`], [`metrics`]) and the `summary.json` schema ([`summary`]).
 //! Imports the case layer and [`crate::error`], never the run layer.
 
@@ -8,6 +8,7 @@ pub mod bar;
 pub mod kind;
 pub mod block;
 pub mod metrics;
+pub mod picture;
 pub mod raster;
 pub mod snapshot;
 pub mod specimen;

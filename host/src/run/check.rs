@@ -6,6 +6,8 @@
 use crate::error::RunError;
 use crate::case::setup::{Geometry, Method, Setup};
 use std::fmt::Write as _;
+use std::path::Path;
+use tsph::Set;
 
 /// Bytes per real particle and snapshot of a VTU, measured on the 201 x 401 specimen (11
 /// snapshots of 80 601 particles, 10 ms, docs/outputs.md): binary with `Float32` arrays (the
@@ -42,11 +44,76 @@ fn duration(s: f64) -> String {
     }
 }
 
+/// The fastest P-wave speed of the case's materials \[m/s\] (interface materials included).
+pub fn wave_speed(s: &Setup) -> f64 {
+    let d = s.geometry.dim();
+    s.materials.iter().map(|m| m.material.wave_speed(d)).fold(s.material.wave_speed(d), f64::max)
+}
+
+/// The stability limit on `dt` \[s\] (the fastest material's), `None` for an unconditionally
+/// stable method.
+pub fn dt_limit(s: &Setup) -> Option<f64> {
+    s.method.courant_limit().map(|cmax| cmax * s.geometry.min_spacing() / wave_speed(s))
+}
+
+/// The sum of the real particles' volumes of each material \[m^D\] (by material index; one
+/// entry for a body of one material), on the case's lattice restricted to its body.
+pub fn material_volumes(s: &Setup) -> Vec<f64> {
+    fn of<const D: usize>(lat: Option<tsph::Lattice<f64, D>>, s: &Setup) -> Vec<f64> {
+        let Some(lat) = lat else { return Vec::new() };
+        let lat = match s.shape::<D>() {
+            Some(sh) => match lat.with_body(sh) {
+                Ok(l) => l,
+                Err(_) => return Vec::new(),
+            },
+            None => lat,
+        };
+        let mut v = vec![0.0; s.materials.len().max(1)];
+        for i in (0..lat.len(Set::Real)).filter(|&i| lat.present(Set::Real, i)) {
+            let k = s.assignment.as_ref().map_or(0, |a| usize::from(a.of(Set::Real, i)));
+            if let Some(x) = v.get_mut(k) {
+                *x += lat.volume(Set::Real, i);
+            }
+        }
+        v
+    }
+    match s.geometry {
+        Geometry::Bar { length, particles } => of(tsph::Lattice::<f64, 1>::new([particles], [length]).ok(), s),
+        Geometry::Specimen { width, height, nx, ny } => of(tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).ok(), s),
+        Geometry::Block { width, height, depth, nx, ny, nz } => of(tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).ok(), s),
+    }
+}
+
+/// Writes the picture of the case's discretised body to `path` (`tsph check --picture FILE`;
+/// as `body.svg` of a run, [`crate::outputs::picture`]).
+///
+/// # Errors
+///
+/// A bar (no picture), or a file that cannot be written.
+pub fn picture(s: &Setup, path: &Path, normals: bool) -> Result<(), RunError> {
+    let Some(svg) = crate::outputs::picture::body_svg(s, normals) else {
+        return Err(RunError::Input(crate::case::file::InputError {
+            location: "--picture".into(),
+            message: "a bar (`bar1d`) has no picture: it is drawn for 2D and 3D cases".into(),
+        }));
+    };
+    crate::outputs::write::write_atomic(path, svg.as_bytes()).map_err(crate::error::io(path))
+}
+
+/// The unit of a measure in `d` dimensions.
+fn unit(d: usize) -> &'static str {
+    match d {
+        1 => "m",
+        2 => "m2",
+        _ => "m3",
+    }
+}
+
 /// The report of a valid case (the case is set up and a few steps timed).
 pub fn check(s: &Setup) -> Result<String, RunError> {
     let d = s.geometry.dim();
     let (nr, nv) = s.geometry.counts_for(&s.method);
-    let c = s.materials.iter().map(|m| m.material.wave_speed(d)).fold(s.material.wave_speed(d), f64::max);
+    let c = wave_speed(s);
     let mut o = String::new();
     let _ = writeln!(o, "{}: {} case, method {}, {}", s.name, s.geometry.kind(), s.method.name(), s.precision);
     let _ = writeln!(o, "  particles      {nr} real + {nv} virtual");
@@ -61,7 +128,15 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
             b.volume_shape,
             if b.exact { "closed forms: exact to round-off" } else { "adaptive quadrature" }
         );
-        let _ = writeln!(o, "  smallest cell  {:.4} of a whole cell (the smallest volume fraction of a particle)", b.smallest_fraction);
+        let at: Vec<String> = b.smallest_at.iter().map(|x| format!("{x:.6e}")).collect();
+        let _ = writeln!(
+            o,
+            "  smallest cell  {:.4} of a whole cell (the smallest volume fraction of a real particle: particle {} at ({}) m); of a virtual particle {:.4}",
+            b.smallest_fraction,
+            b.smallest_particle,
+            at.join(", "),
+            b.smallest_fraction_virtual
+        );
         if b.orphaned_cells > 0.0 {
             let _ = writeln!(
                 o,
@@ -73,15 +148,19 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
     if !s.materials.is_empty() {
         let _ = writeln!(o, "  materials      {} (`[[material]]` entries; stability limit of each alone):", s.materials.len());
         let cmax = s.method.courant_limit().unwrap_or(1.0);
-        for m in &s.materials {
+        let vols = material_volumes(s);
+        for (k, m) in s.materials.iter().enumerate() {
             let cm = m.material.wave_speed(d);
             let z = m.material.density * cm;
             let _ = writeln!(
                 o,
-                "                   {}: {} real + {} virtual particles, c = {cm:.2} m/s, Z = rho c = {z:.4e} Pa s/m, dt <= {:.6e} s",
+                "                   {}: {} real + {} virtual particles ({:.6e} {} from the real ones) in {}, c = {cm:.2} m/s, Z = rho c = {z:.4e} Pa s/m, dt <= {:.6e} s",
                 m.name,
                 m.real,
                 m.virt,
+                vols.get(k).copied().unwrap_or(0.0),
+                unit(d),
+                m.zone_text(&s.materials),
                 cmax * s.geometry.min_spacing() / cm
             );
         }
@@ -158,21 +237,65 @@ fn vtu_volume(s: &Setup, nr: usize, binary: [f64; 2], ascii: [f64; 2]) -> (Strin
     (format!("{snaps} VTU snapshots ({kind})"), snaps as f64 * per * nr as f64)
 }
 
+/// Per material (one entry, `material`, for a body of one `[material]`): `name`, `zone` (where
+/// it is, in words), `region` (the `[[region]]` it fills, or `null`), `interface_of` (the two
+/// materials an interface entry mixes, by name, or `null`), `real` and `virtual` (its particles),
+/// `volume` (its real particles' volumes summed \[m^D\]), `wave_speed` \[m/s\], `impedance`
+/// (`rho c` \[Pa s/m\]) and `dt_limit` \[s\] (the stability limit of that material alone; `null`
+/// for an unconditionally stable method). `counts`: the particles of a body of one material.
+fn materials_json(s: &Setup, counts: [usize; 2]) -> serde_json::Value {
+    use serde_json::json;
+    let d = s.geometry.dim();
+    let vols = material_volumes(s);
+    let entry = |name: &str, m: &tsph::Material<f64>, zone: String, region: Option<String>, interface: Option<[String; 2]>, real: usize, virt: usize, vol: f64| {
+        let c = m.wave_speed(d);
+        json!({
+            "name": name,
+            "zone": zone,
+            "region": region,
+            "interface_of": interface,
+            "real": real,
+            "virtual": virt,
+            "volume": vol,
+            "wave_speed": c,
+            "impedance": m.density * c,
+            "dt_limit": s.method.courant_limit().map(|cmax| cmax * s.geometry.min_spacing() / c),
+        })
+    };
+    if s.materials.is_empty() {
+        return json!([entry("material", &s.material, "the whole body".into(), None, None, counts[0], counts[1], vols.first().copied().unwrap_or(0.0))]);
+    }
+    let name = |k: usize| s.materials.get(k).map_or(String::new(), |m| m.name.clone());
+    let list: Vec<serde_json::Value> = s
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            let region = m.region.clone();
+            let interface = m.mixture.map(|(a, b)| [name(a), name(b)]);
+            entry(&m.name, &m.material, m.zone_text(&s.materials), region, interface, m.real, m.virt, vols.get(k).copied().unwrap_or(0.0))
+        })
+        .collect();
+    serde_json::Value::Array(list)
+}
+
 /// The report of [`check`] as one JSON object (`tsph check --json`): the case's numbers
 /// (`name`, `kind`, `method`, `precision`, `n_real`, `n_virtual`, `steps`, `dt`, `end_time`
-/// \[s\], `wave_speed` \[m/s\], `courant` per axis, `dt_limit` \[s\] or `null` for an
-/// unconditionally stable method, `stable`), the body of a case with `[body]` (`body`: particle
-/// counts, `volume_particles` and `volume_particles_virtual` against `volume_shape`, `exact`,
-/// `smallest_fraction`, `surface`, `orphaned_cells`; `null` for the whole box), every line of
-/// the printed report by its heading (`report`: a list where a heading repeats or a line
-/// continues) and the printed text (`text`).
+/// \[s\], `wave_speed` \[m/s\] (the fastest material's), `courant` per axis, `dt_limit` \[s\]
+/// (the fastest material's) or `null` for an unconditionally stable method, `stable`), the body
+/// of a case with `[body]` (`body`: particle counts, `volume_particles` and
+/// `volume_particles_virtual` against `volume_shape`, `exact`, `smallest_fraction` with
+/// `smallest_particle` and `smallest_at`, `smallest_fraction_virtual`, `surface`,
+/// `orphaned_cells`; `null` for the whole box), every material (`materials`, see
+/// [`materials_json`]), every line of the printed report by its heading (`report`: a list where
+/// a heading repeats or a line continues) and the printed text (`text`).
 pub fn check_json(s: &Setup) -> Result<serde_json::Value, RunError> {
     use serde_json::{json, Map, Value};
     let text = check(s)?;
     let (nr, nv) = s.geometry.counts_for(&s.method);
-    let d = s.geometry.dim();
-    let c = s.material.wave_speed(d);
-    let limit = s.method.courant_limit().map(|cmax| cmax * s.geometry.min_spacing() / c);
+    let c = wave_speed(s);
+    let limit = dt_limit(s);
+    let body = s.body_report();
     let mut report = Map::new();
     let mut courant = Map::new();
     let mut last: Option<String> = None;
@@ -212,7 +335,8 @@ pub fn check_json(s: &Setup) -> Result<serde_json::Value, RunError> {
         "courant": courant,
         "dt_limit": limit,
         "stable": limit.is_none_or(|l| s.dt <= l * (1.0 + 1e-12)),
-        "body": s.body_report(),
+        "body": body,
+        "materials": materials_json(s, body.as_ref().map_or([nr, nv], |b| [b.real, b.virtual_particles])),
         "report": report,
         "text": text.trim_end(),
     }))

@@ -283,10 +283,15 @@ impl<'a> Recorder<'a> {
         write_atomic(&p, &k.encode()).map_err(io(&p))
     }
 
-    /// The records of a fresh run at step 0: its row, its snapshot, a first checkpoint (so that
-    /// a run killed early resumes too).
+    /// The records of a fresh run at step 0: the picture of the body (2D and 3D, `body.svg`),
+    /// its row, its snapshot, a first checkpoint (so that a run killed early resumes too).
     fn begin(&mut self, run: &mut Run<'_>) -> Result<(), RunError> {
         if self.c.resume.is_none() {
+            // The picture of the body first, so that it is there while the run runs.
+            if let Some(svg) = crate::outputs::picture::body_svg(self.s, self.s.normals) {
+                let p = self.out.join(crate::outputs::picture::FILE);
+                write_atomic(&p, svg.as_bytes()).map_err(io(&p))?;
+            }
             self.row(run)?;
             if self.snapshots {
                 self.snapshot(run)?;

@@ -241,6 +241,26 @@ pub(crate) fn dispatch<J: Tiered>(s: &Setup, small: bool, job: J) -> Result<J::O
     }
 }
 
+/// The error of a particle setup that failed: for a particle the corrected kernels cannot serve
+/// (too few neighbours: a singular correction matrix), which one and where, and in a body of
+/// another shape that it is cut off from the rest (the key `body.region`).
+fn particles_error<T: Real, const D: usize>(lat: &tsph::Lattice<T, D>, e: tsph::Error) -> RunError {
+    let tsph::Error::IllConditioned { set, particle } = e else {
+        return setup_error("setting up the particles failed", e);
+    };
+    let at: Vec<String> = lat.position(set, particle).iter().map(|x| format!("{:.6e}", x.f64())).collect();
+    let axes = ["x", "y", "z"][..D.min(3)].join(", ");
+    let message = if lat.body().is_some() {
+        format!(
+            "setting up the particles failed: {set} particle {particle} at ({axes}) = ({}) m has too few neighbours in the body for the corrected kernels (its correction matrix is singular even with the largest support): it lies in a piece of the body's region (`body.region`) cut off from the rest or narrower than the lattice resolves; remove that piece from the region, or refine the lattice (`geometry.nx`, ...)",
+            at.join(", ")
+        )
+    } else {
+        format!("setting up the particles failed: {e} (at ({axes}) = ({}) m){}", at.join(", "), crate::case::setup::setup_hint(&e))
+    };
+    RunError::Input(InputError { location: String::new(), message })
+}
+
 /// Builds the case's problem, a zeroed workspace (and a FEM one for the consistent mass) and
 /// the solver on them, and hands `body` the solver, the problem's `h0` and its lattice.
 pub(crate) fn with_solver<T: Real, const D: usize, const N: usize, const E: usize, R>(
@@ -260,7 +280,7 @@ pub(crate) fn with_solver<T: Real, const D: usize, const N: usize, const E: usiz
         Some(f) => Solver::with_fem(problem, &mut ws, f),
         None => Solver::new(problem, &mut ws),
     }
-    .map_err(|e| setup_error("setting up the particles failed", e))?;
+    .map_err(|e| particles_error(&lat, e))?;
     let mut solver = solver;
     if let Some(a) = &s.assignment {
         solver.assign_materials(|set, i| a.of(set, i)).map_err(|e| setup_error("giving the particles their materials failed", e))?;
