@@ -95,7 +95,10 @@ fn time_with<T: Real, const D: usize, const N: usize, const E: usize, X: tsph::E
         }
         done += k;
     }
-    let n = solver.real().len();
+    // Per particle of the body (every lattice slot of a box; a holed plate's slots in the hole
+    // hold no particle).
+    let lat = solver.problem().lattice;
+    let n = (0..solver.real().len()).filter(|&i| lat.present(tsph::Set::Real, i)).count().max(1);
     let mut h = tsph::Checksum::new();
     for f in solver.real() {
         for x in f.s.iter().chain(f.v.iter()) {
@@ -178,7 +181,15 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         let l = tsph_host::case::shipped::load(cases, "block3d_pulse.toml", &set)?;
         Ok(setup::prepare(&l)?)
     };
-    const NAMES: [&str; 7] = ["bar_1d", "specimen_2d", "specimen_81x161", "specimen_201x401", "specimen_401x801", "block_41x81x41", "block_61x121x61"];
+    // The holed plate: plate_hole.toml (the paper's specimen, material and load, with a central
+    // hole of radius 0.1 m: 16 spacings) on the lattice of `specimen_81x161`, at its time step
+    // (the same Courant number), with the specimen's scheme (`none`) for `tsph`.
+    let holed = |limiter: &str| -> Result<Setup, RunError> {
+        let set = vec!["geometry.nx=81".into(), "geometry.ny=161".into(), "time.dt=1e-5".into(), "time.end=1.0".into(), format!("scheme.limiter={limiter}")];
+        let l = tsph_host::case::shipped::load(cases, "plate_hole.toml", &set)?;
+        Ok(setup::prepare(&l)?)
+    };
+    const NAMES: [&str; 8] = ["bar_1d", "specimen_2d", "specimen_81x161", "plate_hole_81x161", "specimen_201x401", "specimen_401x801", "block_41x81x41", "block_61x121x61"];
     if let Some(o) = only.filter(|o| !NAMES.contains(o)) {
         return Err(RunError::Input(tsph_host::case::file::InputError {
             location: "--only".into(),
@@ -259,6 +270,15 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         }
         if tg_on {
             push(time::<f64, 2, NS, ES>(&spec(nx, ny, "tg")?, name, q((steps / 4).max(2)))?);
+        }
+    }
+    if want("plate_hole_81x161") {
+        let name = "plate_hole_81x161";
+        if tsph_on {
+            push(time::<f64, 2, NS, ES>(&holed("none")?, name, q(200))?);
+        }
+        if mono_on {
+            push(relabel(time::<f64, 2, NS, ES>(&holed("monotone")?, name, q(200))?));
         }
     }
     const NB: usize = tsph_host::case::limits::BLOCK_CAPACITY;
