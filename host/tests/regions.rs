@@ -68,15 +68,12 @@ fn check_reports_the_holed_plate_and_run_runs_it() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (names, rows) = csv(&dir.join("fields.csv"));
     let (x, y, vy) = (col(&names, "X"), col(&names, "Y"), col(&names, "vy"));
-    let mut inside = 0;
-    for r in &rows {
-        // Nodes more than one spacing (0.5 mm) inside the hole hold no material.
-        if r[x].hypot(r[y]) < 0.01 - 0.6e-3 {
-            inside += 1;
-            assert_eq!(r[vy], 0.0, "{r:?}");
-        }
-    }
-    assert!(inside > 100, "{inside}");
+    // `fields.csv` holds the particles of the body only: none of the nodes more than one spacing
+    // (0.5 mm) inside the hole (they hold no material), one row per particle `check` counts.
+    assert!(rows.iter().all(|r| r[x].hypot(r[y]) >= 0.01 - 0.6e-3), "a row inside the hole");
+    let real = out.lines().find(|l| l.trim_start().starts_with("body ")).and_then(|l| l.split_whitespace().nth(1)).and_then(|n| n.parse::<usize>().ok());
+    assert_eq!(Some(rows.len()), real, "{out}");
+    assert!(rows.len() < 161 * 161);
     assert!(rows.iter().any(|r| r[vy] != 0.0));
 }
 
@@ -166,9 +163,10 @@ fn the_block_with_a_hole_runs() {
     let e = s["energy_balance_error"].as_f64().unwrap();
     assert!(e.abs() < 0.03, "{e}");
     let (names, rows) = csv(&dir.join("fields.csv"));
-    let (x, y, vy) = (col(&names, "X"), col(&names, "Y"), col(&names, "vy"));
-    let inside: Vec<&Vec<f64>> = rows.iter().filter(|r| (r[x] - 0.125).hypot(r[y] - 0.25) < 0.05 - 0.0125).collect();
-    assert!(!inside.is_empty() && inside.iter().all(|r| r[vy] == 0.0));
+    let (x, y) = (col(&names, "X"), col(&names, "Y"));
+    // No row for the nodes more than a spacing inside the hole (no particle there).
+    assert!(rows.iter().all(|r| (r[x] - 0.125).hypot(r[y] - 0.25) >= 0.05 - 0.0125));
+    assert!(!rows.is_empty() && rows.len() < 21 * 41 * 11);
 }
 
 /// Expected: `tsph check --json` prints one JSON object whose body volumes are the exact measure
@@ -190,4 +188,139 @@ fn check_json_gives_the_body_volumes_in_full() {
     assert_eq!(b["exact"], true);
     assert!(j["report"]["body"].as_str().unwrap().starts_with(&format!("{} real + {} virtual", b["real"], b["virtual_particles"])), "{j}");
     assert_eq!(j["n_real"], 161 * 161);
+}
+
+/// The first match of `key="N"` in `text`, as a number.
+fn attr(text: &str, key: &str) -> usize {
+    let at = text.find(&format!("{key}=\"")).unwrap_or_else(|| panic!("no {key}")) + key.len() + 2;
+    text[at..].split('"').next().unwrap().parse().unwrap()
+}
+
+/// Expected (the lattice's own counts, `tsph check --json`): the VTU of a holed plate holds
+/// exactly the body's real particles as points and its virtual particles (cells whose corners
+/// all exist) as quads, every cell's corners among those points and every point in a cell; a box
+/// body's VTU keeps every lattice node (21 x 41 = 861) and cell (800). `body.svg` is written
+/// before the run, one path per material (the dots of a row are one dashed line), with the
+/// normals asked for, well under 100 kB.
+#[test]
+fn vtu_and_picture_hold_the_particles_that_exist() {
+    let c = case("plate_hole.toml");
+    let o = tsph(&["check", "--json", c.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (real, virt) = (j["body"]["real"].as_u64().unwrap() as usize, j["body"]["virtual_particles"].as_u64().unwrap() as usize);
+    assert!(real < 41 * 81 && virt < 40 * 80);
+    let dir = fresh("holed-vtu");
+    run(&c, &dir, &["time.end=1e-4", "output.interval=1e-4", "output.vtu=ascii", "output.normals=true"]);
+    let text = std::fs::read_to_string(dir.join("vtu/plate_hole_000005.vtu")).unwrap();
+    let (points, cells) = (attr(&text, "NumberOfPoints"), attr(&text, "NumberOfCells"));
+    assert_eq!((points, cells), (real, virt));
+    let conn = text.split("Name=\"connectivity\" format=\"ascii\">").nth(1).unwrap().split("</DataArray>").next().unwrap();
+    let idx: Vec<usize> = conn.split_whitespace().map(|q| q.parse().unwrap()).collect();
+    assert_eq!(idx.len(), 4 * cells);
+    let mut used = vec![false; points];
+    for &q in &idx {
+        used[q] = true; // panics on a corner past the points
+    }
+    assert!(used.iter().all(|&u| u), "a point in no cell");
+    let svg = std::fs::read_to_string(dir.join("body.svg")).unwrap();
+    assert!(svg.len() < 100_000, "{} bytes", svg.len());
+    assert_eq!(svg.matches("stroke=\"#1f77b4\"").count(), 1, "one path for the one material");
+    assert!(svg.contains("outward normal") && svg.contains(&format!("material ({real})")), "{svg}");
+    let bx = fresh("box-vtu");
+    run(&case("specimen_2d.toml"), &bx, &["time.end=4e-4", "output.interval=4e-4", "output.vtu=ascii"]);
+    let text = std::fs::read_to_string(bx.join("vtu/specimen_2d_000010.vtu")).unwrap();
+    assert_eq!((attr(&text, "NumberOfPoints"), attr(&text, "NumberOfCells")), (861, 800));
+    assert!(bx.join("body.svg").exists());
+}
+
+/// A plate of two materials side by side (`left` x < 0.04 m, `right` beyond, each a box region).
+fn two_materials(extra: &str) -> String {
+    plate(&format!(
+        r#"[[region]]
+name = "left"
+kind = "box"
+min = [0.0, 0.0]
+max = [0.04, 0.08]
+[[region]]
+name = "right"
+kind = "box"
+min = [0.04, 0.0]
+max = [0.08, 0.08]
+{extra}"#
+    ))
+    .replace("[material]\ndensity = 2700.0\nyoung = 7.0e10\npoisson = 0.33\nmodel = \"elastic\"\n", "")
+    .replace("nx = 161\nny = 161", "nx = 17\nny = 17")
+}
+
+const STEEL_ALUMINIUM: &str = "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850.0\nyoung = 2.0e11\npoisson = 0.3\nregion = \"left\"\n[[material]]\nname = \"aluminium\"\nmodel = \"elastic\"\ndensity = 2700.0\nyoung = 7.0e10\npoisson = 0.33\nregion = \"right\"\npriority = 1\n";
+
+/// Expected: `tsph check --json` lists every material with its region, its particles and its
+/// stability limit: the counts of the materials (interfaces included) add up to the lattice's
+/// (17 x 17 = 289 real, 256 virtual), their real volumes to the plate's area 0.08^2 (the
+/// Voronoi cells tile it), and each `dt_limit` is `C dx / c` with `c = sqrt(M / rho)`, `M` the
+/// plane-strain P-wave modulus (closed form); `dt_limit` of the case is the fastest
+/// material's.
+#[test]
+fn check_lists_each_material_with_its_region_and_limit() {
+    let f = case_text("two-materials-2d", &two_materials(STEEL_ALUMINIUM));
+    let o = tsph(&["check", "--json", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = j["materials"].as_array().unwrap();
+    assert_eq!((m[0]["name"].as_str(), m[0]["region"].as_str()), (Some("steel"), Some("left")));
+    assert_eq!((m[1]["name"].as_str(), m[1]["region"].as_str()), (Some("aluminium"), Some("right")));
+    assert!(m.len() > 2 && m[2]["interface_of"].is_array(), "{j}");
+    let sum = |k: &str| m.iter().map(|e| e[k].as_f64().unwrap()).sum::<f64>();
+    assert_eq!((sum("real"), sum("virtual")), (289.0, 256.0));
+    assert!((sum("volume") - 0.0064).abs() < 1e-15, "{}", sum("volume"));
+    let dx = 0.08 / 16.0;
+    let limit = |rho: f64, e: f64, nu: f64| dx / (p_modulus(e, nu) / rho).sqrt();
+    let (steel, al) = (limit(7850.0, 2.0e11, 0.3), limit(2700.0, 7.0e10, 0.33));
+    for (e, want) in [(&m[0], steel), (&m[1], al)] {
+        let got = e["dt_limit"].as_f64().unwrap();
+        assert!((got / want - 1.0).abs() < 1e-12, "{got} vs {want}");
+    }
+    let case_limit = j["dt_limit"].as_f64().unwrap();
+    let fastest = m.iter().map(|e| e["dt_limit"].as_f64().unwrap()).fold(f64::INFINITY, f64::min);
+    assert_eq!(case_limit, fastest);
+    let text = j["text"].as_str().unwrap();
+    assert!(text.contains("steel: ") && text.contains("in region `left`"), "{text}");
+}
+
+/// Expected: each kind of bad body or material input is refused before anything runs (exit 2),
+/// naming the key: a body whose region holds no particle (two boxes that do not meet), a region
+/// entirely outside the lattice, a polygon that crosses itself (a bow tie) or is open, a material
+/// whose region the body does not reach, a part of the body that no material's region covers,
+/// two materials overlapping with the same priority, and a particle cut off from the rest of
+/// the body (a disk of radius 0.003 m at (0.07, 0.07) m, far from the rest: the five nodes whose
+/// Voronoi cells it reaches have too few neighbours to span the plane), named with its position:
+/// the first of them in lattice order, (0.07, 0.065) m.
+#[test]
+fn bad_bodies_and_materials_are_refused_with_the_key() {
+    let refused = |tag: &str, text: &str, keys: &[&str]| {
+        let f = case_text(&format!("bad-{tag}"), text);
+        let o = tsph(&["check", f.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{tag}: {err}");
+        for k in keys {
+            assert!(err.contains(k), "{tag}: no {k:?} in {err}");
+        }
+        assert!(!err.contains("panicked"), "{tag}: {err}");
+    };
+    let apart = "[[region]]\nname = \"a\"\nkind = \"box\"\nmin = [0.0, 0.0]\nmax = [0.02, 0.02]\n[[region]]\nname = \"b\"\nkind = \"box\"\nmin = [0.05, 0.05]\nmax = [0.07, 0.07]\n[[region]]\nname = \"none\"\nkind = \"intersection\"\nof = [\"a\", \"b\"]\n[body]\nregion = \"none\"";
+    refused("empty", &plate(apart), &["`body.region`", "holds no material inside the lattice's box [0, 0.08] x [0, 0.08] m"]);
+    let away = "[[region]]\nname = \"far\"\nkind = \"ball\"\ncenter = [1.0, 1.0]\nradius = 0.01\n[body]\nregion = \"far\"";
+    refused("outside", &plate(away), &["`body.region`", "lies entirely outside it"]);
+    let bow = "[[region]]\nname = \"bow\"\nkind = \"polygon\"\nvertices = [[0.0, 0.0], [0.08, 0.08], [0.08, 0.0], [0.0, 0.08], [0.0, 0.0]]\n[body]\nregion = \"bow\"";
+    refused("bowtie", &plate(bow), &["`region.vertices`", "intersects itself", ".toml:"]);
+    let open = "[[region]]\nname = \"tri\"\nkind = \"polygon\"\nvertices = [[0.0, 0.0], [0.08, 0.0], [0.0, 0.08]]\n[body]\nregion = \"tri\"";
+    refused("open", &plate(open), &["`region.vertices`", "not closed"]);
+    let body = "[[region]]\nname = \"half\"\nkind = \"box\"\nmin = [0.0, 0.0]\nmax = [0.04, 0.08]\n[body]\nregion = \"half\"\n";
+    refused("unused-material", &two_materials(&format!("{body}{STEEL_ALUMINIUM}")), &["`material.region` (entry 2 of [[material]])", "no particle"]);
+    let gap = STEEL_ALUMINIUM.replace("region = \"right\"", "region = \"far\"") + "[[region]]\nname = \"far\"\nkind = \"box\"\nmin = [0.06, 0.0]\nmax = [0.08, 0.08]\n";
+    refused("no-material", &two_materials(&gap), &["`material.region`", "every particle needs a material"]);
+    refused("overlap", &two_materials(&STEEL_ALUMINIUM.replace("region = \"left\"", "region = \"plate\"").replace("priority = 1\n", "")), &["`material.priority`", "overlaps `steel`"]);
+    let island = "[[region]]\nname = \"half\"\nkind = \"box\"\nmin = [0.0, 0.0]\nmax = [0.04, 0.08]\n[[region]]\nname = \"island\"\nkind = \"ball\"\ncenter = [0.07, 0.07]\nradius = 0.003\n[[region]]\nname = \"body\"\nkind = \"union\"\nof = [\"half\", \"island\"]\n[body]\nregion = \"body\"";
+    refused("island", &plate(island).replace("nx = 161\nny = 161", "nx = 17\nny = 17"), &["too few neighbours", "at (x, y) = (7.000000e-2, 6.500000e-2) m", "`body.region`"]);
 }
