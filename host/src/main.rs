@@ -228,6 +228,10 @@ fn main() -> ExitCode {
             }
         }
         Command::Resume { dir, quiet } => {
+            if let Some(m) = tsph_host::run::resume::completed(&dir) {
+                say!("{m}");
+                return ExitCode::SUCCESS;
+            }
             install_signals();
             let result = tsph_host::run::checkpoint::Checkpoint::load(&dir)
                 .map_err(|m| {

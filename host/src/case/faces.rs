@@ -203,15 +203,15 @@ pub fn time_function_in(l: &Loaded, at: (&str, usize, &str), t: Option<&TimeSect
 /// periods in the run's `time.end / time.dt` steps, which cannot sample them.
 fn sampled(l: &Loaded, err: &dyn Fn(String) -> InputError, f: f64) -> Result<f64, InputError> {
     let t = &l.case.time;
-    if t.dt.is_finite() && t.dt > 0.0 && t.end.is_finite() && t.end > 0.0 && f * t.dt > 1.0 {
+    if t.dt().is_finite() && t.dt() > 0.0 && t.end.is_finite() && t.end > 0.0 && f * t.dt() > 1.0 {
         return Err(err(format!(
             "`frequency` = {} Hz is more than one period per time step: {} periods over the run's {} s in {} steps of time.dt = {} s (at most 1 / time.dt = {:.4e} Hz)",
             short(f),
             short(f * t.end),
             short(t.end),
-            short((t.end / t.dt).ceil()),
-            short(t.dt),
-            1.0 / t.dt
+            short((t.end / t.dt()).ceil()),
+            short(t.dt()),
+            1.0 / t.dt()
         )));
     }
     Ok(f)

@@ -201,13 +201,24 @@ pub struct Loading {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Time {
-    /// s
-    pub dt: f64,
+    /// s; exactly one of `dt` and `courant`.
+    pub dt: Option<f64>,
+    /// The step as this fraction of the method's stability limit (`dt = courant * limit`, in
+    /// (0, 1]); exactly one of `dt` and `courant`.
+    pub courant: Option<f64>,
     /// s
     pub end: f64,
     /// Accept a time step above the stability limit.
     #[serde(default)]
     pub allow_unstable: bool,
+}
+
+impl Time {
+    /// The time step [s]: `dt` (NaN when it is not given: validation resolves `courant` into
+    /// `dt` before anything reads it, [`crate::case::setup::prepare`]).
+    pub fn dt(&self) -> f64 {
+        self.dt.unwrap_or(f64::NAN)
+    }
 }
 
 /// `[kernel]`

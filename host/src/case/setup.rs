@@ -168,6 +168,9 @@ pub struct ProbeSpec {
     pub reaction: Option<(tsph::Face, bool)>,
     /// The expected curve given in the case file (`reference = { ... }`).
     pub reference: Option<crate::case::reference::ProbeReference>,
+    /// A probe of the total strain: its component in the layout `xx, yy, zz, xy, yz, zx`
+    /// (`field` is then unused).
+    pub strain: Option<usize>,
 }
 
 /// A validated case.
@@ -187,6 +190,9 @@ pub struct Setup {
     pub duration: f64,
     /// Time step [s].
     pub dt: f64,
+    /// `time.courant`, when the step was taken from the stability limit (`dt = courant *
+    /// limit`); `None` for a `time.dt` given.
+    pub courant: Option<f64>,
     /// Steps to take.
     pub steps: u64,
     /// Kernel.
@@ -312,7 +318,7 @@ fn f32_range(l: &Loaded) -> Result<(), InputError> {
         ("material", "residual_yield", m.residual_yield),
         ("loading", "velocity", ld.as_ref().map(|x| x.velocity)),
         ("loading", "duration", ld.as_ref().map(|x| x.duration)),
-        ("time", "dt", Some(t.dt)),
+        ("time", "dt", t.dt),
         ("time", "end", Some(t.end)),
         ("kernel", "h_over_dx", Some(k.h_over_dx)),
         ("output", "interval", o.interval),
@@ -346,6 +352,17 @@ fn fixed(v: f64, decimals: usize) -> String {
         format!("{v:.decimals$}")
     } else {
         format!("{v:.decimals$e}")
+    }
+}
+
+/// The names of the total strain's components in dimension `d` (probe fields, VTU arrays,
+/// `fields.csv` columns), each with its index in the layout `xx, yy, zz, xy, yz, zx`: `strain`
+/// in 1D; `exx, eyy, ezz, exy` in 2D (tensor shear, `ezz = 0` in plane strain); all six in 3D.
+pub fn strain_names(d: usize) -> &'static [(&'static str, usize)] {
+    match d {
+        1 => &[("strain", 0)],
+        2 => &[("exx", 0), ("eyy", 1), ("ezz", 2), ("exy", 3)],
+        _ => &[("exx", 0), ("eyy", 1), ("ezz", 2), ("exy", 3), ("eyz", 4), ("ezx", 5)],
     }
 }
 
@@ -442,8 +459,52 @@ fn unused(l: &Loaded, section: &str, key: &str, present: bool, kind: &str) -> Re
     }
 }
 
-/// Validates a loaded case and resolves it into a [`Setup`].
+/// Validates a loaded case and resolves it into a [`Setup`]. `time.courant` is resolved into
+/// `time.dt` first ([`courant_step`]); everything after reads the step as if it were written.
 pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
+    let t = &l.case.time;
+    match (t.dt, t.courant) {
+        (Some(_), Some(_)) => Err(l.error_at("time", "courant", "cannot be given with `time.dt`: give exactly one of them (`courant` takes the step from the stability limit)".into())),
+        (None, None) => Err(l.error_at("time", "dt", "is required, or `time.courant` (the step as a fraction of the stability limit, e.g. `courant = 0.9`): give exactly one of them".into())),
+        (Some(_), None) => prepare_resolved(l),
+        (None, Some(courant)) => {
+            let dt = courant_step(l, courant)?;
+            let mut resolved = l.clone();
+            resolved.case.time.dt = Some(dt);
+            prepare_resolved(&resolved)
+        }
+    }
+}
+
+/// The step of `time.courant = courant`: `courant` times the method's stability limit `cmax
+/// min(dx) / c` (`c` the fastest P-wave speed of the case's materials, `cmax` of
+/// [`Method::courant_limit`]), as `tsph check` reports it.
+fn courant_step(l: &Loaded, courant: f64) -> Result<f64, InputError> {
+    if !(courant.is_finite() && courant > 0.0 && courant <= 1.0) {
+        return Err(l.error_at("time", "courant", format!("must be in (0, 1] (got {}): the step as a fraction of the stability limit", short(courant))));
+    }
+    let geometry = geometry(l)?;
+    let method = method(l, &geometry)?;
+    let d = geometry.dim();
+    let material = material(l, d)?;
+    let body = body(l, &geometry)?;
+    let several = materials(l, &geometry, body.as_ref(), d)?;
+    let c = several.as_ref().map_or(material.wave_speed(d), |(e, _)| e.iter().map(|m| m.material.wave_speed(d)).fold(material.wave_speed(d), f64::max));
+    let Some(cmax) = method.courant_limit() else {
+        return Err(l.error_at("time", "courant", format!("needs a method with a stability limit; `{}` is unconditionally stable: give `time.dt`", method.name())));
+    };
+    let dt = courant * cmax * geometry.min_spacing() / c;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(l.error_at("time", "courant", format!("gives a step of {} s, not a positive number", short(dt))));
+    }
+    if dt > l.case.time.end {
+        return Err(l.error_at("time", "courant", format!("gives dt = {} s, longer than time.end = {} s: not one step fits", short(dt), short(l.case.time.end))));
+    }
+    Ok(dt)
+}
+
+/// [`prepare`] of a case whose step is `time.dt`.
+fn prepare_resolved(l: &Loaded) -> Result<Setup, InputError> {
     let c = &l.case;
     let geometry = geometry(l)?;
     let method = method(l, &geometry)?;
@@ -479,7 +540,8 @@ pub fn prepare(l: &Loaded) -> Result<Setup, InputError> {
         material,
         v0,
         duration,
-        dt: c.time.dt,
+        dt: c.time.dt(),
+        courant: c.time.courant,
         steps,
         kernel,
         probes,
@@ -508,7 +570,7 @@ fn damping(l: &Loaded) -> Result<f64, InputError> {
     let Some(d) = &l.case.damping else {
         return Ok(0.0);
     };
-    let dt = l.case.time.dt;
+    let dt = l.case.time.dt();
     if !d.rate.is_finite() || d.rate < 0.0 {
         return Err(l.error_at("damping", "rate", format!("must be a finite rate, zero or positive [1/s], not {}", d.rate)));
     }
@@ -1040,13 +1102,14 @@ fn time(l: &Loaded, geometry: &Geometry, material: &Material<f64>, method: Metho
     let c = &l.case;
     let d = geometry.dim();
     let t = &c.time;
-    if !(t.dt.is_finite() && t.dt > 0.0) {
-        return Err(l.error_at("time", "dt", format!("must be positive (got {})", short(t.dt))));
+    let dt = t.dt();
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(l.error_at("time", "dt", format!("must be positive (got {})", short(dt))));
     }
     if !(t.end.is_finite() && t.end > 0.0) {
         return Err(l.error_at("time", "end", format!("must be positive (got {})", short(t.end))));
     }
-    let ratio = t.end / t.dt;
+    let ratio = t.end / dt;
     if ratio > MAX_STEPS {
         return Err(l.error_at(
             "time",
@@ -1054,12 +1117,12 @@ fn time(l: &Loaded, geometry: &Geometry, material: &Material<f64>, method: Metho
             format!("needs {ratio:.3e} steps of dt; at most {MAX_STEPS:.0e} are allowed"),
         ));
     }
-    let steps = tsph::cases::steps_for(t.end, t.dt).map_err(|e| core_input_error(l, e))?;
+    let steps = tsph::cases::steps_for(t.end, dt).map_err(|e| core_input_error(l, e))?;
     if steps == 0 {
         return Err(l.error_at(
             "time",
             "dt",
-            format!("= {} s is longer than time.end = {} s: not one step fits", short(t.dt), short(t.end)),
+            format!("= {} s is longer than time.end = {} s: not one step fits", short(dt), short(t.end)),
         ));
     }
     // Von Neumann analysis of the two-step scheme with nearest-neighbour support, in 1D and on
@@ -1069,7 +1132,7 @@ fn time(l: &Loaded, geometry: &Geometry, material: &Material<f64>, method: Metho
     let c_wave = material.wave_speed(d);
     if let Some(cmax) = method.courant_limit() {
         let limit = cmax * dx / c_wave;
-        if t.dt > limit * (1.0 + 1e-12) && !t.allow_unstable {
+        if dt > limit * (1.0 + 1e-12) && !t.allow_unstable {
             return Err(l.error_at(
                 "time",
                 "dt",
@@ -1077,9 +1140,9 @@ fn time(l: &Loaded, geometry: &Geometry, material: &Material<f64>, method: Metho
                     "= {} s is above the stability limit of `{}`, {cmax:.4} min(dx)/c = {limit:.6e} s \
                      (Courant number {} > {cmax:.4}, c = {} m/s); lower it or set \
                      time.allow_unstable = true",
-                    short(t.dt),
+                    short(dt),
                     method.name(),
-                    fixed(t.dt * c_wave / dx, 4),
+                    fixed(dt * c_wave / dx, 4),
                     fixed(c_wave, 2)
                 ),
             ));
@@ -1161,7 +1224,7 @@ fn output(l: &Loaded, geometry: &Geometry, steps: u64) -> Result<Output, InputEr
         (_, Some(iv)) if !(iv.is_finite() && iv > 0.0) => {
             return Err(l.error_at("output", "interval", format!("must be positive (got {})", short(iv))))
         }
-        (_, Some(iv)) => ((iv / t.dt).round() as u64).max(1),
+        (_, Some(iv)) => ((iv / t.dt()).round() as u64).max(1),
         _ => (steps / 10).max(1),
     };
     if d >= 2 && steps / vtu_every > MAX_SNAPSHOTS {
@@ -1370,11 +1433,13 @@ fn probe_entries(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, Inpu
         let (field, x) = match (&p.field, p.x, predefined) {
             _ if reaction.is_some() => (Field::Stress(0), [0.0; 3]),
             (Some(f), Some(x), _) => {
-                let field = parse_field(f, d).ok_or_else(|| {
+                let strain = strain_names(d).iter().any(|(n, _)| n == f);
+                let field = if strain { Some(Field::Evp) } else { parse_field(f, d) };
+                let field = field.ok_or_else(|| {
                     let valid = match d {
-                        1 => "sigma, v, evp",
-                        2 => "sxx, syy, szz, sxy, vx, vy, evp",
-                        _ => "sxx, syy, szz, sxy, syz, szx, vx, vy, vz, evp",
+                        1 => "sigma, v, evp, strain",
+                        2 => "sxx, syy, szz, sxy, vx, vy, evp, exx, eyy, ezz, exy",
+                        _ => "sxx, syy, szz, sxy, syz, szx, vx, vy, vz, evp, exx, eyy, ezz, exy, eyz, ezx",
                     };
                     err("field", format!("`{}` is not a {d}D field; valid: {valid}", clip(f)))
                 })?;
@@ -1419,15 +1484,30 @@ fn probe_entries(l: &Loaded, geometry: &Geometry) -> Result<Vec<ProbeSpec>, Inpu
         };
         if !(x.iter().all(|v| v.is_finite()) && inside) {
             let at: Vec<String> = x[..d].iter().map(|&v| short(v)).collect();
-            return Err(err("x", format!("position ({}) of probe `{}` is outside the body", at.join(", "), p.name)));
+            // The key of the first coordinate outside the box's extent along its axis.
+            let extents: Vec<f64> = match *geometry {
+                Geometry::Bar { length, .. } => vec![length],
+                Geometry::Specimen { width, height, .. } => vec![width, height],
+                Geometry::Block { width, height, depth, .. } => vec![width, height, depth],
+            };
+            let axis = (0..d).find(|&k| !(x[k].is_finite() && (0.0..=extents[k]).contains(&x[k]))).unwrap_or(0);
+            return Err(err(["x", "y", "z"][axis], format!("position ({}) of probe `{}` is outside the body", at.join(", "), p.name)));
         }
         let reference = crate::case::reference::parse(l, k, p.reference.as_ref())?;
+        let strain = match (&p.field, &reaction) {
+            (Some(f), None) => strain_names(d).iter().find(|(n, _)| n == f).map(|&(_, c)| c),
+            _ => None,
+        };
+        if strain.is_some() && l.case.case.method == "newmark" {
+            return Err(err("field", format!("`{}`: strain probes need `case.method = \"tsph\"` or `\"tg\"` (Newmark has elements, not particles)", p.field.as_deref().unwrap_or(""))));
+        }
         out.push(ProbeSpec {
             name: p.name.clone(),
             field,
             x,
             reaction,
             reference,
+            strain,
         });
     }
     Ok(out)

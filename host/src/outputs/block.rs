@@ -83,7 +83,7 @@ pub fn plane_svg(s: &Setup, last: &Snapshot) -> String {
 /// the six stresses, the velocity and evp of every real particle, x fastest), the `.pvd`
 /// collection and `plane.svg`.
 pub fn finish(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> Result<(), RunError> {
-    let mut csv = String::from("X,Y,Z,x,y,z,sxx,syy,szz,sxy,syz,szx,vx,vy,vz,evp\n");
+    let mut csv = format!("X,Y,Z,x,y,z,sxx,syy,szz,sxy,syz,szx,vx,vy,vz,evp{}\n", crate::outputs::strain::csv_header(last, 3));
     for (i, f) in last.fields.iter().enumerate() {
         let (p, u) = (last.reference[i], last.disp[i]);
         let (pz, uz) = (last.z_reference.get(i).copied().unwrap_or(0.0), last.z_disp.get(i).copied().unwrap_or(0.0));
@@ -91,7 +91,7 @@ pub fn finish(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> 
         for c in 0..6 {
             let _ = write!(csv, ",{:e}", f.s[c]);
         }
-        let _ = writeln!(csv, ",{:e},{:e},{:e},{:e}", f.v[0], f.v[1], f.v[2], f.evp);
+        let _ = writeln!(csv, ",{:e},{:e},{:e},{:e}{}", f.v[0], f.v[1], f.v[2], f.evp, crate::outputs::strain::csv_values(last, 3, i));
     }
     let path = out.join("fields.csv");
     write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;

@@ -11,6 +11,7 @@ pub mod metrics;
 pub mod raster;
 pub mod snapshot;
 pub mod specimen;
+pub mod strain;
 pub mod summary;
 pub mod svg;
 pub mod vtu;

@@ -24,6 +24,9 @@ pub struct Snapshot {
     pub z_disp: Vec<f64>,
     /// Material index of every real particle, for a body of several materials (empty for one).
     pub material: Vec<u8>,
+    /// Total strain of every real particle, `[exx, eyy, ezz, exy, eyz, ezx]` (tensor shear;
+    /// [`crate::outputs::strain`]); empty until [`Snapshot::with_strain`].
+    pub strain: Vec<[f64; 6]>,
 }
 
 impl Snapshot {
@@ -55,6 +58,7 @@ impl Snapshot {
         let three = D > 2;
         let material = if s.problem().material_count() > 1 { (0..lat.len(Set::Real)).map(|i| s.material_index(Set::Real, i)).collect() } else { Vec::new() };
         Snapshot {
+            strain: Vec::new(),
             material,
             t: s.steps() as f64 * s.problem().dt.f64(),
             dims,
@@ -65,5 +69,21 @@ impl Snapshot {
             z_reference: if three { (0..lat.len(Set::Real)).map(|i| lat.position(Set::Real, i)[D - 1].f64()).collect() } else { Vec::new() },
             z_disp: if three { s.displacement().iter().map(|u| u[D - 1].f64()).collect() } else { Vec::new() },
         }
+    }
+
+    /// The displacement of particle `i` as 3 components (zero beyond the dimension).
+    pub fn displacement3(&self, i: usize) -> [f64; 3] {
+        let u = self.disp.get(i).copied().unwrap_or([0.0; 2]);
+        [u[0], u[1], self.z_disp.get(i).copied().unwrap_or(0.0)]
+    }
+
+    /// The snapshot with the total strain of every particle, from its displacements and the
+    /// strain operator `op` of its lattice.
+    pub fn with_strain(mut self, op: &crate::outputs::strain::StrainOp) -> Self {
+        if op.len() == self.disp.len() {
+            let e = op.all(&|j| self.displacement3(j));
+            self.strain = e;
+        }
+        self
     }
 }

@@ -51,10 +51,10 @@ pub struct BandReport {
 /// position `x`, `sigma`, `v`, `evp`, displacement `u`) and the `.pvd` collection of its VTU
 /// snapshots.
 pub fn finish_bar(s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)]) -> Result<(), RunError> {
-    let mut csv = String::from("X,x,sigma,v,evp,u\n");
+    let mut csv = format!("X,x,sigma,v,evp,u{}\n", crate::outputs::strain::csv_header(last, 1));
     for (i, f) in last.fields.iter().enumerate() {
         let (p, u) = (last.reference[i][0], last.disp[i][0]);
-        let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e},{:e}", p, p + u, f.s[0], f.v[0], f.evp, u);
+        let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e},{:e}{}", p, p + u, f.s[0], f.v[0], f.evp, u, crate::outputs::strain::csv_values(last, 1, i));
     }
     let path = out.join("fields.csv");
     write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
@@ -175,12 +175,12 @@ pub fn finish(
     let Geometry::Specimen { width, height, .. } = s.geometry else {
         return Err(RunError::Io("not a specimen".into()));
     };
-    let mut csv = String::from("X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp\n");
+    let mut csv = format!("X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp{}\n", crate::outputs::strain::csv_header(last, 2));
     for (i, f) in last.fields.iter().enumerate() {
         let (p, u) = (last.reference[i], last.disp[i]);
         let _ = writeln!(
             csv,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}{}",
             p[0],
             p[1],
             p[0] + u[0],
@@ -191,7 +191,8 @@ pub fn finish(
             f.s[2],
             f.v[0],
             f.v[1],
-            f.evp
+            f.evp,
+            crate::outputs::strain::csv_values(last, 2, i)
         );
     }
     let path = out.join("fields.csv");

@@ -58,6 +58,14 @@ pub struct Summary {
     /// also says so on stderr).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub energy_balance_exceeded: bool,
+    /// The largest absolute principal total strain of the run, over every particle, looked at
+    /// every `max(1, steps / 100)` steps and at the last step; TSPH and Taylor-Galerkin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_strain: Option<f64>,
+    /// `true` when `max_strain` exceeds [`crate::outputs::strain::SMALL_STRAIN_LIMIT`] (5 %): the
+    /// run left the small-strain model (also said on stderr).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub small_strain_exceeded: bool,
     /// Shear band figures (specimen).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub band: Option<BandReport>,

@@ -122,7 +122,8 @@ fn lattice_cells(nx: usize, ny: usize, nz: usize) -> (Vec<usize>, usize, u8) {
 
 /// The arrays of a snapshot's VTU: the lattice cells and, as 3-component vectors (z = 0 below
 /// 3D) or scalars, the points (reference positions), `velocity`, `displacement`, `evp` and the
-/// stresses (`sxx`, `syy`, `szz`, `sxy`; in 3D also `syz`, `szx`); for a body of several
+/// stresses (`sxx`, `syy`, `szz`, `sxy`; in 3D also `syz`, `szx`), `von_mises`, `pressure` and
+/// the total strain ([`crate::outputs::strain::push_vtu_arrays`]); for a body of several
 /// materials also `material`, each particle's material index.
 struct VtuArrays {
     cells: usize,
@@ -154,6 +155,7 @@ impl VtuArrays {
         for (c, name) in STRESS.iter().enumerate().take(if three { 6 } else { 4 }) {
             point_data.push((name, 1, scalar(&|i| s.fields[i].s[c])));
         }
+        crate::outputs::strain::push_vtu_arrays(s, &mut |name, v| point_data.push((name, 1, Floats::new(v, full))));
         if !s.material.is_empty() {
             // The index into `tsph check`'s list of materials (interface materials included).
             point_data.push(("material", 1, scalar(&|i| f64::from(s.material.get(i).copied().unwrap_or(0)))));

@@ -87,6 +87,9 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
         }
     }
     let _ = writeln!(o, "  time           {} steps of dt = {:e} s to t = {:e} s", s.steps, s.dt, s.steps as f64 * s.dt);
+    if let Some(k) = s.courant {
+        let _ = writeln!(o, "  time step      dt = {:e} s chosen by time.courant = {k} x the stability limit below", s.dt);
+    }
     let spacing: Vec<(&str, f64)> = match s.geometry {
         Geometry::Bar { length, particles } => vec![("dx", length / (particles - 1) as f64)],
         Geometry::Specimen { width, height, nx, ny } => {

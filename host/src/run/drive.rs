@@ -170,6 +170,7 @@ struct Raw {
     first_yield: Option<f64>,
     iterations: u32,
     energy: Option<crate::run::energy::Ledger>,
+    strain: Option<crate::run::stepper::StrainPeak>,
 }
 
 /// What a run records into its folder as it goes: `history.csv` (and the rows in memory), the VTU
@@ -314,6 +315,9 @@ impl<'a> Recorder<'a> {
             self.first_yield = Some(run.steps() as f64 * s.dt);
         }
         let n = run.steps();
+        if n.is_multiple_of(strain_every(s)) || n == s.steps {
+            run.stepper().track_strain();
+        }
         if self.snapshots && (n.is_multiple_of(s.vtu_every) || n == s.steps) {
             self.snapshot(run)?;
         }
@@ -346,8 +350,16 @@ impl<'a> Recorder<'a> {
             first_yield: self.first_yield,
             iterations: self.iterations,
             energy: run.energy().cloned(),
+            strain: run.stepper().max_strain(),
         })
     }
+}
+
+/// Steps between two looks at the largest strain of the run (the small-strain warning): every
+/// step up to 200 steps, else about 100 looks spread evenly over the run, and its last step (a
+/// look costs a gradient over every particle, a fraction of a step).
+fn strain_every(s: &Setup) -> u64 {
+    (s.steps / 100).max(1)
 }
 
 /// Steps the open run to the case's end, records each step, and stops early on a failure, a
@@ -457,6 +469,16 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Re
             summary.case,
             summary.energy_balance_error.unwrap_or(0.0),
             crate::run::energy::BALANCE_LIMIT
+        ));
+    }
+    if summary.small_strain_exceeded {
+        let at = r.strain.as_ref().map(|p| p.at.iter().map(|x| format!("{x:.4e}")).collect::<Vec<_>>().join(", ")).unwrap_or_default();
+        watch.note(&format!(
+            "warning: {}: strain {:.4} at ({at}) m, step {}, exceeds {}: tsph is a small-strain code (the kernel is Lagrangian on the reference configuration), results beyond are outside its model",
+            summary.case,
+            summary.max_strain.unwrap_or(0.0),
+            r.strain.as_ref().map_or(0, |p| p.step),
+            crate::outputs::strain::SMALL_STRAIN_LIMIT
         ));
     }
     let r = Raw { failure: crate::run::guard::seal(&mut summary).or(r.failure), ..r };
@@ -575,6 +597,8 @@ fn summary_of(
         first_yield_time: r.first_yield,
         energy_balance_error: r.energy.as_ref().and_then(|e| e.balance_error()),
         energy_balance_exceeded: r.energy.as_ref().and_then(|e| e.balance_error()).is_some_and(|e| e > crate::run::energy::BALANCE_LIMIT),
+        max_strain: r.strain.as_ref().map(|p| p.value),
+        small_strain_exceeded: r.strain.as_ref().is_some_and(|p| p.value > crate::outputs::strain::SMALL_STRAIN_LIMIT),
         band,
         complete: failure.is_none(),
         failure,
@@ -590,7 +614,7 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
     impl Tiered for Replay {
         type Out = Option<Snapshot>;
         fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError> {
-            with_solver::<T, D, N, E, _>(s, |mut solver, _, _| {
+            with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
                 // From the same start as the run: its `[initial]` state, if any.
                 set_initial(s, &mut solver)?;
                 for _ in 0..self.0 {
@@ -598,7 +622,8 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
                         .step_with(&crate::run::par::host_exec())
                         .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
                 }
-                Ok(Some(Snapshot::of(&solver)))
+                let strain = crate::outputs::strain::StrainOp::build(&lat, h0, solver.problem().kernel.shape);
+                Ok(Some(Snapshot::of(&solver).with_strain(&strain)))
             })
         }
     }

@@ -144,3 +144,23 @@ pub fn restore(s: &Setup, run: &mut Run<'_>, k: &Checkpoint) -> Result<(), RunEr
     crate::run::guard::check_speed(s, speed, k.step).map_err(|why| bad(format!("checkpoint's state: {why}")))?;
     Ok(())
 }
+
+/// For `tsph resume DIR` of a folder without a checkpoint: the message that its run is complete
+/// (its `summary.json` says `complete: true`: a complete run removes its checkpoint), or `None`
+/// (a checkpoint is there, or the folder holds no complete run: the checkpoint's own error
+/// says why).
+pub fn completed(dir: &std::path::Path) -> Option<String> {
+    if dir.join(FILE).exists() {
+        return None;
+    }
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    (v.get("complete")? == &serde_json::Value::Bool(true)).then(|| {
+        format!(
+            "{}: the run is complete (case `{}`, {} steps, summary.json says complete: true); nothing to resume",
+            dir.display(),
+            v.get("case").and_then(|c| c.as_str()).unwrap_or("?"),
+            v.get("steps").and_then(|c| c.as_u64()).unwrap_or(0)
+        )
+    })
+}

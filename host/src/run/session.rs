@@ -22,7 +22,7 @@ use crate::case::setup::{Method, Setup};
 use crate::error::RunError;
 use crate::outputs::snapshot::Snapshot;
 use crate::run::energy::Ledger;
-use crate::run::stepper::{dispatch, newmark_bar, probes_of, set_initial, setup_error, with_solver, zeroed, NewmarkRun, SphRun, Stepper, Tiered};
+use crate::run::stepper::{dispatch, newmark_bar, set_initial, setup_error, with_solver, zeroed, NewmarkRun, SphRun, Stepper, Tiered};
 use tsph::Real;
 
 /// An open run of a validated case: the solver of its method on a workspace of its tier.
@@ -152,11 +152,7 @@ impl<R, F: FnOnce(&mut Run<'_>) -> Result<R, RunError>> Tiered for Open<F> {
     fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<R, RunError> {
         with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
             set_initial(s, &mut solver)?;
-            let probes = probes_of(s, &lat, h0)?;
-            let mut ledger = Ledger::default();
-            ledger.record(&solver);
-            let reactions = s.probes.iter().map(|p| p.reaction).collect();
-            let mut sph = SphRun { solver, probes, reactions, ledger };
+            let mut sph = SphRun::new(s, solver, h0, &lat)?;
             (self.0)(&mut Run::new(s, &mut sph))
         })
     }

@@ -69,6 +69,24 @@ pub(crate) trait Stepper {
     fn ledger(&self) -> Option<&crate::run::energy::Ledger> {
         None
     }
+    /// Takes the largest principal strain of the state now into the run's largest so far.
+    fn track_strain(&mut self) {}
+    /// The largest absolute principal strain of the states tracked so far, the step it was
+    /// reached at and the particle's reference position, where the method has particles.
+    fn max_strain(&self) -> Option<StrainPeak> {
+        None
+    }
+}
+
+/// The largest absolute principal strain of a run ([`Stepper::max_strain`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrainPeak {
+    /// The strain [-].
+    pub value: f64,
+    /// The step it was reached at.
+    pub step: u64,
+    /// The particle's reference position [m] (one number per axis).
+    pub at: Vec<f64>,
 }
 
 /// The particle an error names: its set and index.
@@ -90,6 +108,40 @@ pub(crate) struct SphRun<'w, T: Real, const D: usize, const N: usize, const E: u
     /// Per probe: a reaction on a face instead of a point value.
     pub(crate) reactions: Vec<Option<(tsph::Face, bool)>>,
     pub(crate) ledger: crate::run::energy::Ledger,
+    /// The total strain's gradient operator ([`crate::outputs::strain`]).
+    pub(crate) strain: crate::outputs::strain::StrainOp,
+    /// Per probe: a strain probe's interpolation weights over the real particles and its
+    /// component ([`strain_probes_of`]).
+    pub(crate) strain_probes: Vec<Option<StrainProbe>>,
+    /// The largest principal strain so far: value, step, particle.
+    pub(crate) strain_max: (f64, u64, usize),
+}
+
+/// A probe of a strain component: the interpolation weights of its point over the real
+/// particles and the component (layout `xx, yy, zz, xy, yz, zx`).
+#[derive(Debug, Clone)]
+pub(crate) struct StrainProbe {
+    weights: Vec<(usize, f64)>,
+    component: usize,
+}
+
+impl<'w, T: Real, const D: usize, const N: usize, const E: usize> SphRun<'w, T, D, N, E> {
+    /// Builds the stepper of an open solver: probes, the ledger's first row, the strain.
+    pub(crate) fn new(s: &Setup, solver: Solver<'w, T, D, N, E>, h0: T, lat: &tsph::Lattice<T, D>) -> Result<Self, RunError> {
+        let probes = probes_of(s, lat, h0)?;
+        let mut ledger = crate::run::energy::Ledger::default();
+        ledger.record(&solver);
+        let reactions = s.probes.iter().map(|p| p.reaction).collect();
+        let strain = crate::outputs::strain::StrainOp::build(lat, h0, solver.problem().kernel.shape);
+        let strain_probes = strain_probes_of(s, lat, h0)?;
+        Ok(SphRun { solver, probes, reactions, ledger, strain, strain_probes, strain_max: (0.0, 0, 0) })
+    }
+
+    /// The displacement of real particle `j`, 3 components.
+    fn disp3(&self, j: usize) -> [f64; 3] {
+        let u = self.solver.displacement().get(j).copied().unwrap_or([T::ZERO; D]);
+        core::array::from_fn(|k| if k < D { u[k].f64() } else { 0.0 })
+    }
 }
 
 impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun<'_, T, D, N, E> {
@@ -108,11 +160,25 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
         self.probes
             .iter()
             .zip(self.reactions.iter())
-            .map(|(p, r)| match r {
-                Some((face, mean)) => crate::case::faces::reaction_of(&self.solver, *face, *mean),
-                None => p.sample(self.solver.real()).f64(),
+            .zip(self.strain_probes.iter())
+            .map(|((p, r), e)| match (r, e) {
+                (Some((face, mean)), _) => crate::case::faces::reaction_of(&self.solver, *face, *mean),
+                (None, Some(e)) => e.weights.iter().map(|&(j, w)| w * self.strain.at(j, &|k| self.disp3(k))[e.component]).sum(),
+                (None, None) => p.sample(self.solver.real()).f64(),
             })
             .collect()
+    }
+    fn track_strain(&mut self) {
+        let (e, i) = self.strain.max_principal(&|k| self.disp3(k));
+        if e > self.strain_max.0 {
+            self.strain_max = (e, self.solver.steps(), i);
+        }
+    }
+    fn max_strain(&self) -> Option<StrainPeak> {
+        let (value, step, i) = self.strain_max;
+        let lat = &self.solver.problem().lattice;
+        let at = if i < lat.len(Set::Real) { lat.position(Set::Real, i).iter().map(|x| x.f64()).collect() } else { Vec::new() };
+        Some(StrainPeak { value, step, at })
     }
     fn speed_now(&self) -> f64 {
         self.solver
@@ -125,7 +191,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
         self.solver.real().iter().any(|f| f.evp > T::ZERO)
     }
     fn snapshot(&self) -> Option<Snapshot> {
-        Some(Snapshot::of(&self.solver))
+        Some(Snapshot::of(&self.solver).with_strain(&self.strain))
     }
     fn save(&self) -> Vec<Vec<f64>> {
         let mut f = Vec::with_capacity(10 * self.solver.real().len());
@@ -134,13 +200,21 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
             f.push(x.evp.f64());
         }
         let d = self.solver.displacement().iter().flat_map(|u| u.iter().map(|v| v.f64())).collect();
-        vec![f, d, self.ledger.save()]
+        let (e, at, i) = self.strain_max;
+        vec![f, d, self.ledger.save(), vec![e, at as f64, i as f64]]
     }
     fn restore(&mut self, step: u64, state: &[Vec<f64>]) -> Result<(), tsph::Error> {
-        let (f, d, ledger) = match state {
-            [f, d] => (f, d, None),
-            [f, d, l] => (f, d, Some(crate::run::energy::Ledger::restore(l).ok_or(BAD_STATE)?)),
+        let (f, d, ledger, strain) = match state {
+            [f, d] => (f, d, None, None),
+            [f, d, l] => (f, d, Some(crate::run::energy::Ledger::restore(l).ok_or(BAD_STATE)?), None),
+            [f, d, l, e] => (f, d, Some(crate::run::energy::Ledger::restore(l).ok_or(BAD_STATE)?), Some(e)),
             _ => return Err(BAD_STATE),
+        };
+        // The largest strain before the checkpoint (value, step, particle).
+        self.strain_max = match strain.map(Vec::as_slice) {
+            None => (0.0, 0, 0),
+            Some(&[e, at, i]) if e.is_finite() && e >= 0.0 && at >= 0.0 && at <= step as f64 && i >= 0.0 && (i as usize) < self.solver.real().len() => (e, at as u64, i as usize),
+            Some(_) => return Err(BAD_STATE),
         };
         let n = self.solver.real().len();
         if f.len() != 10 * n || d.len() != D * n {
@@ -279,6 +353,37 @@ pub(crate) fn probes_of<T: Real, const D: usize>(s: &Setup, lat: &tsph::Lattice<
         .collect()
 }
 
+
+/// The strain probes of the case (`None` for the others): the linear-corrected interpolation of
+/// the real particles at the probe's point, or the particle itself at a particle (the rule of
+/// [`tsph::Probe`]).
+pub(crate) fn strain_probes_of<T: Real, const D: usize>(s: &Setup, lat: &tsph::Lattice<T, D>, h0: T) -> Result<Vec<Option<StrainProbe>>, RunError> {
+    use tsph::operator::{interpolation_weights, At, Interpolation};
+    s.probes
+        .iter()
+        .map(|p| {
+            let Some(component) = p.strain else { return Ok(None) };
+            let (dx, counts) = (lat.spacing(), lat.counts());
+            let mut m = [0usize; D];
+            let mut on_particle = true;
+            for k in 0..D {
+                let q = p.x[k] / dx[k].f64();
+                let r = (q + 0.5).floor();
+                on_particle &= (q - r).abs() <= 1e-6;
+                m[k] = (r.max(0.0) as usize).min(counts[k] - 1);
+            }
+            let weights = if on_particle {
+                vec![(lat.linear_index(Set::Real, &m), 1.0)]
+            } else {
+                let x: [T; D] = core::array::from_fn(|k| T::of(p.x[k]));
+                let mut w = heapless::Vec::<(u32, T), { tsph::probe::PROBE_NEIGHBOURS }>::new();
+                interpolation_weights(lat, Set::Real, &At::point(x), h0, Interpolation::Linear, &mut w).map_err(|e| setup_error(&format!("probe `{}`", p.name), e))?;
+                w.iter().map(|&(j, wj)| (j as usize, wj.f64())).collect()
+            };
+            Ok(Some(StrainProbe { weights, component }))
+        })
+        .collect()
+}
 
 /// Sets the case's `[initial]` state (with the boundary data at `t = 0`), if it has one.
 pub(crate) fn set_initial<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, solver: &mut Solver<T, D, N, E>) -> Result<(), RunError> {
