@@ -60,9 +60,9 @@ fn bar_writes_fields_and_line_vtu() {
     let out = tmp("fields");
     common::run(&case("bar_elastic.toml"), &out, &[]);
     let (names, rows) = csv(&out.join("fields.csv"));
-    assert_eq!(names.join(","), "X,x,sigma,v,evp,u");
+    assert_eq!(names.join(","), "X,x,sigma,v,evp,u,strain");
     assert_eq!(rows.len(), 100);
-    assert!(rows.iter().all(|r| r.len() == 6 && r.iter().all(|v| v.is_finite())));
+    assert!(rows.iter().all(|r| r.len() == 7 && r.iter().all(|v| v.is_finite())));
     assert!((rows[0][5] - 2.5e-3).abs() < 1e-12, "{:?}", rows[0]);
     assert_eq!(rows[99][5], 0.0);
     let vtu: Vec<_> = std::fs::read_dir(out.join("vtu")).unwrap().collect();

@@ -25,7 +25,7 @@ pub struct Snapshot {
     /// Material index of every real particle, for a body of several materials (empty for one).
     pub material: Vec<u8>,
     /// Total strain of every real particle, `[exx, eyy, ezz, exy, eyz, ezx]` (tensor shear;
-    /// [`crate::outputs::strain`]); empty until [`Snapshot::with_strain`].
+    /// [`crate::outputs::strain`]); empty until [`crate::outputs::strain::with_strain`].
     pub strain: Vec<[f64; 6]>,
 }
 
@@ -75,15 +75,5 @@ impl Snapshot {
     pub fn displacement3(&self, i: usize) -> [f64; 3] {
         let u = self.disp.get(i).copied().unwrap_or([0.0; 2]);
         [u[0], u[1], self.z_disp.get(i).copied().unwrap_or(0.0)]
-    }
-
-    /// The snapshot with the total strain of every particle, from its displacements and the
-    /// strain operator `op` of its lattice.
-    pub fn with_strain(mut self, op: &crate::outputs::strain::StrainOp) -> Self {
-        if op.len() == self.disp.len() {
-            let e = op.all(&|j| self.displacement3(j));
-            self.strain = e;
-        }
-        self
     }
 }

@@ -150,6 +150,16 @@ pub fn pressure(s: &[f64; 6]) -> f64 {
 
 pub use crate::case::setup::strain_names as names;
 
+/// The snapshot `sn` with the total strain of every particle, from its displacements and the
+/// strain operator `op` of its lattice.
+pub fn with_strain(mut sn: crate::outputs::snapshot::Snapshot, op: &StrainOp) -> crate::outputs::snapshot::Snapshot {
+    if op.len() == sn.disp.len() {
+        let e = op.all(&|j| sn.displacement3(j));
+        sn.strain = e;
+    }
+    sn
+}
+
 /// The VTU arrays of this module, by name, in order: `von_mises`, `pressure`, then the strain
 /// components of [`names`] (when the snapshot has its strain).
 pub fn push_vtu_arrays(s: &crate::outputs::snapshot::Snapshot, push: &mut dyn FnMut(&'static str, Vec<f64>)) {

@@ -623,7 +623,7 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
                         .map_err(|e| RunError::Numerical(format!("replaying the run: {e}")))?;
                 }
                 let strain = crate::outputs::strain::StrainOp::build(&lat, h0, solver.problem().kernel.shape);
-                Ok(Some(Snapshot::of(&solver).with_strain(&strain)))
+                Ok(Some(crate::outputs::strain::with_strain(Snapshot::of(&solver), &strain)))
             })
         }
     }

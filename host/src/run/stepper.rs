@@ -191,7 +191,7 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
         self.solver.real().iter().any(|f| f.evp > T::ZERO)
     }
     fn snapshot(&self) -> Option<Snapshot> {
-        Some(Snapshot::of(&self.solver).with_strain(&self.strain))
+        Some(crate::outputs::strain::with_strain(Snapshot::of(&self.solver), &self.strain))
     }
     fn save(&self) -> Vec<Vec<f64>> {
         let mut f = Vec::with_capacity(10 * self.solver.real().len());
