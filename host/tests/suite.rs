@@ -15,6 +15,8 @@ mod block3d;
 mod boundaries;
 #[path = "case_reference.rs"]
 mod case_reference;
+#[path = "cli_items.rs"]
+mod cli_items;
 #[path = "energy.rs"]
 mod energy;
 #[path = "evp.rs"]
@@ -51,5 +53,7 @@ mod runs;
 mod smooth;
 #[path = "specimen.rs"]
 mod specimen;
+#[path = "strain.rs"]
+mod strain;
 #[path = "vtu.rs"]
 mod vtu;

@@ -12,6 +12,7 @@ pub mod picture;
 pub mod raster;
 pub mod snapshot;
 pub mod specimen;
+pub mod strain;
 pub mod summary;
 pub mod svg;
 pub mod vtu;

@@ -29,6 +29,9 @@ pub struct Snapshot {
     pub present: Vec<bool>,
     /// The same for the virtual particles (the lattice cells, in lattice order).
     pub cells: Vec<bool>,
+    /// Total strain of every real particle, `[exx, eyy, ezz, exy, eyz, ezx]` (tensor shear;
+    /// [`crate::outputs::strain`]); empty until [`crate::outputs::strain::with_strain`].
+    pub strain: Vec<[f64; 6]>,
 }
 
 impl Snapshot {
@@ -74,6 +77,7 @@ impl Snapshot {
         let body = lat.body().is_some();
         let mask = |set: Set| if body { (0..lat.len(set)).map(|i| lat.present(set, i)).collect() } else { Vec::new() };
         Snapshot {
+            strain: Vec::new(),
             material,
             present: mask(Set::Real),
             cells: mask(Set::Virtual),
@@ -86,5 +90,11 @@ impl Snapshot {
             z_reference: if three { (0..lat.len(Set::Real)).map(|i| lat.position(Set::Real, i)[D - 1].f64()).collect() } else { Vec::new() },
             z_disp: if three { s.displacement().iter().map(|u| u[D - 1].f64()).collect() } else { Vec::new() },
         }
+    }
+
+    /// The displacement of particle `i` as 3 components (zero beyond the dimension).
+    pub fn displacement3(&self, i: usize) -> [f64; 3] {
+        let u = self.disp.get(i).copied().unwrap_or([0.0; 2]);
+        [u[0], u[1], self.z_disp.get(i).copied().unwrap_or(0.0)]
     }
 }

@@ -142,7 +142,8 @@ fn body_cells(s: &Snapshot, all: &[usize], per_cell: usize) -> Vec<usize> {
 
 /// The arrays of a snapshot's VTU: the lattice cells and, as 3-component vectors (z = 0 below
 /// 3D) or scalars, the points (reference positions), `velocity`, `displacement`, `evp` and the
-/// stresses (`sxx`, `syy`, `szz`, `sxy`; in 3D also `syz`, `szx`); for a body of several
+/// stresses (`sxx`, `syy`, `szz`, `sxy`; in 3D also `syz`, `szx`), `von_mises`, `pressure` and
+/// the total strain ([`crate::outputs::strain::push_vtu_arrays`]); for a body of several
 /// materials also `material`, each particle's material index.
 ///
 /// In a body that is not the whole box the points are the real particles that exist
@@ -185,6 +186,7 @@ impl VtuArrays {
         for (c, name) in STRESS.iter().enumerate().take(if three { 6 } else { 4 }) {
             point_data.push((name, 1, scalar(&|i| s.fields[i].s[c])));
         }
+        crate::outputs::strain::push_vtu_arrays(s, &mut |name, v| point_data.push((name, 1, Floats::new(v, full))));
         if !s.material.is_empty() {
             // The index into `tsph check`'s list of materials (interface materials included).
             point_data.push(("material", 1, scalar(&|i| f64::from(s.material.get(i).copied().unwrap_or(0)))));
