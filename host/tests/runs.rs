@@ -102,9 +102,12 @@ fn a_reused_folder_is_refused_or_replaced_never_mixed() {
     );
     let vtu: Vec<String> = std::fs::read_dir(d.join("vtu")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(!vtu.is_empty() && vtu.iter().all(|n| n.starts_with("bar_perzyna_n2_")), "{vtu:?}");
-    // The 2D run's checkpoint went with it: nothing to resume into the bar's folder.
+    // The 2D run's checkpoint went with it: nothing to resume into the bar's folder, which holds
+    // the bar's complete run (and says so).
     let o = tsph(&["resume", d.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
+    let said = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(0), "{said}");
+    assert!(said.contains("the run is complete"), "{said}");
     // Files tsph did not write are never deleted, even with --force.
     std::fs::write(d.join("notes.txt"), "mine").unwrap();
     let o = run(&case("bar_perzyna_n2.toml"), &d, &[], &["--force"]);

@@ -40,9 +40,10 @@ fn shipped_specimen_forms_the_band() {
     assert!(f(&s, "max_speed") <= 2.0, "{s}");
     // fields.csv: one row per real particle with the documented columns, all finite.
     let (names, rows) = csv(&out.join("fields.csv"));
-    assert_eq!(names.join(","), "X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp");
+    // (the total strain's columns last: docs/outputs.md)
+    assert_eq!(names.join(","), "X,Y,x,y,sxx,syy,sxy,szz,vx,vy,evp,exx,eyy,ezz,exy");
     assert_eq!(rows.len(), 861);
-    assert!(rows.iter().all(|r| r.len() == 11 && r.iter().all(|v| v.is_finite())));
+    assert!(rows.iter().all(|r| r.len() == 15 && r.iter().all(|v| v.is_finite())));
     // The top face moved down by v * tf = 8 mm (the pulse), to the step.
     let top: Vec<&Vec<f64>> = rows.iter().filter(|r| r[1] == 1.0).collect();
     assert_eq!(top.len(), 21);
