@@ -17,14 +17,20 @@ pub fn case(name: &str) -> PathBuf {
 }
 
 /// A folder of the temporary directory, absent (removed if it was there), named after the test
-/// crate, this process and `tag`: the same `tag` gives the same folder.
+/// file, this process and `tag`: the same `tag` gives the same folder.
+#[track_caller]
 pub fn tmp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("tsph-{}-{}-{tag}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    // Named after the calling test file (all files are one test binary, one process: two files'
+    // tags must not meet).
+    let file = std::path::Path::new(std::panic::Location::caller().file());
+    let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("suite");
+    let d = std::env::temp_dir().join(format!("tsph-{stem}-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
 }
 
 /// A folder like [`tmp`] that no other call returns (tests run in parallel and may share tags).
+#[track_caller]
 pub fn fresh(tag: &str) -> PathBuf {
     static CALLS: AtomicUsize = AtomicUsize::new(0);
     tmp(&format!("{tag}-{}", CALLS.fetch_add(1, Ordering::Relaxed)))
