@@ -111,7 +111,7 @@ fn main() -> Result<(), tsph::Error> {
         let (kind, comp) = match c.component {
             Component::Velocity(a) => (0.0, a as f64),
             Component::Stress(s) => (1.0, s as f64),
-            Component::Absorbing(_) | Component::Surface => unreachable!("the specimen has no absorbing face nor body surface"),
+            _ => unreachable!("the specimen has no absorbing face nor body surface"),
         };
         let (v, d) = match c.value {
             TimeFunction::Constant(v) => (v, -1.0),

@@ -185,7 +185,7 @@ impl<T: Real, const D: usize> Waves<T, D> {
                 // An absorbing face keeps the upwind rule (no mirror): nothing comes back in.
                 Component::Absorbing(_) => {}
                 // The body's surface is no face of the box (its axis has no rule).
-                Component::Surface => {}
+                Component::Surface | Component::SurfaceShear | Component::SurfaceSlip | Component::SurfaceVelocity(_) | Component::SurfaceAbsorbing(_) => {}
             }
         }
         Waves {

@@ -35,3 +35,5 @@ mod smooth_limiter;
 mod solver;
 #[path = "specimen.rs"]
 mod specimen;
+#[path = "surfaces.rs"]
+mod surfaces;

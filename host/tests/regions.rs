@@ -324,3 +324,66 @@ fn bad_bodies_and_materials_are_refused_with_the_key() {
     let island = "[[region]]\nname = \"half\"\nkind = \"box\"\nmin = [0.0, 0.0]\nmax = [0.04, 0.08]\n[[region]]\nname = \"island\"\nkind = \"ball\"\ncenter = [0.07, 0.07]\nradius = 0.003\n[[region]]\nname = \"body\"\nkind = \"union\"\nof = [\"half\", \"island\"]\n[body]\nregion = \"body\"";
     refused("island", &plate(island).replace("nx = 161\nny = 161", "nx = 17\nny = 17"), &["too few neighbours", "at (x, y) = (7.000000e-2, 6.500000e-2) m", "`body.region`"]);
 }
+
+/// The largest errors of the stresses against Lamé's solution (`a` = 10 mm, `b` = 20 mm,
+/// `p` = 1 MPa) in `fields.csv` of `dir` (spacing `h`), `[sigma_r over p, sigma_t relative]`:
+/// along theta = 0 (the nodes on y = 0), along theta = 45 degrees (the diagonal) up to two
+/// spacings from the outer surface, and on the diagonal's last two spacings.
+fn lame_errors(dir: &std::path::Path, h: f64) -> [[f64; 2]; 3] {
+    let (a, b, p) = (0.01, 0.02, 1.0e6);
+    let (aa, bb) = (p * a * a / (b * b - a * a), p * a * a * b * b / (b * b - a * a));
+    let (names, rows) = csv(&dir.join("fields.csv"));
+    let k: Vec<usize> = ["X", "Y", "sxx", "syy", "sxy"].iter().map(|n| col(&names, n)).collect();
+    let mut worst = [[0.0f64; 2]; 3];
+    for r in &rows {
+        let (x, y, sxx, syy, sxy) = (r[k[0]], r[k[1]], r[k[2]], r[k[3]], r[k[4]]);
+        let rr = x.hypot(y);
+        if rr < a || rr > b {
+            continue;
+        }
+        let (line, sr, st) = if y.abs() < 1e-6 * h {
+            (0, sxx, syy)
+        } else if (x - y).abs() < 1e-6 * h {
+            (if b - rr < 2.0 * h { 2 } else { 1 }, 0.5 * (sxx + syy) + sxy, 0.5 * (sxx + syy) - sxy)
+        } else {
+            continue;
+        };
+        let (er, et) = (aa - bb / (rr * rr), aa + bb / (rr * rr));
+        let e = [((sr - er) / p).abs(), ((st - et) / et).abs()];
+        for j in 0..2 {
+            worst[line][j] = worst[line][j].max(e[j]);
+        }
+    }
+    worst
+}
+
+/// Expected (Lamé's thick cylinder under internal pressure, the exact static solution
+/// `sigma_r = A - B / r^2`, `sigma_t = A + B / r^2`, `A = p a^2 / (b^2 - a^2)`,
+/// `B = p a^2 b^2 / (b^2 - a^2)`): the shipped `thick_cylinder` (a quarter annulus, b = 2a, a
+/// pressure ramped on the bore, dynamic relaxation, `[body] traction = "extrapolated"`) settles
+/// to it. Measured at 20 spacings across the wall, as shipped (docs/validation.md, "Thick
+/// cylinder"): along theta = 0 the radial stress within 0.76 % of `p` and the hoop stress within
+/// 1.66 % at every node, the surface particles included; along the diagonal the radial stress
+/// within 1.0 % and the hoop stress within 1.24 % up to two spacings from the outer surface,
+/// 2.3 % and 4.0 % at the two nodes there (the staircase of the convex outer surface is
+/// coarsest on the diagonal). At 10 spacings (`--set`) 3.3 % / 3.9 % along theta = 0 and 0.8 % /
+/// 3.0 % / 3.7 % on the diagonal; at 40 below 1.1 % / 0.5 % / 0.2 % / 0.3 % (tools/lame.py). The
+/// bounds are those measurements, rounded up.
+#[test]
+fn the_thick_cylinder_settles_to_lame() {
+    let dir = fresh("thick-cylinder");
+    let s = run(&case("thick_cylinder.toml"), &dir, &[]);
+    assert!(s["checksum"].is_string());
+    let w = lame_errors(&dir, 5e-4);
+    eprintln!("N = 20: {w:?}");
+    assert!(w[0][0] < 0.008 && w[0][1] < 0.017, "theta = 0: {w:?}");
+    assert!(w[1][0] < 0.0105 && w[1][1] < 0.013, "diagonal: {w:?}");
+    assert!(w[2][0] < 0.0105 && w[2][1] < 0.041, "diagonal near the outer surface: {w:?}");
+    let coarse = fresh("thick-cylinder-10");
+    let set = ["geometry.width=0.022", "geometry.height=0.022", "geometry.nx=23", "geometry.ny=23", "time.dt=8.0e-8"];
+    run(&case("thick_cylinder.toml"), &coarse, &set);
+    let w = lame_errors(&coarse, 1e-3);
+    eprintln!("N = 10: {w:?}");
+    assert!(w[0][0] < 0.034 && w[0][1] < 0.04, "theta = 0: {w:?}");
+    assert!(w[1][0].max(w[2][0]) < 0.009 && w[1][1] < 0.031 && w[2][1] < 0.038, "diagonal: {w:?}");
+}

@@ -55,5 +55,7 @@ mod smooth;
 mod specimen;
 #[path = "strain.rs"]
 mod strain;
+#[path = "surfaces.rs"]
+mod surfaces;
 #[path = "vtu.rs"]
 mod vtu;

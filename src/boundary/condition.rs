@@ -29,7 +29,76 @@ pub enum Component {
     /// traction, tension positive: `-value` is a pressure; `0` a free surface), no shear. The
     /// stress becomes `P sigma P + value n n` with `P = I - n n`: the components in the
     /// tangent plane are kept.
+    ///
+    /// On part of the surface ([`Condition::part`]) the value is scaled by the particle's share
+    /// of the part ([`Lattice::surface_share`]), and conditions on parts add up: the first
+    /// surface traction that reaches a particle in the order of the conditions sets
+    /// `P sigma P + share value n n`, a later one on another part adds its `share value n n`
+    /// (a particle where two loaded parts meet carries both shares). A condition on the whole
+    /// surface always sets.
     Surface,
+    /// 2D: the tangential traction on the body's surface along `s = (-n_y, n_x)` (the normal
+    /// turned counter-clockwise), value times the particle's share of the part: adds
+    /// `share value (n s + s n)` to the stress, after the surface traction set by an earlier
+    /// [`Component::Surface`] condition on the particle (without one, the traction is first
+    /// set to zero). The force on the body is `value s` per unit area.
+    SurfaceShear,
+    /// The tangential traction on the body's surface becomes zero, its normal traction is kept:
+    /// `sigma <- sigma - (n tau + tau n)`, `tau = P sigma n` (a surface whose normal velocity is
+    /// prescribed and whose tangential motion is free). Takes no value (zero).
+    SurfaceSlip,
+    /// The velocity on the body's surface in its local frame: `0` along the outward normal
+    /// (`v . n = value`: negative pushes into the body), `1` (2D) along `s = (-n_y, n_x)`. The
+    /// other components are kept.
+    SurfaceVelocity(u8),
+    /// The characteristic (absorbing) condition on the body's surface in its local frame, as
+    /// [`Component::Absorbing`] on a face: `0` the normal pair (traction `n . sigma . n`,
+    /// velocity `v . n`, impedance `rho c_p`), `1` the tangential pair (the tangential traction
+    /// `P sigma n` and velocity `P v` as vectors, impedance `rho c_s`). The outgoing
+    /// characteristic `t - Z v` of the particle's own state is kept and the incoming one set to
+    /// zero.
+    SurfaceAbsorbing(u8),
+}
+
+/// [`Condition::part`] of a condition on the whole body's surface (every primitive).
+pub const ALL_PARTS: u16 = u16::MAX;
+
+/// The traction vector `sigma . n` (stress layout `xx, yy, zz, xy, yz, zx`).
+fn traction<T: Real>(n: &[T; 3], s: &[T; 6]) -> [T; 3] {
+    let mut t = [T::ZERO; 3];
+    for (a, ta) in t.iter_mut().enumerate() {
+        for (b, nb) in n.iter().enumerate() {
+            *ta += s.get(stress_index(a, b)).copied().unwrap_or(T::ZERO) * *nb;
+        }
+    }
+    t
+}
+
+/// `s <- s + v (a b + b a) / 2` (`a b` the outer product; symmetric): with `a = b = n`,
+/// `v n n`.
+fn add_outer<T: Real>(a: &[T; 3], b: &[T; 3], v: T, s: &mut [T; 6]) {
+    let half = T::of(0.5);
+    for (x, y) in [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0)] {
+        let (Some(&ax), Some(&ay), Some(&bx), Some(&by)) = (a.get(x), a.get(y), b.get(x), b.get(y)) else {
+            continue;
+        };
+        let d = half * v * (ax * by + bx * ay);
+        if d == T::ZERO {
+            continue;
+        }
+        if let Some(slot) = s.get_mut(stress_index(x, y)) {
+            *slot += d;
+        }
+    }
+}
+
+/// The tangent `s = (-n_y, n_x)` of a 2D surface (the normal turned counter-clockwise).
+fn tangent<T: Real>(n: &[T; 3]) -> [T; 3] {
+    [-n[1], n[0], T::ZERO]
+}
+
+fn dot3<T: Real>(a: &[T; 3], b: &[T; 3]) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 
@@ -72,8 +141,16 @@ pub struct Condition<T> {
     pub range: [[T; 2]; 2],
     /// A fill condition applies only on the particles of its face that no other (non-fill)
     /// condition of the same face reaches: the rest of a partly loaded face (a host's implicit
-    /// free faces).
+    /// free faces; on [`Face::SURFACE`], the rest of a body's surface that named parts leave).
     pub fill: bool,
+    /// On [`Face::SURFACE`]: the primitives of the body's shape whose surface the condition
+    /// acts on, bit `k` for node `k` of [`Lattice::body`] (a [`crate::shape::Node::Leaf`]);
+    /// [`ALL_PARTS`] (the default) for the whole surface. A real particle belongs to the part
+    /// of the primitive whose surface is nearest to it ([`Lattice::surface_leaf`]); a traction
+    /// ([`Component::Surface`], [`Component::SurfaceShear`]) also reaches the particles whose
+    /// Voronoi cell holds some of the part's surface ([`Lattice::surface_share`] above 0), with
+    /// that share. Unused on the faces of the box.
+    pub part: u16,
 }
 
 impl<T: Real> Condition<T> {
@@ -86,6 +163,35 @@ impl<T: Real> Condition<T> {
             value,
             range: [[-inf, inf]; 2],
             fill: false,
+            part: ALL_PARTS,
+        }
+    }
+
+    /// A condition on the part `part` of the body's surface ([`Condition::part`]).
+    pub fn on_surface(part: u16, component: Component, value: TimeFunction<T>) -> Self {
+        let mut c = Condition::new(Face::SURFACE, component, value);
+        c.part = part;
+        c
+    }
+
+    /// `true` for the components that prescribe a traction on the body's surface (scaled by a
+    /// particle's share of the part).
+    fn is_surface_load(&self) -> bool {
+        matches!(self.component, Component::Surface | Component::SurfaceShear)
+    }
+
+    /// The share of real particle `i` in this condition's part of the body's surface
+    /// ([`Lattice::surface_share`]; 1 on the whole surface).
+    fn surface_share<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> T {
+        if self.part == ALL_PARTS {
+            T::ONE
+        } else {
+            let f = lat.surface_share(i, self.part);
+            if f == 1.0 {
+                T::ONE
+            } else {
+                T::of(f)
+            }
         }
     }
 
@@ -132,7 +238,16 @@ impl<T: Real> Condition<T> {
     /// [`Condition::share`]).
     pub fn reaches<const D: usize>(&self, lat: &Lattice<T, D>, i: usize) -> bool {
         if self.face == Face::SURFACE {
-            return lat.on_surface(i);
+            if !lat.on_surface(i) {
+                return false;
+            }
+            if self.part == ALL_PARTS {
+                return true;
+            }
+            if lat.surface_leaf(i).is_some_and(|l| self.part >> (l as u32 & 15) & 1 == 1) {
+                return true;
+            }
+            return self.is_surface_load() && lat.surface_share(i, self.part) > 0.0;
         }
         if !lat.on_face(i, self.face) || !lat.present(Set::Real, i) {
             return false;
@@ -188,6 +303,7 @@ impl<T: Real> Condition<T> {
 pub struct Boundary<T> {
     conditions: heapless::Vec<Condition<T>, MAX_CONDITIONS>,
     damping: T,
+    extrapolate: bool,
 }
 
 impl<T: Real> Default for Boundary<T> {
@@ -203,7 +319,27 @@ impl<T: Real> Boundary<T> {
         Boundary {
             conditions: heapless::Vec::new(),
             damping: T::ZERO,
+            extrapolate: false,
         }
+    }
+
+    /// Surface tractions extrapolated to the particles' nodes ([`Component::Surface`]): a
+    /// surface particle lies up to about half a spacing off the body's surface (the lattice
+    /// nodes are not moved onto it), and with this option its normal stress is not the
+    /// traction `t` itself but the traction carried to the node by the normal stress gradient
+    /// of static equilibrium at a curved surface, `sigma_nn = t + delta (K : sigma - tr(K) t)`
+    /// (`delta` the node's signed distance from the surface, positive outside the body, `K`
+    /// the surface's curvature tensor, [`Lattice::surface_offset`]): exact to second order in
+    /// `delta` for a static field with a uniform traction, zero on flat surfaces. Off (the
+    /// default): `sigma_nn = t` at the node.
+    pub fn extrapolate_surface(&mut self, on: bool) -> &mut Self {
+        self.extrapolate = on;
+        self
+    }
+
+    /// `true` if surface tractions are extrapolated ([`Boundary::extrapolate_surface`]).
+    pub fn extrapolates_surface(&self) -> bool {
+        self.extrapolate
     }
 
     /// Mass-proportional damping of rate `rate` \[1/s\] (dynamic relaxation): the body force
@@ -236,27 +372,39 @@ impl<T: Real> Boundary<T> {
 
     /// Sets the prescribed velocities at time `t` on the real particles stored packed, and
     /// nothing else (after the damping has scaled every velocity).
-    pub(crate) fn reapply_velocities<const D: usize>(&self, lat: &Lattice<T, D>, t: T, particles: &mut [crate::state::Packed<T, D>]) {
-        if !self.conditions.iter().any(|c| matches!(c.component, Component::Velocity(_))) {
+    ///
+    /// `masks` are the particles' condition masks ([`Boundary::mask_of`]), as the workspace
+    /// keeps them.
+    pub(crate) fn reapply_velocities<const D: usize>(&self, lat: &Lattice<T, D>, t: T, particles: &mut [crate::state::Packed<T, D>], masks: &[u32]) {
+        if !self.conditions.iter().any(|c| matches!(c.component, Component::Velocity(_) | Component::SurfaceVelocity(_))) {
             return;
         }
         let values = self.values(|f| f.at(t));
         for (i, p) in particles.iter_mut().enumerate() {
-            let mask = self.mask_of(lat, i);
+            let mask = masks.get(i).copied().unwrap_or(0);
             if mask == 0 {
                 continue;
             }
             let mut f = p.unpack();
             let mut changed = false;
+            let mut normal: Option<[T; 3]> = None;
             for (k, (c, &value)) in self.conditions.iter().zip(values.iter()).enumerate() {
                 if mask & (1u32 << (k as u32 & 31)) == 0 {
                     continue;
                 }
-                if let Component::Velocity(a) = c.component {
-                    if let Some(x) = f.v.get_mut(a as usize) {
-                        *x = value;
+                match c.component {
+                    Component::Velocity(a) => {
+                        if let Some(x) = f.v.get_mut(a as usize) {
+                            *x = value;
+                            changed = true;
+                        }
+                    }
+                    Component::SurfaceVelocity(a) => {
+                        let n = *normal.get_or_insert_with(|| lat.surface_normal(i));
+                        surface_velocity(&n, a, value, &mut f.v);
                         changed = true;
                     }
+                    _ => {}
                 }
             }
             if changed {
@@ -413,9 +561,13 @@ impl<T: Real> Boundary<T> {
     /// component the dimension does not have.
     pub fn validate<const D: usize>(&self) -> Result<()> {
         for c in self.conditions.iter() {
-            if (c.face == Face::SURFACE) != (c.component == Component::Surface) {
+            let local = matches!(
+                c.component,
+                Component::Surface | Component::SurfaceShear | Component::SurfaceSlip | Component::SurfaceVelocity(_) | Component::SurfaceAbsorbing(_)
+            );
+            if (c.face == Face::SURFACE && !local && !matches!(c.component, Component::Velocity(_))) || (c.face != Face::SURFACE && local) {
                 return Err(Error::Invalid {
-                    what: "a surface traction acts on the body's surface (Face::SURFACE), and only it does",
+                    what: "the body's surface (Face::SURFACE) takes the surface components (and velocities), and only it does",
                 });
             }
             if c.face.axis as usize >= D && c.face != Face::SURFACE {
@@ -423,10 +575,25 @@ impl<T: Real> Boundary<T> {
                     what: "boundary face on an axis the lattice does not have",
                 });
             }
+            if c.component == Component::SurfaceSlip && !c.value.is_zero() {
+                return Err(Error::Invalid {
+                    what: "a surface slip condition takes no value (zero)",
+                });
+            }
+            if let Component::SurfaceAbsorbing(_) = c.component {
+                if !matches!(c.value, TimeFunction::Constant(z) if z > T::ZERO) {
+                    return Err(Error::Invalid {
+                        what: "an absorbing condition's value is its impedance, a positive constant",
+                    });
+                }
+            }
             let ok = match c.component {
                 Component::Velocity(k) | Component::Absorbing(k) => (k as usize) < D,
                 Component::Stress(k) => (k as usize) < crate::state::stress_count(D),
-                Component::Surface => true,
+                Component::Surface | Component::SurfaceSlip => D >= 2,
+                Component::SurfaceShear => D == 2,
+                Component::SurfaceVelocity(k) => D >= 2 && (k == 0 || (k == 1 && D == 2)),
+                Component::SurfaceAbsorbing(k) => D >= 2 && k <= 1,
             };
             if !ok {
                 return Err(Error::Invalid {
@@ -556,6 +723,10 @@ impl<T: Real> Boundary<T> {
         if mask == 0 {
             return;
         }
+        // The surface's outward normal, asked once; whether a surface traction was set on the
+        // particle by an earlier condition (a later one on a part adds its share).
+        let mut normal: Option<[T; 3]> = None;
+        let mut set = false;
         for (k, (c, &value)) in self.conditions.iter().zip(values.iter()).enumerate() {
             if mask & (1u32 << (k as u32 & 31)) == 0 {
                 continue;
@@ -588,8 +759,106 @@ impl<T: Real> Boundary<T> {
                         *x = -half * w / value;
                     }
                 }
-                Component::Surface => surface_traction(&lat.surface_normal(i), value, &mut f.s),
+                Component::Surface => {
+                    let n = *normal.get_or_insert_with(|| lat.surface_normal(i));
+                    if c.part == ALL_PARTS && !self.extrapolate {
+                        surface_traction(&n, value, &mut f.s);
+                    } else {
+                        let share = c.surface_share(lat, i);
+                        let mut v = value * share;
+                        if !set {
+                            surface_traction(&n, T::ZERO, &mut f.s);
+                        }
+                        if self.extrapolate {
+                            v += share * extrapolation(lat, i, &n, value, &f.s);
+                        }
+                        add_outer(&n, &n, v, &mut f.s);
+                    }
+                    set = true;
+                }
+                Component::SurfaceShear => {
+                    let n = *normal.get_or_insert_with(|| lat.surface_normal(i));
+                    if !set {
+                        surface_traction(&n, T::ZERO, &mut f.s);
+                        set = true;
+                    }
+                    let v = value * c.surface_share(lat, i);
+                    add_outer(&n, &tangent(&n), v + v, &mut f.s);
+                }
+                Component::SurfaceSlip => {
+                    let n = *normal.get_or_insert_with(|| lat.surface_normal(i));
+                    let tr = traction(&n, &f.s);
+                    let tn = dot3(&tr, &n);
+                    let tau = [tr[0] - tn * n[0], tr[1] - tn * n[1], tr[2] - tn * n[2]];
+                    add_outer(&n, &tau, -(T::ONE + T::ONE), &mut f.s);
+                }
+                Component::SurfaceVelocity(a) => {
+                    let n = *normal.get_or_insert_with(|| lat.surface_normal(i));
+                    surface_velocity(&n, a, value, &mut f.v);
+                }
+                Component::SurfaceAbsorbing(b) => {
+                    let n = *normal.get_or_insert_with(|| lat.surface_normal(i));
+                    surface_absorbing(&n, b, value, f);
+                }
             }
         }
+    }
+}
+
+/// The normal stress that static equilibrium adds between a curved surface carrying the
+/// normal traction `t` and real particle `i` off it: `delta (K : sigma - tr(K) t)`, `sigma` the
+/// particle's stress with its traction removed (`P sigma P`, so that `K : sigma` takes its
+/// tangential stresses; [`Boundary::extrapolate_surface`]).
+fn extrapolation<T: Real, const D: usize>(lat: &Lattice<T, D>, i: usize, n: &[T; 3], t: T, s: &[T; 6]) -> T {
+    let (delta, k) = lat.surface_offset(i);
+    if delta == 0.0 {
+        return T::ZERO;
+    }
+    let _ = n;
+    let mut ks = 0.0;
+    let mut tr = 0.0;
+    for a in 0..3 {
+        tr += k[a][a];
+        for b in 0..3 {
+            ks += k[a][b] * s.get(stress_index(a, b)).copied().unwrap_or(T::ZERO).f64();
+        }
+    }
+    T::of(delta * (ks - tr * t.f64()))
+}
+
+/// `v . e = value` for `e` the outward normal `n` (`axis` 0) or the 2D tangent `s` (1), the
+/// other components of `v` kept.
+fn surface_velocity<T: Real>(n: &[T; 3], axis: u8, value: T, v: &mut [T; 3]) {
+    let e = if axis == 0 { *n } else { tangent(n) };
+    let d = value - dot3(v, &e);
+    for (x, ek) in v.iter_mut().zip(e.iter()) {
+        *x += d * *ek;
+    }
+}
+
+/// The characteristic condition of the normal pair (`pair` 0) or the tangential pair (1) of a
+/// surface of outward normal `n`, impedance `z` (see [`Component::SurfaceAbsorbing`]).
+fn surface_absorbing<T: Real>(n: &[T; 3], pair: u8, z: T, f: &mut Fields<T>) {
+    let half = T::of(0.5);
+    let tr = traction(n, &f.s);
+    let tn = dot3(&tr, n);
+    let vn = dot3(&f.v, n);
+    if pair == 0 {
+        let w = tn - z * vn;
+        add_outer(n, n, half * w - tn, &mut f.s);
+        let dv = -half * w / z - vn;
+        for (x, nk) in f.v.iter_mut().zip(n.iter()) {
+            *x += dv * *nk;
+        }
+    } else {
+        let mut dt = [T::ZERO; 3];
+        for k in 0..3 {
+            let tau = tr[k] - tn * n[k];
+            let u = f.v[k] - vn * n[k];
+            let w = tau - z * u;
+            dt[k] = half * w - tau;
+            f.v[k] += -half * w / z - u;
+        }
+        add_outer(n, &dt, T::ONE + T::ONE, &mut f.s);
     }
 }

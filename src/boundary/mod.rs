@@ -17,7 +17,7 @@ mod condition;
 mod time;
 
 pub use crate::state::stress_index;
-pub use condition::{Boundary, Component, Condition, MAX_CONDITIONS};
+pub use condition::{Boundary, Component, Condition, ALL_PARTS, MAX_CONDITIONS};
 pub use time::{jump_tolerance, TimeFunction, TABLE_POINTS};
 
 #[cfg(test)]

@@ -38,8 +38,12 @@ impl Face {
     pub const fn high(axis: u8) -> Self {
         Face { axis, high: true }
     }
-    /// This face's bit in a mask of faces: `1 << (2 axis + high)` (0 for an axis above 2).
+    /// This face's bit in a mask of faces: `1 << (2 axis + high)`; `1 << 6` for
+    /// [`Face::SURFACE`] (0 for any other axis above 2).
     pub const fn bit(&self) -> u8 {
+        if self.axis == 3 && !self.high {
+            return 1 << 6;
+        }
         if self.axis > 2 {
             return 0;
         }
@@ -320,10 +324,19 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         if self.body.is_empty() {
             return n;
         }
-        // A node on a face of the lattice's box asks at a point a hair inside the box, so that
-        // the body's own surface through it (a hole's rim meeting a symmetry face) wins over a
-        // part of the shape's boundary that lies on the box face, which the face's conditions
-        // govern.
+        if let Ok(g) = self.body.normal(&self.surface_point(i)) {
+            for (a, b) in n.iter_mut().zip(g.iter()) {
+                *a = T::of(*b);
+            }
+        }
+        n
+    }
+
+    /// Where the body's surface near real particle `i` is asked about: its node, or, for a
+    /// node on a face of the lattice's box, a point a hair inside the box, so that the body's
+    /// own surface through it (a hole's rim meeting a symmetry face) wins over a part of the
+    /// shape's boundary that lies on the box face, which the face's conditions govern.
+    fn surface_point(&self, i: usize) -> [f64; D] {
         let x = self.position(Set::Real, i);
         let m = self.multi_index(Set::Real, i);
         let mut p = [0.0; D];
@@ -336,12 +349,115 @@ impl<T: Real, const D: usize> Lattice<T, D> {
                 p[k] -= hair;
             }
         }
-        if let Ok(g) = self.body.normal(&p) {
-            for (a, b) in n.iter_mut().zip(g.iter()) {
-                *a = T::of(*b);
+        p
+    }
+
+    /// Where real particle `i` lies against the body's surface: its signed distance from it
+    /// (positive outside the body) \[m\], and the curvature tensor of the surfaces parallel to
+    /// it there, `K = grad n` (the Hessian of the signed distance: `1 / R` along the tangent of
+    /// a convex circle of radius `R`, `-1 / R` for a hole's rim), by central differences of
+    /// the outward normal over `1e-3` spacings. `K` is zero where the normal is not smooth
+    /// there (an edge or corner of the shape, where two primitives' surfaces meet). `(0, 0)`
+    /// without a body.
+    pub fn surface_offset(&self, i: usize) -> (f64, [[f64; 3]; 3]) {
+        let mut k = [[0.0; 3]; 3];
+        if self.body.is_empty() {
+            return (0.0, k);
+        }
+        let p = self.surface_point(i);
+        let Ok(d) = self.body.distance(&p) else { return (0.0, k) };
+        let Ok(leaf) = self.body.nearest_leaf(&p) else { return (d, k) };
+        for a in 0..D {
+            let eps = 1e-3 * self.dx[a].f64();
+            let (mut lo, mut hi) = (p, p);
+            lo[a] -= eps;
+            hi[a] += eps;
+            let same = |q: &[f64; D]| self.body.nearest_leaf(q).is_ok_and(|l| l == leaf);
+            let (Ok(nl), Ok(nh)) = (self.body.normal(&lo), self.body.normal(&hi)) else { return (d, [[0.0; 3]; 3]) };
+            if !same(&lo) || !same(&hi) {
+                return (d, [[0.0; 3]; 3]);
+            }
+            for b in 0..D {
+                let g = (nh[b] - nl[b]) / (2.0 * eps);
+                if !(g.abs() * self.dx[a].f64() < 1.0) {
+                    return (d, [[0.0; 3]; 3]);
+                }
+                if let Some(row) = k.get_mut(a) {
+                    if let Some(x) = row.get_mut(b) {
+                        *x = g;
+                    }
+                }
             }
         }
-        n
+        (d, k)
+    }
+
+    /// The node index of the primitive (a leaf of the body's [`Shape`]) whose surface is
+    /// nearest to real particle `i` ([`Shape::nearest_leaf`], asked where
+    /// [`Lattice::surface_normal`] asks): the part of the body's surface the particle belongs
+    /// to. `None` without a body.
+    pub fn surface_leaf(&self, i: usize) -> Option<u8> {
+        if self.body.is_empty() {
+            return None;
+        }
+        self.body.nearest_leaf(&self.surface_point(i)).ok()
+    }
+
+    /// The measure of the body's surface (length in 2D, area in 3D) inside real particle `i`'s
+    /// Voronoi cell (within the lattice's box), and the part of it on the primitives `part`
+    /// (bit `k`: node `k` of the body's shape) \[m^(D-1)\]: [`Shape::surface_in`] to `depth`
+    /// levels of halving. `(0, 0)` without a body.
+    pub fn surface_measure(&self, i: usize, part: u16, depth: u32) -> (f64, f64) {
+        if self.body.is_empty() {
+            return (0.0, 0.0);
+        }
+        let (lo, hi) = voronoi_cell(self, Set::Real, i);
+        self.body.surface_in(&lo, &hi, part, depth).unwrap_or((0.0, 0.0))
+    }
+
+    /// The share of real particle `i`'s part of the body's surface (the surface inside its
+    /// Voronoi cell) that lies on the primitives `part` (bit `k`: node `k` of the body's
+    /// shape), from 0 to 1: a load on that part of the surface acts on the particle with this
+    /// share of its traction, so that it integrates to the traction times the part's area.
+    ///
+    /// 1 for the whole surface (`part` holds every leaf), for a cell that only the part's
+    /// primitives cross, and for a particle whose cell no primitive crosses (a corner of a cell
+    /// left out of the body) when its nearest surface is the part's
+    /// ([`Lattice::surface_leaf`]); 0 for a cell that no primitive of the part crosses (and,
+    /// crossed by none, whose nearest surface is another's). Where the part's and other
+    /// primitives' surfaces cross one cell (a junction), the ratio of their measures there
+    /// ([`Lattice::surface_measure`] to [`SHARE_DEPTH`] levels).
+    pub fn surface_share(&self, i: usize, part: u16) -> f64 {
+        if self.body.is_empty() {
+            return 0.0;
+        }
+        let all = self.body.leaves();
+        if all & !part == 0 {
+            return 1.0;
+        }
+        let nearest = || self.surface_leaf(i).is_some_and(|l| part >> (l as u32 & 15) & 1 == 1);
+        let (lo, hi) = voronoi_cell(self, Set::Real, i);
+        let crossed = self.body.leaves_crossing(&lo, &hi);
+        if crossed == 0 {
+            return if nearest() { 1.0 } else { 0.0 };
+        }
+        if crossed & !part == 0 {
+            return 1.0;
+        }
+        if crossed & part == 0 {
+            return 0.0;
+        }
+        let depth = if D == 3 { SHARE_DEPTH / 2 } else { SHARE_DEPTH };
+        match self.body.surface_in(&lo, &hi, part, depth) {
+            Ok((total, on)) if total > 0.0 => (on / total).clamp(0.0, 1.0),
+            _ => {
+                if nearest() {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+        }
     }
 
     /// The body's shape, if the body is not the whole box.
@@ -598,6 +714,10 @@ impl<T: Real, const D: usize> Lattice<T, D> {
         }
     }
 }
+
+/// Levels of halving of a Voronoi cell (half as many in 3D) when [`Lattice::surface_share`]
+/// splits the surface a junction cell holds between two parts.
+pub const SHARE_DEPTH: u32 = 5;
 
 /// A fraction rounded to a multiple of 2^-40 (a change of at most 4.5e-13): one that the
 /// rounding of a cell's ends moves off 1 or 1/2 gets exactly that value back.

@@ -789,11 +789,120 @@ impl<const D: usize> Shape<D> {
     }
 
     fn distance_and_normal(&self, p: &[f64; D]) -> Result<(f64, [f64; D])> {
+        self.distance_normal_leaf(p).map(|(d, n, _)| (d, n))
+    }
+
+    /// The node index of the leaf (primitive) whose surface is nearest to `p` in the sense of
+    /// [`Shape::distance`]: the primitive whose signed distance the min / max combination took,
+    /// the same one whose gradient [`Shape::normal`] gives.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if the shape has no node.
+    pub fn nearest_leaf(&self, p: &[f64; D]) -> Result<u8> {
+        self.distance_normal_leaf(p).map(|(_, _, l)| l)
+    }
+
+    /// The leaves (bit `k`: node `k`, a [`Node::Leaf`]) whose surface may cross the box
+    /// `lo..hi` (conservative, as [`Shape::measure_in`] classifies), among the nodes up to the
+    /// root.
+    pub fn leaves_crossing(&self, lo: &[f64; D], hi: &[f64; D]) -> u16 {
+        let mut mask = 0u16;
+        for (i, n) in self.nodes().iter().enumerate().take(self.root as usize + 1) {
+            if let Node::Leaf(p) = n {
+                if self.classify_leaf(p, lo, hi) == Class::Crossed {
+                    mask |= 1u16 << (i as u32 & 15);
+                }
+            }
+        }
+        mask
+    }
+
+    /// The leaves of the tree under the root (bit `k`: node `k`).
+    pub fn leaves(&self) -> u16 {
+        let mut mask = 0u16;
+        for (i, n) in self.nodes().iter().enumerate().take(self.root as usize + 1) {
+            if let Node::Leaf(_) = n {
+                mask |= 1u16 << (i as u32 & 15);
+            }
+        }
+        mask
+    }
+
+    /// The measure of the shape's surface (length in 2D, area in 3D) inside the box `lo..hi`,
+    /// and the part of it on the surfaces of the leaves in `part` (bit `k`: node `k`) \[m^(D-1)\].
+    ///
+    /// Computed as [`Shape::measure_in`] computes volumes, without closed forms: the box is
+    /// halved down to `depth` levels (at most [`MAX_DEPTH`]) where the shape's surface may cross
+    /// it, and at the last level the plane tangent to the surface at the nearest point to the
+    /// leaf box's centre is clipped to the leaf box (its length or area), attributed to the
+    /// primitive whose surface is nearest ([`Shape::nearest_leaf`]). Second order in the leaf
+    /// size: at 8 levels in 2D (4 in 3D) the error is far below 1e-4 relative for curvature radii
+    /// of a few boxes. A surface lying exactly on a face of the box is counted by neither side
+    /// (the box is classified inside or outside).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] if the shape has no node or the box is not finite.
+    pub fn surface_in(&self, lo: &[f64; D], hi: &[f64; D], part: u16, depth: u32) -> Result<(f64, f64)> {
+        self.check()?;
+        finite_all("box", lo)?;
+        finite_all("box", hi)?;
+        let mut acc = (0.0, 0.0);
+        self.surface_rec(lo, hi, 0, depth.min(MAX_DEPTH), part, &mut acc)?;
+        Ok(acc)
+    }
+
+    fn surface_rec(&self, lo: &[f64; D], hi: &[f64; D], depth: u32, max: u32, part: u16, acc: &mut (f64, f64)) -> Result<()> {
+        if box_volume(lo, hi) <= 0.0 {
+            return Ok(());
+        }
+        let mut leaves = [Class::Outside; MAX_NODES];
+        let (c, _, _) = self.classify(lo, hi, &mut leaves)?;
+        if c != Class::Crossed {
+            return Ok(());
+        }
+        if depth >= max {
+            let mut mid = [0.0; D];
+            for k in 0..D {
+                mid[k] = 0.5 * (lo[k] + hi[k]);
+            }
+            let (d, n, leaf) = self.distance_normal_leaf(&mid)?;
+            if norm(&n) < 0.5 {
+                return Ok(());
+            }
+            let mut y = mid;
+            for k in 0..D {
+                y[k] -= d * n[k];
+            }
+            let a = plane_in_box(&y, &n, lo, hi);
+            acc.0 += a;
+            if part >> (leaf as u32 & 15) & 1 == 1 {
+                acc.1 += a;
+            }
+            return Ok(());
+        }
+        for corner in 0..(1usize << D) {
+            let (mut a, mut b) = (*lo, *hi);
+            for k in 0..D {
+                let m = 0.5 * (lo[k] + hi[k]);
+                if corner >> k & 1 == 0 {
+                    b[k] = m;
+                } else {
+                    a[k] = m;
+                }
+            }
+            self.surface_rec(&a, &b, depth + 1, max, part, acc)?;
+        }
+        Ok(())
+    }
+
+    fn distance_normal_leaf(&self, p: &[f64; D]) -> Result<(f64, [f64; D], u8)> {
         #[derive(Clone, Copy)]
-        struct Dn<const D: usize>(f64, [f64; D]);
+        struct Dn<const D: usize>(f64, [f64; D], u8);
         impl<const D: usize> Default for Dn<D> {
             fn default() -> Self {
-                Dn(0.0, [0.0; D])
+                Dn(0.0, [0.0; D], 0)
             }
         }
         let neg = |x: Dn<D>| {
@@ -801,12 +910,12 @@ impl<const D: usize> Shape<D> {
             for v in g.iter_mut() {
                 *v = -*v;
             }
-            Dn(-x.0, g)
+            Dn(-x.0, g, x.2)
         };
         let r = self.fold(
-            |_, leaf| {
+            |i, leaf| {
                 let (d, g) = self.leaf_distance(leaf, p);
-                Dn(d, g)
+                Dn(d, g, i as u8)
             },
             |n, a, b| match n {
                 Node::Union(..) => {
@@ -835,7 +944,7 @@ impl<const D: usize> Shape<D> {
                 Node::Leaf(_) => a,
             },
         )?;
-        Ok((r.0, r.1))
+        Ok((r.0, r.1, r.2))
     }
 
     /// Where the box `lo..hi` lies against one primitive (conservative: `Crossed` may be said of
@@ -1127,6 +1236,84 @@ fn polygon_in_rect(v: &[[f64; 2]], lo: [f64; 2], hi: [f64; 2]) -> f64 {
     // Counter-clockwise: the top edges run right to left, so the sum is minus the area.
     let a = if area2(v) > 0.0 { -s } else { s };
     a.max(0.0)
+}
+
+/// Area of the half-plane `(x - q) . n <= 0` (`n` any non-zero vector) inside the rectangle
+/// `lo..hi`: the polygon of a large rectangle along the line, clipped (Green's theorem).
+fn half_plane_in_rect(n: [f64; 2], q: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> f64 {
+    let l = libm::sqrt(n[0] * n[0] + n[1] * n[1]);
+    if !(l > 0.0) {
+        return 0.0;
+    }
+    let n = [n[0] / l, n[1] / l];
+    let big = 4.0 * (hi[0] - lo[0]).abs().max((hi[1] - lo[1]).abs()) + (q[0] - lo[0]).abs() + (q[1] - lo[1]).abs();
+    let t = [-n[1], n[0]];
+    let p0 = [q[0] - big * t[0], q[1] - big * t[1]];
+    let p1 = [q[0] + big * t[0], q[1] + big * t[1]];
+    let p2 = [p1[0] - 2.0 * big * n[0], p1[1] - 2.0 * big * n[1]];
+    let p3 = [p0[0] - 2.0 * big * n[0], p0[1] - 2.0 * big * n[1]];
+    polygon_in_rect(&[p0, p3, p2, p1], lo, hi)
+}
+
+/// The measure of the plane (a line in 2D) through `y` with unit normal `n` inside the box
+/// `lo..hi`: the clipped segment's length in 2D, the clipped polygon's area in 3D (its
+/// projection on the axis plane most nearly parallel to it, over `|n_k|`), the box's length in
+/// 1D if the point lies in it (a point of the line counts once).
+fn plane_in_box<const D: usize>(y: &[f64; D], n: &[f64; D], lo: &[f64; D], hi: &[f64; D]) -> f64 {
+    match D {
+        2 => {
+            // The line y + s t, t = (-n1, n0), clipped by the box's slabs (Liang-Barsky).
+            let t = [-n[1], n[0]];
+            let (mut s0, mut s1) = (f64::NEG_INFINITY, f64::INFINITY);
+            for k in 0..2 {
+                if t[k] == 0.0 {
+                    if y[k] < lo[k] || y[k] > hi[k] {
+                        return 0.0;
+                    }
+                    continue;
+                }
+                let (a, b) = ((lo[k] - y[k]) / t[k], (hi[k] - y[k]) / t[k]);
+                s0 = s0.max(a.min(b));
+                s1 = s1.min(a.max(b));
+            }
+            (s1 - s0).max(0.0)
+        }
+        3 => {
+            let mut k = 0;
+            for j in 1..3 {
+                if n[j].abs() > n[k].abs() {
+                    k = j;
+                }
+            }
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let nk = n[k];
+            if nk == 0.0 {
+                return 0.0;
+            }
+            // x_k(u, v) = y_k - (n_i (u - y_i) + n_j (v - y_j)) / n_k on the plane; the
+            // projection is the rectangle where lo_k <= x_k <= hi_k.
+            let (rlo, rhi) = ([lo[i], lo[j]], [hi[i], hi[j]]);
+            let s = nk.signum();
+            // x_k <= H  <=>  -s (n_i u + n_j v) <= -s (n_i y_i + n_j y_j) + |n_k| (H - y_k)
+            let below = |h: f64| {
+                let a = [-s * n[i], -s * n[j]];
+                let c = -s * (n[i] * y[i] + n[j] * y[j]) + nk.abs() * (h - y[k]);
+                let aa = a[0] * a[0] + a[1] * a[1];
+                if aa == 0.0 {
+                    return if c >= 0.0 { (rhi[0] - rlo[0]) * (rhi[1] - rlo[1]) } else { 0.0 };
+                }
+                half_plane_in_rect(a, [a[0] * c / aa, a[1] * c / aa], rlo, rhi)
+            };
+            ((below(hi[k]) - below(lo[k])) / nk.abs()).max(0.0)
+        }
+        _ => {
+            if (0..D).all(|k| y[k] >= lo[k] && y[k] < hi[k]) {
+                1.0
+            } else {
+                0.0
+            }
+        }
+    }
 }
 
 #[cfg(test)]

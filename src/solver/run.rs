@@ -520,6 +520,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
         let factor = T::of(libm::exp(-rate));
         let n = self.n_real.min(self.ws.real.len());
         let (nv, t) = (D.min(3), self.time());
+        let masks = self.ws.faces.get(..n).unwrap_or(&[]);
         if let Some(real) = self.ws.real.get_mut(..n) {
             for p in real.iter_mut() {
                 let mut f = p.unpack();
@@ -528,7 +529,7 @@ impl<'w, T: Real, const D: usize, const N: usize, const E: usize, const L: usize
                 }
                 *p = Packed::pack(&f);
             }
-            self.problem.boundary.reapply_velocities(&self.problem.lattice, t, real);
+            self.problem.boundary.reapply_velocities(&self.problem.lattice, t, real, masks);
         }
     }
 

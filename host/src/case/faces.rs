@@ -9,10 +9,10 @@
 //! `traction` entries that prescribe the same component there with different values are an error
 //! naming both.
 
-use crate::case::file::{BoundarySection, InitialSection, Loaded, TimeSection};
-use crate::case::file::{short, InputError};
+use crate::case::file::{BoundarySection, Loaded, TimeSection};
+use crate::case::file::{clip, short, InputError};
 use tsph::boundary::{stress_index, TABLE_POINTS};
-use tsph::{Boundary, Component, Condition, Face, Fields, Lattice, Material, Real, TimeFunction};
+use tsph::{Boundary, Component, Condition, Face, Lattice, Material, Real, TimeFunction};
 
 /// The type of a `[[boundary]]` entry, in increasing precedence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -65,16 +65,34 @@ pub struct FaceSpec {
     /// Part of the face along its other axes in increasing order [m] (the second `[-inf, inf]`
     /// in 2D), if not all of it.
     pub range: Option<[[f64; 2]; 2]>,
+    /// For an entry with `surface = "REGION"` instead of a face ([`Face::SURFACE`]): the region
+    /// and the primitives of the body's shape it contributes (its part of the surface).
+    pub surface: Option<SurfacePart>,
 }
 
-/// A validated `[initial]` state: uniform velocity and stress.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Initial {
-    /// m/s
-    pub velocity: [f64; 3],
-    /// Pa, layout `xx, yy, zz, xy, yz, zx`, tension positive.
-    pub stress: [f64; 6],
+/// The part of the body's surface a `[[boundary]] surface = "REGION"` entry acts on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfacePart {
+    /// The region's name.
+    pub region: String,
+    /// The leaves of the body's shape built from the region ([`tsph::Condition::part`]).
+    pub part: u16,
 }
+
+/// The body's surface, against which `surface = "REGION"` entries are checked.
+pub struct Surfaces<'a> {
+    /// The `[body]` region's name.
+    pub body: &'a str,
+    /// Every region the body is built from, with its leaves
+    /// ([`crate::case::regions::shape_with_parts`]).
+    pub parts: &'a [(String, u16)],
+    /// The number of real particles a condition on a part reaches: a traction (`true`: the
+    /// particles whose nearest surface is the part's, or whose cell holds some of it) or a
+    /// velocity (`false`: the former only).
+    pub reached: &'a dyn Fn(u16, bool) -> usize,
+}
+
+pub use crate::case::initial::Initial;
 
 const FACES: [(&str, Face); 6] = [
     ("x-", Face::low(0)),
@@ -229,17 +247,38 @@ pub fn peak(f: &TimeFunction<f64>) -> f64 {
 }
 
 /// Validates the `[[boundary]]` entries of a case of dimension `d` on the box `[0, extent]`
-/// with `counts` real particles per axis.
-pub fn entries(l: &Loaded, d: usize, extent: &[f64], counts: &[usize]) -> Result<Vec<FaceSpec>, InputError> {
+/// with `counts` real particles per axis; `surfaces`, the body's surface (`None` for the
+/// whole box).
+pub fn entries(l: &Loaded, d: usize, extent: &[f64], counts: &[usize], surfaces: Option<&Surfaces>) -> Result<Vec<FaceSpec>, InputError> {
     let kind_name = l.case.case.kind.as_str();
     let mut out: Vec<FaceSpec> = Vec::new();
     for (k, b) in l.case.boundary.iter().enumerate() {
-        out.push(entry(l, k, b, d, extent, counts, kind_name)?);
+        out.push(entry(l, k, b, d, extent, counts, kind_name, surfaces)?);
+    }
+    // Entries on parts of the surface must not share a primitive.
+    for (i, a) in out.iter().enumerate() {
+        let Some(sa) = &a.surface else { continue };
+        for b in out.iter().skip(i + 1) {
+            let Some(sb) = &b.surface else { continue };
+            if sa.part & sb.part != 0 {
+                let what = if sa.region == sb.region {
+                    format!("names the surface of region `{}` as entry {} does", sb.region, a.entry + 1)
+                } else {
+                    format!(
+                        "`{}` shares part of the body's surface with entry {} (`surface = \"{}\"`): a primitive of the body belongs to both regions; name regions whose surfaces are disjoint",
+                        sb.region,
+                        a.entry + 1,
+                        sa.region
+                    )
+                };
+                return Err(l.error_in("boundary", b.entry, "surface", what));
+            }
+        }
     }
     // Entries on the same face must not overlap (they may touch at a range end).
     for (i, a) in out.iter().enumerate() {
         for b in out.iter().skip(i + 1) {
-            if a.face != b.face {
+            if a.face != b.face || a.surface.is_some() || b.surface.is_some() {
                 continue;
             }
             let all = [[f64::NEG_INFINITY, f64::INFINITY]; 2];
@@ -272,6 +311,47 @@ fn describe_range(r: Option<[[f64; 2]; 2]>) -> String {
     }
 }
 
+/// The part of the body's surface that `surface = "NAME"` (entry `k`) names, checked: the body
+/// exists, the region exists and is one the body is built from, and a condition of `kind` on
+/// it reaches a particle.
+fn surface_part(l: &Loaded, k: usize, name: &str, d: usize, kind: Kind, surfaces: Option<&Surfaces>) -> Result<SurfacePart, InputError> {
+    let err = |m: String| l.error_in("boundary", k, "surface", m);
+    let Some(s) = surfaces else {
+        return Err(err(if d == 1 {
+            "is for the surface of a 2D or 3D body (`[body]`); a bar's ends are its faces `x-`, `x+`".into()
+        } else {
+            format!(
+                "names region `{name}`, but the case has no `[body]`: the body is the lattice's box, whose faces `face = ...` names ({})",
+                face_names(d)
+            )
+        }));
+    };
+    let regions: Vec<&str> = l.case.region.iter().map(|r| r.name.as_str()).collect();
+    if !regions.contains(&name) {
+        return Err(err(format!(
+            "`{}` is not the name of a [[region]] ({}); a surface is named by the region whose boundary it is",
+            clip(name),
+            if regions.is_empty() { "the case defines none".to_string() } else { format!("regions: {}", regions.join(", ")) }
+        )));
+    }
+    let Some(&(_, part)) = s.parts.iter().find(|(n, _)| n == name) else {
+        let from: Vec<&str> = s.parts.iter().map(|(n, _)| n.as_str()).collect();
+        return Err(err(format!(
+            "region `{name}` is not part of the body: `[body] region = \"{}\"` is built from {}; a condition acts on the body's surface, the boundary of a region the body is built from",
+            s.body,
+            from.join(", ")
+        )));
+    };
+    let load = matches!(kind, Kind::Traction | Kind::Free);
+    if (s.reached)(part, load) == 0 {
+        return Err(err(format!(
+            "region `{name}`'s boundary holds no particle of the body's surface (it lies outside the lattice's box, on the box's faces, or inside the body's material, where another region's surface is nearer): name a region whose boundary is part of the body's surface, or a face of the box"
+        )));
+    }
+    Ok(SurfacePart { region: name.to_string(), part })
+}
+
+#[allow(clippy::too_many_arguments)]
 fn entry(
     l: &Loaded,
     k: usize,
@@ -280,10 +360,28 @@ fn entry(
     extent: &[f64],
     counts: &[usize],
     kind_name: &str,
+    surfaces: Option<&Surfaces>,
 ) -> Result<FaceSpec, InputError> {
     let err = |key: &str, m: String| l.error_in("boundary", k, key, m);
-    let Some(&(name, face)) = FACES[..2 * d].iter().find(|f| f.0 == b.face) else {
-        return Err(err("face", format!("is `{}`; a {kind_name} case has the faces {}", b.face, face_names(d))));
+    let on_surface = match (&b.surface, b.face.is_empty()) {
+        (Some(_), false) => return Err(err("surface", "names a part of the body's surface; an entry names a `face` or a `surface`, not both".into())),
+        (None, true) => {
+            return Err(err(
+                "face",
+                format!("is required: a face of the box ({}), or instead `surface = \"REGION\"`, the part of a body's surface that a region's boundary makes", face_names(d)),
+            ))
+        }
+        (Some(n), true) => Some(n.as_str()),
+        (None, false) => None,
+    };
+    let (name, face) = match on_surface {
+        Some(n) => (n, Face::SURFACE),
+        None => {
+            let Some(&(name, face)) = FACES[..2 * d].iter().find(|f| f.0 == b.face) else {
+                return Err(err("face", format!("is `{}`; a {kind_name} case has the faces {}", b.face, face_names(d))));
+            };
+            (name, face)
+        }
     };
     let kind = match b.kind.as_str() {
         "free" => Kind::Free,
@@ -299,6 +397,20 @@ fn entry(
             ))
         }
     };
+    if on_surface.is_some() {
+        if kind == Kind::Symmetry {
+            return Err(err(
+                "type",
+                "`symmetry` is for the faces of the lattice's box (a body's plane of symmetry is one of them); a surface takes `free`, `fixed`, `velocity`, `traction` or `absorbing`".into(),
+            ));
+        }
+        if b.range.is_some() {
+            return Err(err("range", "is for the faces of the box; a surface entry acts on its whole region's part of the body's surface (name a smaller region)".into()));
+        }
+        if b.shear.is_some() && d == 3 {
+            return Err(err("shear", "is not available on a 3D surface (its tangent has no preferred direction); give `normal` only".into()));
+        }
+    }
     let valued = matches!(kind, Kind::Velocity | Kind::Traction);
     if !valued {
         for (key, present) in [("normal", b.normal.is_some()), ("shear", b.shear.is_some()), ("time", b.time.is_some())] {
@@ -318,6 +430,16 @@ fn entry(
         }
         let s = match &b.shear {
             Some(_) if d == 1 => return Err(err("shear", format!("is not used by a {kind_name} case (no tangential direction); remove it"))),
+            Some(sh) if on_surface.is_some() => {
+                let v = sh.list();
+                if v.len() != 1 || !matches!(sh, crate::case::file::Numbers::One(_)) {
+                    return Err(err("shear", format!("must be one number [{unit}] on a surface: along its tangent s = (-n_y, n_x), the outward normal turned counter-clockwise (got {} numbers)", v.len())));
+                }
+                if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                    return Err(err("shear", format!("must be a finite number [{unit}] (got {x})")));
+                }
+                v.iter().map(|&x| shape.scaled(x)).collect()
+            }
             Some(sh) => {
                 let v = sh.list();
                 let axes: Vec<&str> = (0..d).filter(|&x| x != face.axis as usize).map(|x| ["x", "y", "z"][x]).collect();
@@ -378,6 +500,10 @@ fn entry(
             Some(out)
         }
     };
+    let surface = match on_surface {
+        Some(n) => Some(surface_part(l, k, n, d, kind, surfaces)?),
+        None => None,
+    };
     Ok(FaceSpec {
         entry: k,
         name: name.into(),
@@ -386,7 +512,59 @@ fn entry(
         normal,
         shear,
         range,
+        surface,
     })
+}
+
+/// The core conditions of an entry on part of the body's surface, in dimension `d`
+/// (`material`: the part's, for `absorbing`): in the surface's local frame, with the outward
+/// normal `n` and, in 2D, the tangent `s = (-n_y, n_x)`.
+fn surface_conditions_of<T: Real>(f: &FaceSpec, d: usize, material: &Material<T>) -> Vec<Condition<T>> {
+    let Some(sp) = &f.surface else { return Vec::new() };
+    let c = |component: Component, value: TimeFunction<T>| Condition::on_surface(sp.part, component, value);
+    let zero = TimeFunction::Constant(T::ZERO);
+    match f.kind {
+        Kind::Free => vec![c(Component::Surface, zero)],
+        Kind::Traction => {
+            let mut v = vec![c(Component::Surface, convert(&f.normal))];
+            if let Some(sh) = f.shear.first() {
+                v.push(c(Component::SurfaceShear, convert(sh)));
+            }
+            v
+        }
+        Kind::Fixed => (0..d).map(|a| c(Component::Velocity(a as u8), zero)).collect(),
+        Kind::Velocity => {
+            let mut v = vec![c(Component::SurfaceVelocity(0), convert(&f.normal))];
+            match f.shear.first() {
+                Some(sh) => v.push(c(Component::SurfaceVelocity(1), convert(sh))),
+                None => v.push(c(Component::SurfaceSlip, zero)),
+            }
+            v
+        }
+        Kind::Absorbing => {
+            let zp = material.density * material.wave_speed(d);
+            let zs = (material.density * material.shear_modulus()).r_sqrt();
+            vec![c(Component::SurfaceAbsorbing(0), TimeFunction::Constant(zp)), c(Component::SurfaceAbsorbing(1), TimeFunction::Constant(zs))]
+        }
+        Kind::Symmetry => Vec::new(),
+    }
+}
+
+/// The conditions on the body's surface ([`Face::SURFACE`]) of `entries` in dimension `d`,
+/// to follow the faces' ([`boundary`]) once the lattice has its body: the rest of the surface
+/// free (a fill: the particles no entry on a part reaches), then the entries on parts in
+/// increasing precedence. `material(entry)` is the material of an entry's particles (an
+/// absorbing part's impedance).
+pub fn surface_conditions<T: Real>(entries: &[FaceSpec], d: usize, material: &dyn Fn(&FaceSpec) -> Material<T>) -> Vec<Condition<T>> {
+    let mut free = Condition::new(Face::SURFACE, Component::Surface, TimeFunction::Constant(T::ZERO));
+    free.fill = true;
+    let mut out = vec![free];
+    let mut sorted: Vec<&FaceSpec> = entries.iter().filter(|e| e.surface.is_some()).collect();
+    sorted.sort_by_key(|e| (e.kind, e.entry));
+    for e in sorted {
+        out.extend(surface_conditions_of(e, d, &material(e)));
+    }
+    out
 }
 
 /// The core conditions of one entry in dimension `d` (`density`, `material` for `absorbing`).
@@ -490,13 +668,14 @@ pub fn boundary<T: Real>(entries: &[FaceSpec], d: usize, material: &dyn Fn(Face)
             normal: TimeFunction::Constant(0.0),
             shear: Vec::new(),
             range: None,
+            surface: None,
         };
         for mut c in conditions_of(&free, d, &material(face)) {
             c.fill = true;
             b.push(c)?;
         }
     }
-    let mut sorted: Vec<&FaceSpec> = entries.iter().collect();
+    let mut sorted: Vec<&FaceSpec> = entries.iter().filter(|e| e.surface.is_none()).collect();
     sorted.sort_by_key(|e| (e.kind, e.entry));
     for e in sorted {
         for c in conditions_of(e, d, &material(e.face)) {
@@ -524,10 +703,15 @@ fn conflicts(l: &Loaded, entries: &[FaceSpec], d: usize, extent: &[f64], counts:
 
 fn conflicts_on<const D: usize>(l: &Loaded, entries: &[FaceSpec], lat: &Lattice<f64, D>) -> Result<(), InputError> {
     let m = Material { density: 1.0, young: 1.0, poisson: 0.0, model: tsph::Model::Elastic };
-    let conds: Vec<Vec<Condition<f64>>> = entries.iter().map(|e| conditions_of(e, D, &m)).collect();
+    let conds: Vec<Vec<Condition<f64>>> = entries.iter().map(|e| if e.surface.is_some() { Vec::new() } else { conditions_of(e, D, &m) }).collect();
     for (i, a) in entries.iter().enumerate() {
         for (j, b) in entries.iter().enumerate().skip(i + 1) {
             if a.kind != b.kind || !matches!(a.kind, Kind::Velocity | Kind::Traction) || a.face == b.face && a.range.is_none() {
+                continue;
+            }
+            // Parts of the surface share no primitive (checked above); their loads add up
+            // where they meet.
+            if a.surface.is_some() || b.surface.is_some() {
                 continue;
             }
             for ca in &conds[i] {
@@ -545,8 +729,7 @@ fn conflicts_on<const D: usize>(l: &Loaded, entries: &[FaceSpec], lat: &Lattice<
                         let what = match ca.component {
                             Component::Velocity(k) => ["vx", "vy", "vz"][k as usize % 3],
                             Component::Stress(k) => ["sxx", "syy", "szz", "sxy", "syz", "szx"][k as usize % 6],
-                            Component::Absorbing(_) => "the characteristic",
-                            Component::Surface => "the surface traction",
+                            _ => "the characteristic",
                         };
                         return Err(l.error_in(
                             "boundary",
@@ -569,58 +752,6 @@ fn conflicts_on<const D: usize>(l: &Loaded, entries: &[FaceSpec], lat: &Lattice<
         }
     }
     Ok(())
-}
-
-/// Validates `[initial]` for dimension `d`.
-pub fn initial(l: &Loaded, d: usize) -> Result<Option<Initial>, InputError> {
-    let Some(s) = &l.case.initial else {
-        return Ok(None);
-    };
-    let InitialSection { velocity, stress } = s;
-    let mut out = Initial::default();
-    if let Some(v) = velocity {
-        if v.len() != d {
-            return Err(l.error_at("initial", "velocity", format!("must have {d} component(s) [m/s] for this kind (got {})", v.len())));
-        }
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(l.error_at("initial", "velocity", format!("must be finite numbers [m/s] (got {x})")));
-        }
-        out.velocity[..d].copy_from_slice(v);
-    }
-    if let Some(st) = stress {
-        let comps = [("xx", st.xx, 0), ("yy", st.yy, 1), ("zz", st.zz, 2), ("xy", st.xy, 3), ("yz", st.yz, 4), ("zx", st.zx, 5)];
-        for (name, v, idx) in comps {
-            let Some(v) = v else { continue };
-            if d == 1 && idx != 0 {
-                return Err(l.error_at("initial", "stress", format!("component `{name}` is not used by a bar1d case (only `xx`)")));
-            }
-            if d == 2 && idx > 3 {
-                return Err(l.error_at("initial", "stress", format!("component `{name}` is not used by a 2D case (`xx`, `yy`, `zz`, `xy`)")));
-            }
-            if !v.is_finite() {
-                return Err(l.error_at("initial", "stress", format!("component `{name}` must be a finite number [Pa] (got {v})")));
-            }
-            out.stress[idx] = v;
-        }
-    }
-    Ok(Some(out))
-}
-
-impl Initial {
-    /// The initial unknowns of every real particle of `lat`, with the boundary data at `t = 0`.
-    pub fn fields<T: Real, const D: usize>(&self, lat: &Lattice<T, D>, boundary: &Boundary<T>) -> Vec<Fields<T>> {
-        let ns = tsph::state::stress_count(D);
-        let mut f = Fields::ZERO;
-        for k in 0..ns {
-            f.s[k] = T::of(self.stress[k]);
-        }
-        for k in 0..D.min(3) {
-            f.v[k] = T::of(self.velocity[k]);
-        }
-        let mut all = vec![f; lat.len(tsph::Set::Real)];
-        boundary.apply(lat, T::ZERO, &mut all);
-        all
-    }
 }
 
 /// Validates a reaction probe's `face` (with `field = "force"` or `"traction"`, no position):

@@ -367,8 +367,12 @@ pub struct ReferenceSection {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BoundarySection {
-    /// `x-`, `x+` (all kinds), `y-`, `y+` (2D kinds).
+    /// `x-`, `x+` (all kinds), `y-`, `y+` (2D kinds); empty when the entry names a `surface`.
+    #[serde(default)]
     pub face: String,
+    /// Instead of `face`: the `[[region]]` whose part of the body's surface the condition acts
+    /// on (2D and 3D bodies, `[body]`).
+    pub surface: Option<String>,
     /// `free`, `fixed`, `symmetry`, `velocity`, `traction` or `absorbing`.
     #[serde(rename = "type")]
     pub kind: String,
@@ -437,7 +441,7 @@ pub struct TimeSection {
     pub cycles: Option<f64>,
 }
 
-/// `[initial]`: a uniform initial state.
+/// `[initial]`: a uniform initial state; or one `[[initial]]` entry, the state of a region.
 #[derive(Debug, Clone, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSection {
@@ -445,6 +449,47 @@ pub struct InitialSection {
     pub velocity: Option<Vec<f64>>,
     /// Pa, tension positive.
     pub stress: Option<StressSection>,
+    /// `[[initial]]` entries only (2D, 3D): the `[[region]]` that starts in this state.
+    pub region: Option<String>,
+    /// `[[initial]]` entries only (bar): the interval `[a, b]` of x that starts in this state
+    /// \[m\].
+    pub x: Option<Vec<f64>>,
+}
+
+/// `[initial]` (a uniform state) or `[[initial]]` entries (the states of regions).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct InitialList {
+    /// The entries in the order written (one for `[initial]`).
+    pub entries: Vec<InitialSection>,
+    /// Written as `[[initial]]` entries (an array of tables).
+    pub array: bool,
+}
+
+impl<'de> Deserialize<'de> for InitialList {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = InitialList;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an [initial] table or [[initial]] entries")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<InitialList, A::Error> {
+                let m = InitialSection::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(InitialList { entries: vec![m], array: false })
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<InitialList, A::Error> {
+                let mut entries = Vec::new();
+                while let Some(m) = seq.next_element::<InitialSection>()? {
+                    entries.push(m);
+                }
+                if entries.is_empty() {
+                    return Err(serde::de::Error::custom("`initial` needs at least one entry"));
+                }
+                Ok(InitialList { entries, array: true })
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// `stress = { xx = ..., yy = ..., zz = ..., xy = ... }` [Pa], tension positive; missing: 0.
@@ -480,8 +525,8 @@ pub struct Case {
     /// `[[boundary]]`
     #[serde(default)]
     pub boundary: Vec<BoundarySection>,
-    /// `[initial]`
-    pub initial: Option<InitialSection>,
+    /// `[initial]`, or `[[initial]]` entries for the states of regions.
+    pub initial: Option<InitialList>,
     /// `[time]`
     pub time: Time,
     /// `[kernel]`

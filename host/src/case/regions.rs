@@ -78,6 +78,11 @@ pub struct RegionSection {
 pub struct BodySection {
     /// The region the body fills (within the lattice's box).
     pub region: String,
+    /// The normal traction of the body's surface particles: `"nodes"` (default: the traction
+    /// itself at each surface node) or `"extrapolated"` (carried from the surface to the node
+    /// by the stress gradient of static equilibrium at a curved surface,
+    /// [`tsph::Boundary::extrapolate_surface`]).
+    pub traction: Option<String>,
 }
 
 /// The kinds of region, as case files name them.
@@ -193,6 +198,18 @@ fn scalar(index: usize, key: &'static str, v: Option<f64>) -> Result<f64, Region
 /// key, a key that does not belong to the kind, a region that names itself, a polygon that is
 /// open or intersects itself, a shape too large for the core's capacity.
 pub fn shape<const D: usize>(regions: &[RegionSection], name: &str) -> Result<Shape<D>, RegionError> {
+    shape_with_parts(regions, name).map(|(s, _)| s)
+}
+
+/// [`shape`], and for every region the body is built from (the region named and every region
+/// it names, directly or through others) the leaves of the shape built from it: bit `k` for
+/// node `k` (a primitive), the part of the body's surface that `[[boundary]] surface = NAME`
+/// names. In the order of the file.
+///
+/// # Errors
+///
+/// As [`shape`].
+pub fn shape_with_parts<const D: usize>(regions: &[RegionSection], name: &str) -> Result<(Shape<D>, Vec<(String, u16)>), RegionError> {
     let mut names = std::collections::HashMap::new();
     for (i, r) in regions.iter().enumerate() {
         if r.name.trim().is_empty() {
@@ -207,9 +224,22 @@ pub fn shape<const D: usize>(regions: &[RegionSection], name: &str) -> Result<Sh
     };
     let mut s = Shape::<D>::new();
     let mut path = Vec::new();
-    let id = build(regions, &names, root, &Motion::identity(), &mut s, &mut path)?;
+    let mut leaves = vec![0u16; regions.len()];
+    let id = build(regions, &names, root, &Motion::identity(), &mut s, &mut path, &mut leaves)?;
     s.set_root(id).map_err(|e| err(Some(root), "of", e.to_string()))?;
-    Ok(s)
+    let parts = regions.iter().zip(leaves).filter(|(_, m)| *m != 0).map(|(r, m)| (r.name.clone(), m)).collect();
+    Ok((s, parts))
+}
+
+/// The leaves among the nodes `from..` of `s` (bit `k`: node `k`).
+fn leaves_from<const D: usize>(s: &Shape<D>, from: usize) -> u16 {
+    let mut m = 0u16;
+    for (k, n) in s.nodes().iter().enumerate().skip(from) {
+        if matches!(n, tsph::shape::Node::Leaf(_)) && k < 16 {
+            m |= 1 << k;
+        }
+    }
+    m
 }
 
 fn list(regions: &[RegionSection]) -> String {
@@ -228,6 +258,25 @@ fn build<const D: usize>(
     outer: &Motion<D>,
     s: &mut Shape<D>,
     path: &mut Vec<usize>,
+    leaves: &mut [u16],
+) -> Result<u8, RegionError> {
+    let first = s.nodes().len();
+    let id = build_nodes(regions, names, i, outer, s, path, leaves)?;
+    // The nodes pushed for this region (its subtree) hold its leaves.
+    if let Some(m) = leaves.get_mut(i) {
+        *m |= leaves_from(s, first);
+    }
+    Ok(id)
+}
+
+fn build_nodes<const D: usize>(
+    regions: &[RegionSection],
+    names: &std::collections::HashMap<&str, usize>,
+    i: usize,
+    outer: &Motion<D>,
+    s: &mut Shape<D>,
+    path: &mut Vec<usize>,
+    leaves: &mut [u16],
 ) -> Result<u8, RegionError> {
     let r = &regions[i];
     if path.contains(&i) {
@@ -372,7 +421,7 @@ fn build<const D: usize>(
                 let Some(&j) = names.get(n.as_str()) else {
                     return Err(err(Some(i), "of", format!("`{n}` is not the name of a [[region]] ({})", list(regions))));
                 };
-                let c = build(regions, names, j, &m, s, path)?;
+                let c = build(regions, names, j, &m, s, path, leaves)?;
                 acc = Some(match acc {
                     None => c,
                     Some(a) => match r.kind.as_str() {

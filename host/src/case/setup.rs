@@ -234,6 +234,9 @@ pub struct Setup {
     pub materials: Vec<crate::case::materials::MaterialEntry>,
     /// The material index of every particle, for a body of several materials.
     pub assignment: Option<crate::case::materials::Assignment>,
+    /// `[body] traction = "extrapolated"`: the surface tractions carried from the surface to
+    /// the surface nodes ([`tsph::Boundary::extrapolate_surface`]).
+    pub extrapolate_surface: bool,
 }
 
 /// The shape of a body that is not the whole box, in the case's dimension.
@@ -252,7 +255,8 @@ fn body(l: &Loaded, geometry: &Geometry) -> Result<Option<Body>, InputError> {
     let c = &l.case;
     let Some(b) = &c.body else {
         let named_by_material = c.material.entries.iter().any(|m| m.region.is_some());
-        if let Some(r) = c.region.first().filter(|_| !named_by_material) {
+        let named_by_initial = c.initial.as_ref().is_some_and(|i| i.entries.iter().any(|e| e.region.is_some()));
+        if let Some(r) = c.region.first().filter(|_| !named_by_material && !named_by_initial) {
             return Err(l.error_in("region", 0, "name", format!("region `{}` is defined but no `[body] region = ...` uses it", r.name)));
         }
         return Ok(None);
@@ -526,9 +530,9 @@ fn prepare_resolved(l: &Loaded) -> Result<Setup, InputError> {
     let d = geometry.dim();
     let material = material(l, d)?;
     let (v0, duration) = loading(l, d, &material)?;
-    let (boundary, initial) = boundary(l, &geometry, method)?;
-    loads_fit(l, d, &material, boundary.as_deref())?;
     let body = body(l, &geometry)?;
+    let (boundary, initial) = boundary(l, &geometry, method, body.as_ref())?;
+    loads_fit(l, d, &material, boundary.as_deref())?;
     let several = materials(l, &geometry, body.as_ref(), d)?;
     if several.is_some() && method != Method::Tsph {
         return Err(l.error_at("case", "method", "must be `tsph` for a body of several materials (`[[material]]` entries)".into()));
@@ -543,6 +547,11 @@ fn prepare_resolved(l: &Loaded) -> Result<Setup, InputError> {
     let output = output(l, &geometry, steps)?;
     let name = name(l)?;
     let damping = damping(l)?;
+    let extrapolate_surface = match c.body.as_ref().and_then(|b| b.traction.as_deref()) {
+        None | Some("nodes") => false,
+        Some("extrapolated") => true,
+        Some(o) => return Err(l.error_at("body", "traction", format!("is `{}`; valid: `nodes` (the traction at each surface node, the default), `extrapolated` (carried from the surface to the node by the stress gradient of static equilibrium)", clip(o)))),
+    };
     let (materials, assignment) = several.map_or((Vec::new(), None), |(e, a)| (e, Some(a)));
     if let (Some(a), Some(entries)) = (&assignment, &boundary) {
         absorbing_faces(l, &geometry, a, entries, &materials)?;
@@ -575,6 +584,7 @@ fn prepare_resolved(l: &Loaded) -> Result<Setup, InputError> {
         damping,
         materials,
         assignment,
+        extrapolate_surface,
     })
 }
 
@@ -642,15 +652,46 @@ fn absorbing_faces(
     materials: &[crate::case::materials::MaterialEntry],
 ) -> Result<(), InputError> {
     for e in entries.iter().filter(|e| e.kind == crate::case::faces::Kind::Absorbing) {
-        let mats = face_materials(geometry, a, e.face);
+        let mats = match &e.surface {
+            None => face_materials(geometry, a, e.face),
+            Some(sp) => match *geometry {
+                Geometry::Specimen { width, height, nx, ny } => match (l.case.body.as_ref(), &l.case.region) {
+                    (Some(b), regions) => crate::case::regions::shape::<2>(regions, &b.region)
+                        .ok()
+                        .and_then(|s| tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).and_then(|t| t.with_body(s)).ok())
+                        .map(|lat| surface_materials(&lat, a, sp.part))
+                        .unwrap_or_default(),
+                    _ => Vec::new(),
+                },
+                Geometry::Block { width, height, depth, nx, ny, nz } => match (l.case.body.as_ref(), &l.case.region) {
+                    (Some(b), regions) => crate::case::regions::shape::<3>(regions, &b.region)
+                        .ok()
+                        .and_then(|s| tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).and_then(|t| t.with_body(s)).ok())
+                        .map(|lat| surface_materials(&lat, a, sp.part))
+                        .unwrap_or_default(),
+                    _ => Vec::new(),
+                },
+                Geometry::Bar { .. } => Vec::new(),
+            },
+        };
         if let [first, .., last] = mats.as_slice() {
             if first != last {
                 let names: Vec<&str> = mats.iter().filter_map(|&k| materials.get(k as usize).map(|m| m.name.as_str())).collect();
-                return Err(l.error_in("boundary", e.entry, "type", format!("`absorbing` on face `{}`, whose particles are of several materials ({}); an absorbing face's impedance is that of one material", e.name, names.join(", "))));
+                return Err(l.error_in("boundary", e.entry, "type", format!("`absorbing` on {} `{}`, whose particles are of several materials ({}); an absorbing face's impedance is that of one material", if e.surface.is_some() { "surface" } else { "face" }, e.name, names.join(", "))));
             }
         }
     }
     Ok(())
+}
+
+/// The distinct material indices of the real particles whose nearest surface is the part
+/// `part` of `lat`'s body's surface, in increasing order.
+pub(crate) fn surface_materials<T: Real, const D: usize>(lat: &tsph::Lattice<T, D>, a: &crate::case::materials::Assignment, part: u16) -> Vec<u8> {
+    let c = tsph::Condition::on_surface(part, tsph::Component::SurfaceVelocity(0), tsph::TimeFunction::Constant(T::ZERO));
+    let mut v: Vec<u8> = (0..lat.len(tsph::Set::Real)).filter(|&i| c.reaches(lat, i)).map(|i| a.of(tsph::Set::Real, i)).collect();
+    v.sort_unstable();
+    v.dedup();
+    v
 }
 
 /// The distinct material indices of the real particles on `face`, in increasing order.
@@ -1086,9 +1127,16 @@ fn loads_fit(l: &Loaded, d: usize, m: &Material<f64>, faces: Option<&[crate::cas
     ))
 }
 
+/// The number of real particles of `lat` (with its body) that a condition of component
+/// `component` on the part `part` of the body's surface reaches.
+fn reached<const D: usize>(lat: &tsph::Lattice<f64, D>, part: u16, component: tsph::Component) -> usize {
+    let c = tsph::Condition::on_surface(part, component, tsph::TimeFunction::Constant(0.0));
+    (0..lat.len(tsph::Set::Real)).filter(|&i| c.reaches(lat, i)).count()
+}
+
 /// `[[boundary]]` and `[initial]`.
 #[allow(clippy::type_complexity)]
-fn boundary(l: &Loaded, geometry: &Geometry, method: Method) -> Result<(Option<Vec<crate::case::faces::FaceSpec>>, Option<crate::case::faces::Initial>), InputError> {
+fn boundary(l: &Loaded, geometry: &Geometry, method: Method, body: Option<&Body>) -> Result<(Option<Vec<crate::case::faces::FaceSpec>>, Option<crate::case::faces::Initial>), InputError> {
     let c = &l.case;
     let d = geometry.dim();
     let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match *geometry {
@@ -1096,12 +1144,38 @@ fn boundary(l: &Loaded, geometry: &Geometry, method: Method) -> Result<(Option<V
         Geometry::Specimen { width, height, nx, ny } => (vec![width, height], vec![nx, ny]),
         Geometry::Block { width, height, depth, nx, ny, nz } => (vec![width, height, depth], vec![nx, ny, nz]),
     };
+    let body_name = c.body.as_ref().map(|b| b.region.as_str());
     let boundary = if c.boundary.is_empty() {
         None
+    } else if let (Some(name), Some(b), true) = (body_name, body, c.boundary.iter().any(|e| e.surface.is_some())) {
+        // Entries on parts of the body's surface: the regions the body is built from, and
+        // the particles a condition on each reaches.
+        use crate::case::regions::shape_with_parts;
+        let load = |on: bool| if on { tsph::Component::Surface } else { tsph::Component::SurfaceVelocity(0) };
+        let (parts, lat2, lat3) = match (*geometry, b) {
+            (Geometry::Specimen { width, height, nx, ny }, Body::Two(s)) => {
+                let parts = shape_with_parts::<2>(&c.region, name).map(|(_, p)| p).unwrap_or_default();
+                let lat = tsph::Lattice::<f64, 2>::new([nx, ny], [width, height]).and_then(|t| t.with_body(**s)).ok();
+                (parts, lat, None)
+            }
+            (Geometry::Block { width, height, depth, nx, ny, nz }, Body::Three(s)) => {
+                let parts = shape_with_parts::<3>(&c.region, name).map(|(_, p)| p).unwrap_or_default();
+                let lat = tsph::Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]).and_then(|t| t.with_body(**s)).ok();
+                (parts, None, lat)
+            }
+            _ => (Vec::new(), None, None),
+        };
+        let count = |part: u16, on: bool| match (&lat2, &lat3) {
+            (Some(lat), _) => reached(lat, part, load(on)),
+            (_, Some(lat)) => reached(lat, part, load(on)),
+            _ => 0,
+        };
+        let surfaces = crate::case::faces::Surfaces { body: name, parts: &parts, reached: &count };
+        Some(crate::case::faces::entries(l, d, &extent, &lattice_counts, Some(&surfaces))?)
     } else {
-        Some(crate::case::faces::entries(l, d, &extent, &lattice_counts)?)
+        Some(crate::case::faces::entries(l, d, &extent, &lattice_counts, None)?)
     };
-    let initial = crate::case::faces::initial(l, d)?;
+    let initial = crate::case::initial::initial(l, geometry, body.and(body_name))?;
     if method == Method::Newmark && (boundary.is_some() || initial.is_some()) {
         return Err(l.error_at(
             "case",
@@ -1617,9 +1691,22 @@ impl Setup {
             p.boundary = crate::case::faces::boundary(entries, D, &face_material)?;
         }
         if let Some(shape) = self.shape::<D>() {
-            // The body's surface is free (its particles' traction zero in their local frame).
+            // The body's surface is free (its particles' traction zero in their local frame),
+            // but where `[[boundary]] surface = ...` entries say otherwise.
             p.lattice = p.lattice.with_body(shape)?;
-            p.boundary.surface(tsph::TimeFunction::Constant(T::ZERO))?;
+            let entries = self.boundary.as_deref().unwrap_or(&[]);
+            let part_material = |e: &crate::case::faces::FaceSpec| -> Material<T> {
+                let k = match (&self.assignment, &e.surface) {
+                    (Some(a), Some(sp)) => surface_materials(&p.lattice, a, sp.part).first().copied().unwrap_or(0),
+                    _ => 0,
+                };
+                p.material_at(k as usize).copied().unwrap_or(p.material)
+            };
+            let conditions = crate::case::faces::surface_conditions(entries, D, &part_material);
+            p.boundary.extrapolate_surface(self.extrapolate_surface);
+            for c in conditions {
+                p.boundary.push(c)?;
+            }
         }
         if self.damping > 0.0 {
             p.boundary.damping(T::of(self.damping))?;

@@ -106,7 +106,10 @@ impl Plot {
         if x1 - x0 <= 0.0 {
             x1 = x0 + 1.0;
         }
-        if y1 - y0 <= 0.0 {
+        // A constant curve, or one that varies at round-off only (a velocity of 0.5 +- 1e-16),
+        // is drawn on a unit range: a range below the resolution of the values would make
+        // ticks that the step cannot count (`k + 1 == k`).
+        if y1 - y0 <= 1e-12 * y0.abs().max(y1.abs()) {
             y0 -= 0.5;
             y1 += 0.5;
         }
@@ -143,7 +146,9 @@ impl Plot {
                 let st = nice_step(hi - lo, 8);
                 let mut v = Vec::new();
                 let mut k = (lo / st).ceil();
-                while k * st <= hi + 1e-9 * st {
+                // At most a few dozen ticks, whatever the range (a step too small for `k` to
+                // count would loop forever).
+                while k * st <= hi + 1e-9 * st && v.len() < 64 {
                     // Integer multiples of the step, so zero is exactly zero.
                     let t = k * st;
                     v.push((t, fmt_tick(t, st)));

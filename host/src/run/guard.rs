@@ -57,8 +57,8 @@ fn deliverable_speed(s: &Setup) -> f64 {
         v += s.v0.abs();
     }
     if let Some(i) = &s.initial {
-        v += i.velocity.iter().map(|x| x * x).sum::<f64>().sqrt();
-        v += i.stress.iter().fold(0.0_f64, |a, x| a.max(x.abs())) / z;
+        v += i.peak_speed();
+        v += i.peak_stress() / z;
     }
     v
 }
