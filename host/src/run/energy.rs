@@ -6,11 +6,33 @@
 //! step (for von Mises and Perzyna `sigma : d eps_vp = F d evp`, module docs of `tsph::material`),
 //! plus, with mass-proportional damping of rate `alpha` (`[damping]`), the energy it removes,
 //! `sum_steps dt alpha (K^n + K^{n+1})` (its power is `sum_i V_i rho alpha v_i^2 = 2 alpha K`);
-//! work done on the body through its faces, `sum_steps dt (P^n + P^{n+1}) / 2` with the power
-//! `P = sum_faces sum_i A_i sum_b t_b v_b`, `t_b = n_a sigma_ab` the traction on face particle `i`
-//! and `A_i` its share of the face (its Voronoi volume over half a spacing normal to the face); and
-//! the balance `kinetic + elastic + dissipated - work - (kinetic + elastic at t = 0)`, zero for the
-//! exact solution. Units: J per unit cross-section (1D) or per unit thickness (2D).
+//! work done on the body through its faces; and the balance
+//! `kinetic + elastic + dissipated - work - (kinetic + elastic at t = 0)`, zero for the exact
+//! solution. Units: J per unit cross-section (1D) or per unit thickness (2D).
+//!
+//! The work of a step is summed over the face particles `i` (each face of each, `A_i` its share of
+//! the face: its Voronoi volume over half a spacing normal to the face, `n = +-1` the outward
+//! normal of a face of axis `a`) and the components `b`, by what the step prescribes there:
+//!
+//! - a velocity (`v_b` prescribed): the trapezoid rule over the end-of-step values,
+//!   `A_i n dt (sigma_ab^n v_b^n + sigma_ab^{n+1} v_b^{n+1}) / 2` (the datum times the reaction);
+//! - a traction (`sigma_ab` prescribed): the force times the displacement,
+//!   `A_i n tbar_ab (u_b^{n+1} - u_b^n)`, where `tbar` is the condition's mean over the step times
+//!   the particle's share of a partial load ([`tsph::Condition::share`]; the impulse the step
+//!   applies, exactly unless the limited scheme meets a jump inside a step) and the displacement
+//!   is what the step advanced it by, with the half-step velocity (the interpolation of the
+//!   virtual particles, [`tsph::Solver::displacement`]);
+//! - anything else (an absorbing face, nothing prescribed): the mean end-of-step stress times the
+//!   displacement, `A_i n (sigma_ab^n + sigma_ab^{n+1}) / 2 (u_b^{n+1} - u_b^n)`.
+//!
+//! Why the displacement and not the face particle's own velocity for a traction:
+//! docs/validation.md, "The energy ledger". In short, a traction that jumps along a face (the edge
+//! of a patch) excites an odd-even (two-spacing) mode in the real face particles' velocities
+//! (25 % of the velocity under a 20 mm patch at 2.5 mm spacing) that the virtual particles, and so
+//! the step's fluxes, do not see; the traction times that velocity counted work the body never
+//! received (the balance error fell with the patch width's inverse and only at first order under
+//! refinement). The half-step velocity is the one the fluxes see; with it the ledger's work
+//! converges at second order to the exact work of a strip load on a half-plane.
 
 use tsph::boundary::stress_index;
 use tsph::{Material, Real, Set, Solver};
@@ -25,10 +47,31 @@ pub struct Ledger {
     /// `[t, kinetic, elastic, dissipated, work, balance]` per step.
     pub rows: Vec<[f64; 6]>,
     prev: Vec<(f64, f64)>,
-    power: f64,
+    /// The face particles, what is prescribed on them (fixed for a run), and their state at the
+    /// last record (the start of the next step). Not saved in a checkpoint: the restored state
+    /// gives it ([`Ledger::rebase`]).
+    face: Vec<FaceParticle>,
     work: f64,
     dissipated: f64,
     e0: f64,
+}
+
+/// One face particle of the ledger.
+#[derive(Debug, Clone)]
+struct FaceParticle {
+    /// Its index among the real particles.
+    i: usize,
+    /// Per face it lies on: the face's axis and `A_i n` (area times outward normal) [m^2 in 3D].
+    faces: Vec<(usize, f64)>,
+    /// Per velocity component: prescribed (a velocity condition is the last to reach it).
+    velocity: [bool; 3],
+    /// Per stress component: the condition prescribing it (the last to reach it) and the
+    /// particle's share of it.
+    stress: [Option<(usize, f64)>; 6],
+    /// Displacement [m], stress [Pa] and velocity [m/s] at the last record.
+    u: [f64; 3],
+    s: [f64; 6],
+    v: [f64; 3],
 }
 
 impl Ledger {
@@ -36,12 +79,12 @@ impl Ledger {
     pub fn record<T: Real, const D: usize, const N: usize, const E: usize>(&mut self, solver: &Solver<T, D, N, E>) {
         let p = solver.problem();
         let lat = &p.lattice;
-        let h = lat.spacing();
         let first = self.rows.is_empty();
         if first {
             self.prev = vec![(0.0, 0.0); solver.real().len()];
+            self.rebase(solver);
         }
-        let (mut power, mut ddiss) = (0.0, 0.0);
+        let mut ddiss = 0.0;
         for (i, f) in solver.real().iter().enumerate() {
             let vol = lat.volume(Set::Real, i).f64();
             let s: [f64; 6] = f.s.map(|x| x.f64());
@@ -53,49 +96,133 @@ impl Ledger {
                 }
                 *prev = (evp, eff);
             }
-            let faces = lat.faces_of(i);
-            if faces == 0 {
-                continue;
-            }
-            for a in 0..D {
-                for high in [false, true] {
-                    let face = if high { tsph::Face::high(a as u8) } else { tsph::Face::low(a as u8) };
-                    if faces & face.bit() == 0 {
-                        continue;
-                    }
-                    let area = vol / (0.5 * h[a].f64());
-                    let n = if high { 1.0 } else { -1.0 };
-                    let mut tv = 0.0;
-                    for b in 0..D {
-                        tv += n * s[stress_index(a, b)] * f.v[b].f64();
-                    }
-                    power += area * tv;
-                }
-            }
         }
         let e = solver.energy();
         let (kinetic, elastic) = (e.kinetic.f64(), e.strain.f64());
         if first {
             self.e0 = kinetic + elastic;
         } else {
-            self.work += 0.5 * (self.power + power) * p.dt.f64();
+            self.work += self.step_work(solver);
             self.dissipated += ddiss;
             let alpha = p.boundary.damping_rate().f64();
             if alpha > 0.0 {
                 let before = self.rows.last().map_or(0.0, |r| r[1]);
                 self.dissipated += p.dt.f64() * alpha * (before + kinetic);
             }
+            self.take_state(solver);
         }
-        self.power = power;
         let t = solver.steps() as f64 * p.dt.f64();
         let balance = kinetic + elastic + self.dissipated - self.work - self.e0;
         self.rows.push([t, kinetic, elastic, self.dissipated, self.work, balance]);
     }
 
-    /// The ledger as numbers, for a checkpoint: `[power, work, dissipated, e0, rows, 6 x rows...,
-    /// particles, 2 x particles...]`.
+    /// The work done through the faces in the step just taken (module docs).
+    fn step_work<T: Real, const D: usize, const N: usize, const E: usize>(&self, solver: &Solver<T, D, N, E>) -> f64 {
+        let p = solver.problem();
+        let dt = p.dt.f64();
+        let step = solver.steps();
+        let (t0, t1) = (T::of(step.saturating_sub(1) as f64) * p.dt, T::of(step as f64) * p.dt);
+        let mean: Vec<f64> = p.boundary.conditions().iter().map(|c| c.value.mean(t0, t1).f64()).collect();
+        let (real, disp) = (solver.real(), solver.displacement());
+        let mut work = 0.0;
+        for fp in &self.face {
+            let (Some(f), Some(u1)) = (real.get(fp.i), disp.get(fp.i)) else {
+                continue;
+            };
+            for &(a, an) in &fp.faces {
+                for b in 0..D {
+                    let k = stress_index(a, b);
+                    let (s1, v1, du) = (f.s[k].f64(), f.v[b].f64(), u1[b].f64() - fp.u[b]);
+                    let w = if fp.velocity[b] {
+                        0.5 * (fp.s[k] * fp.v[b] + s1 * v1) * dt
+                    } else if let Some((c, share)) = fp.stress[k] {
+                        mean.get(c).copied().unwrap_or(0.0) * share * du
+                    } else {
+                        0.5 * (fp.s[k] + s1) * du
+                    };
+                    work += an * w;
+                }
+            }
+        }
+        work
+    }
+
+    /// Finds the face particles of `solver`'s lattice and what is prescribed on them, and takes
+    /// their current state as the start of the next step (the first record, and after a
+    /// checkpoint is restored).
+    pub fn rebase<T: Real, const D: usize, const N: usize, const E: usize>(&mut self, solver: &Solver<T, D, N, E>) {
+        let p = solver.problem();
+        let (lat, b) = (&p.lattice, &p.boundary);
+        let h = lat.spacing();
+        self.face.clear();
+        for i in 0..solver.real().len() {
+            let on = lat.faces_of(i);
+            if on == 0 {
+                continue;
+            }
+            let vol = lat.volume(Set::Real, i).f64();
+            let mut faces = Vec::new();
+            for a in 0..D {
+                for high in [false, true] {
+                    let face = if high { tsph::Face::high(a as u8) } else { tsph::Face::low(a as u8) };
+                    if on & face.bit() != 0 {
+                        faces.push((a, vol / (0.5 * h[a].f64()) * if high { 1.0 } else { -1.0 }));
+                    }
+                }
+            }
+            let mask = b.mask_of(lat, i);
+            let (mut velocity, mut stress) = ([false; 3], [None; 6]);
+            for (k, c) in b.conditions().iter().enumerate() {
+                if k >= 32 || mask & (1u32 << k) == 0 {
+                    continue;
+                }
+                match c.component {
+                    tsph::Component::Velocity(x) => {
+                        if let Some(v) = velocity.get_mut(x as usize) {
+                            *v = true;
+                        }
+                    }
+                    tsph::Component::Absorbing(x) => {
+                        // The characteristic sets both the velocity and the traction.
+                        if let Some(v) = velocity.get_mut(x as usize) {
+                            *v = false;
+                        }
+                        if let Some(s) = stress.get_mut(stress_index(c.face.axis as usize, x as usize)) {
+                            *s = None;
+                        }
+                    }
+                    tsph::Component::Stress(x) => {
+                        let share = if c.is_partial() { c.share(lat, i).f64() } else { 1.0 };
+                        if let Some(s) = stress.get_mut(x as usize) {
+                            *s = Some((k, share));
+                        }
+                    }
+                    tsph::Component::Surface => {}
+                }
+            }
+            self.face.push(FaceParticle { i, faces, velocity, stress, u: [0.0; 3], s: [0.0; 6], v: [0.0; 3] });
+        }
+        self.take_state(solver);
+    }
+
+    /// The face particles' displacement, stress and velocity now, for the next step's work.
+    fn take_state<T: Real, const D: usize, const N: usize, const E: usize>(&mut self, solver: &Solver<T, D, N, E>) {
+        let (real, disp) = (solver.real(), solver.displacement());
+        for fp in &mut self.face {
+            if let (Some(f), Some(u)) = (real.get(fp.i), disp.get(fp.i)) {
+                fp.u = core::array::from_fn(|k| u.get(k).map_or(0.0, |x| x.f64()));
+                fp.s = f.s.map(|x| x.f64());
+                fp.v = f.v.map(|x| x.f64());
+            }
+        }
+    }
+
+    /// The ledger as numbers, for a checkpoint: `[0, work, dissipated, e0, rows, 6 x rows...,
+    /// particles, 2 x particles...]` (the first slot held the last step's face power of an
+    /// earlier ledger; unused). The face particles' state at the last record is the
+    /// checkpoint's own state: [`Ledger::rebase`] takes it after a restore.
     pub fn save(&self) -> Vec<f64> {
-        let mut o = vec![self.power, self.work, self.dissipated, self.e0, self.rows.len() as f64];
+        let mut o = vec![0.0, self.work, self.dissipated, self.e0, self.rows.len() as f64];
         o.extend(self.rows.iter().flatten());
         o.push(self.prev.len() as f64);
         o.extend(self.prev.iter().flat_map(|&(a, b)| [a, b]));
@@ -116,7 +243,7 @@ impl Ledger {
         Some(Ledger {
             rows: rows.chunks_exact(6).map(|c| core::array::from_fn(|k| c[k])).collect(),
             prev: prev.chunks_exact(2).map(|c| (c[0], c[1])).collect(),
-            power: head[0],
+            face: Vec::new(),
             work: head[1],
             dissipated: head[2],
             e0: head[3],

@@ -233,7 +233,10 @@ impl<T: Real, const D: usize, const N: usize, const E: usize> Stepper for SphRun
         // The ledger goes on from the checkpoint's, so that energy.csv of a resumed run is the
         // uninterrupted run's (a checkpoint without one starts it at the restored state).
         match ledger {
-            Some(l) if l.rows.len() as u64 == step + 1 => self.ledger = l,
+            Some(mut l) if l.rows.len() as u64 == step + 1 => {
+                l.rebase(&self.solver);
+                self.ledger = l;
+            }
             Some(_) => return Err(BAD_STATE),
             None => {
                 self.ledger = crate::run::energy::Ledger::default();
