@@ -178,6 +178,9 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
             vec![("dx", width / (nx - 1) as f64), ("dy", height / (ny - 1) as f64), ("dz", depth / (nz - 1) as f64)]
         }
     };
+    for w in narrow_loads(s) {
+        let _ = writeln!(o, "  warning        {w}");
+    }
     let _ = writeln!(o, "  wave speed     c = {c:.2} m/s (fastest, P wave)");
     for (axis, h) in &spacing {
         let _ = writeln!(o, "  Courant        c dt / {axis} = {:.4} ({axis} = {h:.4e} m)", c * s.dt / h);
@@ -228,6 +231,55 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
         duration(per_step)
     );
     Ok(o)
+}
+
+/// The narrowest load, in lattice spacings, whose energy the ledger (`energy.csv`) balances:
+/// measured on a strip load on a half-plane (docs/validation.md, "The energy ledger"), the
+/// balance error is under 3 % from 8 spacings across the load (1.4 % with the load's edges on
+/// particles, 2.8 % at 9 with its edges between particles, 0.9 % with the edges anywhere else)
+/// and exceeds the 5 % flag below 4 to 7 (5 spacings with the edges between particles: 7.5 %;
+/// 3: 20 %).
+pub const LEDGER_SPACINGS: f64 = 8.0;
+
+/// A warning per `[[boundary]]` traction or velocity on part of a face (`range`) narrower than
+/// [`LEDGER_SPACINGS`] lattice spacings along one of the face's axes. A range from a face's end
+/// that is a `symmetry` face counts twice (the load's mirror image is loaded too).
+fn narrow_loads(s: &Setup) -> Vec<String> {
+    use crate::case::faces::Kind;
+    let (lengths, counts): (Vec<f64>, Vec<usize>) = match s.geometry {
+        Geometry::Bar { .. } => return Vec::new(),
+        Geometry::Specimen { width, height, nx, ny } => (vec![width, height], vec![nx, ny]),
+        Geometry::Block { width, height, depth, nx, ny, nz } => (vec![width, height, depth], vec![nx, ny, nz]),
+    };
+    let Some(entries) = &s.boundary else { return Vec::new() };
+    let symmetric = |axis: usize, high: bool| entries.iter().any(|e| e.kind == Kind::Symmetry && e.face.axis as usize == axis && e.face.high == high);
+    let names = ["x", "y", "z"];
+    let mut o = Vec::new();
+    for e in entries {
+        let (Some(range), true) = (e.range, matches!(e.kind, Kind::Traction | Kind::Velocity)) else { continue };
+        let a = e.face.axis as usize;
+        for (slot, j) in (0..lengths.len()).filter(|&j| j != a).enumerate() {
+            let (Some(&len), Some(&n), Some(&[lo, hi])) = (lengths.get(j), counts.get(j), range.get(slot)) else { continue };
+            let h = len / (n.max(2) - 1) as f64;
+            let (lo, hi) = (lo.max(0.0), hi.min(len));
+            let mut width = (hi - lo).max(0.0);
+            let tol = 1e-6 * h;
+            if lo <= tol && symmetric(j, false) || hi >= len - tol && symmetric(j, true) {
+                width *= 2.0;
+            }
+            if width < LEDGER_SPACINGS * h * (1.0 - 1e-9) {
+                o.push(format!(
+                    "`{}` on face `{}` (entry {}) is {:.3} spacings wide along {} ({width:.4e} m, spacing {h:.4e} m): the energy ledger needs about {LEDGER_SPACINGS} to balance within a few percent, so energy.csv's balance and summary.json's energy_balance_error may exceed 5 % (docs/validation.md, \"The energy ledger\")",
+                    e.kind.name(),
+                    e.name,
+                    e.entry + 1,
+                    width / h,
+                    names.get(j).copied().unwrap_or("?"),
+                ));
+            }
+        }
+    }
+    o
 }
 
 /// The VTU snapshots of a run of `nr` real particles in the case's encoding and precision, with
