@@ -130,9 +130,9 @@ impl Ledger {
                 continue;
             };
             for &(a, an) in &fp.faces {
-                for b in 0..D {
+                for (b, ub) in u1.iter().enumerate() {
                     let k = stress_index(a, b);
-                    let (s1, v1, du) = (f.s[k].f64(), f.v[b].f64(), u1[b].f64() - fp.u[b]);
+                    let (s1, v1, du) = (f.s[k].f64(), f.v[b].f64(), ub.f64() - fp.u[b]);
                     let w = if fp.velocity[b] {
                         0.5 * (fp.s[k] * fp.v[b] + s1 * v1) * dt
                     } else if let Some((c, share)) = fp.stress[k] {
@@ -162,11 +162,11 @@ impl Ledger {
             }
             let vol = lat.volume(Set::Real, i).f64();
             let mut faces = Vec::new();
-            for a in 0..D {
+            for (a, ha) in h.iter().enumerate() {
                 for high in [false, true] {
                     let face = if high { tsph::Face::high(a as u8) } else { tsph::Face::low(a as u8) };
                     if on & face.bit() != 0 {
-                        faces.push((a, vol / (0.5 * h[a].f64()) * if high { 1.0 } else { -1.0 }));
+                        faces.push((a, vol / (0.5 * ha.f64()) * if high { 1.0 } else { -1.0 }));
                     }
                 }
             }
