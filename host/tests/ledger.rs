@@ -189,3 +189,23 @@ fn patch_load_on_a_half_plane_does_its_exact_work() {
     }
     assert!(errors[1] < 0.5 * errors[0], "{errors:?}");
 }
+
+/// `tsph check` warns about a load narrower than the 8 spacings the ledger needs (measured in
+/// docs/validation.md, "The energy ledger"): the plate's 20 mm patch is 8 spacings of 2.5 mm
+/// (no warning), a 10 mm one 4 (a warning naming the entry and the width); `lamb_2d`'s load on
+/// `[0, 0.075]` m of a face whose end is a symmetry plane is 3 spacings of 0.05 m with its
+/// mirror image.
+#[test]
+fn check_warns_about_a_load_narrower_than_the_ledger_needs() {
+    let check = |f: &std::path::Path| {
+        let o = common::bin().arg("check").arg(f).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let wide = check(&case_text("ledger_check_wide", &plate(81, 41, 2e-7)));
+    assert!(!wide.contains("energy ledger"), "{wide}");
+    let narrow = check(&case_text("ledger_check_narrow", &plate(81, 41, 2e-7).replace("[0.09, 0.11]", "[0.095, 0.105]")));
+    assert!(narrow.contains("warning") && narrow.contains("(entry 4) is 4.000 spacings wide along x"), "{narrow}");
+    let lamb = check(&common::case("lamb_2d.toml"));
+    assert!(lamb.contains("is 3.000 spacings wide along x"), "{lamb}");
+}
