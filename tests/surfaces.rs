@@ -135,7 +135,7 @@ fn parts_split_the_surface() {
     let mut fields = vec![Fields::<f64>::ZERO; lat.len(Set::Real)];
     b.apply(&lat, 0.0, &mut fields);
     let (ch, cn) = (b.conditions()[0], b.conditions()[1]);
-    for i in 0..lat.len(Set::Real) {
+    for (i, f) in fields.iter().enumerate() {
         let (rh, rn) = (ch.reaches(&lat, i), cn.reaches(&lat, i));
         if lat.on_surface(i) {
             assert!(rh || rn, "surface particle {i} in no part");
@@ -147,9 +147,9 @@ fn parts_split_the_surface() {
             let (sh, sn) = (lat.surface_share(i, ph), lat.surface_share(i, pn));
             assert!((sh + sn - 1.0).abs() < 1e-9, "{i}: {sh} + {sn}");
             let n = lat.surface_normal(i);
-            let tr = [fields[i].s[0] * n[0] + fields[i].s[3] * n[1], fields[i].s[3] * n[0] + fields[i].s[1] * n[1]];
+            let tr = [f.s[0] * n[0] + f.s[3] * n[1], f.s[3] * n[0] + f.s[1] * n[1]];
             let tn = tr[0] * n[0] + tr[1] * n[1];
-            assert!((tn - (-1.0 * sh - 3.0 * sn)).abs() < 1e-12, "{i}: {tn} vs {sh}, {sn}");
+            assert!((tn - (-sh - 3.0 * sn)).abs() < 1e-12, "{i}: {tn} vs {sh}, {sn}");
         }
     }
     // The flank x = 0.45 meets the rim inside one cell (the other junction, at x = 0.57,

@@ -92,8 +92,6 @@ pub struct Surfaces<'a> {
     pub reached: &'a dyn Fn(u16, bool) -> usize,
 }
 
-pub use crate::case::initial::Initial;
-
 const FACES: [(&str, Face); 6] = [
     ("x-", Face::low(0)),
     ("x+", Face::high(0)),

@@ -17,7 +17,6 @@
 //! particle). A single `[initial]` table keeps its meaning: the uniform state of every particle.
 
 use crate::case::file::{clip, InitialSection, InputError, Loaded};
-use crate::case::setup::Geometry;
 use tsph::lattice::{clipped_volume, voronoi_cell};
 use tsph::shape::Shape;
 use tsph::{Boundary, Fields, Lattice, Real, Set};
@@ -131,11 +130,11 @@ fn region_shape<const D: usize>(l: &Loaded, k: usize, name: &str, body: Option<&
 
 /// Validates `[initial]` or the `[[initial]]` entries of a case of `geometry` whose body is the
 /// region `body` (`None`: the lattice's box).
-pub fn initial(l: &Loaded, geometry: &Geometry, body: Option<&str>) -> Result<Option<Initial>, InputError> {
+pub fn initial(l: &Loaded, geometry: &Grid, body: Option<&str>) -> Result<Option<Initial>, InputError> {
     let Some(list) = &l.case.initial else {
         return Ok(None);
     };
-    let d = geometry.dim();
+    let d = geometry.counts.len();
     let mut out = Initial::default();
     if !list.array {
         let s = &list.entries[0];
@@ -189,7 +188,7 @@ pub fn initial(l: &Loaded, geometry: &Geometry, body: Option<&str>) -> Result<Op
 
 /// Refuses regions that overlap (a particle's material more than filled by them) or hold no
 /// particle of the body.
-fn overlaps(l: &Loaded, init: &Initial, geometry: &Geometry, body: Option<&str>) -> Result<(), InputError> {
+fn overlaps(l: &Loaded, init: &Initial, geometry: &Grid, body: Option<&str>) -> Result<(), InputError> {
     fn check<const D: usize>(l: &Loaded, init: &Initial, lat: Lattice<f64, D>) -> Result<(), InputError> {
         let mut held = vec![false; init.regions.len()];
         for i in 0..lat.len(Set::Real) {
@@ -225,12 +224,13 @@ fn overlaps(l: &Loaded, init: &Initial, geometry: &Geometry, body: Option<&str>)
             _ => crate::case::regions::shape::<3>(&l.case.region, b).ok().map(|s| Box::new(s) as Box<dyn std::any::Any>),
         }
     };
-    match *geometry {
-        Geometry::Bar { length, particles } => match Lattice::<f64, 1>::new([particles], [length]) {
+    let (c, w) = (geometry.counts, geometry.lengths);
+    match (c, w) {
+        (&[particles], &[length]) => match Lattice::<f64, 1>::new([particles], [length]) {
             Ok(lat) => check(l, init, lat),
             Err(_) => Ok(()),
         },
-        Geometry::Specimen { width, height, nx, ny } => {
+        (&[nx, ny], &[width, height]) => {
             let Ok(mut lat) = Lattice::<f64, 2>::new([nx, ny], [width, height]) else { return Ok(()) };
             if let Some(s) = body_shape(2).and_then(|b| b.downcast_ref::<Shape<2>>().copied()) {
                 let Ok(b) = lat.with_body(s) else { return Ok(()) };
@@ -238,7 +238,7 @@ fn overlaps(l: &Loaded, init: &Initial, geometry: &Geometry, body: Option<&str>)
             }
             check(l, init, lat)
         }
-        Geometry::Block { width, height, depth, nx, ny, nz } => {
+        (&[nx, ny, nz], &[width, height, depth]) => {
             let Ok(mut lat) = Lattice::<f64, 3>::new([nx, ny, nz], [width, height, depth]) else { return Ok(()) };
             if let Some(s) = body_shape(3).and_then(|b| b.downcast_ref::<Shape<3>>().copied()) {
                 let Ok(b) = lat.with_body(s) else { return Ok(()) };
@@ -246,7 +246,18 @@ fn overlaps(l: &Loaded, init: &Initial, geometry: &Geometry, body: Option<&str>)
             }
             check(l, init, lat)
         }
+        _ => Ok(()),
     }
+}
+
+/// The lattice's box of a case (from its `[geometry]`): the real particles per axis and the
+/// lengths \[m\], one entry per axis (1 to 3).
+#[derive(Debug, Clone, Copy)]
+pub struct Grid<'a> {
+    /// Real particles per axis.
+    pub counts: &'a [usize],
+    /// The box's length per axis \[m\].
+    pub lengths: &'a [f64],
 }
 
 impl Initial {
@@ -261,7 +272,7 @@ impl Initial {
         self.regions
             .iter()
             .map(|r| {
-                if !(cell > 0.0) {
+                if cell.is_nan() || cell <= 0.0 {
                     return 0.0;
                 }
                 let held = match &r.place {
@@ -297,11 +308,11 @@ impl Initial {
         let ns = tsph::state::stress_count(D);
         let of = |v: &[f64; 3], s: &[f64; 6], w: f64| {
             let mut f = Fields::ZERO;
-            for k in 0..ns {
-                f.s[k] = T::of(w * s[k]);
+            for (fs, sk) in f.s.iter_mut().zip(s).take(ns) {
+                *fs = T::of(w * sk);
             }
-            for k in 0..D.min(3) {
-                f.v[k] = T::of(w * v[k]);
+            for (fv, vk) in f.v.iter_mut().zip(v).take(D.min(3)) {
+                *fv = T::of(w * vk);
             }
             f
         };
@@ -317,18 +328,18 @@ impl Initial {
                     let rest = (1.0 - w.iter().sum::<f64>()).max(0.0);
                     let (mut v, mut s) = ([0.0; 3], [0.0; 6]);
                     for (r, &x) in self.regions.iter().zip(w.iter()) {
-                        for k in 0..3 {
-                            v[k] += x * r.velocity[k];
+                        for (vk, rv) in v.iter_mut().zip(&r.velocity) {
+                            *vk += x * rv;
                         }
-                        for k in 0..6 {
-                            s[k] += x * r.stress[k];
+                        for (sk, rs) in s.iter_mut().zip(&r.stress) {
+                            *sk += x * rs;
                         }
                     }
-                    for k in 0..3 {
-                        v[k] += rest * self.velocity[k];
+                    for (vk, sv) in v.iter_mut().zip(&self.velocity) {
+                        *vk += rest * sv;
                     }
-                    for k in 0..6 {
-                        s[k] += rest * self.stress[k];
+                    for (sk, ss) in s.iter_mut().zip(&self.stress) {
+                        *sk += rest * ss;
                     }
                     of(&v, &s, 1.0)
                 })

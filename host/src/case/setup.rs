@@ -220,7 +220,7 @@ pub struct Setup {
     /// paper's conditions with `v0` and `duration`.
     pub boundary: Option<Vec<crate::case::faces::FaceSpec>>,
     /// `[initial]` state, if given (otherwise at rest and unstressed).
-    pub initial: Option<crate::case::faces::Initial>,
+    pub initial: Option<crate::case::initial::Initial>,
     /// `output.plane_z` [m]: the plane of the block's `plane.svg` (0 for other kinds).
     pub plane_z: f64,
     /// `output.plane_field`: the field of the block's `plane.svg`.
@@ -1136,7 +1136,7 @@ fn reached<const D: usize>(lat: &tsph::Lattice<f64, D>, part: u16, component: ts
 
 /// `[[boundary]]` and `[initial]`.
 #[allow(clippy::type_complexity)]
-fn boundary(l: &Loaded, geometry: &Geometry, method: Method, body: Option<&Body>) -> Result<(Option<Vec<crate::case::faces::FaceSpec>>, Option<crate::case::faces::Initial>), InputError> {
+fn boundary(l: &Loaded, geometry: &Geometry, method: Method, body: Option<&Body>) -> Result<(Option<Vec<crate::case::faces::FaceSpec>>, Option<crate::case::initial::Initial>), InputError> {
     let c = &l.case;
     let d = geometry.dim();
     let (extent, lattice_counts): (Vec<f64>, Vec<usize>) = match *geometry {
@@ -1175,7 +1175,13 @@ fn boundary(l: &Loaded, geometry: &Geometry, method: Method, body: Option<&Body>
     } else {
         Some(crate::case::faces::entries(l, d, &extent, &lattice_counts, None)?)
     };
-    let initial = crate::case::initial::initial(l, geometry, body.and(body_name))?;
+    let (counts, lengths): (Vec<usize>, Vec<f64>) = match *geometry {
+        Geometry::Bar { length, particles } => (vec![particles], vec![length]),
+        Geometry::Specimen { width, height, nx, ny } => (vec![nx, ny], vec![width, height]),
+        Geometry::Block { width, height, depth, nx, ny, nz } => (vec![nx, ny, nz], vec![width, height, depth]),
+    };
+    let grid = crate::case::initial::Grid { counts: &counts, lengths: &lengths };
+    let initial = crate::case::initial::initial(l, &grid, body.and(body_name))?;
     if method == Method::Newmark && (boundary.is_some() || initial.is_some()) {
         return Err(l.error_at(
             "case",
