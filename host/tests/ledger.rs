@@ -209,3 +209,32 @@ fn check_warns_about_a_load_narrower_than_the_ledger_needs() {
     let lamb = check(&common::case("lamb_2d.toml"));
     assert!(lamb.contains("is 3.000 spacings wide along x"), "{lamb}");
 }
+
+/// The work of a pressure on the body's surface: the shipped `thick_cylinder` (a quarter annulus
+/// a = 10 mm, b = 20 mm, E 70 GPa, nu 0.33, plane strain, p = 1 MPa on the bore ramped over
+/// 20 us, damped to rest by 50 us). Energy conservation: what the pressure did on the bore is
+/// what the body holds plus what the damping took, so the balance closes (measured 0.14 %; the
+/// ledger that ignored surface loads reported an error of order one). And the state it settles
+/// to holds Lamé's elastic energy, `U = p (pi a / 2) u_r(a) / 2` per unit thickness with
+/// `u_r(a) = (1 + nu) p a^2 / (E (b^2 - a^2)) ((1 - 2 nu) a + b^2 / a)` (2.1588e-3 J/m; measured
+/// +0.5 %): the load the surface particles carry is the pressure times the area.
+#[test]
+fn pressure_on_a_curved_surface_does_its_work() {
+    let out = tmp("ledger-lame");
+    let o = common::run_command(&common::case("thick_cylinder.toml"), &out, &[]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = common::summary(&out);
+    let (names, rows) = csv(&out.join("energy.csv"));
+    let last = rows.last().unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    let err = s["energy_balance_error"].as_f64().unwrap();
+    assert!(err < 0.01, "balance error {err}");
+    let (a, b, p, e, nu) = (0.01f64, 0.02f64, 1e6f64, 70e9f64, 0.33f64);
+    let ua = (1.0 + nu) * p * a * a / (e * (b * b - a * a)) * ((1.0 - 2.0 * nu) * a + b * b / a);
+    let lame = 0.5 * p * (std::f64::consts::PI * a / 2.0) * ua;
+    let held = last[common::col(&names, "elastic")] + last[common::col(&names, "kinetic")];
+    assert!((held / lame - 1.0).abs() < 0.01, "elastic + kinetic {held}, Lame {lame}");
+    let work = last[common::col(&names, "work")];
+    let dissipated = last[common::col(&names, "dissipated")];
+    assert!(work > held && (work - held - dissipated).abs() < 0.01 * work, "work {work}, held {held}, dissipated {dissipated}");
+}

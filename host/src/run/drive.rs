@@ -470,7 +470,7 @@ fn finish(s: &Setup, out: &Path, r: Raw, hash: u64, watch: &mut dyn Watch) -> Re
     let mut summary = summary_of(s, &r, hash, metrics, band, failure.clone(), missing);
     if summary.energy_balance_exceeded {
         watch.note(&format!(
-            "warning: {}: energy balance error {:.3} exceeds {} (kinetic + elastic + dissipated differs from the work done on the faces; see energy.csv)",
+            "warning: {}: energy balance error {:.3} exceeds {} (kinetic + elastic + dissipated differs from the work of the loads; see energy.csv)",
             summary.case,
             summary.energy_balance_error.unwrap_or(0.0),
             crate::run::energy::BALANCE_LIMIT

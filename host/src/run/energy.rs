@@ -6,7 +6,7 @@
 //! step (for von Mises and Perzyna `sigma : d eps_vp = F d evp`, module docs of `tsph::material`),
 //! plus, with mass-proportional damping of rate `alpha` (`[damping]`), the energy it removes,
 //! `sum_steps dt alpha (K^n + K^{n+1})` (its power is `sum_i V_i rho alpha v_i^2 = 2 alpha K`);
-//! work done on the body through its faces; and the balance
+//! work done on the body through its faces and its surface; and the balance
 //! `kinetic + elastic + dissipated - work - (kinetic + elastic at t = 0)`, zero for the exact
 //! solution. Units: J per unit cross-section (1D) or per unit thickness (2D).
 //!
@@ -24,6 +24,14 @@
 //!   virtual particles, [`tsph::Solver::displacement`]);
 //! - anything else (an absorbing face, nothing prescribed): the mean end-of-step stress times the
 //!   displacement, `A_i n (sigma_ab^n + sigma_ab^{n+1}) / 2 (u_b^{n+1} - u_b^n)`.
+//!
+//! On the body's own surface (a particle [`tsph::Lattice::on_surface`], `A_i` the measure of the
+//! surface inside its Voronoi cell, [`tsph::Lattice::surface_measure`], `n_i` the outward normal
+//! there): a surface traction does the prescribed traction's work, `tbar A_i (n_i . du)` for a
+//! normal traction and `tbar A_i (s_i . du)` for a tangential one (`s = (-n_y, n_x)`), `tbar` the
+//! condition's mean over the step times the particle's share of the part; a free part of the
+//! surface does none; under a surface velocity, slip or absorbing condition the traction is the
+//! body's reaction, `A_i (sigma^n + sigma^{n+1}) / 2 . n_i . du`.
 //!
 //! Why the displacement and not the face particle's own velocity for a traction:
 //! docs/validation.md, "The energy ledger". In short, a traction that jumps along a face (the edge
@@ -63,6 +71,15 @@ struct FaceParticle {
     i: usize,
     /// Per face it lies on: the face's axis and `A_i n` (area times outward normal) [m^2 in 3D].
     faces: Vec<(usize, f64)>,
+    /// On the body's surface (not a face of the box): `A_i n_i`, the surface's measure inside
+    /// the particle's Voronoi cell times its outward normal [m^2 in 3D].
+    surface: Option<[f64; 3]>,
+    /// The surface tractions that reach it: the condition's index, the particle's share of its
+    /// part, and `true` for a tangential one ([`tsph::Component::SurfaceShear`]).
+    surface_loads: Vec<(usize, f64, bool)>,
+    /// A surface velocity, slip or absorbing condition reaches it: the traction there is the
+    /// body's reaction, and its work the particle's own `sigma . n` times the displacement.
+    surface_reaction: bool,
     /// Per velocity component: prescribed (a velocity condition is the last to reach it).
     velocity: [bool; 3],
     /// Per stress component: the condition prescribing it (the last to reach it) and the
@@ -143,6 +160,29 @@ impl Ledger {
                     work += an * w;
                 }
             }
+            if let Some(an) = fp.surface {
+                let du: [f64; 3] = core::array::from_fn(|b| u1.get(b).map_or(0.0, |x| x.f64() - fp.u[b]));
+                if fp.surface_reaction {
+                    // The mean traction (sigma^n + sigma^{n+1}) / 2 . (A n) times the displacement.
+                    for (b, dub) in du.iter().enumerate().take(D) {
+                        let mut t = 0.0;
+                        for (a, na) in an.iter().enumerate().take(D) {
+                            let k = stress_index(a, b);
+                            t += 0.5 * (fp.s[k] + f.s[k].f64()) * na;
+                        }
+                        work += t * dub;
+                    }
+                } else {
+                    // The prescribed traction (the condition's mean over the step times the share)
+                    // times the area and the displacement: `value n` (normal) or `value s`,
+                    // `s = (-n_y, n_x)` (tangential, 2D); a free surface does no work.
+                    for &(c, share, shear) in &fp.surface_loads {
+                        let dir = if shear { [-an[1], an[0], 0.0] } else { an };
+                        let m = mean.get(c).copied().unwrap_or(0.0) * share;
+                        work += m * (0..D).map(|b| dir[b] * du[b]).sum::<f64>();
+                    }
+                }
+            }
         }
         work
     }
@@ -157,7 +197,8 @@ impl Ledger {
         self.face.clear();
         for i in 0..solver.real().len() {
             let on = lat.faces_of(i);
-            if on == 0 {
+            let surface = body_surface(lat, i);
+            if on == 0 && surface.is_none() {
                 continue;
             }
             let vol = lat.volume(Set::Real, i).f64();
@@ -172,6 +213,7 @@ impl Ledger {
             }
             let mask = b.mask_of(lat, i);
             let (mut velocity, mut stress) = ([false; 3], [None; 6]);
+            let (mut surface_loads, mut surface_reaction) = (Vec::new(), false);
             for (k, c) in b.conditions().iter().enumerate() {
                 if k >= 32 || mask & (1u32 << k) == 0 {
                     continue;
@@ -197,10 +239,23 @@ impl Ledger {
                             *s = Some((k, share));
                         }
                     }
-                    tsph::Component::Surface => {}
+                    // On the body's surface, as `tsph::Boundary::apply` does: a traction on the
+                    // whole surface (not extrapolated) sets it, one on a part adds its share.
+                    tsph::Component::Surface | tsph::Component::SurfaceShear => {
+                        let shear = c.component == tsph::Component::SurfaceShear;
+                        let whole = c.part == tsph::boundary::ALL_PARTS;
+                        if whole && !shear && !b.extrapolates_surface() {
+                            surface_loads.clear();
+                        }
+                        let share = if whole { 1.0 } else { lat.surface_share(i, c.part) };
+                        surface_loads.push((k, share, shear));
+                    }
+                    tsph::Component::SurfaceSlip | tsph::Component::SurfaceVelocity(_) | tsph::Component::SurfaceAbsorbing(_) => {
+                        surface_reaction = true;
+                    }
                 }
             }
-            self.face.push(FaceParticle { i, faces, velocity, stress, u: [0.0; 3], s: [0.0; 6], v: [0.0; 3] });
+            self.face.push(FaceParticle { i, faces, surface, surface_loads, surface_reaction, velocity, stress, u: [0.0; 3], s: [0.0; 6], v: [0.0; 3] });
         }
         self.take_state(solver);
     }
@@ -270,4 +325,20 @@ impl Ledger {
         }
         o
     }
+}
+
+/// `A_i n_i` of real particle `i` on the body's curved or cut surface (not a face of the box):
+/// the measure of the surface inside its Voronoi cell ([`tsph::Lattice::surface_measure`], to
+/// the depth the loads' shares use) times the outward normal there; `None` off the surface.
+fn body_surface<T: Real, const D: usize>(lat: &tsph::Lattice<T, D>, i: usize) -> Option<[f64; 3]> {
+    if !lat.on_surface(i) {
+        return None;
+    }
+    let depth = if D == 3 { tsph::lattice::SHARE_DEPTH / 2 } else { tsph::lattice::SHARE_DEPTH };
+    let (area, _) = lat.surface_measure(i, tsph::boundary::ALL_PARTS, depth);
+    if area <= 0.0 {
+        return None;
+    }
+    let n = lat.surface_normal(i);
+    Some(core::array::from_fn(|a| area * n[a].f64()))
 }
