@@ -71,3 +71,51 @@ fn probe_outside_in_y_names_y() {
     assert!(err.contains("`probe.y` position (0.1, 5) of probe `p` is outside the body"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The specimen's outputs report per case only what means something. Expected (from the models'
+/// definitions, not the code): an elastic body has no viscoplastic strain, so a user's elastic
+/// version of the paper specimen (`model = "elastic"`, the paper's `[loading]`) writes no
+/// `evp.svg` and no `band` block, and colours `deformed.svg` by the von Mises stress, which the
+/// pressed body carries (more than one colour); the Perzyna specimen stopped at 2 ms has not
+/// yielded (the incident wave, `rho c v` = 464 kPa, is below the 500 kPa yield stress; the box
+/// first yields after the reflection, past 4.3 ms), so it writes `evp.svg` but no `band` block;
+/// the paper's run to 10 ms keeps both (as before).
+#[test]
+fn specimen_outputs_only_what_means_something() {
+    let dir = fresh("meaning");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(case("specimen_2d.toml")).unwrap();
+    let perzyna = ["yield_stress", "hardening", "fluidity", "exponent", "residual_yield"];
+    let elastic: String = text
+        .lines()
+        .filter(|l| !perzyna.iter().any(|k| l.trim_start().starts_with(k)))
+        .map(|l| if l.trim_start().starts_with("model") { "model = \"elastic\"" } else { l })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let file = dir.join("elastic.toml");
+    std::fs::write(&file, elastic).unwrap();
+    let out = dir.join("elastic");
+    let s = common::run(&file, &out, &[]);
+    assert_eq!(s["complete"], true, "{s}");
+    assert!(s.get("band").is_none(), "an elastic body has no band: {s}");
+    assert_eq!(s["missing"].as_array().unwrap().len(), 0, "{s}");
+    assert!(!out.join("evp.svg").exists());
+    let svg = std::fs::read_to_string(out.join("deformed.svg")).unwrap();
+    assert!(svg.contains("von Mises"), "{}", &svg[..400]);
+    let fills: std::collections::BTreeSet<&str> = svg.split("<circle").skip(1).filter_map(|c| c.split("fill=\"").nth(1)?.split('"').next()).collect();
+    assert!(fills.len() > 1, "one colour: the stress field drawn is zero");
+    let files: Vec<&str> = s["files"].as_array().unwrap().iter().filter_map(|f| f.as_str()).collect();
+    assert!(files.contains(&"deformed.svg") && !files.contains(&"evp.svg"), "{files:?}");
+    // The Perzyna specimen before it yields: the evp map, no band.
+    let out = dir.join("early");
+    let s = common::run(&case("specimen_2d.toml"), &out, &["time.end=2e-3"]);
+    assert!(s["first_yield_time"].is_null(), "{s}");
+    assert!(s.get("band").is_none(), "{s}");
+    assert!(out.join("evp.svg").exists() && out.join("deformed.svg").exists());
+    // The paper's run: the band block and both maps.
+    let out = dir.join("paper");
+    let s = common::run(&case("specimen_2d.toml"), &out, &[]);
+    assert!(s["band"]["angle_deg"].as_f64().is_some(), "{s}");
+    assert!(out.join("evp.svg").exists() && out.join("deformed.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1539,6 +1539,14 @@ fn convert<T: Real, const A: usize, const B: usize>(p: Problem<T, A>) -> Option<
 }
 
 impl Setup {
+    /// `true` if some material of the case is viscoplastic (Perzyna): only then can the
+    /// viscoplastic strain be non-zero, and only then do the outputs that report it (`evp.svg`,
+    /// the specimen's band figures) mean something.
+    pub fn plastic(&self) -> bool {
+        let perzyna = |m: &Material<f64>| matches!(m.model, Model::Perzyna(_));
+        perzyna(&self.material) || self.materials.iter().any(|e| perzyna(&e.material))
+    }
+
     /// The body's shape in dimension `D`, if the body is not the whole box and `D` is its
     /// dimension.
     pub fn shape<const D: usize>(&self) -> Option<tsph::shape::Shape<D>> {

@@ -13,9 +13,13 @@ use std::path::Path;
 pub enum OutputSet {
     /// A 1D bar: `fields.csv` along the bar and the VTU series (TSPH, Taylor-Galerkin).
     Bar,
-    /// A 2D specimen: `body.svg` (before the run), `fields.csv`, `evp.svg`, `deformed.svg`, the
-    /// VTU series, the band report.
-    Specimen,
+    /// A 2D specimen: `body.svg` (before the run), `fields.csv`, `deformed.svg`, the VTU series;
+    /// with a plastic material (`plastic`) also `evp.svg` and, under the paper's loading, the
+    /// band report (see [`crate::outputs::specimen::finish`]).
+    Specimen {
+        /// Some material of the case is viscoplastic (Perzyna): the evp field can be non-zero.
+        plastic: bool,
+    },
     /// A 3D block: `body.svg` (a section, before the run), `fields.csv`, `plane.svg`, the VTU
     /// series.
     Block,
@@ -26,7 +30,7 @@ impl OutputSet {
     pub fn of(s: &Setup) -> OutputSet {
         match s.geometry {
             Geometry::Bar { .. } => OutputSet::Bar,
-            Geometry::Specimen { .. } => OutputSet::Specimen,
+            Geometry::Specimen { .. } => OutputSet::Specimen { plastic: s.plastic() },
             Geometry::Block { .. } => OutputSet::Block,
         }
     }
@@ -35,7 +39,9 @@ impl OutputSet {
     pub fn field_files(self) -> &'static [&'static str] {
         match self {
             OutputSet::Bar => &[],
-            OutputSet::Specimen => &["fields.csv", "evp.svg", "deformed.svg"],
+            OutputSet::Specimen { plastic: true } => &["fields.csv", "evp.svg", "deformed.svg"],
+            // An elastic body has no viscoplastic strain: no map of it.
+            OutputSet::Specimen { plastic: false } => &["fields.csv", "deformed.svg"],
             OutputSet::Block => &["fields.csv", "plane.svg"],
         }
     }
@@ -58,16 +64,16 @@ impl OutputSet {
     pub fn keeps_last_good(self) -> bool {
         match self {
             OutputSet::Bar => false,
-            OutputSet::Specimen | OutputSet::Block => true,
+            OutputSet::Specimen { .. } | OutputSet::Block => true,
         }
     }
 
     /// Writes the field outputs from the last state `last` and the VTU series `vtu`; the
-    /// specimen's band report (from the first yield time).
+    /// specimen's band report (from the first yield time), when it means something.
     pub fn finish(self, s: &Setup, out: &Path, last: &Snapshot, vtu: &[(f64, String)], first_yield: Option<f64>) -> Result<Option<BandReport>, RunError> {
         match self {
             OutputSet::Bar => crate::outputs::specimen::finish_bar(s, out, last, vtu).map(|()| None),
-            OutputSet::Specimen => crate::outputs::specimen::finish(s, out, last, vtu, first_yield).map(Some),
+            OutputSet::Specimen { plastic } => crate::outputs::specimen::finish(s, out, last, vtu, first_yield, plastic),
             OutputSet::Block => crate::outputs::block::finish(s, out, last, vtu).map(|()| None),
         }
     }

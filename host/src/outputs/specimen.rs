@@ -168,14 +168,27 @@ pub fn band(s: &Snapshot, width: f64, height: f64, first_yield: Option<f64>, mag
     }
 }
 
-/// Writes the end-of-run outputs of a specimen and returns its band figures.
+/// `true` if the band figures of a run mean something: a viscoplastic material (`plastic`), the
+/// paper's loading (`[loading]`: the top face pressed down, so that the band starts at corner A
+/// `(width, 0)`; under `[[boundary]]` entries corner A is no particular place) and some
+/// viscoplastic strain at the end (`evp_max > 0`; otherwise every figure is that of a zero
+/// field).
+pub fn band_means_something(s: &Setup, plastic: bool, r: &BandReport) -> bool {
+    plastic && s.boundary.is_none() && r.evp_max > 0.0
+}
+
+/// Writes the end-of-run outputs of a specimen (`fields.csv`, the `.pvd` series,
+/// `deformed.svg`; `evp.svg` if `plastic`) and returns its band figures when they mean
+/// something ([`band_means_something`]). With no viscoplastic material `deformed.svg` is
+/// coloured by the von Mises stress (the evp field is zero).
 pub fn finish(
     s: &Setup,
     out: &Path,
     last: &Snapshot,
     vtu: &[(f64, String)],
     first_yield: Option<f64>,
-) -> Result<BandReport, RunError> {
+    plastic: bool,
+) -> Result<Option<BandReport>, RunError> {
     let Geometry::Specimen { width, height, .. } = s.geometry else {
         return Err(RunError::Io("not a specimen".into()));
     };
@@ -204,15 +217,37 @@ pub fn finish(
     write_atomic(&path, csv.as_bytes()).map_err(io(&path))?;
     crate::outputs::vtu::write_pvd(s, out, vtu)?;
     let report = band(last, width, height, first_yield, s.magnify);
-    let maps = [
-        ("evp.svg", map(s, last, width, height, false, &report)),
-        ("deformed.svg", map(s, last, width, height, true, &report)),
-    ];
+    let report = band_means_something(s, plastic, &report).then_some(report);
+    let mut maps = Vec::new();
+    if plastic {
+        maps.push(("evp.svg", map(s, last, width, height, false, Shade::Evp, report.as_ref())));
+        maps.push(("deformed.svg", map(s, last, width, height, true, Shade::Evp, report.as_ref())));
+    } else {
+        maps.push(("deformed.svg", map(s, last, width, height, true, Shade::VonMises, None)));
+    }
     for (name, svg) in maps {
         let p = out.join(name);
         write_atomic(&p, svg.as_bytes()).map_err(io(&p))?;
     }
     Ok(report)
+}
+
+/// The field a map colours its particles by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shade {
+    /// The equivalent viscoplastic strain.
+    Evp,
+    /// The von Mises stress (an elastic body's maps).
+    VonMises,
+}
+
+impl Shade {
+    fn of(self, f: &tsph::Fields<f64>) -> f64 {
+        match self {
+            Shade::Evp => f.evp,
+            Shade::VonMises => crate::outputs::strain::von_mises(&f.s),
+        }
+    }
 }
 
 /// Viridis-like colour map on [0, 1], as `#rrggbb`.
@@ -243,8 +278,9 @@ fn rgb(t: f64) -> [u8; 3] {
     core::array::from_fn(|q| (STOPS[k][q] * (1.0 - a) + STOPS[k + 1][q] * a).round() as u8)
 }
 
-/// Map of evp on the reference particles (Fig. 13), or the deformed particles (Fig. 14).
-fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &BandReport) -> String {
+/// Map of evp (`shade`) on the reference particles (Fig. 13), or the deformed particles (Fig.
+/// 14); the band figures in the subtitle when they mean something (`r`).
+fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, shade: Shade, r: Option<&BandReport>) -> String {
     let [nx, ny] = last.dims;
     let h = [width / (nx - 1) as f64, height / (ny - 1) as f64];
     let (ml, mt, mr, mb) = (60.0, 60.0, 170.0, 60.0);
@@ -254,7 +290,8 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     let px = |x: f64| ml + x * sc;
     let py = |y: f64| mt + (height - y) * sc;
     // The corner value dwarfs the band: the colour scale saturates at the 98th percentile.
-    let mut sorted: Vec<f64> = last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)).map(|(_, f)| f.evp).collect();
+    let mut sorted: Vec<f64> = last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)).map(|(_, f)| shade.of(f)).collect();
+    let largest = r.map_or_else(|| sorted.iter().copied().fold(0.0_f64, f64::max), |r| r.evp_max);
     sorted.sort_by(|a, b| a.total_cmp(b));
     let emax = sorted
         .get(((sorted.len() as f64 * 0.98) as usize).min(sorted.len().saturating_sub(1)))
@@ -264,26 +301,32 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     let mut o = String::new();
     let _ = writeln!(o, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{pw}" height="{ph}" font-family="sans-serif" font-size="12">"#);
     let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let title = if deformed {
+    let title = if deformed && shade == Shade::VonMises {
+        format!("{}: deformed real particles (displacement x{}), von Mises stress", s.name, s.magnify)
+    } else if deformed {
         format!("{}: deformed real particles (displacement x{})", s.name, s.magnify)
     } else {
         format!("{}: viscoplastic strain evp", s.name)
     };
     let _ = writeln!(o, r#"<text x="{}" y="24" text-anchor="middle" font-size="14">{}</text>"#, pw / 2.0, esc(&title));
-    let _ = writeln!(
-        o,
-        r#"<text x="{}" y="42" text-anchor="middle">t = {:.2} ms; band {:.1} deg from A, width {:.3} m at y = {:.2} m</text>"#,
-        pw / 2.0,
-        last.t * 1e3,
-        r.angle_deg,
-        r.width_at_quarter_height,
-        r.width_row_y
-    );
+    if let Some(r) = r {
+        let _ = writeln!(
+            o,
+            r#"<text x="{}" y="42" text-anchor="middle">t = {:.2} ms; band {:.1} deg from A, width {:.3} m at y = {:.2} m</text>"#,
+            pw / 2.0,
+            last.t * 1e3,
+            r.angle_deg,
+            r.width_at_quarter_height,
+            r.width_row_y
+        );
+    } else {
+        let _ = writeln!(o, r#"<text x="{}" y="42" text-anchor="middle">t = {:.2} ms</text>"#, pw / 2.0, last.t * 1e3);
+    }
     let raster = last.fields.len() > RASTER_ABOVE;
     if raster && !deformed {
         let mut cv = crate::outputs::raster::Canvas::new(nx, ny);
         for (i, f) in last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)) {
-            cv.set((i % nx) as i64, (ny - 1 - i / nx) as i64, rgb(f.evp / emax));
+            cv.set((i % nx) as i64, (ny - 1 - i / nx) as i64, rgb(shade.of(f) / emax));
         }
         let _ = writeln!(o, "{}", cv.svg_image(px(0.0), py(height), width * sc, height * sc));
     } else if raster {
@@ -293,7 +336,7 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
         for (i, f) in last.fields.iter().enumerate().filter(|(i, _)| last.exists(*i)) {
             let (p, u) = (last.reference[i], last.disp[i]);
             let (x, y) = (p[0] + s.magnify * u[0], p[1] + s.magnify * u[1]);
-            cv.disc(px(x) * K, py(y) * K, rad, rgb(f.evp / emax));
+            cv.disc(px(x) * K, py(y) * K, rad, rgb(shade.of(f) / emax));
         }
         let _ = writeln!(o, "{}", cv.svg_image(0.0, 0.0, cv.w as f64 / K, cv.h as f64 / K));
     }
@@ -306,7 +349,7 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
             continue;
         }
         let p = last.reference[i];
-        let c = colour(f.evp / emax);
+        let c = colour(shade.of(f) / emax);
         if deformed {
             let u = last.disp[i];
             let (x, y) = (p[0] + s.magnify * u[0], p[1] + s.magnify * u[1]);
@@ -344,9 +387,13 @@ fn map(s: &Setup, last: &Snapshot, width: f64, height: f64, deformed: bool, r: &
     }
     let _ = writeln!(o, r#"<text x="{}" y="{}">{:.2e}</text>"#, bx + 22.0, by + 4.0, emax);
     let _ = writeln!(o, r#"<text x="{}" y="{}">and above</text>"#, bx + 22.0, by + 18.0);
-    let _ = writeln!(o, r#"<text x="{}" y="{}">(max {:.2e})</text>"#, bx + 22.0, by + 32.0, r.evp_max);
+    let _ = writeln!(o, r#"<text x="{}" y="{}">(max {:.2e})</text>"#, bx + 22.0, by + 32.0, largest);
     let _ = writeln!(o, r#"<text x="{}" y="{}">0</text>"#, bx + 22.0, by + bh);
-    let _ = writeln!(o, r#"<text x="{}" y="{}">evp</text>"#, bx, by - 6.0);
+    let label = match shade {
+        Shade::Evp => "evp",
+        Shade::VonMises => "von Mises [Pa]",
+    };
+    let _ = writeln!(o, r#"<text x="{}" y="{}">{label}</text>"#, bx, by - 6.0);
     o.push_str("</svg>\n");
     o
 }
