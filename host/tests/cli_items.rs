@@ -119,3 +119,54 @@ fn specimen_outputs_only_what_means_something() {
     assert!(out.join("evp.svg").exists() && out.join("deformed.svg").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `tsph check` prints a run-time estimate and lists every file the run writes. Expected list:
+/// the folder a real run of the same case leaves (its top-level entries, `vtu/` as a folder),
+/// read back from disk, not from the estimate; every file the check names must be there too. The
+/// estimate's number is only checked to be there and positive (it is a measurement of this
+/// machine, compared with real runs by `tools/estimate_ratio.py`, docs/guide.md).
+#[test]
+fn check_lists_every_output_and_estimates_the_run_time() {
+    let dir = fresh("estimate");
+    for (file, set) in [("bar_elastic.toml", "time.end=1e-3"), ("specimen_2d.toml", "time.end=1e-3")] {
+        let o = common::bin().arg("check").arg(case(file)).arg("--set").arg(set).output().unwrap();
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+        let time = out.lines().find_map(|l| l.trim_start().strip_prefix("run time       about ")).unwrap_or_else(|| panic!("{out}"));
+        let mut w = time.split_whitespace();
+        let (value, unit) = (w.next().unwrap().parse::<f64>().unwrap(), w.next().unwrap());
+        assert!(value > 0.0 && ["us", "ms", "s", "min", "h"].contains(&unit), "{time}");
+        // The output block: its heading and the lines indented under it.
+        let block: Vec<&str> = out
+            .lines()
+            .skip_while(|l| !l.trim_start().starts_with("output "))
+            .skip(1)
+            .take_while(|l| l.starts_with("                   "))
+            .collect();
+        let listed = block.join("\n");
+        let run = dir.join(file.trim_end_matches(".toml"));
+        let s = common::run(&case(file), &run, &[set]);
+        assert_eq!(s["complete"], true, "{s}");
+        // Every entry but `tsph.lock`, the folder's lock (docs/outputs.md: not an output).
+        let mut written: Vec<String> = std::fs::read_dir(&run)
+            .unwrap()
+            .filter(|e| e.as_ref().is_ok_and(|e| e.file_name() != "tsph.lock"))
+            .map(|e| {
+                let e = e.unwrap();
+                let name = e.file_name().to_string_lossy().into_owned();
+                if e.file_type().unwrap().is_dir() { format!("{name}/") } else { name }
+            })
+            .collect();
+        written.sort();
+        assert!(written.len() >= 5, "{written:?}");
+        for f in &written {
+            assert!(listed.contains(f.as_str()), "{file}: `{f}` is written but not listed:\n{listed}");
+        }
+        // And the other way: every file name the check lists is written.
+        let names = listed.split(|c: char| c.is_whitespace() || c == ',' || c == '(' || c == ')').map(|w| w.trim_end_matches(':'));
+        for f in names.filter(|w| [".csv", ".svg", ".json", ".pvd"].iter().any(|x| w.ends_with(x))) {
+            assert!(written.iter().any(|w| w == f), "{file}: `{f}` listed but not written: {written:?}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,10 +1,11 @@
 //! `tsph check`: a dry run. Validates a case as `tsph run` does (the particles are set up too, so
 //! a lattice the core refuses is caught), then prints what the run would be: Courant numbers and
-//! the stability limit, particle counts, steps, memory, output volume, and a run time estimated
-//! from a few timed steps. Writes nothing.
+//! the stability limit, particle counts, steps, memory, every file the run writes with its size,
+//! and the run's wall time estimated from what [`crate::run::estimate`] measures (a few timed
+//! steps, outputs written into a temporary folder it removes). Writes nothing else.
 
 use crate::error::RunError;
-use crate::case::setup::{Geometry, Method, Setup};
+use crate::case::setup::{Geometry, Setup};
 use std::fmt::Write as _;
 use std::path::Path;
 use tsph::Set;
@@ -19,11 +20,11 @@ const VTU_ASCII_BYTES: [f64; 2] = [158.0, 231.0];
 /// 10.8 MB and 15.9 MB.
 const VTU3_BINARY_BYTES: [f64; 2] = [32.9, 60.8];
 const VTU3_ASCII_BYTES: [f64; 2] = [197.0, 291.0];
-/// Bytes per particle of `fields.csv` (11 numbers in shortest round-trip form; 16.9 MB for the
-/// 80 601 particles of the 201 x 401 specimen at 10 ms).
-const FIELDS_BYTES: f64 = 210.0;
 /// Bytes per sample in `history.csv`.
 const SAMPLE_BYTES: f64 = 23.0;
+/// Bytes of one probe plot (about 7 kB measured on the shipped cases; one with an exact solution
+/// drawn, a bar's, about 60 kB).
+const PLOT_BYTES: f64 = 8000.0;
 
 fn size(b: f64) -> String {
     match b {
@@ -192,7 +193,8 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
             let _ = writeln!(o, "  stability      {} is unconditionally stable", s.method.name());
         }
     }
-    let (used, per_step, timed) = crate::run::estimate(s)?;
+    let timing = crate::run::estimate(s)?;
+    let used = timing.used_bytes;
     let history = (s.steps + 1) as f64 * (s.probes.len() + 1) as f64;
     let _ = writeln!(
         o,
@@ -200,41 +202,68 @@ pub fn check(s: &Setup) -> Result<String, RunError> {
         if used > 0 { size(used as f64) } else { "(not measured for Newmark)".into() },
         size(8.0 * history + 24.0 * (s.steps + 1) as f64)
     );
-    let mut files = vec![("history.csv".to_string(), SAMPLE_BYTES * history)];
-    if let Geometry::Specimen { .. } = s.geometry {
-        files.push(vtu_volume(s, nr, VTU_BINARY_BYTES, VTU_ASCII_BYTES));
-        files.push(("fields.csv".into(), FIELDS_BYTES * nr as f64));
-        let maps = if nr > crate::outputs::specimen::RASTER_ABOVE { 2.0e6 } else { 2.0 * 75.0 * nr as f64 };
-        files.push(("evp.svg, deformed.svg".into(), maps));
+    let _ = writeln!(o, "  output         about {} in all (every file the run writes):", size(output_files(s, nr, &timing).iter().map(|f| f.1).sum()));
+    for (f, b) in output_files(s, nr, &timing) {
+        let _ = writeln!(o, "                   {f}: about {}", size(b));
     }
-    if let Geometry::Block { .. } = s.geometry {
-        files.push(vtu_volume(s, nr, VTU3_BINARY_BYTES, VTU3_ASCII_BYTES));
-        files.push(("fields.csv".into(), 1.5 * FIELDS_BYTES * nr as f64));
-        files.push(("plane.svg".into(), 20_000.0 + 4.0 * (nr as f64).powf(2.0 / 3.0)));
-    }
-    let total: f64 = files.iter().map(|f| f.1).sum();
-    let _ = writeln!(o, "  output         about {} in all:", size(total));
-    for (f, b) in &files {
-        let _ = writeln!(o, "                   {f}: about {}", size(*b));
-    }
-    let method = match s.method {
-        Method::Newmark => "Newmark",
-        _ => "the step",
-    };
+    let total = timing.total(s.steps);
     let _ = writeln!(
         o,
-        "  run time       about {} ({} per step, {method} timed over {timed} steps on this machine)",
-        duration(per_step * s.steps as f64),
-        duration(per_step)
+        "  run time       about {} on this machine: setup {} + {} steps x {} ({} per particle and step, {} particles, {} steps timed) + {} VTU snapshots x {} + end outputs {} + {} small files x {} (each output is synced to disk)",
+        duration(total),
+        duration(timing.setup),
+        s.steps,
+        duration(timing.per_step),
+        duration(timing.per_particle_step()),
+        timing.particles,
+        timing.steps_timed,
+        timing.snapshots,
+        duration(timing.per_snapshot),
+        duration(timing.end),
+        timing.small_files,
+        duration(timing.per_file)
     );
     Ok(o)
+}
+
+/// Every file a complete run of `s` writes at its folder's top level, with its estimated bytes:
+/// `history.csv` (from the samples), the probe plots, `summary.json`, the VTU series (its size per
+/// particle measured on the shipped cases, a bar's from the snapshot written by
+/// [`crate::run::estimate`]), and the kind's field outputs and `energy.csv` as the estimate wrote
+/// them from the last state it timed.
+fn output_files(s: &Setup, nr: usize, timing: &crate::run::Timing) -> Vec<(String, f64)> {
+    let history = (s.steps + 1) as f64 * (s.probes.len() + 1) as f64;
+    let mut files = vec![("history.csv".to_string(), SAMPLE_BYTES * history)];
+    if !s.probes.is_empty() {
+        let names: Vec<String> = s.probes.iter().map(|p| format!("{}.svg", p.name)).collect();
+        files.push((format!("probe plots ({})", names.join(", ")), PLOT_BYTES * s.probes.len() as f64));
+    }
+    files.push(("summary.json".into(), 1500.0));
+    if timing.snapshots > 0 {
+        let mut vtu = match s.geometry {
+            Geometry::Bar { .. } => {
+                let kind = format!("{}, {}", if s.vtu_ascii { "ascii" } else { "binary" }, if s.vtu_f64 { "f64" } else { "f32" });
+                (format!("{} VTU snapshots ({kind})", timing.snapshots), timing.snapshots as f64 * timing.snapshot_bytes as f64)
+            }
+            Geometry::Specimen { .. } => vtu_volume(s, nr, VTU_BINARY_BYTES, VTU_ASCII_BYTES),
+            Geometry::Block { .. } => vtu_volume(s, nr, VTU3_BINARY_BYTES, VTU3_ASCII_BYTES),
+        };
+        vtu.0 = format!("vtu/: {}", vtu.0);
+        files.push(vtu);
+        files.push((format!("{}.pvd", s.name), 100.0 * timing.snapshots as f64));
+    }
+    if s.geometry.dim() > 1 {
+        files.push((crate::outputs::picture::FILE.into(), 3200.0));
+    }
+    files.extend(timing.files.iter().map(|(n, b)| (n.clone(), *b as f64)));
+    files
 }
 
 /// The VTU snapshots of a run of `nr` real particles in the case's encoding and precision, with
 /// `binary` and `ascii` bytes per particle and snapshot (`[Float32, Float64]`): their line of the
 /// output volume and its bytes.
 fn vtu_volume(s: &Setup, nr: usize, binary: [f64; 2], ascii: [f64; 2]) -> (String, f64) {
-    let snaps = s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every));
+    let snaps = crate::run::snapshot_count(s);
     let per = if s.vtu_ascii { ascii } else { binary }[usize::from(s.vtu_f64)];
     let kind = format!("{}, {}", if s.vtu_ascii { "ascii" } else { "binary" }, if s.vtu_f64 { "f64" } else { "f32" });
     (format!("{snaps} VTU snapshots ({kind})"), snaps as f64 * per * nr as f64)

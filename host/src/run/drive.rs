@@ -638,47 +638,171 @@ fn replay(s: &Setup, steps: u64) -> Result<Option<Snapshot>, RunError> {
     dispatch(s, crate::run::alloc::fits_small(s), Replay(steps))
 }
 
-/// For `tsph check`: sets a validated case up (as a run does, so the core's own refusals show)
-/// and times a few steps (at most 200, or about half a second). Returns the solver's memory in
-/// bytes (0 for Newmark), the seconds per step, and the steps timed.
-pub fn estimate(s: &Setup) -> Result<(usize, f64, u64), RunError> {
+/// What `tsph check` measures of a case on this machine, to estimate the run's wall time
+/// ([`Timing::total`]): the run is opened as `tsph run` opens it and its first steps are taken
+/// with what the run does at every step (the step with its energy ledger, the probes' row
+/// formatted as `history.csv` writes it, the strain look at its cadence), then its outputs are
+/// written once into a temporary folder (a VTU snapshot, the field outputs of the kind), so that
+/// each cost is one of this machine, method, limiter, material and lattice.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timing {
+    /// The solver's memory in bytes (0 for Newmark).
+    pub used_bytes: usize,
+    /// Seconds to open the run (workspace, particles, neighbours, corrected kernels, probes).
+    pub setup: f64,
+    /// Seconds per step, with its records.
+    pub per_step: f64,
+    /// Steps timed.
+    pub steps_timed: u64,
+    /// Particles stepped (real and virtual; Newmark: nodes and elements).
+    pub particles: usize,
+    /// Seconds per VTU snapshot (built, encoded, written and synced to disk).
+    pub per_snapshot: f64,
+    /// VTU snapshots the run writes.
+    pub snapshots: u64,
+    /// Seconds of the end outputs (the kind's field outputs, `energy.csv` scaled to the run's
+    /// steps).
+    pub end: f64,
+    /// Seconds to write a small file and sync it to disk (as every output is written,
+    /// [`write_atomic`]).
+    pub per_file: f64,
+    /// The small files the run writes besides the VTU snapshots and the field outputs: the
+    /// probe plots, `summary.json` (twice: a placeholder first), `history.csv`, `energy.csv`, the
+    /// `.pvd` series, `body.svg`.
+    pub small_files: u64,
+    /// Bytes of one VTU snapshot as written from the last state timed.
+    pub snapshot_bytes: u64,
+    /// The kind's field outputs as written from the last state timed, with their bytes (by
+    /// name, sorted), and `energy.csv` with its bytes scaled to the run's steps.
+    pub files: Vec<(String, u64)>,
+}
+
+impl Timing {
+    /// The run's estimated wall time [s]: setup, steps, snapshots, end outputs and the small
+    /// files.
+    pub fn total(&self, steps: u64) -> f64 {
+        self.setup + self.per_step * steps as f64 + self.per_snapshot * self.snapshots as f64 + self.end + self.per_file * self.small_files as f64
+    }
+
+    /// The measured cost of one particle and step [s].
+    pub fn per_particle_step(&self) -> f64 {
+        self.per_step / self.particles.max(1) as f64
+    }
+}
+
+/// VTU snapshots a run of `s` writes: one at step 0, one every `output.interval`, one at the end
+/// (none for Newmark).
+pub fn snapshot_count(s: &Setup) -> u64 {
+    if s.method == Method::Newmark {
+        return 0;
+    }
+    s.steps / s.vtu_every + 1 + u64::from(!s.steps.is_multiple_of(s.vtu_every))
+}
+
+/// For `tsph check`: sets a validated case up as a run does (so the core's own refusals show)
+/// and measures it ([`Timing`]): at most 200 steps, or about half a second of them; three VTU
+/// snapshots and the end outputs written into a temporary folder, removed afterwards.
+pub fn estimate(s: &Setup) -> Result<Timing, RunError> {
     const BUDGET: f64 = 0.5;
     const MAX: u64 = 200;
-    struct Estimate;
-    impl Tiered for Estimate {
-        type Out = (usize, f64, u64);
+    struct Memory;
+    impl Tiered for Memory {
+        type Out = usize;
         fn go<T: Real, const D: usize, const N: usize, const E: usize>(self, s: &Setup) -> Result<Self::Out, RunError> {
-            with_solver::<T, D, N, E, _>(s, |mut solver, h0, lat| {
+            with_solver::<T, D, N, E, _>(s, |solver, h0, lat| {
                 probes_of(s, &lat, h0)?;
-                let t0 = Instant::now();
-                let mut n = 0;
-                while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
-                    if solver.step_with(&crate::run::par::host_exec()).is_err() {
-                        break;
-                    }
-                    n += 1;
-                }
-                Ok((solver.used_bytes(), t0.elapsed().as_secs_f64() / n.max(1) as f64, n))
+                Ok(solver.used_bytes())
             })
         }
     }
-    if s.method == Method::Newmark {
+    let first = Instant::now();
+    let used_bytes = if s.method == Method::Newmark {
         let bar = newmark_bar::<f64>(s, "Newmark runs the bar only")?;
         let mut ws = zeroed::<tsph::NewmarkWorkspace<f64, BAR_CAPACITY>>()?;
-        let mut nm = tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
-        let t0 = Instant::now();
+        tsph::Newmark::new(bar, &mut ws).map_err(|e| setup_error("setting up Newmark failed", e))?;
+        0
+    } else {
+        // The bar and the specimen at the capacities of their kind; the 3D runs at their own
+        // tiers (no further instances of the solver).
+        dispatch(s, s.geometry.dim() == 3 && crate::run::alloc::fits_small(s), Memory)?
+    };
+    let first_setup = first.elapsed().as_secs_f64();
+    let tmp = std::env::temp_dir().join(format!("tsph-check-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    let t0 = Instant::now();
+    let timing = Run::open(s, |run| {
+        // The first opening's (the memory measured above): a run opens the case once, into
+        // memory not touched before; this second opening reuses that memory.
+        let setup = first_setup.max(t0.elapsed().as_secs_f64());
+        let t1 = Instant::now();
         let mut n = 0;
-        while n < s.steps.min(MAX) && t0.elapsed().as_secs_f64() < BUDGET {
-            if nm.step().is_err() {
+        let mut line = String::new();
+        while n < s.steps.min(MAX) && t1.elapsed().as_secs_f64() < BUDGET {
+            if run.step_once().is_err() {
                 break;
             }
             n += 1;
+            line.clear();
+            use std::fmt::Write as _;
+            let _ = write!(line, "{:e}", run.time());
+            for v in run.probes() {
+                let _ = write!(line, ",{v:e}");
+            }
+            if n.is_multiple_of(strain_every(s)) {
+                run.stepper().track_strain();
+            }
         }
-        return Ok((0, t0.elapsed().as_secs_f64() / n.max(1) as f64, n));
-    }
-    // The bar and the specimen at the capacities of their kind; the 3D runs at their own tiers
-    // (no further instances of the solver).
-    dispatch(s, s.geometry.dim() == 3 && crate::run::alloc::fits_small(s), Estimate)
+        let per_step = t1.elapsed().as_secs_f64() / n.max(1) as f64;
+        let mut per_snapshot = 0.0;
+        let mut snapshot_bytes = 0;
+        let last = run.snapshot();
+        if let Some(sn) = &last {
+            let t2 = Instant::now();
+            for k in 0..3 {
+                let sn = run.snapshot().unwrap_or_else(|| sn.clone());
+                let p = tmp.join(format!("snapshot_{k}.vtu"));
+                let bytes = crate::outputs::vtu::bytes(s, &sn);
+                snapshot_bytes = bytes.len() as u64;
+                write_atomic(&p, &bytes).map_err(io(&p))?;
+            }
+            per_snapshot = t2.elapsed().as_secs_f64() / 3.0;
+        }
+        let t3 = Instant::now();
+        if let Some(sn) = &last {
+            OutputSet::of(s).finish(s, &tmp, sn, &[], None)?;
+        }
+        let mut end = t3.elapsed().as_secs_f64();
+        let mut files: Vec<(String, u64)> = std::fs::read_dir(&tmp)
+            .map_err(io(&tmp))?
+            .flatten()
+            .filter_map(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let keep = !(name.starts_with("snapshot_") || name.ends_with(".pvd") || name.ends_with(".part"));
+                Some((name, e.metadata().ok()?.len())).filter(|_| keep)
+            })
+            .collect();
+        if let Some(e) = run.energy() {
+            let t4 = Instant::now();
+            // Its rows so far, formatted as at the end: scaled to the run's steps.
+            let csv = std::hint::black_box(e.csv());
+            let scale = (s.steps + 1) as f64 / (n + 1) as f64;
+            end += t4.elapsed().as_secs_f64() * scale;
+            files.push(("energy.csv".into(), (csv.len() as f64 * scale) as u64));
+        }
+        files.sort();
+        let t5 = Instant::now();
+        for k in 0..3 {
+            let p = tmp.join(format!("small_{k}.txt"));
+            write_atomic(&p, &[b'x'; 1000]).map_err(io(&p))?;
+        }
+        let per_file = t5.elapsed().as_secs_f64() / 3.0;
+        let small_files = s.probes.len() as u64 + 3 + u64::from(run.energy().is_some()) + u64::from(last.is_some()) + u64::from(s.geometry.dim() > 1);
+        let (r, v) = s.geometry.counts_for(&s.method);
+        Ok(Timing { used_bytes, setup, per_step, steps_timed: n, particles: r + v, per_snapshot, snapshots: snapshot_count(s), end, per_file, small_files, snapshot_bytes, files })
+    });
+    let _ = std::fs::remove_dir_all(&tmp);
+    timing
 }
 
 /// Runs at most `max_steps` steps of a validated case without writing anything, and checks that
