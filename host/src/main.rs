@@ -118,7 +118,7 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         /// scheme, `scheme.limiter = "monotone"`), `tsph-f32` (the paper's scheme in single
         /// precision, 2D specimen lattices only) or `tg` (for instance the TSPH step alone under
         /// callgrind).
-        #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tsph-monotone", "tsph-f32", "tg"])]
+        #[arg(long, value_name = "METHOD", value_parser = cli::bench::METHODS)]
         method: Option<String>,
         /// Read the case files from DIR (default: the paper's cases built into tsph).
         #[arg(long, value_name = "DIR")]
@@ -152,25 +152,8 @@ fn main() -> ExitCode {
                 } else {
                     say!("machine: {}", r.machine);
                     say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", cli::bench::BATCHES);
-                    say!(
-                        "{:<20} {:<5} {:>9} {:>7} {:>10} {:>10} {:>12} {:>10} {:>9} {:>7}  checksum",
-                        "workload", "meth", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads"
-                    );
-                    for w in &r.workloads {
-                        say!(
-                            "{:<20} {:<5} {:>9} {:>7} {:>10.1} {:>10.1} {:>12.3e} {:>10.0} {:>9.4} {:>7}  {}",
-                            w.name,
-                            w.method,
-                            w.particles,
-                            w.steps,
-                            w.ns_per_particle_step,
-                            w.ns_per_particle_step_mean,
-                            w.particle_steps_per_second,
-                            w.bytes_per_particle,
-                            w.setup_seconds,
-                            w.threads,
-                            w.checksum
-                        );
+                    for line in cli::bench::table(&r).lines() {
+                        say!("{line}");
                     }
                 }
                 ExitCode::SUCCESS

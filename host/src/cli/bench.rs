@@ -48,8 +48,49 @@ pub struct Report {
     pub workloads: Vec<Figures>,
 }
 
+/// The methods of the workloads (`--method`).
+pub const METHODS: [&str; 4] = ["tsph", "tsph-monotone", "tsph-f32", "tg"];
+
 /// Batches of timed steps per workload.
 pub const BATCHES: u64 = 5;
+
+/// The human table of `r` (`tsph bench` without `--json`): a header and one row per workload,
+/// every column as wide as its widest cell (workload names and methods of any length) and two
+/// spaces between columns; the workload, the method and the checksum left-aligned, the numbers
+/// right-aligned. No trailing spaces.
+pub fn table(r: &Report) -> String {
+    const HEAD: [&str; 11] = ["workload", "method", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads", "checksum"];
+    const LEFT: [bool; 11] = [true, true, false, false, false, false, false, false, false, false, true];
+    let mut rows: Vec<Vec<String>> = vec![HEAD.iter().map(|h| h.to_string()).collect()];
+    for w in &r.workloads {
+        rows.push(vec![
+            w.name.clone(),
+            w.method.clone(),
+            w.particles.to_string(),
+            w.steps.to_string(),
+            format!("{:.1}", w.ns_per_particle_step),
+            format!("{:.1}", w.ns_per_particle_step_mean),
+            format!("{:.3e}", w.particle_steps_per_second),
+            format!("{:.0}", w.bytes_per_particle),
+            format!("{:.4}", w.setup_seconds),
+            w.threads.to_string(),
+            w.checksum.clone(),
+        ]);
+    }
+    let widths: Vec<usize> = (0..HEAD.len()).map(|k| rows.iter().map(|r| r[k].chars().count()).max().unwrap_or(0)).collect();
+    let mut o = String::new();
+    for row in &rows {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .zip(LEFT)
+            .map(|((c, &w), left)| if left { format!("{c:<w$}") } else { format!("{c:>w$}") })
+            .collect();
+        o.push_str(cells.join("  ").trim_end());
+        o.push('\n');
+    }
+    o
+}
 
 fn time<T: Real, const D: usize, const N: usize, const E: usize>(s: &Setup, name: &str, steps: u64) -> Result<Figures, RunError> {
     time_with::<T, D, N, E, tsph::Serial>(s, name, steps, &tsph::Serial, 1)
@@ -212,10 +253,14 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
         f.method = "tsph-monotone".into();
         f
     };
+    // The progress lines come as the workloads end: aligned on the longest name and method of
+    // any workload (the table at the end is aligned on those it has).
+    let name_w = NAMES.iter().map(|n| n.len()).max().unwrap_or(0);
+    let method_w = METHODS.iter().map(|m| m.len()).max().unwrap_or(0);
     let mut push = |f: Figures| {
         if progress {
             note!(
-                "{:<20} {:<5} {:>7} particles {:>6} steps {:>8.1} ns/particle-step ({} thread{})",
+                "{:<name_w$}  {:<method_w$}  {:>7} particles {:>6} steps {:>8.1} ns/particle-step ({} thread{})",
                 f.name, f.method, f.particles, f.steps, f.ns_per_particle_step, f.threads, if f.threads == 1 { "" } else { "s" }
             );
         }
