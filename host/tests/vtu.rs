@@ -148,3 +148,49 @@ fn a_bad_vtu_precision_is_refused() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("output.vtu_precision") && e.contains("\"f32\" or \"f64\""), "{e}");
 }
+
+/// A body that is not the whole box (the plate with a hole): every point array of the VTU has one
+/// tuple per point written, the particles of the body; `von_mises`, `pressure` and the strain
+/// had one per lattice slot (issue 26), so ParaView read them shifted past the first slot left out.
+/// Expected values: `fields.csv` (another writer, one row per particle of the body) and the
+/// definitions `sqrt(3 J2)` and `-tr(sigma)/3`; `Float64` arrays, so the strain is the CSV's bit
+/// for bit.
+#[test]
+fn a_body_has_every_array_on_its_particles_only() {
+    let d = run("plate_hole.toml", "body", &["geometry.nx=21", "geometry.ny=41", "time.dt=4e-5", "time.end=3e-3", "output.vtu_precision=f64"]);
+    let c = csv(&d);
+    let n = c["X"].len();
+    assert!(n < 21 * 41, "the hole takes particles out: {n}");
+    let a = arrays(&d);
+    let names: Vec<&str> = a.iter().map(|x| x.0.as_str()).collect();
+    for want in ["velocity", "displacement", "evp", "sxx", "syy", "szz", "sxy", "von_mises", "pressure", "exx", "eyy", "ezz", "exy"] {
+        assert!(names.contains(&want), "{want} missing: {names:?}");
+    }
+    for (name, _, v) in &a {
+        let comps = match name.as_str() {
+            "connectivity" | "offsets" | "types" => continue,
+            "Points" | "velocity" | "displacement" => 3,
+            _ => 1,
+        };
+        assert_eq!(v.len(), comps * n, "{name}: {} values for {n} points", v.len());
+    }
+    let get = |k: &str| &a.iter().find(|x| x.0 == k).unwrap().2;
+    for k in ["exx", "eyy", "ezz", "exy"] {
+        let (v, w) = (get(k), &c[k]);
+        // `ezz` is zero in plane strain; the in-plane components must not be (else this proves
+        // nothing).
+        assert!(k == "ezz" || w.iter().any(|&x| x != 0.0), "{k} is zero everywhere: the check proves nothing");
+        for i in 0..n {
+            assert_eq!(v[i].to_bits(), w[i].to_bits(), "{k} at particle {i}: {} vs {}", v[i], w[i]);
+        }
+    }
+    let (vm, p) = (get("von_mises"), get("pressure"));
+    for i in 0..n {
+        let (xx, yy, zz, xy) = (c["sxx"][i], c["syy"][i], c["szz"][i], c["sxy"][i]);
+        let want = (0.5 * ((xx - yy).powi(2) + (yy - zz).powi(2) + (zz - xx).powi(2)) + 3.0 * xy * xy).sqrt();
+        let scale = xx.abs() + yy.abs() + zz.abs() + xy.abs() + 1.0;
+        assert!((vm[i] - want).abs() <= 1e-12 * scale, "von Mises at particle {i}: {} vs {want}", vm[i]);
+        assert!((p[i] + (xx + yy + zz) / 3.0).abs() <= 1e-12 * scale, "pressure at particle {i}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -556,11 +556,16 @@ impl Run {
     /// The real particles now, as numpy arrays (f64, one row per particle, in lattice order:
     /// x fastest, then y, then z): `positions` (reference, as the VTU's points) and `deformed`
     /// (reference plus displacement), `displacement` and `velocity` (n x D, D the case's
-    /// dimension), `stress` (n x 6: xx, yy, zz, xy, yz, zx; Pa, tension positive), `evp`
-    /// (equivalent viscoplastic strain), the VTU's scalar arrays `sxx`, `syy`, `szz`, `sxy` (and
-    /// `syz`, `szx` in 3D), and `t` (s) and `grid` (the lattice's C-order shape, `(ny, nx)` in
-    /// 2D: `f["evp"].reshape(f["grid"])`). Raises `ValueError` for Newmark (nodes and elements,
-    /// no particles).
+    /// dimension), `stress` (n x 6: xx, yy, zz, xy, yz, zx; Pa, tension positive), and every
+    /// other array the VTU snapshots hold, by their names there: `evp` (equivalent viscoplastic
+    /// strain), `sxx`, `syy`, `szz`, `sxy` (and `syz`, `szx` in 3D), `von_mises` and `pressure`
+    /// (Pa, pressure positive in compression), the total strain (`strain` in 1D; `exx`, `eyy`,
+    /// `ezz`, `exy` in 2D, with `eyz`, `ezx` in 3D; tensor shear) and, for a body of several
+    /// materials, `material` (uint8, the index into `case.check()`'s materials); `present` (bool:
+    /// the lattice slots that are particles of the body, all of them for the whole box; the
+    /// VTU's rows are `f[k][f["present"]]`), `t` (s) and `grid` (the lattice's C-order shape,
+    /// `(ny, nx)` in 2D: `f["evp"].reshape(f["grid"])`). Raises `ValueError` for Newmark (nodes
+    /// and elements, no particles).
     fn fields(&mut self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let dim = self.get()?.setup().geometry.dim();
         let run = self.open()?;
@@ -580,7 +585,6 @@ impl Run {
             }
             Ok(PyArray1::from_vec(py, v).reshape([n, cols])?.into_any())
         };
-        let scalar = |f: &dyn Fn(usize) -> f64| PyArray1::from_vec(py, (0..n).map(f).collect());
         d.set_item("positions", table(dim, &|i, k| coord(i, k, &s.reference, &s.z_reference))?)?;
         d.set_item(
             "deformed",
@@ -589,11 +593,24 @@ impl Run {
         d.set_item("displacement", table(dim, &|i, k| coord(i, k, &s.disp, &s.z_disp))?)?;
         d.set_item("velocity", table(dim, &|i, k| s.fields[i].v[k])?)?;
         d.set_item("stress", table(6, &|i, k| s.fields[i].s[k])?)?;
-        d.set_item("evp", scalar(&|i| s.fields[i].evp))?;
-        let names = tsph_host::outputs::vtu::STRESS;
-        for (c, name) in names.iter().enumerate().take(if dim == 3 { 6 } else { 4 }) {
-            d.set_item(*name, scalar(&|i| s.fields[i].s[c]))?;
+        // Every other array of the VTU (the same function writes them there): `evp`, the
+        // stress components, `von_mises`, `pressure`, the strain components, `material`.
+        for (name, k, v) in tsph_host::outputs::vtu::point_arrays(&s) {
+            match (name, k) {
+                ("velocity" | "displacement", _) => {}
+                ("material", _) => {
+                    d.set_item(name, PyArray1::from_vec(py, s.material.clone()))?;
+                }
+                (_, 1) => {
+                    d.set_item(name, PyArray1::from_vec(py, v))?;
+                }
+                _ => {
+                    d.set_item(name, PyArray1::from_vec(py, v).reshape([n, k])?)?;
+                }
+            }
         }
+        // Which lattice slots are particles of the body (all for the whole box): the VTU's rows.
+        d.set_item("present", PyArray1::from_vec(py, (0..n).map(|i| s.exists(i)).collect::<Vec<bool>>()))?;
         d.set_item("t", s.t)?;
         let grid: Vec<usize> = match dim {
             1 => vec![s.dims[0]],

@@ -98,3 +98,66 @@ def test_numerical_failure_raises_run_error():
         run.run_to_end()
     assert "blow-up" in str(e.value)
     assert 0 < run.steps < run.total_steps
+
+
+def _vtu_point_data(path):
+    """The point arrays of an ASCII VTU (`output.vtu = "ascii"`), read from the file's own text:
+    {name: (n, components) float64 array}, and its points."""
+    import re
+
+    text = open(path).read()
+    n = int(re.search(r'NumberOfPoints="(\d+)"', text).group(1))
+    pts = re.search(r'<Points><DataArray[^>]*>(.*?)</DataArray>', text, re.S).group(1)
+    pd = re.search(r"<PointData[^>]*>(.*?)</PointData>", text, re.S).group(1)
+    arrays = {}
+    for m in re.finditer(r'<DataArray type="\w+" Name="(\w+)"(?: NumberOfComponents="(\d)")? format="ascii">(.*?)</DataArray>', pd, re.S):
+        k = int(m.group(2) or 1)
+        arrays[m.group(1)] = np.array(m.group(3).split(), dtype=np.float64).reshape(n, k)
+    return np.array(pts.split(), dtype=np.float64).reshape(n, 3), arrays
+
+
+@pytest.mark.parametrize(
+    "name, overrides",
+    [
+        # A body with a hole (slots left out: `present`), 2D strain, von Mises, pressure.
+        ("plate_hole", {"geometry.nx": 21, "geometry.ny": 41, "time.dt": 4e-5, "time.end": 3e-3}),
+        # A bar of two materials: the 1D `strain` and `material`.
+        ("two_material_bar", {}),
+    ],
+)
+def test_fields_hold_every_array_of_the_vtu(tmp_path, name, overrides):
+    """`run.fields()` holds every array the run's VTU snapshots hold, by the same names, equal to
+    the VTU's values. Expected values: the last snapshot of `tsph.run` of the same case, read back
+    from its ASCII file (f64, shortest round-trip decimals: exact), not from the package."""
+    c = tsph.Case.load(case_path(name))
+    for k, v in overrides.items():
+        c.set(k, v)
+    c.set("output.vtu", "ascii")
+    c.set("output.vtu_precision", "f64")
+    s = tsph.run(c, out=tmp_path / name)
+    assert s["complete"]
+    last = sorted((tmp_path / name / "vtu").glob("*.vtu"))[-1]
+    points, arrays = _vtu_point_data(last)
+    run = tsph.Run(c)
+    run.run_to_end()
+    f = run.fields()
+    keep = f["present"]
+    assert keep.dtype == np.bool_ and keep.shape == (f["positions"].shape[0],)
+    assert keep.sum() == points.shape[0]
+    if name == "plate_hole":
+        assert not keep.all()  # the hole
+    d = f["positions"].shape[1]
+    assert np.array_equal(points[:, :d], f["positions"][keep])
+    missing = set(arrays) - set(f)
+    assert not missing, f"in the VTU, not in fields(): {missing}"
+    for k, v in arrays.items():
+        got = np.asarray(f[k], dtype=np.float64)[keep].reshape(v.shape[0], -1)
+        if k in ("velocity", "displacement"):  # D columns in fields(), 3 in the VTU
+            assert np.all(v[:, got.shape[1]:] == 0)
+            v = v[:, : got.shape[1]]
+        assert np.array_equal(got, v), k
+    assert {"von_mises", "pressure"} <= set(arrays)
+    assert ("strain" if d == 1 else "exx") in arrays
+    if name == "two_material_bar":
+        assert "material" in arrays and f["material"].dtype == np.uint8 and len(set(f["material"])) > 1
+    assert np.any(arrays["strain" if d == 1 else "exx"] != 0)

@@ -93,8 +93,11 @@ class Run:
     def max_speed(self) -> float:
         """The largest speed reached so far [m/s]."""
     def fields(self) -> Dict[str, Any]:
-        """The real particles now as numpy arrays: positions, deformed, displacement, velocity,
-        stress (n x 6), evp, sxx, syy, szz, sxy (syz, szx in 3D); `t` and `grid`."""
+        """The real particles now as numpy arrays, one row per lattice slot: positions, deformed,
+        displacement, velocity (n x D), stress (n x 6), and every array of the VTU snapshots by
+        its name there: evp, sxx, syy, szz, sxy (syz, szx in 3D), von_mises, pressure, the total
+        strain (`strain` in 1D; exx, eyy, ezz, exy, and eyz, ezx in 3D), material (several
+        materials only); `present` (bool: slots in the body), `t` and `grid`."""
     def probes(self) -> Dict[str, _Array]:
         """The probe histories: `t` and one array per probe name."""
     def energy(self) -> Optional[Dict[str, _Array]]:

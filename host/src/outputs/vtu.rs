@@ -150,6 +150,37 @@ fn body_cells(s: &Snapshot, all: &[usize], per_cell: usize) -> Vec<usize> {
 /// ([`Snapshot::exists`], in lattice order) and the cells the lattice cells that do (the virtual
 /// particles, [`Snapshot::cell_exists`]: every corner of such a cell exists), their corners
 /// renumbered; the whole box's VTU is every lattice node and cell, as before.
+/// The point arrays of a snapshot's VTU, in the file's order, by name with their components per
+/// particle, and their values for every real particle's lattice slot (lattice order, `k` values
+/// per slot; the VTU holds the rows of the particles that exist, [`Snapshot::exists`]):
+/// `velocity` and `displacement` (3 components, zero beyond the case's dimension), `evp`, the
+/// stress components of [`STRESS`] (four in 1D and 2D, six in 3D), `von_mises`, `pressure`, the
+/// total strain components (once the snapshot has them, [`crate::outputs::strain`]) and, for a
+/// body of several materials, `material` (the index into `tsph check`'s list of materials).
+pub fn point_arrays(s: &Snapshot) -> Vec<(&'static str, usize, Vec<f64>)> {
+    let n = s.reference.len();
+    let three = s.nz > 1;
+    let z = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);
+    let vec3 = |f: &dyn Fn(usize) -> [f64; 3]| (0..n).flat_map(f).collect::<Vec<f64>>();
+    let scalar = |f: &dyn Fn(usize) -> f64| (0..n).map(f).collect::<Vec<f64>>();
+    let mut a = vec![
+        ("velocity", 3, vec3(&|i| {
+            let v = s.fields[i].v;
+            [v[0], v[1], if three { v[2] } else { 0.0 }]
+        })),
+        ("displacement", 3, vec3(&|i| [s.disp[i][0], s.disp[i][1], z(&s.z_disp, i)])),
+        ("evp", 1, scalar(&|i| s.fields[i].evp)),
+    ];
+    for (c, name) in STRESS.iter().enumerate().take(if three { 6 } else { 4 }) {
+        a.push((name, 1, scalar(&|i| s.fields[i].s[c])));
+    }
+    crate::outputs::strain::push_vtu_arrays(s, &mut |name, v| a.push((name, 1, v)));
+    if !s.material.is_empty() {
+        a.push(("material", 1, scalar(&|i| f64::from(s.material.get(i).copied().unwrap_or(0)))));
+    }
+    a
+}
+
 struct VtuArrays {
     /// Points written.
     points_n: usize,
@@ -165,7 +196,6 @@ struct VtuArrays {
 impl VtuArrays {
     fn of(s: &Snapshot, full: bool) -> Self {
         let [nx, ny] = s.dims;
-        let three = s.nz > 1;
         let (mut connectivity, per_cell, cell_type) = lattice_cells(nx, ny, s.nz);
         // The particles that exist (all of them for the whole box).
         let ids: Vec<usize> = (0..s.reference.len()).filter(|&i| s.exists(i)).collect();
@@ -173,24 +203,12 @@ impl VtuArrays {
             connectivity = body_cells(s, &connectivity, per_cell);
         }
         let vec3 = |f: &dyn Fn(usize) -> [f64; 3]| Floats::new(ids.iter().flat_map(|&i| f(i)).collect(), full);
-        let scalar = |f: &dyn Fn(usize) -> f64| Floats::new(ids.iter().map(|&i| f(i)).collect(), full);
         let z = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);
-        let mut point_data = vec![
-            ("velocity", 3, vec3(&|i| {
-                let v = s.fields[i].v;
-                [v[0], v[1], if three { v[2] } else { 0.0 }]
-            })),
-            ("displacement", 3, vec3(&|i| [s.disp[i][0], s.disp[i][1], z(&s.z_disp, i)])),
-            ("evp", 1, scalar(&|i| s.fields[i].evp)),
-        ];
-        for (c, name) in STRESS.iter().enumerate().take(if three { 6 } else { 4 }) {
-            point_data.push((name, 1, scalar(&|i| s.fields[i].s[c])));
-        }
-        crate::outputs::strain::push_vtu_arrays(s, &mut |name, v| point_data.push((name, 1, Floats::new(v, full))));
-        if !s.material.is_empty() {
-            // The index into `tsph check`'s list of materials (interface materials included).
-            point_data.push(("material", 1, scalar(&|i| f64::from(s.material.get(i).copied().unwrap_or(0)))));
-        }
+        // Every array of every lattice slot, kept for the particles written.
+        let point_data = point_arrays(s)
+            .into_iter()
+            .map(|(name, k, v)| (name, k, Floats::new(ids.iter().flat_map(|&i| v.get(k * i..k * (i + 1)).unwrap_or(&[]).iter().copied()).collect(), full)))
+            .collect();
         let points = vec3(&|i| [s.reference[i][0], s.reference[i][1], z(&s.z_reference, i)]);
         VtuArrays { points_n: ids.len(), cells: connectivity.len() / per_cell, per_cell, cell_type, connectivity, points, point_data }
     }
