@@ -70,10 +70,11 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         quiet: bool,
     },
     /// Dry run: validate a case (as `run` does, the particles set up too) and print its Courant
-    /// numbers, stability limit, particle counts, steps, memory, output volume and a run time
-    /// estimated from a few timed steps; for a body, its particles and volumes against the
-    /// shape's exact measure, and per material its particles and stability limit. Writes nothing
-    /// but the picture `--picture` asks for.
+    /// numbers, stability limit, particle counts, steps, memory, every file the run writes with
+    /// its size, and the run's wall time estimated on this machine (a few timed steps, outputs
+    /// written into a temporary folder it removes); for a body, its particles and volumes against
+    /// the shape's exact measure, and per material its particles and stability limit. Writes
+    /// nothing else but the picture `--picture` asks for.
     Check {
         /// The case file (TOML).
         case: PathBuf,
