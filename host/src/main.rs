@@ -70,10 +70,11 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         quiet: bool,
     },
     /// Dry run: validate a case (as `run` does, the particles set up too) and print its Courant
-    /// numbers, stability limit, particle counts, steps, memory, output volume and a run time
-    /// estimated from a few timed steps; for a body, its particles and volumes against the
-    /// shape's exact measure, and per material its particles and stability limit. Writes nothing
-    /// but the picture `--picture` asks for.
+    /// numbers, stability limit, particle counts, steps, memory, every file the run writes with
+    /// its size, and the run's wall time estimated on this machine (a few timed steps, outputs
+    /// written into a temporary folder it removes); for a body, its particles and volumes against
+    /// the shape's exact measure, and per material its particles and stability limit. Writes
+    /// nothing else but the picture `--picture` asks for.
     Check {
         /// The case file (TOML).
         case: PathBuf,
@@ -118,7 +119,7 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         /// scheme, `scheme.limiter = "monotone"`), `tsph-f32` (the paper's scheme in single
         /// precision, 2D specimen lattices only) or `tg` (for instance the TSPH step alone under
         /// callgrind).
-        #[arg(long, value_name = "METHOD", value_parser = ["tsph", "tsph-monotone", "tsph-f32", "tg"])]
+        #[arg(long, value_name = "METHOD", value_parser = cli::bench::METHODS)]
         method: Option<String>,
         /// Read the case files from DIR (default: the paper's cases built into tsph).
         #[arg(long, value_name = "DIR")]
@@ -152,25 +153,8 @@ fn main() -> ExitCode {
                 } else {
                     say!("machine: {}", r.machine);
                     say!("ns/p-step and p-steps/s: the fastest of {} batches; mean: over all timed steps", cli::bench::BATCHES);
-                    say!(
-                        "{:<20} {:<5} {:>9} {:>7} {:>10} {:>10} {:>12} {:>10} {:>9} {:>7}  checksum",
-                        "workload", "meth", "particles", "steps", "ns/p-step", "mean", "p-steps/s", "B/particle", "setup s", "threads"
-                    );
-                    for w in &r.workloads {
-                        say!(
-                            "{:<20} {:<5} {:>9} {:>7} {:>10.1} {:>10.1} {:>12.3e} {:>10.0} {:>9.4} {:>7}  {}",
-                            w.name,
-                            w.method,
-                            w.particles,
-                            w.steps,
-                            w.ns_per_particle_step,
-                            w.ns_per_particle_step_mean,
-                            w.particle_steps_per_second,
-                            w.bytes_per_particle,
-                            w.setup_seconds,
-                            w.threads,
-                            w.checksum
-                        );
+                    for line in cli::bench::table(&r).lines() {
+                        say!("{line}");
                     }
                 }
                 ExitCode::SUCCESS
