@@ -92,12 +92,39 @@ fn other_resolution_and_fluidity_form_the_band() {
 /// grows: its share of the velocity field stays below 5 % at 20 and at 40 ms.
 #[test]
 fn elastic_specimen_is_stable_to_40_ms() {
-    let (s20, _) = run("el20", &["material.model=elastic", "time.end=20e-3"]);
-    let (s40, _) = run("el40", &["material.model=elastic", "time.end=40e-3"]);
+    let (s20, o20) = run("el20", &["material.model=elastic", "time.end=20e-3"]);
+    let (s40, o40) = run("el40", &["material.model=elastic", "time.end=40e-3"]);
     assert!(f(&s40, "max_speed") <= 2.0, "{s40}");
-    let (c20, c40) = (f(&s20["band"], "checkerboard"), f(&s40["band"], "checkerboard"));
+    // An elastic run has no band block (nothing yields); the checkerboard share of the velocity
+    // is computed here from fields.csv by its definition (docs/guide.md, "summary.json").
+    assert!(s20["band"].is_null() && s40["band"].is_null(), "{s40}");
+    let (c20, c40) = (checkerboard(&o20), checkerboard(&o40));
     assert!(c20 < 0.05 && c40 < 0.05, "checkerboard {c20} at 20 ms, {c40} at 40 ms");
     assert!(s40["first_yield_time"].is_null());
+}
+
+/// The checkerboard share of the end velocity field of a 21 x 41 run in `out`: per lattice cell
+/// `q = (v_00 - v_10 - v_01 + v_11) / 4` (the odd-even mode's amplitude, per component), and
+/// `sqrt(sum q^2 / sum |v|^2)` over the cells and the particles.
+fn checkerboard(out: &std::path::Path) -> f64 {
+    let (names, mut rows) = csv(&out.join("fields.csv"));
+    let (cx, cy) = (common::col(&names, "X"), common::col(&names, "Y"));
+    let (vx, vy) = (common::col(&names, "vx"), common::col(&names, "vy"));
+    rows.sort_by(|a, b| a[cy].total_cmp(&b[cy]).then(a[cx].total_cmp(&b[cx])));
+    let (nx, ny) = (21, 41);
+    assert_eq!(rows.len(), nx * ny);
+    let v = |i: usize, j: usize, c: usize| rows[i + nx * j][if c == 0 { vx } else { vy }];
+    let mut cb = 0.0;
+    for j in 0..ny - 1 {
+        for i in 0..nx - 1 {
+            for c in 0..2 {
+                let q = (v(i, j, c) - v(i + 1, j, c) - v(i, j + 1, c) + v(i + 1, j + 1, c)) / 4.0;
+                cb += q * q;
+            }
+        }
+    }
+    let tot: f64 = rows.iter().map(|r| r[vx] * r[vx] + r[vy] * r[vy]).sum();
+    (cb / tot).sqrt()
 }
 
 /// Before the P wave reaches the bottom (1 m / c_p = 4.31 ms, c_p = sqrt((lambda + 2G)/rho) =
