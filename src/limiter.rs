@@ -60,20 +60,25 @@ pub enum Limiter {
     /// waves (the sharpest fronts at small Courant numbers), MC on the shear waves (superbee's
     /// compression there left extrema of 1.2 % in a 2D plane wave, MC 0.8 %).
     Monotone,
-    /// `limiter = "smooth"`: `monotone` (superbee / MC) only within one lattice spacing of a
-    /// detected jump; elsewhere the unlimited value clipped to Sweby's region
-    /// (`phi = max(0, min(2 r, 1))`), and left unlimited at a smooth extremum (three second
-    /// differences of one sign, the middle one at most 1.25 times either neighbour's: the
-    /// Colella-Sekora test). It keeps smooth peaks and gains far less energy than `monotone` in
-    /// freely ringing bodies (none by 152 ms on a free 2D square, +0.67 % in 76 ms on a 3D cube,
-    /// against +48 % and +20 %), at the price of wider fronts (L1 1.5 to 1.7 times `monotone`'s at
-    /// Courant numbers up to 0.5): docs/shock-capturing.md, "Smooth waves and energy".
+    /// `limiter = "smooth"`, the default of TSPH case files ([`Limiter::DEFAULT`]): `monotone`
+    /// (superbee / MC) only within one lattice spacing of a detected jump; elsewhere the unlimited
+    /// value clipped to Sweby's region (`phi = max(0, min(2 r, 1))`), and left unlimited at a
+    /// smooth extremum (three second differences of one sign, the middle one at most 1.25 times
+    /// either neighbour's: the Colella-Sekora test). Differences beyond a face are the mirror
+    /// images of those inside (so a face is no jump). Measured (docs/shock-capturing.md): no
+    /// energy gained by freely ringing bodies (1D, 2D 21 x 21 and 3D 21^3 to 152 ms after the
+    /// load), no overshoot on the bars' fronts, Ricker peaks within 0.9 % at 40 points per
+    /// wavelength; fronts 1.1 to 1.4 times `monotone`'s L1 on the paper's bar, 1.6 times after
+    /// 280 spacings of travel (a front smeared beyond the jump detector's reach keeps spreading).
     Smooth,
 }
 
 impl Limiter {
-    /// The project's recommended non-oscillatory scheme (`limiter = "monotone"` in case files).
+    /// The superbee / MC scheme (`limiter = "monotone"` in case files; the default before issue 25).
     pub const MONOTONE: Limiter = Limiter::Monotone;
+    /// The default of TSPH case files without `[scheme] limiter` (and `limiter = "default"`):
+    /// [`Limiter::Smooth`].
+    pub const DEFAULT: Limiter = Limiter::Smooth;
 
     /// The limiter applied to wave family `fam` (0 longitudinal, 1 shear).
     #[inline(always)]
@@ -344,15 +349,42 @@ impl<T: Real, const D: usize> Waves<T, D> {
             let fam = if c == k { 0 } else { 1 };
             let damp = self.damp[k][fam];
             let lim = limiter.for_wave(fam);
-            let at = |n: Option<&Chars<T, D>>, w: usize| n.map_or(T::ZERO, |n| n[w][k][c]);
+            // A difference beyond a face: the mirror image, through that face, of the other wave's
+            // difference at the interface as far inside (`side` 0 low, 1 high; the mirror rule of
+            // the module docs, zero where the face prescribes neither variable of the wave).
+            let far = |n: Option<&Chars<T, D>>, w: usize, side: usize, inner: Option<&Chars<T, D>>| -> T {
+                match n {
+                    Some(n) => n[w][k][c],
+                    None => inner.map_or(T::ZERO, |m| self.ghost(k, side, c, m[1 - w][k][c])),
+                }
+            };
+            // The interfaces mirrored to by each far one: Delta_{I-2} beyond the low face is the
+            // mirror of Delta_{I+1} when I is the first interface, of Delta_{I-1} when the second.
+            let lo2_in = if lo.is_none() { hi } else { lo };
+            let hi2_in = if hi.is_none() { lo } else { hi };
+            let own_c = Some(own);
+            // A zero difference is its own limited value whatever its neighbours (every branch of
+            // `smooth_limited` returns zero for it): no correction, and nothing to read.
+            let (d0, d1) = (own[0][k][c], own[1][k][c]);
+            if d0 == T::ZERO && d1 == T::ZERO {
+                continue;
+            }
             // w-: carried towards +x_k, upwind neighbours at -x_k; s = +1.
-            let a0 = lo.map_or_else(|| self.ghost(k, 0, c, own[1][k][c]), |n| n[0][k][c]);
-            let l0 = smooth_limited(lim, [at(lo2, 0), a0, own[0][k][c], at(hi, 0), at(hi2, 0)]);
-            let dm = -(damp * (own[0][k][c] - l0));
+            let dm = if d0 == T::ZERO {
+                T::ZERO
+            } else {
+                let a0 = lo.map_or_else(|| self.ghost(k, 0, c, d1), |n| n[0][k][c]);
+                let l0 = smooth_limited(lim, [far(lo2, 0, 0, lo2_in), a0, d0, far(hi, 0, 1, own_c), far(hi2, 0, 1, hi2_in)]);
+                -(damp * (d0 - l0))
+            };
             // w+: carried towards -x_k, upwind neighbours at +x_k; s = -1.
-            let a1 = hi.map_or_else(|| self.ghost(k, 1, c, own[0][k][c]), |n| n[1][k][c]);
-            let l1 = smooth_limited(lim, [at(hi2, 1), a1, own[1][k][c], at(lo, 1), at(lo2, 1)]);
-            let dp = damp * (own[1][k][c] - l1);
+            let dp = if d1 == T::ZERO {
+                T::ZERO
+            } else {
+                let a1 = hi.map_or_else(|| self.ghost(k, 1, c, d0), |n| n[1][k][c]);
+                let l1 = smooth_limited(lim, [far(hi2, 1, 1, hi2_in), a1, d1, far(lo, 1, 0, own_c), far(lo2, 1, 0, lo2_in)]);
+                damp * (d1 - l1)
+            };
             self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
         }
     }
@@ -454,10 +486,10 @@ impl<'a, T: Real, const D: usize, const M: bool> WavesOf<'a, T, D, M> {
 /// A jump core at an interface: `|Delta_I| > PSI0 (|Delta_{I-1}| + |Delta_{I+1}|)`. On samples
 /// of a sinusoid with `N` points per wavelength the ratio is at most `1 / (2 cos(2 pi / N))`
 /// (0.53 at `N = 20`, 0.62 at `N = 10`), on a jump smeared over three spacings above 1. The
-/// value trades energy against fronts (measured in docs/shock-capturing.md: 0.6 gives sharper
-/// fronts and gains 2.4 % of energy in 152 ms on the free 2D square, 0.7 does not gain over that
-/// time).
-pub const PSI0: f64 = 0.7;
+/// value trades energy against fronts (measured in docs/shock-capturing.md, with the mirrored
+/// differences beyond faces: 0.55 gains 5 % of energy in 152 ms on the free 2D square, 0.6 gains
+/// none and has fronts within 1.1-1.4 times `monotone`'s L1, 0.7 gains none and has wider fronts).
+pub const PSI0: f64 = 0.6;
 /// The Colella-Sekora ratio: a smooth extremum's second difference is at most this many times
 /// its neighbours'.
 pub const CURVATURE_RATIO: f64 = 1.25;

@@ -109,8 +109,9 @@ fn the_limiter_key_is_validated() {
 }
 
 #[test]
-fn a_case_without_the_key_runs_monotone() {
-    // The documented default for tsph: the same history as `limiter = "monotone"`.
+fn a_case_without_the_key_runs_the_default() {
+    // The documented default for tsph: the same history as `limiter = "default"` and `"smooth"`,
+    // not `monotone`'s (the default before issue 25) nor the paper's.
     let text = std::fs::read_to_string(case("bar_elastic.toml")).unwrap();
     let start = text.find("[scheme]").unwrap();
     let end = start + text[start..].find("[kernel]").unwrap();
@@ -121,8 +122,12 @@ fn a_case_without_the_key_runs_monotone() {
     let o = bin().arg("run").arg(&file).arg("--out").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let a = summary(&out);
-    let (b, _) = run("bar_elastic.toml", "explicit", &set(&["scheme.limiter=monotone"]));
-    assert_eq!(a["checksum"], b["checksum"]);
+    for name in ["default", "smooth"] {
+        let (b, _) = run("bar_elastic.toml", &format!("explicit_{name}"), &set(&[format!("scheme.limiter={name}").as_str()]));
+        assert_eq!(a["checksum"], b["checksum"], "{name}");
+    }
+    let (m, _) = run("bar_elastic.toml", "explicit_monotone", &set(&["scheme.limiter=monotone"]));
+    assert_ne!(a["checksum"], m["checksum"]);
     let (c, _) = run("bar_elastic.toml", "paper", &[]);
     assert_ne!(a["checksum"], c["checksum"]);
     let _ = std::fs::remove_file(&file);

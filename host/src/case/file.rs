@@ -279,10 +279,12 @@ impl Default for KernelSection {
 #[derive(Debug, Clone, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SchemeSection {
-    /// Shock capturing of the half step: `none` (the paper's scheme), `monotone` (the
-    /// recommended non-oscillatory scheme), or a named limiter `minmod`, `van_leer`, `mc`,
-    /// `superbee`, or `smooth` (monotone only at detected jumps: keeps smooth peaks and gains far
-    /// less energy than `monotone`). Default: `monotone` for `tsph`, `none` for `tg` and `newmark`.
+    /// Shock capturing of the half step: `none` (the paper's scheme), `smooth` (= `default`: the
+    /// superbee / MC limiter only at detected jumps, elsewhere second order; monotone fronts, keeps
+    /// smooth peaks and never gains energy in the measured tests), `monotone` (superbee / MC
+    /// everywhere: the sharpest fronts, gains energy in freely ringing bodies), or a named limiter
+    /// `minmod`, `van_leer`, `mc`, `superbee`. Default: `smooth` for `tsph`, `none` for `tg` and
+    /// `newmark`.
     pub limiter: Option<String>,
 }
 

@@ -1326,9 +1326,9 @@ fn limiter(l: &Loaded, s: &crate::case::file::SchemeSection, method: Method, d: 
     use tsph::Limiter as L;
     let Some(name) = s.limiter.as_deref() else {
         // Default: the recommended scheme for TSPH; the baselines as the paper has them.
-        return Ok(if method == Method::Tsph { L::MONOTONE } else { L::None });
+        return Ok(if method == Method::Tsph { L::DEFAULT } else { L::None });
     };
-    let named = [("none", L::None), ("monotone", L::MONOTONE), ("minmod", L::Minmod), ("van_leer", L::VanLeer), ("mc", L::Mc), ("superbee", L::Superbee), ("smooth", L::Smooth)];
+    let named = [("none", L::None), ("monotone", L::MONOTONE), ("minmod", L::Minmod), ("van_leer", L::VanLeer), ("mc", L::Mc), ("superbee", L::Superbee), ("smooth", L::Smooth), ("default", L::DEFAULT)];
     let lim = choice(l, "scheme", "limiter", name, &named)?;
     if lim != L::None {
         match method {

@@ -202,10 +202,11 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
     let (tsph_on, tg_on) = (method.is_none_or(|m| m == "tsph"), method.is_none_or(|m| m == "tg"));
     let mono_on = method.is_none_or(|m| m == "tsph-monotone");
     let f32_on = method.is_none_or(|m| m == "tsph-f32");
-    // The monotone scheme (`scheme.limiter = "monotone"`) on the same workload.
+    // The default limited scheme (`tsph::Limiter::DEFAULT`, `limiter = "smooth"`) on the same
+    // workload; named `tsph-monotone` as before issue 25, when the default was `monotone`.
     let monotone = |s: &Setup| {
         let mut s = s.clone();
-        s.limiter = tsph::Limiter::MONOTONE;
+        s.limiter = tsph::Limiter::DEFAULT;
         s
     };
     let relabel = |mut f: Figures| {
