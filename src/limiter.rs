@@ -60,16 +60,18 @@ pub enum Limiter {
     /// waves (the sharpest fronts at small Courant numbers), MC on the shear waves (superbee's
     /// compression there left extrema of 1.2 % in a 2D plane wave, MC 0.8 %).
     Monotone,
-    /// `limiter = "smooth"`, the default of TSPH case files ([`Limiter::DEFAULT`]): `monotone`
-    /// (superbee / MC) only within one lattice spacing of a detected jump; elsewhere the unlimited
-    /// value clipped to Sweby's region (`phi = max(0, min(2 r, 1))`), and left unlimited at a
-    /// smooth extremum (three second differences of one sign, the middle one at most 1.25 times
-    /// either neighbour's: the Colella-Sekora test). Differences beyond a face are the mirror
-    /// images of those inside (so a face is no jump). Measured (docs/shock-capturing.md): no
-    /// energy gained by freely ringing bodies (1D, 2D 21 x 21 and 3D 21^3 to 152 ms after the
-    /// load), no overshoot on the bars' fronts, Ricker peaks within 0.9 % at 40 points per
-    /// wavelength; fronts 1.1 to 1.4 times `monotone`'s L1 on the paper's bar, 1.6 times after
-    /// 280 spacings of travel (a front smeared beyond the jump detector's reach keeps spreading).
+    /// `limiter = "smooth"`, the default of TSPH case files ([`Limiter::DEFAULT`]): within one
+    /// lattice spacing of a detected jump superbee in its Courant-number form
+    /// ([`courant_superbee`]) on longitudinal waves and MC on shear waves; elsewhere the
+    /// third-order value (`phi = (2 - nu) / 3 + (1 + nu) / 3 r`) clipped to Sweby's region
+    /// (`0 <= phi <= min(2 r, 2)`), and left unlimited at a smooth extremum (three second
+    /// differences of one sign, the middle one at most [`CURVATURE_RATIO`] times either
+    /// neighbour's: Colella and Sekora's test, loosened). Differences beyond a face are the mirror
+    /// images of those inside (so a face is no jump). Measured (docs/shock-capturing.md): no energy
+    /// gained by freely ringing bodies (1D, 2D 21 x 21 and 3D 21^3 to 152 ms after the load; at
+    /// most 2.8 % lost), no overshoot on the bars' fronts, L1 of the paper's bar at most 0.026 from
+    /// C = 0.15 and first order under refinement, Ricker peaks within 1 % at 40 points per
+    /// wavelength.
     Smooth,
 }
 
@@ -133,6 +135,8 @@ pub struct Waves<T, const D: usize> {
     inv_z: [T; 2],
     /// `max(0, 1 - nu) / 2` per axis, longitudinal and shear.
     damp: [[T; 2]; D],
+    /// The Courant-number constants of [`Limiter::Smooth`] per axis, longitudinal and shear.
+    courant: [[Courant<T>; 2]; D],
     /// Lattice spacing per axis \[m\].
     dx: [T; D],
     /// `lambda / M`: the share of a longitudinal stress jump in the other normal stresses.
@@ -156,9 +160,11 @@ impl<T: Real, const D: usize> Waves<T, D> {
         let dx = lattice.spacing();
         let half = T::of(0.5);
         let mut damp = [[T::ZERO; 2]; D];
+        let mut courant = [[Courant::new(T::ONE); 2]; D];
         for k in 0..D {
             for (w, c) in [cp, cs].into_iter().enumerate() {
                 damp[k][w] = half * (T::ONE - c * dt / dx[k]).r_max(T::ZERO);
+                courant[k][w] = Courant::new(c * dt / dx[k]);
             }
         }
         let counts = lattice.counts();
@@ -197,6 +203,7 @@ impl<T: Real, const D: usize> Waves<T, D> {
             z: [zp, zs],
             inv_z: [T::ONE / zp, if zs > T::ZERO { T::ONE / zs } else { T::ZERO }],
             damp,
+            courant,
             dx,
             lam_over_m,
             stride,
@@ -322,7 +329,7 @@ impl<T: Real, const D: usize> Waves<T, D> {
         for k in 0..D {
             let [lo_i, hi_i, lo2_i, hi2_i] = self.wide_neighbours(v, k, edge_masks);
             let get = |j: Option<usize>| j.and_then(|j| chars.get(j));
-            self.correct_wide_axis(limiter, k, own, [get(lo_i), get(hi_i), get(lo2_i), get(hi2_i)], u);
+            self.correct_wide_axis(limiter, k, own, [get(lo_i), get(hi_i), get(lo2_i), get(hi2_i)], false, u);
         }
     }
 
@@ -343,12 +350,17 @@ impl<T: Real, const D: usize> Waves<T, D> {
     /// The correction along axis `k` of [`Waves::correct_wide`], from the particle's own
     /// characteristic differences and its neighbours' at `-x_k`, `+x_k`, `-2 x_k`, `+2 x_k`.
     #[inline(always)]
-    fn correct_wide_axis(&self, limiter: Limiter, k: usize, own: &Chars<T, D>, [lo, hi, lo2, hi2]: [Option<&Chars<T, D>>; 4], u: &mut crate::Fields<T>) {
+    fn correct_wide_axis(&self, limiter: Limiter, k: usize, own: &Chars<T, D>, [lo, hi, lo2, hi2]: [Option<&Chars<T, D>>; 4], interface: bool, u: &mut crate::Fields<T>) {
         let half = T::of(0.5);
         for c in 0..D {
             let fam = if c == k { 0 } else { 1 };
             let damp = self.damp[k][fam];
             let lim = limiter.for_wave(fam);
+            // Next to another material superbee keeps its own bounds (`2 r`, 2): the Courant-number
+            // bounds hold for a wave carried across the lattice, not for the standing jump of the
+            // characteristic variables at an interface (measured: 1.1 % overshoot of the
+            // transmitted plateau of the steel -> aluminium bar with them, 0.03 % without).
+            let courant = if interface { &self.courant[k][fam].superbee() } else { &self.courant[k][fam] };
             // A difference beyond a face: the mirror image, through that face, of the other wave's
             // difference at the interface as far inside (`side` 0 low, 1 high; the mirror rule of
             // the module docs, zero where the face prescribes neither variable of the wave).
@@ -374,7 +386,7 @@ impl<T: Real, const D: usize> Waves<T, D> {
                 T::ZERO
             } else {
                 let a0 = lo.map_or_else(|| self.ghost(k, 0, c, d1), |n| n[0][k][c]);
-                let l0 = smooth_limited(lim, [far(lo2, 0, 0, lo2_in), a0, d0, far(hi, 0, 1, own_c), far(hi2, 0, 1, hi2_in)]);
+                let l0 = smooth_limited(lim, [far(lo2, 0, 0, lo2_in), a0, d0, far(hi, 0, 1, own_c), far(hi2, 0, 1, hi2_in)], courant);
                 -(damp * (d0 - l0))
             };
             // w+: carried towards -x_k, upwind neighbours at +x_k; s = -1.
@@ -382,7 +394,7 @@ impl<T: Real, const D: usize> Waves<T, D> {
                 T::ZERO
             } else {
                 let a1 = hi.map_or_else(|| self.ghost(k, 1, c, d0), |n| n[1][k][c]);
-                let l1 = smooth_limited(lim, [far(hi2, 1, 1, hi2_in), a1, d1, far(lo, 1, 0, own_c), far(lo2, 1, 0, lo2_in)]);
+                let l1 = smooth_limited(lim, [far(hi2, 1, 1, hi2_in), a1, d1, far(lo, 1, 0, own_c), far(lo2, 1, 0, lo2_in)], courant);
                 damp * (d1 - l1)
             };
             self.add(k, c, fam, half * (dp + dm), half * (dp - dm), u);
@@ -471,11 +483,13 @@ impl<'a, T: Real, const D: usize, const M: bool> WavesOf<'a, T, D, M> {
             }
         };
         for k in 0..D {
-            let [lo, hi, lo2, hi2] = w.wide_neighbours(v, k, edge_masks);
-            let (lo, hi) = (near(lo), near(hi));
+            let [lo_i, hi_i, lo2_i, hi2_i] = w.wide_neighbours(v, k, edge_masks);
+            let (lo, hi) = (near(lo_i), near(hi_i));
             if limiter == Limiter::Smooth {
-                let (lo2, hi2) = (near(lo2), near(hi2));
-                w.correct_wide_axis(limiter, k, own, [lo.as_ref(), hi.as_ref(), lo2.as_ref(), hi2.as_ref()], u);
+                let other = |j: Option<usize>| j.is_some_and(|j| Self::index(flags, j) != iv);
+                let interface = other(lo_i) || other(hi_i) || other(lo2_i) || other(hi2_i);
+                let (lo2, hi2) = (near(lo2_i), near(hi2_i));
+                w.correct_wide_axis(limiter, k, own, [lo.as_ref(), hi.as_ref(), lo2.as_ref(), hi2.as_ref()], interface, u);
             } else {
                 w.correct_axis(limiter, k, own, lo.as_ref(), hi.as_ref(), u);
             }
@@ -487,31 +501,88 @@ impl<'a, T: Real, const D: usize, const M: bool> WavesOf<'a, T, D, M> {
 /// of a sinusoid with `N` points per wavelength the ratio is at most `1 / (2 cos(2 pi / N))`
 /// (0.53 at `N = 20`, 0.62 at `N = 10`), on a jump smeared over three spacings above 1. The
 /// value trades energy against fronts (measured in docs/shock-capturing.md, with the mirrored
-/// differences beyond faces: 0.55 gains 5 % of energy in 152 ms on the free 2D square, 0.6 gains
-/// none and has fronts within 1.1-1.4 times `monotone`'s L1, 0.7 gains none and has wider fronts).
+/// differences beyond faces: 0.55 gains energy on the free 2D square, 0.6 gains none, 0.62 and
+/// above lose more and clip more of a Ricker wavelet at 20 points per wavelength).
 pub const PSI0: f64 = 0.6;
-/// The Colella-Sekora ratio: a smooth extremum's second difference is at most this many times
-/// its neighbours'.
-pub const CURVATURE_RATIO: f64 = 1.25;
+/// The smooth-extremum ratio (Colella and Sekora's test, loosened): a smooth extremum's second
+/// difference is at most this many times its neighbours'. Measured (docs/shock-capturing.md):
+/// 1.25 loses 3.3 % of the free 2D square's energy in 152 ms, 4 loses 2.8 %; no overshoot with
+/// either on the bars and the plane wave.
+pub const CURVATURE_RATIO: f64 = 4.0;
+
+/// The Courant-number constants of one wave along one axis, for [`smooth_limited`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Courant<T> {
+    /// `(2 - nu) / 3` and `(1 + nu) / 3`: the weights of the own and the upwind difference in the
+    /// third-order value (`phi(r) = (2 - nu) / 3 + (1 + nu) / 3 r`, exact for cubic data in 1D).
+    pub third: [T; 2],
+    /// `2 / nu` and `2 / (1 - nu)` (zero where `nu` is 0 or at least 1): the bounds of Sweby's
+    /// Courant-number-dependent TVD region, `phi(r) <= 2 r / nu` and `phi(r) <= 2 / (1 - nu)`.
+    pub bounds: [T; 2],
+}
+
+impl<T: Real> Courant<T> {
+    /// The constants at Courant number `nu = c dt / dx` (taken as 1 above 1).
+    pub fn new(nu: T) -> Self {
+        let nu = nu.r_min(T::ONE).r_max(T::ZERO);
+        let (two, three) = (T::of(2.0), T::of(3.0));
+        Courant {
+            third: [(two - nu) / three, (T::ONE + nu) / three],
+            bounds: [if nu > T::ZERO { two / nu } else { T::ZERO }, if nu < T::ONE { two / (T::ONE - nu) } else { T::ZERO }],
+        }
+    }
+
+    /// The same third-order weights with superbee's own bounds (`2 r` and 2): [`courant_superbee`]
+    /// is then superbee.
+    pub fn superbee(&self) -> Self {
+        Courant { third: self.third, bounds: [T::of(2.0); 2] }
+    }
+}
+
+/// Superbee in Sweby's Courant-number-dependent TVD region:
+/// `phi(r) = max(0, min(2 r / nu, 1), min(r, 2 / (1 - nu)))`, the limited difference `phi(a / b) b`
+/// (zero where `a` and `b` differ in sign). It is superbee with the bounds `2 r` and 2 replaced by
+/// the ones a 1D scheme at Courant number `nu` allows, which keep it TVD: fronts two to three
+/// times sharper than superbee's at small Courant numbers (docs/shock-capturing.md).
+#[inline(always)]
+pub fn courant_superbee<T: Real>(a: T, b: T, c: &Courant<T>) -> T {
+    if !((a > T::ZERO && b > T::ZERO) || (a < T::ZERO && b < T::ZERO)) {
+        return T::ZERO;
+    }
+    let (aa, ab) = (a.r_abs(), b.r_abs());
+    let m = (c.bounds[0] * aa).r_min(ab).r_max(aa.r_min(c.bounds[1] * ab));
+    if b > T::ZERO {
+        m
+    } else {
+        -m
+    }
+}
 
 /// The limited difference of [`Limiter::Smooth`] for one wave at one interface `I`, from the
 /// differences `d = [Delta_{I-2}, Delta_{I-1}, Delta_I, Delta_{I+1}, Delta_{I+2}]` counted along
-/// the wave's direction (`Delta_{I-1}` upwind); `lim` is the TVD limiter used near jumps.
+/// the wave's direction (`Delta_{I-1}` upwind), `lim` the TVD limiter near jumps (superbee, taken
+/// in its Courant-number-dependent form [`courant_superbee`], or MC) and `c` the wave's Courant
+/// constants. Away from jump cores: the third-order value clipped to `phi <= min(2 r, 2)`, and the
+/// unlimited (Lax-Wendroff) difference at a smooth extremum.
 #[inline(always)]
-pub fn smooth_limited<T: Real>(lim: Limiter, d: [T; 5]) -> T {
+pub fn smooth_limited<T: Real>(lim: Limiter, d: [T; 5], c: &Courant<T>) -> T {
     let [m2, m1, b, p1, _] = d;
     let a = m1;
     let abs = d.map(|x| x.r_abs());
     let psi0 = T::of(PSI0);
     let core = |x: T, l: T, r: T| x > psi0 * (l + r);
-    // Within one spacing of a jump core: the TVD limiter (superbee / MC).
+    // Within one spacing of a jump core: the TVD limiter.
     if core(abs[2], abs[1], abs[3]) || core(abs[1], abs[0], abs[2]) || core(abs[3], abs[2], abs[4]) {
-        return lim.limited(a, b);
+        return if lim == Limiter::Superbee { courant_superbee(a, b, c) } else { lim.limited(a, b) };
     }
     let two = T::of(2.0);
     let same = (a > T::ZERO && b > T::ZERO) || (a < T::ZERO && b < T::ZERO);
-    if !same || two * abs[1] < abs[2] {
-        // Sweby's region would clip the unlimited value: keep it at a smooth extremum.
+    let third = c.third[0] * b + c.third[1] * a;
+    let cap = two * abs[1].r_min(abs[2]);
+    if !same || third.r_abs() > cap {
+        // Sweby's region would clip the third-order value: keep the unlimited one at a smooth
+        // extremum (three second differences of one sign, the middle one at most
+        // `CURVATURE_RATIO` times either neighbour's).
         let (dm, d0, dp) = (a - m2, b - a, p1 - b);
         let one_sign = (d0 > T::ZERO && dm > T::ZERO && dp > T::ZERO) || (d0 < T::ZERO && dm < T::ZERO && dp < T::ZERO);
         if one_sign && d0.r_abs() <= T::of(CURVATURE_RATIO) * dm.r_abs().r_min(dp.r_abs()) {
@@ -520,7 +591,7 @@ pub fn smooth_limited<T: Real>(lim: Limiter, d: [T; 5]) -> T {
         if !same {
             return T::ZERO;
         }
-        return if b > T::ZERO { two * abs[1] } else { -(two * abs[1]) };
+        return if b > T::ZERO { cap } else { -cap };
     }
-    b
+    third
 }

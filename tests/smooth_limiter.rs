@@ -5,7 +5,7 @@
 use crate::common;
 
 use common::{big_stack, bits, Reversed};
-use tsph::limiter::{smooth_limited, PSI0};
+use tsph::limiter::{courant_superbee, smooth_limited, Courant, PSI0};
 use tsph::{cases, Kernel, Limiter, Material, Model, Perzyna, Solver, Workspace};
 
 /// The five differences around interface `i + 1/2` of `w_j = sin(2 pi j / n + phase)`.
@@ -14,50 +14,79 @@ fn sine(n: f64, phase: f64, i: i32) -> [f64; 5] {
     [-2, -1, 0, 1, 2].map(|o| w(i + o + 1) - w(i + o))
 }
 
+/// The third-order value of the scheme at Courant number `nu` (the Sweby-form flux limiter
+/// `phi(r) = (2 - nu) / 3 + (1 + nu) / 3 r`: Lax-Wendroff plus a third of the Warming-Beam
+/// correction, the one-parameter member that is exact for cubic data; Leonard's QUICKEST / the
+/// Warming-Kutler-Lomax third-order scheme), computed here from its textbook form.
+fn third(d: [f64; 5], nu: f64) -> f64 {
+    ((2.0 - nu) * d[2] + (1.0 + nu) * d[1]) / 3.0
+}
+
 /// On a sinusoid of `n` samples per wavelength the jump ratio is at most
-/// `1 / (2 cos(2 pi / n)) < PSI0` (`n >= 12`) and the second differences are
-/// `-4 sin^2(pi / n) w_j`, of one sign near a peak and, for `n >= 20`, within `CURVATURE_RATIO`
-/// of each other wherever Sweby's region would clip: every interface keeps the unlimited
-/// difference, the peaks' too (where a TVD limiter returns zero). At `n = 12` the curvature test
-/// fails next to the peaks and they are clipped (checked too).
+/// `1 / (2 cos(2 pi / n)) < PSI0` (`n >= 12`): no interface is a jump core. Where the upwind
+/// and own differences have one sign and `phi` stays within Sweby's `min(2 r, 2)` the value is
+/// the third-order one; next to the peaks (differences of opposite signs, where a TVD limiter
+/// returns zero, or a third-order value outside that region) the second differences `-4 sin^2(pi / n) w_j` have one sign and, for
+/// `n >= 20`, are within `CURVATURE_RATIO` of each other: the unlimited difference is kept.
 #[test]
-fn a_sinusoid_is_left_unlimited() {
+fn a_sinusoid_is_left_unclipped() {
     assert!(1.0 / (2.0 * (2.0 * std::f64::consts::PI / 12.0).cos()) < PSI0);
-    let coarse = (0..12).filter(|&i| {
-        let d = sine(12.0, 0.0, i);
-        smooth_limited(Limiter::Superbee, d) != d[2]
-    });
-    assert!(coarse.count() > 0);
-    for n in [20.0, 40.0, 80.0] {
-        for phase in [0.0, 0.1, 0.37, 1.0] {
-            for i in 0..n as i32 {
-                let d = sine(n, phase, i);
-                assert_eq!(smooth_limited(Limiter::Superbee, d), d[2], "n {n} phase {phase} i {i}: {d:?}");
+    for nu in [0.2, 0.5, 0.9] {
+        let c = Courant::new(nu);
+        for n in [20.0, 40.0, 80.0] {
+            for phase in [0.0, 0.1, 0.37, 1.0] {
+                let mut peaks = 0;
+                for i in 0..n as i32 {
+                    let d = sine(n, phase, i);
+                    let got = smooth_limited(Limiter::Superbee, d, &c);
+                    let want = third(d, nu);
+                    if d[1] * d[2] > 0.0 && want.abs() <= 2.0 * d[1].abs().min(d[2].abs()) {
+                        assert!((got - want).abs() <= 1e-15 * d[2].abs(), "nu {nu} n {n} phase {phase} i {i}: {got} {want}");
+                    } else {
+                        peaks += 1;
+                        assert_eq!(got, d[2], "peak: nu {nu} n {n} phase {phase} i {i}: {d:?}");
+                    }
+                    if d[1] * d[2] <= 0.0 {
+                        // where the TVD limiter it replaces clips it
+                        assert_eq!(Limiter::Superbee.limited(d[1], d[2]), 0.0);
+                    }
+                }
+                assert!(peaks >= 2, "n {n} phase {phase}");
             }
         }
-        // The TVD limiter it replaces clips the peaks of the same data.
-        let clipped = (0..n as i32).filter(|&i| {
-            let d = sine(n, 0.1, i);
-            Limiter::Superbee.limited(d[1], d[2]) != d[2]
-        });
-        assert!(clipped.count() > 0, "n {n}");
     }
 }
 
-/// A jump (`Delta_I = 1`, its neighbours 0) and the interfaces next to it are limited by `lim`:
-/// the same values as `lim.limited` (the TVD function of the module docs).
+/// A jump (`Delta_I = 1`, its neighbours 0) and the interfaces next to it are limited by the TVD
+/// limiter: MC as `Limiter::Mc.limited`, superbee in its Courant-number form, which lies in
+/// Sweby's Courant-number-dependent TVD region (`0 <= phi <= 2 r / nu`, `phi <= 2 / (1 - nu)`;
+/// Sweby 1984), is 1 at `r = 1` (second order) and takes the larger of its two bounds'
+/// superbee-like branches: `max(min(2 r / nu, 1), min(r, 2 / (1 - nu)))`.
 #[test]
-fn a_jump_is_limited_as_monotone_limits_it() {
+fn a_jump_is_limited_by_the_tvd_limiter() {
     let jump = [0.0, 0.0, 1.0, 0.0, 0.0];
-    for lim in [Limiter::Superbee, Limiter::Mc] {
-        for shift in 0..3 {
-            // The jump at Delta_{I-1}, Delta_I or Delta_{I+1}.
-            let mut d = [0.0; 5];
-            d[1 + shift] = 1.0;
-            d[2] += 0.25; // a smeared front: the own difference is not zero
-            assert_eq!(smooth_limited(lim, d), lim.limited(d[1], d[2]), "{lim:?} {d:?}");
+    for nu in [0.15, 0.5, 0.99] {
+        let c = Courant::new(nu);
+        for lim in [Limiter::Superbee, Limiter::Mc] {
+            for shift in 0..3 {
+                // The jump at Delta_{I-1}, Delta_I or Delta_{I+1}.
+                let mut d = [0.0; 5];
+                d[1 + shift] = 1.0;
+                d[2] += 0.25; // a smeared front: the own difference is not zero
+                let want = if lim == Limiter::Mc { Limiter::Mc.limited(d[1], d[2]) } else { courant_superbee(d[1], d[2], &c) };
+                assert_eq!(smooth_limited(lim, d, &c), want, "{lim:?} {d:?}");
+            }
+            assert_eq!(smooth_limited(lim, jump, &c), 0.0);
         }
-        assert_eq!(smooth_limited(lim, jump), 0.0);
+        for r in [-1.0, 0.0, 0.1, 0.3, 0.5, 1.0, 1.5, 2.0, 3.0, 10.0, 300.0] {
+            let phi = courant_superbee(r, 1.0, &c);
+            let textbook = f64::max(0.0, f64::max(f64::min(2.0 * r / nu, 1.0), f64::min(r, 2.0 / (1.0 - nu))));
+            assert!((phi - textbook).abs() <= 1e-13 * textbook.max(1.0), "nu {nu} r {r}: {phi} {textbook}");
+            assert!(phi >= 0.0 && phi <= f64::max(0.0, 2.0 * r / nu) * (1.0 + 1e-15) && phi * (1.0 - nu) <= 2.0 * (1.0 + 1e-15), "nu {nu} r {r}: {phi}");
+            // -b gives -phi b (odd in the pair)
+            assert_eq!(courant_superbee(-r, -1.0, &c), -phi);
+        }
+        assert_eq!(courant_superbee(1.0, 1.0, &c), 1.0);
     }
 }
 

@@ -39,7 +39,7 @@ fn plane_wave_2d_is_the_p_wave_bar() {
     // Reflected at the fixed bottom: twice the incident amplitude rho c_p v0.
     let zp = (2000.0 * bar.young).sqrt();
     assert!((m.peak - 2.0 * zp).abs() < 1e-6 * zp, "peak {}", m.peak);
-    // The default (limited) scheme at C = 0.37: L1 measured 0.092; a failing bound here means
+    // The default (limited) scheme at C = 0.37: L1 measured 0.067; a failing bound here means
     // the wave no longer arrives or has the wrong size.
     assert!(m.l1 < 0.15, "L1 {}", m.l1);
     // Arrival: the stress first passes half the incident amplitude within 3 steps of H / c_p.
@@ -379,14 +379,13 @@ fn free_end_and_impact_on_another_bar() {
     // A 16-step pulse whose fronts `monotone` spreads over a few steps at C = 0.8 (measured L1
     // 0.098); the plateaus, tension included, are exact to 1 %.
     assert!(m.l1 < 0.15 && m.plateau < 0.01, "{m:?}");
-    // The default scheme (`smooth`) as the file has it: no overshoot, but after 280 spacings of
-    // travel the reflected pulse has a smooth foot and a sagging top (fronts smeared beyond the
-    // jump detector's reach are treated as smooth and keep spreading: docs/shock-capturing.md,
-    // "What holds now"); measured L1 0.155, plateau error 0.073, overshoot 4e-6.
+    // The default scheme (`smooth`) as the file has it, after 280 spacings of travel: no
+    // overshoot, the plateaus exact (measured L1 0.064, plateau error 2e-15; the first-round
+    // `smooth`, without the Courant-number superbee at its jumps, 0.155 and 0.073).
     let (_, names, rows) = run(&case("bar_free_end.toml"), "free-steel-default", &set);
     let m = compare(&series(&names, &rows, "sigma_mid"), f64::INFINITY, |t| bar.stress(0.5, t)).unwrap();
     println!("free end, 2 m bar, default: L1 {:.4}, plateau {:.2e}", m.l1, m.plateau);
-    assert!(m.l1 < 0.16 && m.plateau < 0.08 && m.overshoot < 0.005, "{m:?}");
+    assert!(m.l1 < 0.1 && m.plateau < 0.01 && m.overshoot < 0.005, "{m:?}");
     // Impact: at x = 1 m the compression -Z v0 holds from (L - x) / c until the unloading wave
     // from the free end arrives at (L + x) / c; compared up to 2 L / c.
     let end = format!("time.end={:e}", 2.0 * l / c);
@@ -401,10 +400,10 @@ fn free_end_and_impact_on_another_bar() {
     let m = compare(&series(&names, &rows, "sigma_wall"), 2.0 * l / c, exact).unwrap();
     println!("impact, 2 m bar, stress at x = 1 m, monotone: L1 {:.4}, plateau {:.2e}", m.l1, m.plateau);
     assert!(m.l1 < 0.15 && m.plateau < 0.01, "{m:?}");
-    // The default scheme: the unloading front from the free end arrives with a smooth foot
-    // (measured L1 0.0119, plateau error 0.056 next to it, no overshoot).
+    // The default scheme (measured L1 0.0033, plateau error 1e-15, no overshoot; the first-round
+    // `smooth` 0.0119 and 0.056: the unloading front arrived with a smooth foot).
     let (_, names, rows) = run(&case("bar_impact.toml"), "impact-steel-default", &set);
     let m = compare(&series(&names, &rows, "sigma_wall"), 2.0 * l / c, exact).unwrap();
     println!("impact, 2 m bar, stress at x = 1 m, default: L1 {:.4}, plateau {:.2e}", m.l1, m.plateau);
-    assert!(m.l1 < 0.15 && m.plateau < 0.06 && m.overshoot < 0.005, "{m:?}");
+    assert!(m.l1 < 0.15 && m.plateau < 0.01 && m.overshoot < 0.005, "{m:?}");
 }

@@ -2,9 +2,9 @@
 //! energy gained by a freely ringing body after a smooth load (conservation of energy: no face
 //! does work after the load, so kinetic + elastic must not grow), smooth peaks kept (the exact
 //! travelling wave of a Ricker load), fronts without overshoot and exact at Courant number 1
-//! (d'Alembert's solution of the paper's bar). Bounds: the issue's acceptance figures where the
-//! scheme meets them; where it misses one (the 2D square's -3 %, the bar's L1 <= 0.03), the test
-//! bounds the measured value and says so (docs/shock-capturing.md, "What holds now").
+//! (d'Alembert's solution of the paper's bar). Bounds: the issue's acceptance figures (all of
+//! those tested here are met; the measured values are in docs/shock-capturing.md, "What holds
+//! now").
 
 use crate::common;
 
@@ -37,10 +37,9 @@ fn change(tag: &str, text: &str, set: &[&str]) -> (f64, f64) {
 }
 
 /// The 2D square 21 x 21 (0.4 m, E 8e7, nu 0.25, rho 2000), free faces, the load on `y+`, to 38,
-/// 76 and 152 ms after the load. Measured: -1.93 / -3.80 / -3.99 %, never above the value at the
-/// end of the load (`monotone` +7.6 / +17.1 / +48.5 %, `none` -1.55 / -3.09 / -5.76 %). The issue's
-/// upper bound (+0.1 %) holds at every sample; its lower bound (-3 % at 76 ms) is missed by 0.8 %
-/// (the paper's scheme itself loses 3.09 %): bounded here at the measured -4.5 %.
+/// 76 and 152 ms after the load. Measured: -1.21 / -2.48 / -2.82 %, never above the value at the
+/// end of the load (`monotone` +7.6 / +17.1 / +48.5 %, `none` -1.55 / -3.09 / -5.76 %). Bounds: the
+/// issue's -3 % to +0.1 %, at every end time.
 #[test]
 fn free_square_gains_no_energy() {
     let mut text = String::from("[case]\nkind = \"specimen2d\"\n[geometry]\nwidth = 0.4\nheight = 0.4\nnx = 21\nny = 21\n");
@@ -54,7 +53,7 @@ fn free_square_gains_no_energy() {
         let (d, top) = change("default_sq", &text, &["scheme.limiter=default", &format!("time.end={end}")]);
         println!("2D square, to {end} s: default {:+.3} % (largest {:+.3} %)", 100.0 * d, 100.0 * top);
         assert!(top <= 0.001, "default, to {end} s: gains {top}");
-        assert!(d >= -0.045, "default, to {end} s: {d}");
+        assert!(d >= -0.03, "default, to {end} s: {d}");
     }
     // The compressive scheme this one replaces gains energy here: the test can tell them apart.
     let (monotone, _) = change("monotone_sq", &text, &["scheme.limiter=monotone"]);
@@ -63,7 +62,7 @@ fn free_square_gains_no_energy() {
 
 /// The 3D cube 21^3 (0.4 m, the same material and load on `y+`, every other face free) to 38, 76
 /// and 152 ms after the load: within the issue's -3 % to +0.1 % at 76 ms and never above the end
-/// of the load's value. Measured: -3.15 / -1.57 / -3.51 %, largest +0.00 % (`monotone` +19.6 % at
+/// of the load's value. Measured: -2.14 / -1.10 / -2.45 %, largest +0.00 % (`monotone` +19.6 % at
 /// 76 ms). About two minutes in a release build: `--ignored`.
 #[test]
 #[ignore]
@@ -82,7 +81,7 @@ fn free_cube_gains_no_energy() {
 }
 
 /// The 1D bar (1 m, 100 particles), the load on `x-`, `x+` free, to 0.1 s, at Courant numbers 0.5
-/// and 0.99. Measured: -1.82 % and -0.01 %, never above the end of the load's value (`monotone`
+/// and 0.99. Measured: -0.07 % and -0.00 %, never above the end of the load's value (`monotone`
 /// +0.97 % and +0.09 %). Bounds: the issue's -3 % to +0.1 %.
 #[test]
 fn free_bar_gains_no_energy() {
@@ -101,9 +100,9 @@ fn free_bar_gains_no_energy() {
 /// A Ricker traction (200 Hz, delay 7.5 ms) along a 4 m bar with an absorbing end, C = 0.5: the
 /// stress at x = 2 m is the load delayed by 2 m / c (d'Alembert). At 40 and 80 particles per
 /// wavelength (c / f = 1 m): L1 order >= 1.8 and the peak within 1 % at 40 (the issue's bounds;
-/// measured: L1 0.0785 / 0.0216, order 1.86, peaks -0.88 % / -0.02 %; `monotone` -4.2 % / -1.0 %,
+/// measured: L1 0.0284 / 0.0059, order 2.25, peaks -0.92 % / +0.53 %; `monotone` -4.2 % / -1.0 %,
 /// order 0.77; `none` -0.44 % / +0.05 %, order 2.02). From 20 to 40 per wavelength the order is
-/// 0.84 (the issue's 1.8 is missed there: -11.3 % at 20).
+/// 1.18 (the issue's 1.8 is missed there: L1 0.064 at 20, peak -1.3 %).
 #[test]
 fn ricker_peak_is_kept() {
     let (f0, c, delay) = (200.0, 200.0, 1.5 / 200.0);
@@ -136,10 +135,10 @@ fn ricker_peak_is_kept() {
 }
 
 /// The paper's bar (`bar_elastic.toml`, exact: d'Alembert with reflections): no overshoot above
-/// 0.5 % at C = 0.15 ... 1.0, L1 <= 0.01 at 0.99 and exact at C = 1 (the issue's bounds; measured:
-/// 0 % everywhere; L1 0.037 / 0.039 / 0.037 / 0.045 / 0.023 / 0.0060 / 0 at C = 0.15 / 0.3 / 0.5 /
-/// 0.7 / 0.9 / 0.99 / 1). The issue's L1 <= 0.03 from C = 0.15 is missed (as by `monotone`:
-/// 0.034 / 0.031 / 0.027 / 0.035 / 0.017): bounded at the measured 0.046.
+/// 0.5 % at C = 0.15 ... 1.0, L1 <= 0.03 everywhere, <= 0.01 at 0.99 and exact at C = 1 (the
+/// issue's bounds; measured: 0 % everywhere; L1 0.023 / 0.020 / 0.016 / 0.026 / 0.0081 / 0.0025 /
+/// 0 at C = 0.15 / 0.3 / 0.5 / 0.7 / 0.9 / 0.99 / 1; `monotone` 0.034 / 0.031 / 0.027 / 0.035 /
+/// 0.017 / 0.0060 / 0).
 #[test]
 fn bar_fronts_stay_monotone() {
     for courant in [0.15, 0.3, 0.5, 0.7, 0.9, 0.99, 1.0] {
@@ -150,7 +149,7 @@ fn bar_fronts_stay_monotone() {
         let (l1, over, under) = (m["l1"].as_f64().unwrap(), m["overshoot"].as_f64().unwrap(), m["undershoot"].as_f64().unwrap());
         println!("bar at C = {courant}: L1 {l1} overshoot {over} undershoot {under}");
         assert!(over <= 0.005 && under <= 0.005, "C = {courant}: {over} {under}");
-        assert!(l1 <= 0.046, "C = {courant}: L1 {l1}");
+        assert!(l1 <= 0.03, "C = {courant}: L1 {l1}");
         if courant == 0.99 {
             assert!(l1 <= 0.01, "C = 0.99: L1 {l1}");
         }
