@@ -115,8 +115,9 @@ keeps the work (exit 130 or 143; `tsph resume DIR` continues).")]
         /// Run only this workload (for instance `specimen_2d` under callgrind).
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
-        /// Run only this method's workloads: `tsph` (the paper's scheme), `tsph-monotone` (the limited
-        /// scheme, `scheme.limiter = "monotone"`), `tsph-f32` (the paper's scheme in single
+        /// Run only this method's workloads: `tsph` (the paper's scheme), `tsph-monotone` (the default
+        /// limited scheme, `scheme.limiter = "smooth"`; the name is from when the default was
+        /// `monotone`), `tsph-f32` (the paper's scheme in single
         /// precision, 2D specimen lattices only) or `tg` (for instance the TSPH step alone under
         /// callgrind).
         #[arg(long, value_name = "METHOD", value_parser = cli::bench::METHODS)]

@@ -213,11 +213,11 @@ fn check_warns_about_a_load_narrower_than_the_ledger_needs() {
 /// The work of a pressure on the body's surface: the shipped `thick_cylinder` (a quarter annulus
 /// a = 10 mm, b = 20 mm, E 70 GPa, nu 0.33, plane strain, p = 1 MPa on the bore ramped over
 /// 20 us, damped to rest by 50 us). Energy conservation: what the pressure did on the bore is
-/// what the body holds plus what the damping took, so the balance closes (measured 0.14 %; the
+/// what the body holds plus what the damping took, so the balance closes (measured 0.21 %, default scheme; the
 /// ledger that ignored surface loads reported an error of order one). And the state it settles
 /// to holds Lamé's elastic energy, `U = p (pi a / 2) u_r(a) / 2` per unit thickness with
 /// `u_r(a) = (1 + nu) p a^2 / (E (b^2 - a^2)) ((1 - 2 nu) a + b^2 / a)` (2.1588e-3 J/m; measured
-/// +0.5 %): the load the surface particles carry is the pressure times the area.
+/// +0.46 %): the load the surface particles carry is the pressure times the area.
 #[test]
 fn pressure_on_a_curved_surface_does_its_work() {
     let out = tmp("ledger-lame");

@@ -361,14 +361,16 @@ fn lame_errors(dir: &std::path::Path, h: f64) -> [[f64; 2]; 3] {
 /// `sigma_r = A - B / r^2`, `sigma_t = A + B / r^2`, `A = p a^2 / (b^2 - a^2)`,
 /// `B = p a^2 b^2 / (b^2 - a^2)`): the shipped `thick_cylinder` (a quarter annulus, b = 2a, a
 /// pressure ramped on the bore, dynamic relaxation, `[body] traction = "extrapolated"`) settles
-/// to it. Measured at 20 spacings across the wall, as shipped (docs/validation.md, "Thick
-/// cylinder"): along theta = 0 the radial stress within 0.76 % of `p` and the hoop stress within
-/// 1.66 % at every node, the surface particles included; along the diagonal the radial stress
-/// within 1.0 % and the hoop stress within 1.24 % up to two spacings from the outer surface,
-/// 2.3 % and 4.0 % at the two nodes there (the staircase of the convex outer surface is
-/// coarsest on the diagonal). At 10 spacings (`--set`) 3.3 % / 3.9 % along theta = 0 and 0.8 % /
-/// 3.0 % / 3.7 % on the diagonal; at 40 below 1.1 % / 0.5 % / 0.2 % / 0.3 % (tools/lame.py). The
-/// bounds are those measurements, rounded up.
+/// to it. Measured at 20 spacings across the wall, as shipped, with the default scheme
+/// (`smooth`; docs/validation.md, "Thick cylinder"): along theta = 0 the radial stress within
+/// 0.90 % of `p` and the hoop stress within 1.55 % at every node, the surface particles
+/// included; along the diagonal the radial stress within 1.09 % and the hoop stress within
+/// 1.14 % up to two spacings from the outer surface, 0.50 % and 2.5 % at the two nodes there (the
+/// staircase of the convex outer surface is coarsest on the diagonal). At 10 spacings (`--set`)
+/// 3.5 % / 4.0 % along theta = 0 and 0.93 % / 1.7 % / 3.4 % on the diagonal. (With `monotone`,
+/// the default before: 0.76 / 1.66, 1.0 / 1.24, 2.3 / 4.0 at 20; 3.3 / 3.9, 0.8 / 3.0 / 3.7 at
+/// 10.) The issue's bound is 2 % at 20 spacings; the test's bounds are the measurements, rounded
+/// up, so that a change of the scheme or of the surface treatment shows.
 #[test]
 fn the_thick_cylinder_settles_to_lame() {
     let dir = fresh("thick-cylinder");
@@ -376,14 +378,14 @@ fn the_thick_cylinder_settles_to_lame() {
     assert!(s["checksum"].is_string());
     let w = lame_errors(&dir, 5e-4);
     eprintln!("N = 20: {w:?}");
-    assert!(w[0][0] < 0.008 && w[0][1] < 0.017, "theta = 0: {w:?}");
-    assert!(w[1][0] < 0.0105 && w[1][1] < 0.013, "diagonal: {w:?}");
-    assert!(w[2][0] < 0.0105 && w[2][1] < 0.041, "diagonal near the outer surface: {w:?}");
+    assert!(w[0][0] < 0.0095 && w[0][1] < 0.016, "theta = 0: {w:?}");
+    assert!(w[1][0] < 0.0115 && w[1][1] < 0.012, "diagonal: {w:?}");
+    assert!(w[2][0] < 0.0055 && w[2][1] < 0.026, "diagonal near the outer surface: {w:?}");
     let coarse = fresh("thick-cylinder-10");
     let set = ["geometry.width=0.022", "geometry.height=0.022", "geometry.nx=23", "geometry.ny=23", "time.dt=8.0e-8"];
     run(&case("thick_cylinder.toml"), &coarse, &set);
     let w = lame_errors(&coarse, 1e-3);
     eprintln!("N = 10: {w:?}");
-    assert!(w[0][0] < 0.034 && w[0][1] < 0.04, "theta = 0: {w:?}");
-    assert!(w[1][0].max(w[2][0]) < 0.009 && w[1][1] < 0.031 && w[2][1] < 0.038, "diagonal: {w:?}");
+    assert!(w[0][0] < 0.036 && w[0][1] < 0.041, "theta = 0: {w:?}");
+    assert!(w[1][0].max(w[2][0]) < 0.0095 && w[1][1] < 0.018 && w[2][1] < 0.035, "diagonal: {w:?}");
 }

@@ -324,7 +324,7 @@ pub fn bench(cases: Option<&Path>, quick: bool, progress: bool, only: Option<&st
             push(time::<f64, 2, NS, ES>(&holed("none")?, name, q(200))?);
         }
         if mono_on {
-            push(relabel(time::<f64, 2, NS, ES>(&holed("monotone")?, name, q(200))?));
+            push(relabel(time::<f64, 2, NS, ES>(&holed("smooth")?, name, q(200))?));
         }
     }
     const NB: usize = tsph_host::case::limits::BLOCK_CAPACITY;
